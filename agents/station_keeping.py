@@ -198,7 +198,6 @@ def yaw_authority(
     plant: PlantModel,
     fraction: float = 0.5,
     tension_budget: float = 1.0e3,
-    offset_budget: float = 0.5,
 ) -> float:
     """Largest heading offset from the station [rad] the controller may ask for.
 
@@ -207,24 +206,20 @@ def yaw_authority(
       the offset is the smaller of ``fraction max_yaw / K_psi`` (thrust to hold it against
       the mooring's yaw stiffness) and ``tension_budget / (k yaw_stretch)`` (default 1 kN:
       0.3 deg; turning the bow on a spread mooring costs more line tension than it saves).
-    * turret: the controller holds the turret (the ship weathervanes about it, no line
-      stretch, no yaw stiffness); midship then moves ``turret_offset * dpsi``, kept within
-      ``offset_budget`` of the watch circle: ``offset_budget watch / turret_offset``
-      (default 2.5 m / 22 m = 6.5 deg).
+    * turret: the controller holds the turret, whose offset the env measures (the ship
+      weathervanes about it: no line stretch, no yaw stiffness): pi / 2, i.e. the bow
+      may follow the drift.
     * rigid: 0.
 
     Args:
         plant: the design model.
         fraction: share of the yaw capacity allowed for the offset (spread) [-].
         tension_budget: allowed rise of the peak line tension (spread) [N].
-        offset_budget: allowed midship offset, fraction of the watch circle (turret) [-].
     """
     if plant.kind == "rigid":
         return 0.0
     lim = math.pi / 2
     if plant.kind == "turret":
-        if plant.turret_offset > 0:
-            lim = min(lim, offset_budget * plant.watch_circle / plant.turret_offset)
         return float(lim)
     if plant.stiffness[2] > 0:
         lim = min(lim, fraction * plant.capacity[2] / plant.stiffness[2])
@@ -266,8 +261,9 @@ class BaselineController:
     """Dynamic positioning from the observation: PID + ice-load feedforward + heading to drift.
 
     Per control step (``dt`` [s]), with the unscaled observation (ship frame: x to the bow,
-    y to port; e = position error ship - station [m], e_psi = heading error minus the
-    heading set-point [rad]; u, v, r the body velocities)::
+    y to port; e = position error of the mooring centre (midship; the turret, about which
+    the ship weathervanes, for a turret mooring) from its station [m], e_psi = heading error
+    minus the heading set-point [rad]; u, v, r the body velocities)::
 
         tau_i = -(K_p,i e_i + K_i,i int e_i dt + K_d,i nu_i) - k_ff F_ice,i^lp
 
@@ -295,9 +291,6 @@ class BaselineController:
         heading_rate_limit: largest rate of change of the heading set-point [rad/s].
         min_drift_speed: below this relative drift [m/s] the set-point holds.
         integral_limit: clamp of each integral term, fraction of the capacity [-].
-        control_point: x' of the point held at its station [m]: 0 = midship (spread), the
-            turret for the turret mooring (the ship weathervanes about it); its ship-frame
-            error is ``e + x_c (1 - cos h, sin h)``, h the heading error.
         name: the policy's name (metrics).
     """
 
@@ -314,7 +307,6 @@ class BaselineController:
     heading_rate_limit: float = 0.005
     min_drift_speed: float = 0.05
     integral_limit: float = 0.6
-    control_point: float = 0.0
     name: str = "baseline"
 
     def __post_init__(self) -> None:
@@ -355,7 +347,6 @@ class BaselineController:
             "scales": _scales_from_env(u),
             "dt": float(u.dt),
             "max_heading_offset": yaw_authority(plant, authority_fraction, tension_budget),
-            "control_point": plant.turret_offset,
         }
         kw.update(kwargs)
         return cls(**kw)
@@ -393,12 +384,7 @@ class BaselineController:
                 self._psi_ref += float(np.clip(target - self._psi_ref, -step, step))
         else:
             self._psi_ref = 0.0
-        xc = self.control_point
-        err = np.array([
-            x[I_POS_X] + xc * (1.0 - math.cos(e_head)),
-            x[I_POS_Y] + xc * math.sin(e_head),
-            _wrap(e_head - self._psi_ref),
-        ])  # fmt: skip
+        err = np.array([x[I_POS_X], x[I_POS_Y], _wrap(e_head - self._psi_ref)])
         vel = x[[I_U, I_V, I_R]]
         kp = np.array([g.kp for g in self.gains])
         ki = np.array([g.ki for g in self.gains])
@@ -444,7 +430,6 @@ class BaselineController:
             "drift_time_constant_s": self.drift_time_constant,
             "heading_rate_limit_rad_s": self.heading_rate_limit,
             "integral_limit": self.integral_limit,
-            "control_point_m": self.control_point,
         }
 
 

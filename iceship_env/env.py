@@ -575,20 +575,16 @@ class PackIceShipEnv(gym.Env):
         self._record = rec
 
     def _errors(self, snap: Any) -> tuple[float, float]:
-        d = obs_mod.min_image(snap.eta[:2] - snap.station[:2], *self._domain_lw())
+        # the mooring centre's offset: midship, or the turret about which the ship turns
+        d = snap.offset_vector
         return float(math.hypot(d[0], d[1])), obs_mod.wrap_angle(
             float(snap.eta[2] - snap.station[2])
         )
 
-    def _domain_lw(self) -> tuple[float, float]:
-        dom = self.sim.scenario.domain
-        return float(dom.length), float(dom.width)
-
     def _observation(self, snap: Any) -> np.ndarray:
         rec = self._record
         psi = float(snap.eta[2])
-        d = obs_mod.min_image(snap.eta[:2] - snap.station[:2], *self._domain_lw())
-        err = obs_mod.world_to_ship(d, psi)
+        err = obs_mod.world_to_ship(snap.offset_vector, psi)
         head = obs_mod.wrap_angle(float(snap.eta[2] - snap.station[2]))
         pos = self.sim.positions
         vel = self.sim.velocities

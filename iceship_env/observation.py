@@ -42,9 +42,9 @@ class ObsField:
 def _fields(n_sectors: int) -> tuple[ObsField, ...]:
     c = OBS_CLIP
     f = [
-        ObsField("pos_err_x", "position error (ship - station), ship-frame x (surge)", "m",
+        ObsField("pos_err_x", "mooring-centre error (ship - station), ship-frame x (surge)", "m",
                  "watch_circle"),
-        ObsField("pos_err_y", "position error (ship - station), ship-frame y (sway)", "m",
+        ObsField("pos_err_y", "mooring-centre error (ship - station), ship-frame y (sway)", "m",
                  "watch_circle"),
         ObsField("heading_err", "heading error psi - psi_station, wrapped to [-pi, pi]", "rad",
                  "pi", -1.0, 1.0),

@@ -32,6 +32,8 @@ class ShipSnapshot:
         station: (3,) station pose [m, m, rad].
         anchors: (n_lines, 2) anchors, world [m].
         fairleads: (n_lines, 2) fairleads, world [m].
+        offset_vector: (2,) displacement of the mooring centre (midship; the turret for a
+            turret mooring) from its station, world, periodic minimum image [m].
     """
 
     eta: np.ndarray
@@ -42,6 +44,7 @@ class ShipSnapshot:
     station: np.ndarray
     anchors: np.ndarray
     fairleads: np.ndarray
+    offset_vector: np.ndarray
 
 
 def has_vessel_support() -> bool:
@@ -96,7 +99,7 @@ class ShipIO:
             z = np.zeros(3)
             return ShipSnapshot(
                 e, z.copy(), z.copy(), self._command.copy(), np.zeros(0), e.copy(),
-                np.zeros((0, 2)), np.zeros((0, 2)),
+                np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(2),
             )  # fmt: skip
         d: dict[str, Any] = self.sim.vessel_state()
 
@@ -119,4 +122,5 @@ class ShipIO:
             arr("station", (3,)),
             anchors[:, :2] if anchors.ndim == 2 else anchors.reshape(-1, 2),
             fair[:, :2] if fair.ndim == 2 else fair.reshape(-1, 2),
+            arr("offset_vector", (2,)),
         )

@@ -583,9 +583,10 @@ class Simulation:
         Keys: eta (3,) [m, m, rad]; nu (3,) body [m/s, m/s, rad/s]; thrust (3,) realised,
         body [N, N, N m]; command (3,) in [-1, 1]; tension (n_lines,) [N]; peak_tension
         (n_lines,) [N]; broken (n_lines,) bool, peak tension above the breaking load;
-        station (3,); offset: horizontal distance of the mooring centre (midship; the
-        turret for "turret") from its station position [m], to compare with
-        :attr:`watch_circle`; anchors_world
+        station (3,); offset_vector (2,): horizontal displacement of the mooring centre
+        (midship; the turret for "turret") from its station position, periodic minimum
+        image [m]; offset: its length [m], to compare with :attr:`watch_circle`;
+        anchors_world
         (n_lines, 2) [m]; fairleads_world (n_lines, 2) [m].
 
         Raises:
@@ -599,6 +600,7 @@ class Simulation:
             [eta[0] + c * f[:, 0] - s * f[:, 1], eta[1] + s * f[:, 0] + c * f[:, 1]]
         )
         brk = self.scenario.vessel.mooring.breaking_load
+        off = self._mooring_offset_vector()
         return {
             "eta": eta.copy(),
             "nu": ves.nu.copy(),
@@ -608,24 +610,32 @@ class Simulation:
             "peak_tension": ves.peak_tension.copy(),
             "broken": ves.peak_tension > brk,
             "station": ves.station.copy(),
-            "offset": self._mooring_offset(),
+            "offset_vector": off,
+            "offset": float(math.hypot(off[0], off[1])),
             "anchors_world": ves.anchors.copy(),
             "fairleads_world": fw,
         }
 
-    def _mooring_offset(self) -> float:
-        """Horizontal distance of the mooring centre from its station position [m].
+    def _mooring_offset_vector(self) -> np.ndarray:
+        """Horizontal displacement (2,) of the mooring centre from its station [m], world.
 
         The centre is the reference point (midship) for "spread" and "rigid", the turret
-        for "turret" (about which the ship weathervanes freely).
+        for "turret" (about which the ship weathervanes freely); periodic minimum image.
         """
         ves = self._vessel
         mo = self.scenario.vessel.mooring
         xt = float(ves.fairleads[0, 0]) if mo.kind == "turret" else 0.0
         e, st = ves.eta, ves.station
-        dx = e[0] + xt * math.cos(e[2]) - (st[0] + xt * math.cos(st[2]))
-        dy = e[1] + xt * math.sin(e[2]) - (st[1] + xt * math.sin(st[2]))
-        return float(math.hypot(dx, dy))
+        d = np.array(
+            [
+                e[0] + xt * math.cos(e[2]) - (st[0] + xt * math.cos(st[2])),
+                e[1] + xt * math.sin(e[2]) - (st[1] + xt * math.sin(st[2])),
+            ]
+        )
+        dom = self.scenario.domain
+        d[0] -= dom.length * np.round(d[0] / dom.length)
+        d[1] -= dom.width * np.round(d[1] / dom.width)
+        return d
 
     @property
     def watch_circle(self) -> float:

@@ -205,6 +205,34 @@ def test_rigid_mooring_never_moves(small_kwargs):
     assert np.all(obs[:6] == 0.0)
 
 
+@pytest.mark.parametrize("kind", ["turret", "spread"])
+def test_offset_is_measured_at_the_mooring_centre(small_kwargs, kind):
+    # weathervane the ship 0.5 rad about its turret: the turret stays, midship swings
+    env = PackIceShipEnv(mooring=kind, **small_kwargs)
+    env.reset(seed=0)
+    ves = env.sim._vessel
+    st = ves.station.copy()
+    xt = 22.0  # the default turret, 0.4 L ahead of midship
+    if kind == "turret":
+        assert ves.fairleads[:, 0] == pytest.approx(xt)
+    a = 0.5
+    ves.eta[:] = [
+        st[0] + xt * (np.cos(st[2]) - np.cos(st[2] + a)),
+        st[1] + xt * (np.sin(st[2]) - np.sin(st[2] + a)),
+        st[2] + a,
+    ]
+    offset, head = env._errors(env.ship.snapshot())
+    obs = env._observation(env.ship.snapshot())
+    assert head == pytest.approx(a)
+    midship = 2.0 * xt * np.sin(a / 2)
+    if kind == "turret":
+        assert offset == pytest.approx(0.0, abs=1e-9)
+        assert np.abs(obs[:2]).max() < 1e-6
+    else:
+        assert offset == pytest.approx(midship, rel=1e-12)
+        assert np.hypot(*obs[:2]) * env.watch_circle == pytest.approx(midship, rel=1e-5)
+
+
 def test_random_episodes_no_exception_or_nan(small_kwargs):
     kw = dict(small_kwargs, domain=(80.0, 50.0), concentration_range=(0.2, 0.5))
     env = gym.make("PackIceShip-v0", max_episode_steps=3, **kw)
