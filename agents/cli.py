@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import math
 import os
 import sys
 import time
@@ -21,12 +22,31 @@ SWEEP_DEFAULTS = {
     "floe_diameter": [5.0, 6.0, 7.0, 8.0],
     "normal_stiffness": [293.5e3, 587e3, 1174e3],
 }
+# the paper's reference case (section 3), where its F_max / F'_max (x) are given in numbers
+PAPER_REFERENCE_CASE = {
+    "thickness": 0.6,
+    "speed": 0.4,
+    "concentration": 0.7,
+    "floe_diameter": 5.0,
+    "normal_stiffness": 587e3,
+}
+
+
+def _with_bow_angle(sc, bow_angle_deg: float | None):
+    """The scenario with its hull's bow inclined ``bow_angle_deg`` [deg] (None: unchanged)."""
+    if bow_angle_deg is None:
+        return sc
+    import dataclasses
+
+    if not 0.0 < bow_angle_deg < 90.0:
+        raise ValueError(f"--bow-angle-deg must be in (0, 90), got {bow_angle_deg}")
+    return sc.replace(hull=dataclasses.replace(sc.hull, bow_angle=math.radians(bow_angle_deg)))
 
 
 def _scenario(args: argparse.Namespace):
     import sim
 
-    return sim.Scenario.paper_reference(
+    sc = sim.Scenario.paper_reference(
         thickness=args.thickness,
         speed=args.speed,
         concentration=args.concentration,
@@ -34,6 +54,7 @@ def _scenario(args: argparse.Namespace):
         dt=args.dt,
         variant=getattr(args, "variant", "text"),
     )
+    return _with_bow_angle(sc, args.bow_angle_deg)
 
 
 def history_digest(hist) -> str:
@@ -70,6 +91,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from sim import report
 
     sc = _scenario(args)
+    if args.write_golden and sc != sim.Scenario.paper_reference(dt=sc.solver.dt):
+        raise ValueError("--write-golden records the reference case only: drop the overrides")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t_wall = time.perf_counter()
@@ -120,6 +143,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
         "floe_diameter_m": sc.ice.floe_diameter,
         "domain_m": [sc.domain.length, sc.domain.width],
         "variant": sc.variant,
+        "bow_angle_deg": math.degrees(sc.hull.bow_angle),
     }
     summ["sha256_full_rate"] = history_digest(hist)
     report.write_summary_json(out / "summary.json", summ)
@@ -153,23 +177,24 @@ def _print_summary(summ: dict) -> None:
 
 def _sweep_case(job: tuple) -> dict:
     """One sweep case in a worker process."""
-    param, value, seed, duration, dt = job
+    param, value, seed, duration, dt, bow_angle_deg = job
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     import dataclasses
 
     import sim
-    from sim.loads import peak_statistics
+    from sim.loads import peak_statistics, submerged_floes
 
     kw = {}
     if param in ("thickness", "speed", "concentration", "floe_diameter"):
         kw[param] = value
-    sc = sim.Scenario.paper_reference(dt=dt, **kw)
+    sc = _with_bow_angle(sim.Scenario.paper_reference(dt=dt, **kw), bow_angle_deg)
     if param == "normal_stiffness":
         sc = sc.replace(contact=dataclasses.replace(sc.contact, normal_stiffness=value))
     t0 = time.perf_counter()
     s = sim.Simulation(sc, seed=seed)
     h = s.run(duration)
     st = peak_statistics(h.t, h.force)
+    sub = submerged_floes(s.positions, s.normals, sc.ice.core_radius, sc.ice.dilation_radius)
     return {
         "param": param,
         "value": value,
@@ -185,6 +210,8 @@ def _sweep_case(job: tuple) -> dict:
         "F_max_z_kN": st.F_max[2] / 1e3,
         "F_window_peak_mean_z_kN": st.F_window_peak_mean[2] / 1e3,
         "max_overlap_m": s.max_overlap,
+        "n_submerged_end": int(sub.sum()),
+        "bow_angle_deg": math.degrees(sc.hull.bow_angle),
     }
 
 
@@ -194,7 +221,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     values = args.values or SWEEP_DEFAULTS[args.param]
     jobs = [
-        (args.param, float(v), s, args.duration, args.dt)
+        (args.param, float(v), s, args.duration, args.dt, args.bow_angle_deg)
         for v in values
         for s in range(args.seed, args.seed + args.seeds)
     ]
@@ -202,22 +229,54 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     from tqdm.auto import tqdm
 
+    csv_path = out / "sweep.csv"
+    # read (and check) the earlier table before spending time on the new cases
+    earlier = _read_sweep(csv_path, args.param) if args.append and csv_path.exists() else []
     results = []
     with ProcessPoolExecutor(max_workers=args.jobs) as ex:
         for r in tqdm(ex.map(_sweep_case, jobs), total=len(jobs), desc="sweep", disable=args.quiet):
             results.append(r)
-    keys = list(results[0])
-    lines = [",".join(keys)] + [",".join(str(r[k]) for k in keys) for r in results]
-    (out / "sweep.csv").write_text("\n".join(lines) + "\n")
+    if earlier:
+        results = _merge_sweep(earlier, results)
+    keys = list(dict.fromkeys(k for r in results for k in r))  # columns of old and new rows
+    lines = [",".join(keys)] + [",".join(str(r.get(k, "")) for k in keys) for r in results]
+    csv_path.write_text("\n".join(lines) + "\n")
     _plot_sweep(out / f"sweep_{args.param}.png", args.param, results)
     if not args.quiet:
         print(f"{args.param:>16} {'F_max_x mean±sd':>18} {'Fp_max_x mean±sd':>18}")
-        for v in values:
+        for v in sorted({r["value"] for r in results}):
             rs = [r for r in results if r["value"] == float(v)]
             a = np.array([r["F_max_x_kN"] for r in rs])
             b = np.array([r["F_window_peak_mean_x_kN"] for r in rs])
-            print(f"{v:16.4g} {a.mean():9.1f} ± {a.std():5.1f} {b.mean():10.1f} ± {b.std():5.1f}")
+            sa, sb = _sample_sd(list(a)), _sample_sd(list(b))
+            print(f"{v:16.4g} {a.mean():9.1f} ± {sa:5.1f} {b.mean():10.1f} ± {sb:5.1f}")
     return 0
+
+
+def _read_sweep(path: Path, param: str) -> list[dict]:
+    """Rows of an earlier ``sweep.csv`` of the same parameter (numbers as float)."""
+    import csv
+
+    rows = []
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            if row["param"] != param:
+                raise ValueError(f"--append: {path} holds a {row['param']!r} sweep, not {param!r}")
+            # a column added later is blank in older rows: leave it out of those
+            rows.append({k: (v if k == "param" else float(v)) for k, v in row.items() if v != ""})
+    return rows
+
+
+def _merge_sweep(old: list[dict], new: list[dict]) -> list[dict]:
+    """Earlier rows plus new ones; a new (value, seed) replaces the old; sorted."""
+    merged = {(r["value"], int(r["seed"])): r for r in old}
+    merged.update({(r["value"], int(r["seed"])): r for r in new})
+    return [merged[k] for k in sorted(merged)]
+
+
+def _sample_sd(x: list[float]) -> float:
+    """Sample standard deviation (ddof = 1); 0 for a single value."""
+    return float(np.std(x, ddof=1)) if len(x) > 1 else 0.0
 
 
 def _plot_sweep(path: Path, param: str, results: list[dict]) -> None:
@@ -230,8 +289,11 @@ def _plot_sweep(path: Path, param: str, results: list[dict]) -> None:
     fig, ax = plt.subplots(figsize=(6, 4))
     for key, label in (("F_max_x_kN", "F_max"), ("F_window_peak_mean_x_kN", "F'_max")):
         m = [np.mean([r[key] for r in results if r["value"] == v]) for v in vals]
-        sd = [np.std([r[key] for r in results if r["value"] == v]) for v in vals]
+        sd = [_sample_sd([r[key] for r in results if r["value"] == v]) for v in vals]
         ax.errorbar(vals, m, yerr=sd, marker="o", capsize=3, label=label)
+    ref = PAPER_REFERENCE_CASE.get(param)
+    if ref is not None:  # the paper gives numbers only for its reference case (section 3)
+        ax.plot([ref, ref], [155.1, 87.2], "k*", ms=10, label="paper, reference case")
     ax.set_xlabel(param)
     ax.set_ylabel("x ice force [kN]")
     ax.grid(alpha=0.3)
@@ -325,6 +387,12 @@ def _add_case_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--concentration", type=float, default=0.7, help="ice concentration")
     p.add_argument("--floe-diameter", type=float, default=5.0, help="floe diameter D [m]")
     p.add_argument("--dt", type=float, default=0.005, help="DEM time step [s]")
+    p.add_argument(
+        "--bow-angle-deg",
+        type=float,
+        default=None,
+        help="bow inclination from the horizontal [deg] (default: the paper's 52)",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -357,7 +425,18 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--seed", type=int, default=0, help="first seed")
     s.add_argument("--jobs", type=int, default=max(1, (os.cpu_count() or 1)))
     s.add_argument("--dt", type=float, default=0.005)
+    s.add_argument(
+        "--bow-angle-deg",
+        type=float,
+        default=None,
+        help="bow inclination from the horizontal [deg] (default: the paper's 52)",
+    )
     s.add_argument("--out", default="runs/sweep")
+    s.add_argument(
+        "--append",
+        action="store_true",
+        help="merge into OUT/sweep.csv of an earlier run (more seeds or values) and replot all",
+    )
     s.add_argument("--quiet", action="store_true")
     s.set_defaults(func=cmd_sweep)
     h = sub.add_parser("hull", help="hull design report and picture")

@@ -89,3 +89,27 @@ def momentum_balance(
     lhs = np.asarray(hull_force).mean(axis=0)
     rhs = np.asarray(drag).mean(axis=0) - (np.asarray(p_end) - np.asarray(p_start)) / duration
     return lhs, rhs
+
+
+def submerged_floes(
+    positions: np.ndarray, normals: np.ndarray, core_radius: float, dilation_radius: float
+) -> np.ndarray:
+    """Which floes lie wholly under the water (pushed under the bow or under other floes).
+
+    A dilated disk's highest point is z_c + r + R sin(alpha), alpha the tilt of its core
+    normal from the vertical (sin(alpha) = sqrt(1 - n_z^2)); the floe is submerged when that
+    point is below the surface z = 0.
+
+    Args:
+        positions: (n, 3) floe centres [m], world (z up, water surface z = 0).
+        normals: (n, 3) unit core normals, world.
+        core_radius: R [m].
+        dilation_radius: r [m].
+
+    Returns:
+        (n,) bool.
+    """
+    pos = np.asarray(positions, dtype=np.float64)
+    nz = np.clip(np.asarray(normals, dtype=np.float64)[:, 2], -1.0, 1.0)
+    top = pos[:, 2] + dilation_radius + core_radius * np.sqrt(1.0 - nz * nz)
+    return top < 0.0

@@ -77,6 +77,16 @@ def test_sweep_and_hull_commands(tmp_path):
     lines = (out / "sweep.csv").read_text().splitlines()
     assert lines[0].startswith("param,value,seed") and len(lines) == 3
     assert (out / "sweep_speed.png").exists()
+    # --append: a second seed of one value and a new value merge into the same table
+    rc = main(["sweep", "--param", "speed", "--values", "0.3", "0.7", "--seed", "1", "--duration",
+               "1", "--jobs", "1", "--out", str(out), "--quiet", "--append"])  # fmt: skip
+    assert rc == 0
+    rows = [ln.split(",") for ln in (out / "sweep.csv").read_text().splitlines()[1:]]
+    got = [(float(r[1]), int(float(r[2]))) for r in rows]
+    assert got == [(0.3, 0), (0.3, 1), (0.5, 0), (0.7, 1)]
+    rc = main(["sweep", "--param", "thickness", "--values", "0.6", "--duration", "1", "--jobs",
+               "1", "--out", str(out), "--quiet", "--append"])  # fmt: skip
+    assert rc == 2  # the table holds a speed sweep: refused before any case runs
     rc = main(["hull", "--out", str(tmp_path / "hull")])
     assert rc == 0
     rep = json.loads((tmp_path / "hull" / "hull.json").read_text())

@@ -106,13 +106,16 @@ def test_paper_trend_speed(paper_runs):
 @full
 @pytest.mark.xfail(
     strict=True,
-    reason="known difference from the paper: our loads are set by the drag on the ice jammed "
+    reason="known difference from the paper: our loads are set by the drag on the ice held "
     "at the bow (area-driven, nearly independent of H), so they do not grow with thickness "
-    "(F'_max,x over seeds 0-1: H = 0.4 m 152 kN, H = 1.0 m 124 kN); see README",
+    "(F'_max,x, README, seeds 0-2: H = 0.4 m 146 kN, H = 1.0 m 126 kN, ratio 0.87)",
 )
 def test_paper_trend_thickness(paper_runs):
+    # the paper: strong, roughly exponential growth from H = 0.4 to 1.0 m; "strong" = 1.5x
+    # (the speed test asks 2x over its range), far beyond the seed-to-seed spread
     ends = paper_runs[1]
-    assert _end_mean(ends, ("thickness", 1.0)) > _end_mean(ends, ("thickness", 0.4))
+    for k in (0, 1):  # F_max and F'_max, x
+        assert _end_mean(ends, ("thickness", 1.0), k) > 1.5 * _end_mean(ends, ("thickness", 0.4), k)
 
 
 def test_paper_reference_variants():
