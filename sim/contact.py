@@ -25,13 +25,79 @@ import numpy as np
 from numba import njit
 
 from .broadphase import min_image
-from .geometry import contact_geometry_into, core_distance_lower_bound
+from .geometry import (
+    contact_geometry_into,
+    contact_geometry_scalar,
+    core_distance_lower_bound,
+    core_distance_lower_bound_scalar,
+)
 
 STATUS_OK = 0
 STATUS_OVERFLOW = 1
 STATUS_NONFINITE = 2
 STATUS_INTERPENETRATION = 3
 STATUS_ENERGY = 4
+
+
+@njit(cache=True)
+def contact_force_scalar(
+    delta: float,
+    nx: float,
+    ny: float,
+    nz: float,
+    vx: float,
+    vy: float,
+    vz: float,
+    ox: float,
+    oy: float,
+    oz: float,
+    kn: float,
+    kt: float,
+    mu: float,
+    c_n: float,
+    dt: float,
+) -> tuple[float, float, float, float, float, float]:
+    """Scalar core of :func:`contact_force_into` (one scalar per vector component).
+
+    Hot loops call this form: scalars in and out, no array views per contact.
+
+    Args:
+        delta: overlap [m] (> 0).
+        nx, ny, nz: unit normal from body 2 to body 1.
+        vx, vy, vz: velocity of body 1 minus body 2 at the contact point [m/s].
+        ox, oy, oz: tangential force of the previous step [N] (zeros for a new contact).
+        kn, kt, mu, c_n, dt: stiffnesses [N/m], friction, damping [N s/m], time step [s].
+
+    Returns:
+        (force on body 1 (3 scalars) [N], new tangential force (3 scalars) [N]).
+    """
+    vn = vx * nx + vy * ny + vz * nz
+    fn = kn * delta - c_n * vn
+    if fn < 0.0:
+        fn = 0.0
+    # rotate the stored spring into the current tangent plane, keeping its length
+    fo = ox * nx + oy * ny + oz * nz
+    tx = ox - fo * nx
+    ty = oy - fo * ny
+    tz = oz - fo * nz
+    old2 = ox**2 + oy**2 + oz**2
+    new2 = tx * tx + ty * ty + tz * tz
+    if new2 > 0.0:
+        s = np.sqrt(old2 / new2)
+        tx *= s
+        ty *= s
+        tz *= s
+    ftx = tx - kt * dt * (vx - vn * nx)
+    fty = ty - kt * dt * (vy - vn * ny)
+    ftz = tz - kt * dt * (vz - vn * nz)
+    cap = mu * fn
+    mag = np.sqrt(ftx**2 + fty**2 + ftz**2)
+    if mag > cap:
+        s = cap / mag if mag > 0.0 else 0.0
+        ftx *= s
+        fty *= s
+        ftz *= s
+    return fn * nx + ftx, fn * ny + fty, fn * nz + ftz, ftx, fty, ftz
 
 
 @njit(cache=True)
@@ -64,35 +130,10 @@ def contact_force_into(
         f: (3,) output, force on body 1 [N].
         ft: (3,) output, new tangential force [N].
     """
-    vn = v_rel[0] * normal[0] + v_rel[1] * normal[1] + v_rel[2] * normal[2]
-    fn = kn * delta - c_n * vn
-    if fn < 0.0:
-        fn = 0.0
-    # rotate the stored spring into the current tangent plane, keeping its length
-    fo = ft_old[0] * normal[0] + ft_old[1] * normal[1] + ft_old[2] * normal[2]
-    tx = ft_old[0] - fo * normal[0]
-    ty = ft_old[1] - fo * normal[1]
-    tz = ft_old[2] - fo * normal[2]
-    old2 = ft_old[0] ** 2 + ft_old[1] ** 2 + ft_old[2] ** 2
-    new2 = tx * tx + ty * ty + tz * tz
-    if new2 > 0.0:
-        s = np.sqrt(old2 / new2)
-        tx *= s
-        ty *= s
-        tz *= s
-    ft[0] = tx - kt * dt * (v_rel[0] - vn * normal[0])
-    ft[1] = ty - kt * dt * (v_rel[1] - vn * normal[1])
-    ft[2] = tz - kt * dt * (v_rel[2] - vn * normal[2])
-    cap = mu * fn
-    mag = np.sqrt(ft[0] ** 2 + ft[1] ** 2 + ft[2] ** 2)
-    if mag > cap:
-        s = cap / mag if mag > 0.0 else 0.0
-        ft[0] *= s
-        ft[1] *= s
-        ft[2] *= s
-    f[0] = fn * normal[0] + ft[0]
-    f[1] = fn * normal[1] + ft[1]
-    f[2] = fn * normal[2] + ft[2]
+    f[0], f[1], f[2], ft[0], ft[1], ft[2] = contact_force_scalar(
+        delta, normal[0], normal[1], normal[2], v_rel[0], v_rel[1], v_rel[2],
+        ft_old[0], ft_old[1], ft_old[2], kn, kt, mu, c_n, dt,
+    )  # fmt: skip
 
 
 @njit(cache=True)
@@ -116,32 +157,45 @@ def contact_force(
 
 @njit(cache=True)
 def _relative_velocity(
-    out: np.ndarray,
     v1: np.ndarray,
     w1: np.ndarray,
-    arm1: np.ndarray,
+    i1: int,
+    a1x: float,
+    a1y: float,
+    a1z: float,
     v2: np.ndarray,
     w2: np.ndarray,
-    arm2: np.ndarray,
-) -> None:
-    """Relative velocity at a contact: out = (v1 + w1 x arm1) - (v2 + w2 x arm2)."""
-    out[0] = (v1[0] + w1[1] * arm1[2] - w1[2] * arm1[1]) - (
-        v2[0] + w2[1] * arm2[2] - w2[2] * arm2[1]
+    i2: int,
+    a2x: float,
+    a2y: float,
+    a2z: float,
+) -> tuple[float, float, float]:
+    """Relative velocity at a contact, (v1 + w1 x arm1) - (v2 + w2 x arm2) [m/s].
+
+    Body k's velocity and angular velocity are rows ``ik`` of ``vk`` and ``wk`` (indexed in
+    place: no row views); the arms are given as scalars [m].
+    """
+    rx = (v1[i1, 0] + w1[i1, 1] * a1z - w1[i1, 2] * a1y) - (
+        v2[i2, 0] + w2[i2, 1] * a2z - w2[i2, 2] * a2y
     )
-    out[1] = (v1[1] + w1[2] * arm1[0] - w1[0] * arm1[2]) - (
-        v2[1] + w2[2] * arm2[0] - w2[0] * arm2[2]
+    ry = (v1[i1, 1] + w1[i1, 2] * a1x - w1[i1, 0] * a1z) - (
+        v2[i2, 1] + w2[i2, 2] * a2x - w2[i2, 0] * a2z
     )
-    out[2] = (v1[2] + w1[0] * arm1[1] - w1[1] * arm1[0]) - (
-        v2[2] + w2[0] * arm2[1] - w2[1] * arm2[0]
+    rz = (v1[i1, 2] + w1[i1, 0] * a1y - w1[i1, 1] * a1x) - (
+        v2[i2, 2] + w2[i2, 0] * a2y - w2[i2, 1] * a2x
     )
+    return rx, ry, rz
 
 
 @njit(cache=True)
-def _add_cross(out: np.ndarray, k: int, arm: np.ndarray, f: np.ndarray, sign: float) -> None:
-    """out[k] += sign * arm x f."""
-    out[k, 0] += sign * (arm[1] * f[2] - arm[2] * f[1])
-    out[k, 1] += sign * (arm[2] * f[0] - arm[0] * f[2])
-    out[k, 2] += sign * (arm[0] * f[1] - arm[1] * f[0])
+def _add_cross(
+    out: np.ndarray, k: int, ax: float, ay: float, az: float, fx: float, fy: float, fz: float,
+    sign: float,
+) -> None:  # fmt: skip
+    """out[k] += sign * arm x f (arm and f as scalars)."""
+    out[k, 0] += sign * (ay * fz - az * fy)
+    out[k, 1] += sign * (az * fx - ax * fz)
+    out[k, 2] += sign * (ax * fy - ay * fx)
 
 
 @njit(cache=True)
@@ -193,28 +247,30 @@ def floe_floe_contacts(
     """
     n_new = 0
     p = 0
-    c2 = np.empty(3)
-    arm1 = np.empty(3)
-    arm2 = np.empty(3)
-    zero = np.zeros(3)
-    vrel = np.empty(3)
-    f = np.empty(3)
-    nrm = np.empty(3)
-    pt = np.empty(3)
+    # scalars throughout: a row view (pos[i], ...) costs a reference-count round trip
     for k in range(n_pairs):
         i = pair_i[k]
         j = pair_j[k]
-        c1 = pos[i]
-        c2[0] = c1[0] + min_image(pos[j, 0] - c1[0], length)
-        c2[1] = c1[1] + min_image(pos[j, 1] - c1[1], width)
-        c2[2] = pos[j, 2]
+        c1x = pos[i, 0]
+        c1y = pos[i, 1]
+        c1z = pos[i, 2]
+        c2x = c1x + min_image(pos[j, 0] - c1x, length)
+        c2y = c1y + min_image(pos[j, 1] - c1y, width)
+        c2z = pos[j, 2]
+        n1x = normals[i, 0]
+        n1y = normals[i, 1]
+        n1z = normals[i, 2]
+        n2x = normals[j, 0]
+        n2y = normals[j, 1]
+        n2z = normals[j, 2]
         rsum = dil_radius[i] + dil_radius[j]
-        if core_distance_lower_bound(c1, normals[i], core_radius[i], c2, normals[j],
-                                     core_radius[j]) >= rsum:  # fmt: skip
+        if core_distance_lower_bound_scalar(c1x, c1y, c1z, n1x, n1y, n1z, core_radius[i],
+                                            c2x, c2y, c2z, n2x, n2y, n2z,
+                                            core_radius[j]) >= rsum:  # fmt: skip
             continue
-        delta, kind = contact_geometry_into(
-            c1, normals[i], core_radius[i], dil_radius[i], c2, normals[j], core_radius[j],
-            dil_radius[j], nrm, pt,
+        delta, nx, ny, nz, px, py, pz, kind, _ = contact_geometry_scalar(
+            c1x, c1y, c1z, n1x, n1y, n1z, core_radius[i], dil_radius[i],
+            c2x, c2y, c2z, n2x, n2y, n2z, core_radius[j], dil_radius[j],
         )  # fmt: skip
         if kind == 2 or delta >= rsum:
             return n_new, STATUS_INTERPENETRATION, i
@@ -227,21 +283,34 @@ def floe_floe_contacts(
             stats[0] = delta
         if delta / rsum > stats[1]:
             stats[1] = delta / rsum
-        ft_old = zero
+        ox = oy = oz = 0.0
         if p < n_prev and prev_i[p] == i and prev_j[p] == j:
-            ft_old = prev_ft[p]
-        for a in range(3):
-            arm1[a] = pt[a] - c1[a]
-            arm2[a] = pt[a] - c2[a]
-        _relative_velocity(vrel, vel[i], omega[i], arm1, vel[j], omega[j], arm2)
+            ox = prev_ft[p, 0]
+            oy = prev_ft[p, 1]
+            oz = prev_ft[p, 2]
+        a1x = px - c1x
+        a1y = py - c1y
+        a1z = pz - c1z
+        a2x = px - c2x
+        a2y = py - c2y
+        a2z = pz - c2z
+        vx, vy, vz = _relative_velocity(vel, omega, i, a1x, a1y, a1z, vel, omega, j, a2x, a2y, a2z)
         m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
         c_n = 2.0 * zeta * np.sqrt(m_eff * kn)
-        contact_force_into(delta, nrm, vrel, ft_old, kn, kt, mu, c_n, dt, f, new_ft[n_new])
-        for a in range(3):
-            force[i, a] += f[a]
-            force[j, a] -= f[a]
-        _add_cross(torque, i, arm1, f, 1.0)
-        _add_cross(torque, j, arm2, f, -1.0)
+        fx, fy, fz, tx, ty, tz = contact_force_scalar(
+            delta, nx, ny, nz, vx, vy, vz, ox, oy, oz, kn, kt, mu, c_n, dt
+        )
+        new_ft[n_new, 0] = tx
+        new_ft[n_new, 1] = ty
+        new_ft[n_new, 2] = tz
+        force[i, 0] += fx
+        force[i, 1] += fy
+        force[i, 2] += fz
+        force[j, 0] -= fx
+        force[j, 1] -= fy
+        force[j, 2] -= fz
+        _add_cross(torque, i, a1x, a1y, a1z, fx, fy, fz, 1.0)
+        _add_cross(torque, j, a2x, a2y, a2z, fx, fy, fz, -1.0)
         new_i[n_new] = i
         new_j[n_new] = j
         n_new += 1
@@ -258,6 +327,7 @@ def floe_hull_contacts(
     dil_radius: np.ndarray,
     outer_radius: np.ndarray,
     mass: np.ndarray,
+    r_floe_max: float,
     length: float,
     width: float,
     ncx: int,
@@ -282,6 +352,8 @@ def floe_hull_contacts(
     work_p: np.ndarray,
     work_d: np.ndarray,
     touched: np.ndarray,
+    hull_prev: np.ndarray,
+    n_hull_prev: np.ndarray,
     force: np.ndarray,
     torque: np.ndarray,
     hull_load: np.ndarray,
@@ -292,6 +364,8 @@ def floe_hull_contacts(
     Args:
         pos, normals, vel, omega: (n, 3) floe state (see :func:`floe_floe_contacts`).
         core_radius, dil_radius, outer_radius, mass: (n,) floe properties.
+        r_floe_max: the largest of ``outer_radius`` [m] (the search reach; passed in so
+            that the step costs no O(n) pass for it).
         length, width: periodic domain [m].
         ncx, ncy, cell_start, cell_floes: the broad-phase grid.
         hull_c, hull_n: (m, 3) world centres [m] and normals of the hull disks.
@@ -304,6 +378,10 @@ def floe_hull_contacts(
             and left zero.
         work_n, work_p: (n, 3) scratch (weighted normal and point sums), zero on entry.
         touched: (n,) int64 scratch.
+        hull_prev: (n,) int64, the floes touching the hull after the previous call, sorted
+            (``n_hull_prev[0]`` of them; updated). Every floe with a non-zero ``hull_ft``
+            row must be listed: only these can lose a history, so no O(n) reset is needed.
+        n_hull_prev: (1,) int64, the length of ``hull_prev`` (updated).
         force, torque: (n, 3) floe accumulators [N], [N m].
         hull_load: (6,) output: ice force on the hull (3,) [N] and moment (3,) [N m] about
             ``hull_ref``, world frame.
@@ -312,13 +390,8 @@ def floe_hull_contacts(
     Returns:
         (number of floes touching the hull, status, offending floe index or -1).
     """
-    n = pos.shape[0]
     csx = length / ncx
     csy = width / ncy
-    r_floe_max = 0.0
-    for i in range(n):
-        if outer_radius[i] > r_floe_max:
-            r_floe_max = outer_radius[i]
     n_touch = 0
     cf = np.empty(3)
     nrm_k = np.empty(3)
@@ -378,8 +451,9 @@ def floe_hull_contacts(
     arm_f = np.empty(3)
     arm_h = np.empty(3)
     nrm = np.empty(3)
-    vrel = np.empty(3)
     f = np.empty(3)
+    hv = hull_vel.reshape((1, 3))
+    hw = hull_omega.reshape((1, 3))
     for q in range(n_touch):
         i = tl[q]
         w = work_w[i]
@@ -394,30 +468,39 @@ def floe_hull_contacts(
         delta = work_d[i]
         if delta > stats[2]:
             stats[2] = delta
-        _relative_velocity(vrel, vel[i], omega[i], arm_f, hull_vel, hull_omega, arm_h)
+        vx, vy, vz = _relative_velocity(
+            vel, omega, i, arm_f[0], arm_f[1], arm_f[2], hv, hw, 0, arm_h[0], arm_h[1], arm_h[2]
+        )
         c_n = 2.0 * zeta * np.sqrt(mass[i] * kn)
-        contact_force_into(delta, nrm, vrel, hull_ft[i], kn, kt, mu, c_n, dt, f, hull_ft[i])
+        f[0], f[1], f[2], hull_ft[i, 0], hull_ft[i, 1], hull_ft[i, 2] = contact_force_scalar(
+            delta, nrm[0], nrm[1], nrm[2], vx, vy, vz, hull_ft[i, 0], hull_ft[i, 1],
+            hull_ft[i, 2], kn, kt, mu, c_n, dt,
+        )  # fmt: skip
         for a in range(3):
             force[i, a] += f[a]
             hull_load[a] -= f[a]
-        _add_cross(torque, i, arm_f, f, 1.0)
+        _add_cross(torque, i, arm_f[0], arm_f[1], arm_f[2], f[0], f[1], f[2], 1.0)
         hull_load[3] -= arm_h[1] * f[2] - arm_h[2] * f[1]
         hull_load[4] -= arm_h[2] * f[0] - arm_h[0] * f[2]
         hull_load[5] -= arm_h[0] * f[1] - arm_h[1] * f[0]
-    # floes that left the hull drop their history; scratch back to zero
+    # floes that left the hull drop their history (only last step's list can hold one);
+    # scratch back to zero
     for q in range(n_touch):
         i = tl[q]
         work_w[i] = -1.0  # mark as touching this step
-    for i in range(n):
+    for q in range(n_hull_prev[0]):
+        i = hull_prev[q]
         if work_w[i] >= 0.0:
             hull_ft[i, 0] = 0.0
             hull_ft[i, 1] = 0.0
             hull_ft[i, 2] = 0.0
     for q in range(n_touch):
         i = tl[q]
+        hull_prev[q] = i
         work_w[i] = 0.0
         work_d[i] = 0.0
         for a in range(3):
             work_n[i, a] = 0.0
             work_p[i, a] = 0.0
+    n_hull_prev[0] = n_touch
     return n_touch, STATUS_OK, -1

@@ -391,6 +391,76 @@ def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz,
 
 
 @numba.njit(cache=True)
+def _closest_parallel(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2, cs):
+    """Closed-form core distance of disks in parallel planes (``cs = n1 . n2``).
+
+    Returns ``(d, p1, p2, intersecting, m, ell)``: as :func:`_closest`, plus the mean normal
+    ``m`` (3 scalars) and the lateral centre distance ``ell`` [m], which the contact point
+    of :func:`contact_geometry_scalar` reuses.
+    """
+    dcx = c2x - c1x
+    dcy = c2y - c1y
+    dcz = c2z - c1z
+    # parallel planes: mean normal, vertical offset s, lateral offset v
+    sg = 1.0 if cs >= 0.0 else -1.0
+    mx = n1x + sg * n2x
+    my = n1y + sg * n2y
+    mz = n1z + sg * n2z
+    mn = math.sqrt(mx * mx + my * my + mz * mz)
+    mx /= mn
+    my /= mn
+    mz /= mn
+    s = dcx * mx + dcy * my + dcz * mz
+    vx = dcx - s * mx
+    vy = dcy - s * my
+    vz = dcz - s * mz
+    ell = math.sqrt(vx * vx + vy * vy + vz * vz)
+    if ell > 0.0:
+        vx /= ell
+        vy /= ell
+        vz /= ell
+    if ell <= R1 + R2:
+        # face-face: middle of the overlap of the two radii intervals along v
+        lo = max(-R1, ell - R2)
+        hi = min(R1, ell + R2)
+        t = 0.5 * (lo + hi)
+        if ell == 0.0:
+            t = 0.0
+    else:
+        t = R1
+    p1x = c1x + t * vx
+    p1y = c1y + t * vy
+    p1z = c1z + t * vz
+    e = n1x * (p1x - c1x) + n1y * (p1y - c1y) + n1z * (p1z - c1z)
+    p1x -= e * n1x
+    p1y -= e * n1y
+    p1z -= e * n1z
+    if ell <= R1 + R2:
+        e = n2x * (p1x - c2x) + n2y * (p1y - c2y) + n2z * (p1z - c2z)
+        p2x = p1x - e * n2x
+        p2y = p1y - e * n2y
+        p2z = p1z - e * n2z
+    else:
+        p2x = c2x - R2 * vx
+        p2y = c2y - R2 * vy
+        p2z = c2z - R2 * vz
+        e = n2x * (p2x - c2x) + n2y * (p2y - c2y) + n2z * (p2z - c2z)
+        p2x -= e * n2x
+        p2y -= e * n2y
+        p2z -= e * n2z
+    if s == 0.0 and ell <= R1 + R2:
+        px = 0.5 * (p1x + p2x)
+        py = 0.5 * (p1y + p2y)
+        pz = 0.5 * (p1z + p2z)
+        return 0.0, px, py, pz, px, py, pz, True, mx, my, mz, ell
+    ddx = p1x - p2x
+    ddy = p1y - p2y
+    ddz = p1z - p2z
+    d = math.sqrt(ddx * ddx + ddy * ddy + ddz * ddz)
+    return d, p1x, p1y, p1z, p2x, p2y, p2z, False, mx, my, mz, ell
+
+
+@numba.njit(cache=True)
 def _closest(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2):
     """Scalar core of :func:`core_closest_points`: returns ``(d, p1, p2, intersecting)``."""
     dcx = c2x - c1x
@@ -402,63 +472,9 @@ def _closest(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2)
     sn = math.sqrt(crx * crx + cry * cry + crz * crz)
     cs = n1x * n2x + n1y * n2y + n1z * n2z
     if sn <= _PARALLEL_SIN:
-        # parallel planes: mean normal, vertical offset s, lateral offset v
-        sg = 1.0 if cs >= 0.0 else -1.0
-        mx = n1x + sg * n2x
-        my = n1y + sg * n2y
-        mz = n1z + sg * n2z
-        mn = math.sqrt(mx * mx + my * my + mz * mz)
-        mx /= mn
-        my /= mn
-        mz /= mn
-        s = dcx * mx + dcy * my + dcz * mz
-        vx = dcx - s * mx
-        vy = dcy - s * my
-        vz = dcz - s * mz
-        ell = math.sqrt(vx * vx + vy * vy + vz * vz)
-        if ell > 0.0:
-            vx /= ell
-            vy /= ell
-            vz /= ell
-        if ell <= R1 + R2:
-            # face-face: middle of the overlap of the two radii intervals along v
-            lo = max(-R1, ell - R2)
-            hi = min(R1, ell + R2)
-            t = 0.5 * (lo + hi)
-            if ell == 0.0:
-                t = 0.0
-        else:
-            t = R1
-        p1x = c1x + t * vx
-        p1y = c1y + t * vy
-        p1z = c1z + t * vz
-        e = n1x * (p1x - c1x) + n1y * (p1y - c1y) + n1z * (p1z - c1z)
-        p1x -= e * n1x
-        p1y -= e * n1y
-        p1z -= e * n1z
-        if ell <= R1 + R2:
-            e = n2x * (p1x - c2x) + n2y * (p1y - c2y) + n2z * (p1z - c2z)
-            p2x = p1x - e * n2x
-            p2y = p1y - e * n2y
-            p2z = p1z - e * n2z
-        else:
-            p2x = c2x - R2 * vx
-            p2y = c2y - R2 * vy
-            p2z = c2z - R2 * vz
-            e = n2x * (p2x - c2x) + n2y * (p2y - c2y) + n2z * (p2z - c2z)
-            p2x -= e * n2x
-            p2y -= e * n2y
-            p2z -= e * n2z
-        if s == 0.0 and ell <= R1 + R2:
-            px = 0.5 * (p1x + p2x)
-            py = 0.5 * (p1y + p2y)
-            pz = 0.5 * (p1z + p2z)
-            return 0.0, px, py, pz, px, py, pz, True
-        ddx = p1x - p2x
-        ddy = p1y - p2y
-        ddz = p1z - p2z
-        d = math.sqrt(ddx * ddx + ddy * ddy + ddz * ddz)
-        return d, p1x, p1y, p1z, p2x, p2y, p2z, False
+        return _closest_parallel(
+            c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2, cs
+        )[:8]
 
     # intersection test: chords of both disks on the planes' intersection line
     s1 = -(n2x * dcx + n2y * dcy + n2z * dcz)  # height of c1 above plane 2
@@ -763,8 +779,53 @@ def _region_centroid(x1, y1, r1, x2, y2, r2, gx, gy, kappa):
 
 
 @numba.njit(cache=True)
-def _contact(c1x, c1y, c1z, n1x, n1y, n1z, R1, r1, c2x, c2y, c2z, n2x, n2y, n2z, R2, r2):
-    """Scalar core of :func:`contact_geometry`: ``(delta, normal, point, kind, area)``."""
+def contact_geometry_scalar(
+    c1x: float,
+    c1y: float,
+    c1z: float,
+    n1x: float,
+    n1y: float,
+    n1z: float,
+    R1: float,
+    r1: float,
+    c2x: float,
+    c2y: float,
+    c2z: float,
+    n2x: float,
+    n2y: float,
+    n2z: float,
+    R2: float,
+    r2: float,
+) -> tuple[float, float, float, float, float, float, float, int, float]:
+    """Scalar core of :func:`contact_geometry` (arguments as there, one scalar per component).
+
+    Hot loops call this form: it takes and returns scalars only, so no array views (each a
+    reference-count round trip in numba) are made per pair.
+
+    Returns:
+        (delta [m], normal (3 scalars), point (3 scalars) [m], kind, face-region area [m^2]).
+    """
+    crx = n1y * n2z - n1z * n2y
+    cry = n1z * n2x - n1x * n2z
+    crz = n1x * n2y - n1y * n2x
+    if math.sqrt(crx * crx + cry * cry + crz * crz) <= _PARALLEL_SIN:  # as in _closest
+        # Parallel disks side by side (level floes at their rims, the common case): the
+        # closed form gives the rim-type contact directly, reusing its mean normal and
+        # lateral offset (the general path below would compute the same bits again).
+        d, p1x, p1y, p1z, p2x, p2y, p2z, inter, _, _, _, ell = _closest_parallel(
+            c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2,
+            n1x * n2x + n1y * n2y + n1z * n2z,
+        )  # fmt: skip
+        if not inter and ell > R1 + R2 and d > 0.0:
+            delta = r1 + r2 - d
+            rnx = (p1x - p2x) / d
+            rny = (p1y - p2y) / d
+            rnz = (p1z - p2z) / d
+            hr = r2 - 0.5 * delta
+            return (
+                delta, rnx, rny, rnz, p2x + hr * rnx, p2y + hr * rny, p2z + hr * rnz,
+                KIND_RIM, 0.0,
+            )  # fmt: skip
     d, p1x, p1y, p1z, p2x, p2y, p2z, inter = _closest(
         c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2
     )
@@ -915,6 +976,41 @@ def _contact(c1x, c1y, c1z, n1x, n1y, n1z, R1, r1, c2x, c2y, c2z, n2x, n2y, n2z,
 
 
 @numba.njit(cache=True)
+def core_distance_lower_bound_scalar(
+    c1x: float,
+    c1y: float,
+    c1z: float,
+    n1x: float,
+    n1y: float,
+    n1z: float,
+    R1: float,
+    c2x: float,
+    c2y: float,
+    c2z: float,
+    n2x: float,
+    n2y: float,
+    n2z: float,
+    R2: float,
+) -> float:
+    """Scalar form of :func:`core_distance_lower_bound` (one scalar per component) [m]."""
+    dx = c1x - c2x
+    dy = c1y - c2y
+    dz = c1z - c2z
+    a = dx * n2x + dy * n2y + dz * n2z
+    lx = dx - a * n2x
+    ly = dy - a * n2y
+    lz = dz - a * n2z
+    rho = math.sqrt(lx * lx + ly * ly + lz * lz)
+    cx = n1y * n2z - n1z * n2y
+    cy = n1z * n2x - n1x * n2z
+    cz = n1x * n2y - n1y * n2x
+    lean = R1 * math.sqrt(cx * cx + cy * cy + cz * cz)
+    gl = max(0.0, rho - R1 - R2)
+    ga = max(0.0, abs(a) - lean)
+    return math.sqrt(gl * gl + ga * ga)
+
+
+@numba.njit(cache=True)
 def core_distance_lower_bound(
     c1: np.ndarray, n1: np.ndarray, R1: float, c2: np.ndarray, n2: np.ndarray, R2: float
 ) -> float:
@@ -930,21 +1026,9 @@ def core_distance_lower_bound(
         c1, n1, R1: centre (3,) [m], unit normal (3,), radius [m] of core 1.
         c2, n2, R2: the same of core 2.
     """
-    dx = c1[0] - c2[0]
-    dy = c1[1] - c2[1]
-    dz = c1[2] - c2[2]
-    a = dx * n2[0] + dy * n2[1] + dz * n2[2]
-    lx = dx - a * n2[0]
-    ly = dy - a * n2[1]
-    lz = dz - a * n2[2]
-    rho = np.sqrt(lx * lx + ly * ly + lz * lz)
-    cx = n1[1] * n2[2] - n1[2] * n2[1]
-    cy = n1[2] * n2[0] - n1[0] * n2[2]
-    cz = n1[0] * n2[1] - n1[1] * n2[0]
-    lean = R1 * np.sqrt(cx * cx + cy * cy + cz * cz)
-    gl = max(0.0, rho - R1 - R2)
-    ga = max(0.0, abs(a) - lean)
-    return np.sqrt(gl * gl + ga * ga)
+    return core_distance_lower_bound_scalar(
+        c1[0], c1[1], c1[2], n1[0], n1[1], n1[2], R1, c2[0], c2[1], c2[2], n2[0], n2[1], n2[2], R2
+    )
 
 
 @numba.njit(cache=True)
@@ -965,7 +1049,7 @@ def contact_geometry_into(
     Returns:
         (delta [m], kind); ``normal`` and ``point`` are overwritten.
     """
-    delta, nx, ny, nz, px, py, pz, kind, _ = _contact(
+    delta, nx, ny, nz, px, py, pz, kind, _ = contact_geometry_scalar(
         c1[0], c1[1], c1[2], n1[0], n1[1], n1[2], R1, r1,
         c2[0], c2[1], c2[2], n2[0], n2[1], n2[2], R2, r2,
     )  # fmt: skip
@@ -1007,7 +1091,7 @@ def contact_geometry(
         (3,) [m], and the kind: 0 rim-type, 1 face-type, 2 cores intersecting (see the module
         docstring for each).
     """
-    delta, nx, ny, nz, px, py, pz, kind, _ = _contact(
+    delta, nx, ny, nz, px, py, pz, kind, _ = contact_geometry_scalar(
         c1[0], c1[1], c1[2], n1[0], n1[1], n1[2], R1, r1,
         c2[0], c2[1], c2[2], n2[0], n2[1], n2[2], R2, r2,
     )  # fmt: skip
@@ -1037,7 +1121,7 @@ def face_region(
 
     Same arguments as :func:`contact_geometry`; for diagnostics and tests.
     """
-    return _contact(
+    return contact_geometry_scalar(
         c1[0], c1[1], c1[2], n1[0], n1[1], n1[2], R1, r1,
         c2[0], c2[1], c2[2], n2[0], n2[1], n2[2], R2, r2,
     )[8]  # fmt: skip

@@ -274,6 +274,7 @@ class Simulation:
             float(hyd.added_mass_coefficient),
             float(sol.max_kinetic_energy_per_floe * max(n, 1)),
             int(sol.check_every),
+            float(outer),
             self.hull_geometry is not None,
             scenario.vessel is not None,
         )
@@ -349,6 +350,8 @@ class Simulation:
             np.zeros((n, 3)),
             np.zeros(n),
             np.zeros(n, np.int64),
+            np.zeros(n, np.int64),
+            np.zeros(1, np.int64),
         )
 
     def _ensure_cells(self) -> None:
@@ -819,6 +822,10 @@ class Simulation:
         self._buf.prev_ft[:k] = state["contact_ft"]
         self._buf.n_prev[0] = k
         self._buf.hull_ft[:] = state["hull_ft"]
+        # the floes that may hold a hull history (the kernel resets only these)
+        held = np.flatnonzero(np.any(self._buf.hull_ft != 0.0, axis=1))
+        self._buf.hull_prev[: held.size] = held
+        self._buf.n_hull_prev[0] = held.size
         h = self._hull
         h.ref[:] = state["hull_ref"]
         h.quat[:] = state["hull_quat"]

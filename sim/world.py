@@ -74,7 +74,9 @@ class Buffers(NamedTuple):
     """Contact lists (fixed capacity), histories and scratch arrays.
 
     ``n_prev`` (1,) holds the length of the previous contact list (prev_i, prev_j, prev_ft);
-    ``hull_ft`` (n, 3) the floe-hull tangential histories [N].
+    ``hull_ft`` (n, 3) the floe-hull tangential histories [N]; ``hull_prev`` (n,) the floes
+    touching the hull after the last step (``n_hull_prev`` (1,) of them, sorted), a superset
+    of the floes with a non-zero ``hull_ft`` row.
     """
 
     pair_i: np.ndarray
@@ -99,6 +101,8 @@ class Buffers(NamedTuple):
     work_p: np.ndarray
     work_d: np.ndarray
     touched: np.ndarray
+    hull_prev: np.ndarray
+    n_hull_prev: np.ndarray
 
 
 class Hull(NamedTuple):
@@ -129,6 +133,7 @@ class Hull(NamedTuple):
 class StepParams(NamedTuple):
     """Scalars of the step: time step, domain, grid, contact, water, checks and flags.
 
+    ``max_outer_radius``: the largest floe bounding radius R + r [m] (hull search reach).
     ``has_vessel``: the hull is a ship of :mod:`sim.vessel` (thrusters and mooring step
     with the world; with a "spread" or "turret" mooring it moves under the ice load).
     """
@@ -149,6 +154,7 @@ class StepParams(NamedTuple):
     added_mass_coef: float
     ke_max: float
     check_every: int
+    max_outer_radius: float
     has_hull: bool
     has_vessel: bool
 
@@ -300,6 +306,7 @@ def world_step(
                 props.dil_radius,
                 props.outer_radius,
                 props.mass,
+                prm.max_outer_radius,
                 prm.length,
                 prm.width,
                 prm.ncx,
@@ -324,6 +331,8 @@ def world_step(
                 buf.work_p,
                 buf.work_d,
                 buf.touched,
+                buf.hull_prev,
+                buf.n_hull_prev,
                 buf.force,
                 buf.torque,
                 hull_load,
