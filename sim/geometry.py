@@ -683,6 +683,46 @@ def _arc_moments(cx, cy, r, s, ln, ox, oy):
 
 
 @numba.njit(cache=True)
+def _add_arcs(
+    area: float,
+    mx: float,
+    my: float,
+    count: int,
+    cx: float,
+    cy: float,
+    r: float,
+    sa: float,
+    la: float,
+    sb: float,
+    lb: float,
+    ox: float,
+    oy: float,
+) -> tuple[float, float, float]:
+    """Add the fans O -> arc of ``count`` (0, 1 or 2) arcs of one circle to area and moments.
+
+    Args:
+        area, mx, my: running area [m^2] and first moments about O [m^3].
+        count: how many of the arcs (start ``sa``, length ``la``; ``sb``, ``lb``) [rad] count.
+        cx, cy, r: the circle's centre and radius [m].
+        ox, oy: the fan origin O [m].
+
+    Returns:
+        The updated (area, mx, my).
+    """
+    if count >= 1:
+        a, u, v = _arc_moments(cx, cy, r, sa, la, ox, oy)
+        area += a
+        mx += u
+        my += v
+    if count == 2:
+        a, u, v = _arc_moments(cx, cy, r, sb, lb, ox, oy)
+        area += a
+        mx += u
+        my += v
+    return area, mx, my
+
+
+@numba.njit(cache=True)
 def _region_centroid(x1, y1, r1, x2, y2, r2, gx, gy, kappa):
     """Area and centroid of ``disk(x1, r1) & disk(x2, r2) & {X : G.X < kappa}`` in 2-D.
 
@@ -736,29 +776,8 @@ def _region_centroid(x1, y1, r1, x2, y2, r2, gx, gy, kappa):
     else:
         ox = x2 + r2 * math.cos(s2a)
         oy = y2 + r2 * math.sin(s2a)
-    area = 0.0
-    mx = 0.0
-    my = 0.0
-    if n1 >= 1:
-        a, u, v = _arc_moments(x1, y1, r1, s1a, l1a, ox, oy)
-        area += a
-        mx += u
-        my += v
-    if n1 == 2:
-        a, u, v = _arc_moments(x1, y1, r1, s1b, l1b, ox, oy)
-        area += a
-        mx += u
-        my += v
-    if n2 >= 1:
-        a, u, v = _arc_moments(x2, y2, r2, s2a, l2a, ox, oy)
-        area += a
-        mx += u
-        my += v
-    if n2 == 2:
-        a, u, v = _arc_moments(x2, y2, r2, s2b, l2b, ox, oy)
-        area += a
-        mx += u
-        my += v
+    area, mx, my = _add_arcs(0.0, 0.0, 0.0, n1, x1, y1, r1, s1a, l1a, s1b, l1b, ox, oy)
+    area, mx, my = _add_arcs(area, mx, my, n2, x2, y2, r2, s2a, l2a, s2b, l2b, ox, oy)
     if nseg == 1:
         ax = qlx - ox
         ay = qly - oy

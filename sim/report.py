@@ -56,8 +56,8 @@ def summary(
         "wall_s": float(wall_s),
         "realtime_factor": duration / wall_s if wall_s > 0 else math.inf,
         "max_overlap_m": sim.max_overlap,
-        "max_floe_overlap_m": float(sim._stats[0]),
-        "max_hull_overlap_m": float(sim._stats[2]),
+        "max_floe_overlap_m": sim.max_floe_overlap,
+        "max_hull_overlap_m": sim.max_hull_overlap,
         "mean_contacts": float(np.mean(hist.n_contacts)) if len(hist.t) else 0.0,
     }
 

@@ -714,6 +714,16 @@ class Simulation:
         return float(max(self._stats[0], self._stats[2]))
 
     @property
+    def max_floe_overlap(self) -> float:
+        """Largest floe-floe overlap so far [m]."""
+        return float(self._stats[0])
+
+    @property
+    def max_hull_overlap(self) -> float:
+        """Largest floe-hull overlap so far [m]."""
+        return float(self._stats[2])
+
+    @property
     def current(self) -> np.ndarray:
         """(2,) current [m/s]."""
         return self._current[:2].copy()

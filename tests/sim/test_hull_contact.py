@@ -80,3 +80,29 @@ def test_momentum_balance_with_hull():
     assert lhs[0] > 0
     # F_hull = sum F_drag - dP/T (floe-floe forces cancel, buoyancy and gravity are vertical)
     assert lhs[0] == pytest.approx(rhs[0], rel=0.02, abs=0.02 * np.abs(h.drag[:, 0]).mean())
+
+
+def test_hull_history_dropped_when_contact_ends():
+    # a floe sliding along the side builds a tangential history; moved off the hull, it
+    # loses it (only last step's touching floes are reset: no O(n) pass), also after restore
+    sc = hull_scenario()
+    y = 35.0 + 12.5 + 2.5 - 0.2
+    s = sim.Simulation(sc, positions=[[90.0, y, Z], [20.0, 10.0, Z]])
+    s._floes.vel[0] = (0.3, 0.0, 0.0)
+    s.step(5)
+    assert np.any(s._buf.hull_ft[0] != 0.0)
+    assert np.all(s._buf.hull_ft[1] == 0.0)
+    t = sim.Simulation.from_state(sc, s.get_state())
+    for q in (s, t):
+        q._floes.pos[0] = (30.0, 10.0, Z)
+        q.step(1)
+        assert np.all(q._buf.hull_ft == 0.0)
+
+
+def test_overlap_properties():
+    sc = hull_scenario()
+    s = sim.Simulation(sc, positions=[[90.0, 35.0 + 12.5 + 2.5 - 0.2, Z]])
+    s.step(3)
+    assert s.max_hull_overlap > 0.0
+    assert s.max_floe_overlap == 0.0
+    assert s.max_overlap == s.max_hull_overlap
