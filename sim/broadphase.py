@@ -26,6 +26,9 @@ def wrap_periodic(pos: np.ndarray, length: float, width: float) -> None:
 @njit(cache=True)
 def min_image(d: float, period: float) -> float:
     """Minimum-image component of a displacement d [m] in a period [m]."""
+    h = 0.5 * period
+    if -h <= d < h:
+        return d  # the common case, without the division (the formula gives the same)
     return d - period * np.floor(d / period + 0.5)
 
 
@@ -112,28 +115,47 @@ def floe_pairs(
     cap = pair_i.shape[0]
     small_x = ncx < 3
     small_y = ncy < 3
-    ox = np.arange(ncx) if small_x else np.arange(-1, 2)
-    oy = np.arange(ncy) if small_y else np.arange(-1, 2)
+    nox = ncx if small_x else 3
+    noy = ncy if small_y else 3
     local = np.empty(n, dtype=np.int64)
     count = 0
     for i in range(n):
         c = cell_of[i]
         cx0 = c // ncy
-        cy0 = c % ncy
+        cy0 = c - cx0 * ncy
+        xi = pos[i, 0]
+        yi = pos[i, 1]
+        zi = pos[i, 2]
+        ri = outer_radius[i]
         nloc = 0
-        for a in range(ox.shape[0]):
-            cx = ox[a] if small_x else (cx0 + ox[a]) % ncx
-            for b in range(oy.shape[0]):
-                cy = oy[b] if small_y else (cy0 + oy[b]) % ncy
+        for a in range(nox):
+            # neighbour cells without integer modulo (a division each)
+            if small_x:
+                cx = a
+            else:
+                cx = cx0 + a - 1
+                if cx < 0:
+                    cx += ncx
+                elif cx >= ncx:
+                    cx -= ncx
+            for b in range(noy):
+                if small_y:
+                    cy = b
+                else:
+                    cy = cy0 + b - 1
+                    if cy < 0:
+                        cy += ncy
+                    elif cy >= ncy:
+                        cy -= ncy
                 cc = cx * ncy + cy
                 for k in range(cell_start[cc], cell_start[cc + 1]):
                     j = cell_floes[k]
                     if j <= i:
                         continue
-                    dx = min_image(pos[j, 0] - pos[i, 0], length)
-                    dy = min_image(pos[j, 1] - pos[i, 1], width)
-                    dz = pos[j, 2] - pos[i, 2]
-                    rr = outer_radius[i] + outer_radius[j]
+                    dx = min_image(pos[j, 0] - xi, length)
+                    dy = min_image(pos[j, 1] - yi, width)
+                    dz = pos[j, 2] - zi
+                    rr = ri + outer_radius[j]
                     if dx * dx + dy * dy + dz * dz < rr * rr:
                         # insertion keeps the local list sorted by j
                         p = nloc
