@@ -71,6 +71,7 @@ _TWO_PI = 2.0 * math.pi
 _BLEND_AREA_FACTOR = 0.01  # A0 = 0.01 (r1 + r2)^2: face/rim blending below this region area
 _FACE_COS_FULL = math.cos(math.pi / 6.0)  # face-type in full up to 30 deg relative tilt
 _FACE_COS_OFF = 0.5  # and faded out (smoothstep in cos) to rim-type at 60 deg
+_WINDOW_COS = math.cos(math.pi / 8.0)  # side-by-side Newton: certified window < 45 deg wide
 
 KIND_RIM = 0
 KIND_FACE = 1
@@ -227,6 +228,106 @@ def _cd_refine(th, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx
 
 
 @numba.njit(cache=True)
+def _circle_disk_apart(
+    cix: float,
+    ciy: float,
+    ciz: float,
+    ri: float,
+    ux: float,
+    uy: float,
+    uz: float,
+    tx: float,
+    ty: float,
+    tz: float,
+    cjx: float,
+    cjy: float,
+    cjz: float,
+    njx: float,
+    njy: float,
+    njz: float,
+    rj: float,
+    h0: float,
+) -> tuple[bool, float, float, float, float, float, float, float]:
+    """Circle i vs disk j when circle i lies laterally clear of disk j: Newton, certified.
+
+    Applies when the lateral distance ``ell`` of c_i from the axis of disk j exceeds
+    ``R_i + R_j`` (floes side by side). Then every rim point p(theta) of circle i projects
+    outside disk j, F is smooth, and with e the lateral unit vector from c_j to c_i,
+    ``lat(theta) >= e.(p - c_j) = ell - R_i gamma cos(theta - phi)`` (gamma <= 1, phi the
+    facing direction, both from ``e.u`` and ``e.t``), so ``F >= (ell - R_j - R_i gamma
+    cos(theta - phi))^2``. Newton from phi (trig-free: the angle is advanced by rotating
+    (cos, sin) with Taylor series of the small step) finds a local minimum F*; every theta
+    with ``F(theta) < F*`` lies in the window ``cos(theta - phi) > kappa``, ``kappa = (ell -
+    R_j - sqrt(F*)) / (R_i gamma)``. The result is accepted when that window is narrower
+    than the 45-degree spacing of the general path's samples (which could not resolve two
+    minima in it either) and every Newton step decreased F with ``F'' > 0``; otherwise the
+    caller falls back to the general sampling.
+
+    Args:
+        cix, ciy, ciz, ri: centre [m] and radius [m] of circle i.
+        ux, uy, uz, tx, ty, tz: orthonormal basis of plane i, u towards c_j.
+        cjx, cjy, cjz, njx, njy, njz, rj: centre [m], unit normal and radius [m] of disk j.
+        h0: height of c_i above plane j [m].
+
+    Returns:
+        (accepted, F [m^2], rim point of circle i (3 scalars) [m], closest point of disk j
+        (3 scalars) [m]); only ``accepted`` is meaningful when it is False.
+    """
+    lx = cix - cjx - h0 * njx
+    ly = ciy - cjy - h0 * njy
+    lz = ciz - cjz - h0 * njz
+    ell = math.sqrt(lx * lx + ly * ly + lz * lz)
+    if not ell > ri + rj:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    al = (lx * ux + ly * uy + lz * uz) / ell
+    be = (lx * tx + ly * ty + lz * tz) / ell
+    ga = math.sqrt(al * al + be * be)
+    if not ga > 0.5:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    # facing direction: cos(phi), sin(phi) = -(al, be) / ga
+    ct = -al / ga
+    st = -be / ga
+    f, f1, f2, px, py, pz, bx, by, bz = _cd_eval(
+        ct, st, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj
+    )
+    converged = False
+    for _ in range(12):
+        if not f2 > 0.0:
+            return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        d = -f1 / f2
+        if abs(d) > 0.1:
+            return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        if d == 0.0:
+            converged = True
+            break
+        d2 = d * d
+        sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))))
+        cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)))
+        cn = ct * cd - st * sd
+        sn = st * cd + ct * sd
+        fn, g1, g2, qx, qy, qz, ax, ay, az = _cd_eval(
+            cn, sn, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj
+        )
+        if fn > f:
+            # no decrease: the step is at round-off level (converged) or F is not convex
+            if abs(d) < 1e-7:
+                converged = True
+                break
+            return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        ct, st = cn, sn
+        f, f1, f2, px, py, pz, bx, by, bz = fn, g1, g2, qx, qy, qz, ax, ay, az
+        if abs(d) < 1e-7:  # quadratic convergence: the angle error left is ~ d^2 (round-off)
+            converged = True
+            break
+    if not converged:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    kappa = (ell - rj - math.sqrt(f)) / (ri * ga)
+    if not kappa > _WINDOW_COS:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    return True, f, px, py, pz, bx, by, bz
+
+
+@numba.njit(cache=True)
 def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj):
     """Minimal squared distance from the rim circle of disk i to the filled disk j.
 
@@ -281,6 +382,13 @@ def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz,
     tx = niy * uz - niz * uy
     ty = niz * ux - nix * uz
     tz = nix * uy - niy * ux
+    # circle i laterally clear of disk j (floes side by side): Newton from the facing point,
+    # certified by a lateral lower bound (the common near-coplanar rim-rim contact)
+    ok, fs, spx, spy, spz, sbx, sby, sbz = _circle_disk_apart(
+        cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj, h0
+    )
+    if ok:
+        return fs, spx, spy, spz, sbx, sby, sbz
     # analytic candidate: the circle point nearest plane j (height h0 + R_i q.u along circle)
     tha = math.atan2(sg * (qx * tx + qy * ty + qz * tz), sg * (qx * ux + qy * uy + qz * uz))
     if tha < 0.0:

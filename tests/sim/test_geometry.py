@@ -494,3 +494,48 @@ def test_pure_python_fallback_matches_jit():
         dl, nr, pt, k = contact_geometry(c1, n1, R1, 0.3, c2, n2, R2, 0.3)
         jit = np.array([d, *p1, *p2, dl, *nr, *pt, k])
         assert np.allclose(row, jit, rtol=0, atol=1e-12), (row, jit)
+
+
+def _side_by_side_pairs(rng, k, max_tilt):
+    """Random near-coplanar floes side by side (laterally clear), some touching at the rims."""
+    out = []
+    for _ in range(k):
+        n1 = _tilt(np.array([0.0, 0.0, 1.0]), rng.uniform(0, max_tilt), rng)
+        n2 = _tilt(np.array([0.0, 0.0, 1.0]), rng.uniform(0, max_tilt), rng)
+        R1, R2 = R0, rng.uniform(1.5, 3.0)
+        phi = rng.uniform(0, 2 * np.pi)
+        lat = R1 + R2 + rng.uniform(0.02, 2 * r0)
+        c2 = np.array([lat * np.cos(phi), lat * np.sin(phi), rng.normal(0, 0.05)])
+        out.append((np.zeros(3), n1, R1, c2, n2, R2))
+    return out
+
+
+@pytest.mark.parametrize("max_tilt", [1e-9, 0.01, 0.07, 0.3])
+def test_side_by_side_newton_path_vs_bruteforce(max_tilt):
+    # the certified Newton path (_circle_disk_apart) of laterally clear floes is taken and
+    # agrees with the dense rim reference; the full contact agrees under swap
+    from sim.geometry import _circle_disk_apart
+
+    rng = np.random.default_rng(11)
+    taken = 0
+    for c1, n1, R1, c2, n2, R2 in _side_by_side_pairs(rng, 25, max_tilt):
+        # circle 2 against disk 1, in the basis _circle_disk uses (u towards c1)
+        e = c1 - c2
+        w = e - (e @ n2) * n2
+        u = _unit(w - (w @ n2) * n2)
+        t = np.cross(n2, u)
+        h0 = n1 @ (c2 - c1)
+        ok, f, *pts = _circle_disk_apart(*c2, R2, *u, *t, *c1, *n1, R1, h0)
+        taken += ok
+        d, p1, p2 = core_closest_points(c1, n1, R1, c2, n2, R2)
+        rim = _rim_reference(c1, n1, R1, c2, n2, R2)
+        assert abs(d - rim) < 1e-9, (d, rim)
+        if ok:
+            assert abs(np.sqrt(f) - rim) < 1e-9
+            assert abs(np.linalg.norm(np.subtract(pts[:3], pts[3:])) ** 2 - f) < 1e-12
+        delta, nrm, pt, kind = contact_geometry(c1, n1, R1, r0, c2, n2, R2, r0)
+        ds, ns, ps, ks = contact_geometry(c2, n2, R2, r0, c1, n1, R1, r0)
+        assert abs(ds - delta) < 1e-12 and np.allclose(ns, -nrm, atol=1e-9)
+        assert np.allclose(ps, pt, atol=1e-9)
+    # the fast path is the common case for floating floes (a few degrees of tilt)
+    assert taken >= (20 if max_tilt < 0.1 else 10)
