@@ -26,10 +26,22 @@ from .rotation import normal_of
 
 
 @njit(cache=True)
+def angular_momentum_scalar(
+    wx: float, wy: float, wz: float, nx: float, ny: float, nz: float, i1: float, i3: float
+) -> tuple[float, float, float]:
+    """Scalar form of :func:`angular_momentum`: (L_x, L_y, L_z) [kg m^2/s]."""
+    k = (i3 - i1) * (wx * nx + wy * ny + wz * nz)
+    return i1 * wx + k * nx, i1 * wy + k * ny, i1 * wz + k * nz
+
+
+@njit(cache=True)
 def angular_momentum(omega: np.ndarray, normal: np.ndarray, i1: float, i3: float) -> np.ndarray:
     """World angular momentum L = I_1 omega + (I_3 - I_1)(omega.n) n (3,) [kg m^2/s]."""
-    w3 = omega[0] * normal[0] + omega[1] * normal[1] + omega[2] * normal[2]
-    return i1 * omega + (i3 - i1) * w3 * normal
+    out = np.empty(3)
+    out[0], out[1], out[2] = angular_momentum_scalar(
+        omega[0], omega[1], omega[2], normal[0], normal[1], normal[2], i1, i3
+    )
+    return out
 
 
 @njit(cache=True)
@@ -155,6 +167,9 @@ def kinetic_energy(
     e = 0.0
     for i in range(vel.shape[0]):
         e += 0.5 * mass[i] * (vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
-        ang = angular_momentum(omega[i], normals[i], inertia[i, 0], inertia[i, 1])
-        e += 0.5 * (omega[i, 0] * ang[0] + omega[i, 1] * ang[1] + omega[i, 2] * ang[2])
+        wx, wy, wz = omega[i, 0], omega[i, 1], omega[i, 2]
+        lx, ly, lz = angular_momentum_scalar(  # scalars: no per-floe arrays
+            wx, wy, wz, normals[i, 0], normals[i, 1], normals[i, 2], inertia[i, 0], inertia[i, 1]
+        )
+        e += 0.5 * (wx * lx + wy * ly + wz * lz)
     return e

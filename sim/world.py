@@ -8,10 +8,11 @@ Per DEM step:
   4. floe-floe contacts (narrow phase, forces, history merge);
   5. floe-hull contacts (one combined contact per floe) and the hull's ice load;
   6. integration (gravity, added mass, exact free rotation after the torque kick);
-  7. periodic wrap, history swap; the hull: with a free vessel (``has_vessel`` and a
-     "spread" or "turret" mooring) :func:`sim.vessel.vessel_substep` advances the ship
-     under this step's ice load and the hull disks follow its pose; otherwise the
-     prescribed motion (a rigid mooring only ramps the thrusters); the load record;
+  7. periodic wrap, history swap (the two contact lists trade roles, no copy); the hull:
+     with a free vessel (``has_vessel`` and a "spread" or "turret" mooring)
+     :func:`sim.vessel.vessel_substep` advances the ship under this step's ice load and
+     the hull disks follow its pose; otherwise the prescribed motion (a rigid mooring
+     only ramps the thrusters); the load record;
   8. every ``check_every`` steps: NaN/Inf and kinetic-energy blow-up checks.
 """
 
@@ -171,7 +172,7 @@ def place_hull(hull: Hull) -> None:
 
 
 @njit(cache=True)
-def world_step(
+def _advance(
     n_steps: int,
     floes: Floes,
     props: FloeProps,
@@ -185,35 +186,23 @@ def world_step(
     stats: np.ndarray,
     vessel: VesselState,
     vprm: VesselKernelParams,
-) -> tuple[int, int, int]:
-    """Advance the world by up to ``n_steps`` DEM steps.
+) -> tuple[int, int, int, bool]:
+    """The step loop of :func:`world_step` (same arguments).
 
-    Args:
-        n_steps: steps to take.
-        floes, props, buf, hull, prm: state, constants, buffers, hull and scalars.
-        table: the hydrodynamic table (:class:`sim.hydro.HydroTable`).
-        current: (3,) current [m/s] (z = 0).
-        current_accel: (3,) dV_w/dt applied in the first step only [m/s^2] (the current
-            changed since the last call).
-        loads: (n_steps, LOAD_COLUMNS) output per step: hull ice force (3,) [N], moment
-            (3,) [N m], total drag on the floes (3,) [N], number of contacts; with a vessel
-            also its pose eta (3,) [m, m, rad], body velocity nu (3,) [m/s, m/s, rad/s],
-            realised thrust (3,) [N, N, N m] and the largest line tension [N] at the end
-            of the step (zeros without a vessel).
-        stats: (4,) running maxima [floe overlap [m], overlap / (r_i + r_j), hull overlap
-            [m], kinetic energy [J]].
-        vessel, vprm: the ship's state and constants (:mod:`sim.vessel`; placeholders
-            when ``prm.has_vessel`` is False).
+    The previous/new contact lists swap roles each step instead of being copied: after an
+    odd number of swaps the history lives in ``buf.new_*``, which the caller moves back.
 
     Returns:
-        (status, steps completed, offending floe or -1); status 0 ok, 1 pair buffer
-        overflow (the step was not taken), 2 NaN/Inf, 3 interpenetration, 4 energy blow-up.
+        (status, steps completed, offending floe or -1, history swapped).
     """
     pos = floes.pos
     n = pos.shape[0]
     zero3 = np.zeros(3)
     hull_load = np.zeros(6)
     free_vessel = prm.has_hull and prm.has_vessel and vprm.kind != KIND_RIGID
+    prev_i, prev_j, prev_ft = buf.prev_i, buf.prev_j, buf.prev_ft
+    new_i, new_j, new_ft = buf.new_i, buf.new_j, buf.new_ft
+    flip = False
     for step in range(n_steps):
         normals_into(floes.quat, buf.normals)
         build_cells(
@@ -240,7 +229,7 @@ def world_step(
             buf.pair_j,
         )
         if n_pairs < 0:
-            return STATUS_OVERFLOW, step, -n_pairs
+            return STATUS_OVERFLOW, step, -n_pairs, flip
         # hydrodynamics first: it overwrites the force/torque accumulators
         drag = hydro_loads(
             pos,
@@ -276,24 +265,24 @@ def world_step(
             buf.pair_i,
             buf.pair_j,
             n_pairs,
-            buf.prev_i,
-            buf.prev_j,
-            buf.prev_ft,
+            prev_i,
+            prev_j,
+            prev_ft,
             buf.n_prev[0],
             prm.kn,
             prm.kt,
             prm.mu,
             prm.zeta,
             prm.dt,
-            buf.new_i,
-            buf.new_j,
-            buf.new_ft,
+            new_i,
+            new_j,
+            new_ft,
             buf.force,
             buf.torque,
             stats,
         )
         if status != STATUS_OK:
-            return status, step, bad
+            return status, step, bad, flip
         hull_load[:] = 0.0
         n_hull = 0
         if prm.has_hull:
@@ -339,7 +328,7 @@ def world_step(
                 stats,
             )
             if status != STATUS_OK:
-                return status, step, bad
+                return status, step, bad, flip
         acc = current_accel if step == 0 else zero3
         integrate_floes(
             pos,
@@ -359,12 +348,11 @@ def world_step(
             prm.dt,
         )
         wrap_periodic(pos, prm.length, prm.width)
-        # this step's contacts become the history of the next
-        for k in range(n_new):
-            buf.prev_i[k] = buf.new_i[k]
-            buf.prev_j[k] = buf.new_j[k]
-            for a in range(3):
-                buf.prev_ft[k, a] = buf.new_ft[k, a]
+        # this step's contacts become the history of the next (swap, no copy)
+        prev_i, new_i = new_i, prev_i
+        prev_j, new_j = new_j, prev_j
+        prev_ft, new_ft = new_ft, prev_ft
+        flip = not flip
         buf.n_prev[0] = n_new
         if prm.has_vessel:
             vessel_substep(vessel, vprm, hull_load, current, prm.dt)
@@ -420,9 +408,9 @@ def world_step(
             for i in range(n):
                 for a in range(3):
                     if not (np.isfinite(pos[i, a]) and np.isfinite(floes.vel[i, a])):
-                        return STATUS_NONFINITE, step + 1, i
+                        return STATUS_NONFINITE, step + 1, i, flip
                     if not np.isfinite(floes.omega[i, a]):
-                        return STATUS_NONFINITE, step + 1, i
+                        return STATUS_NONFINITE, step + 1, i, flip
             ke = kinetic_energy(floes.vel, floes.omega, buf.normals, props.mass, props.inertia)
             if ke > stats[3]:
                 stats[3] = ke
@@ -436,5 +424,58 @@ def world_step(
                     if e > emax:
                         emax = e
                         worst = i
-                return STATUS_ENERGY, step + 1, worst
-    return STATUS_OK, n_steps, -1
+                return STATUS_ENERGY, step + 1, worst, flip
+    return STATUS_OK, n_steps, -1, flip
+
+
+@njit(cache=True)
+def world_step(
+    n_steps: int,
+    floes: Floes,
+    props: FloeProps,
+    buf: Buffers,
+    hull: Hull,
+    prm: StepParams,
+    table: HydroTable,
+    current: np.ndarray,
+    current_accel: np.ndarray,
+    loads: np.ndarray,
+    stats: np.ndarray,
+    vessel: VesselState,
+    vprm: VesselKernelParams,
+) -> tuple[int, int, int]:
+    """Advance the world by up to ``n_steps`` DEM steps.
+
+    Args:
+        n_steps: steps to take.
+        floes, props, buf, hull, prm: state, constants, buffers, hull and scalars.
+        table: the hydrodynamic table (:class:`sim.hydro.HydroTable`).
+        current: (3,) current [m/s] (z = 0).
+        current_accel: (3,) dV_w/dt applied in the first step only [m/s^2] (the current
+            changed since the last call).
+        loads: (n_steps, LOAD_COLUMNS) output per step: hull ice force (3,) [N], moment
+            (3,) [N m], total drag on the floes (3,) [N], number of contacts; with a vessel
+            also its pose eta (3,) [m, m, rad], body velocity nu (3,) [m/s, m/s, rad/s],
+            realised thrust (3,) [N, N, N m] and the largest line tension [N] at the end
+            of the step (zeros without a vessel).
+        stats: (4,) running maxima [floe overlap [m], overlap / (r_i + r_j), hull overlap
+            [m], kinetic energy [J]].
+        vessel, vprm: the ship's state and constants (:mod:`sim.vessel`; placeholders
+            when ``prm.has_vessel`` is False).
+
+    Returns:
+        (status, steps completed, offending floe or -1); status 0 ok, 1 pair buffer
+        overflow (the step was not taken), 2 NaN/Inf, 3 interpenetration, 4 energy blow-up.
+    """
+    status, steps, bad, flip = _advance(
+        n_steps, floes, props, buf, hull, prm, table, current, current_accel, loads, stats,
+        vessel, vprm,
+    )  # fmt: skip
+    if flip:
+        # the history ended in the new_* lists: move it back where the caller keeps it
+        for k in range(buf.n_prev[0]):
+            buf.prev_i[k] = buf.new_i[k]
+            buf.prev_j[k] = buf.new_j[k]
+            for a in range(3):
+                buf.prev_ft[k, a] = buf.new_ft[k, a]
+    return status, steps, bad
