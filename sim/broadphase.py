@@ -84,6 +84,23 @@ def build_cells(
 
 
 @njit(cache=True)
+def _neighbour(c0: int, a: int, nc: int, small: bool) -> int:
+    """The a-th neighbour cell index of c0 along one axis of nc cells (periodic).
+
+    A small axis (under 3 cells) lists every cell once (a itself); otherwise the
+    neighbours c0 - 1, c0, c0 + 1, wrapped without an integer modulo (a division).
+    """
+    if small:
+        return a
+    c = c0 + a - 1
+    if c < 0:
+        return c + nc
+    if c >= nc:
+        return c - nc
+    return c
+
+
+@njit(cache=True)
 def floe_pairs(
     pos: np.ndarray,
     outer_radius: np.ndarray,
@@ -129,25 +146,9 @@ def floe_pairs(
         ri = outer_radius[i]
         nloc = 0
         for a in range(nox):
-            # neighbour cells without integer modulo (a division each)
-            if small_x:
-                cx = a
-            else:
-                cx = cx0 + a - 1
-                if cx < 0:
-                    cx += ncx
-                elif cx >= ncx:
-                    cx -= ncx
+            cx = _neighbour(cx0, a, ncx, small_x)
             for b in range(noy):
-                if small_y:
-                    cy = b
-                else:
-                    cy = cy0 + b - 1
-                    if cy < 0:
-                        cy += ncy
-                    elif cy >= ncy:
-                        cy -= ncy
-                cc = cx * ncy + cy
+                cc = cx * ncy + _neighbour(cy0, b, ncy, small_y)
                 for k in range(cell_start[cc], cell_start[cc + 1]):
                     j = cell_floes[k]
                     if j <= i:

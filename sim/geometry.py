@@ -6,24 +6,28 @@ their cores is below ``r1 + r2``; the overlap is ``delta = r1 + r2 - d``.
 
 Core distance (:func:`core_closest_points`), exact for every configuration:
 
-* parallel planes (``|n1 x n2| <= 1e-13``): closed form (vertical offset, lateral gap);
+* parallel planes (``|n1 x n2| <= 1e-13``): closed form (vertical offset, lateral gap); level
+  floes side by side take it straight to the rim-type contact;
 * cores intersecting: for non-parallel planes each disk is cut with the planes' intersection
   line (a chord each) and the chords are tested for overlap; ``d = 0`` and ``p1 = p2 =`` the
   midpoint of the common segment;
-* otherwise one point of a closest pair lies on a rim circle, so
-  ``d = min(dist(circle1, disk2), dist(circle2, disk1))``. The distance from a point to a
-  filled disk is closed form; along a rim circle the squared distance ``F(theta)`` is C^1 with
-  analytic first and (piecewise) second derivatives (the gradient of dist^2 to a convex set is
-  ``2 (p - proj(p))``). Per circle: (i) a certificate: if the circle stays on one side of the
-  other plane and its point nearest that plane (closed form, the height along the circle is
-  ``h0 + a cos t + b sin t``) projects inside the other disk, that point is the exact minimum
-  (face-rim; no iteration); (ii) else ``F`` is sampled at 8 trig-free angles (relative to the
-  direction towards the other centre) plus that analytic candidate, and the (at most two best)
-  sampled local minima are refined by a safeguarded Newton iteration (backtracking, monotone,
-  quadratic convergence to round-off). If circle i projects entirely outside disk j (lateral
-  centre distance above ``R_i + R_j``), ``dist(circle i, disk j) >= dist(circle j, disk i)`` and
-  that half is skipped: two floes side by side need one minimisation. No alternating
-  projections, so nearly parallel and nearly coplanar disks are as cheap and exact as any.
+* otherwise one point of a closest pair lies on a rim circle, so ``d = min(dist(circle1, disk2),
+  dist(circle2, disk1))``. The distance from a point to a filled disk is closed form; along a rim
+  circle the squared distance ``F(theta)`` is C^1 with analytic first and (piecewise) second
+  derivatives (the gradient of dist^2 to a convex set is ``2 (p - proj(p))``). Per circle: (i) a
+  certificate: if the circle stays on one side of the other plane and its point nearest that plane
+  (closed form, the height along the circle is ``h0 + a cos t + b sin t``) projects inside the
+  other disk, that point is the exact minimum (face-rim; no iteration); (ii) if circle i lies
+  laterally clear of disk j (floes side by side, the common near-coplanar rim-rim contact), Newton
+  from the facing direction, accepted when a lateral lower bound confines every better point to a
+  window narrower than the sample spacing of (iii) (:func:`_circle_disk_apart`); (iii) else ``F``
+  is sampled at 8 trig-free angles (relative to the direction towards the other centre) plus that
+  analytic candidate, and the (at most two best) sampled local minima are refined by a safeguarded
+  Newton iteration (backtracking, monotone, quadratic convergence to round-off). If circle i
+  projects entirely outside disk j (lateral centre distance above ``R_i + R_j``), ``dist(circle i,
+  disk j) >= dist(circle j, disk i)`` and that half is skipped: two floes side by side need one
+  minimisation. No alternating projections, so nearly parallel and nearly coplanar disks are as
+  cheap and exact as any.
 
 Contact point (:func:`contact_geometry`):
 
@@ -499,6 +503,19 @@ def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz,
 
 
 @numba.njit(cache=True)
+def _mean_normal(
+    n1x: float, n1y: float, n1z: float, n2x: float, n2y: float, n2z: float, cs: float
+) -> tuple[float, float, float]:
+    """Unit mean normal ``(n1 + sign(cs) n2) / |.|`` of two planes (``cs = n1 . n2``)."""
+    sg = 1.0 if cs >= 0.0 else -1.0
+    mx = n1x + sg * n2x
+    my = n1y + sg * n2y
+    mz = n1z + sg * n2z
+    mn = math.sqrt(mx * mx + my * my + mz * mz)
+    return mx / mn, my / mn, mz / mn
+
+
+@numba.njit(cache=True)
 def _closest_parallel(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2, cs):
     """Closed-form core distance of disks in parallel planes (``cs = n1 . n2``).
 
@@ -510,14 +527,7 @@ def _closest_parallel(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y,
     dcy = c2y - c1y
     dcz = c2z - c1z
     # parallel planes: mean normal, vertical offset s, lateral offset v
-    sg = 1.0 if cs >= 0.0 else -1.0
-    mx = n1x + sg * n2x
-    my = n1y + sg * n2y
-    mz = n1z + sg * n2z
-    mn = math.sqrt(mx * mx + my * my + mz * mz)
-    mx /= mn
-    my /= mn
-    mz /= mn
+    mx, my, mz = _mean_normal(n1x, n1y, n1z, n2x, n2y, n2z, cs)
     s = dcx * mx + dcy * my + dcz * mz
     vx = dcx - s * mx
     vy = dcy - s * my
@@ -990,14 +1000,7 @@ def contact_geometry_scalar(
     dn = math.sqrt(ddx * ddx + ddy * ddy + ddz * ddz)
     # mean normal m
     cs = n1x * n2x + n1y * n2y + n1z * n2z
-    sg = 1.0 if cs >= 0.0 else -1.0
-    mx = n1x + sg * n2x
-    my = n1y + sg * n2y
-    mz = n1z + sg * n2z
-    mn = math.sqrt(mx * mx + my * my + mz * mz)
-    mx /= mn
-    my /= mn
-    mz /= mn
+    mx, my, mz = _mean_normal(n1x, n1y, n1z, n2x, n2y, n2z, cs)
     if dn > 0.0:
         rnx, rny, rnz = ddx / dn, ddy / dn, ddz / dn
     else:  # d underflowed: use the mean normal oriented by the centre offset

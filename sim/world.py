@@ -172,7 +172,25 @@ def place_hull(hull: Hull) -> None:
 
 
 @njit(cache=True)
-def _advance(
+def _settle_history(
+    buf: Buffers, flip: bool, status: int, steps: int, bad: int
+) -> tuple[int, int, int]:
+    """Leave the contact history in ``buf.prev_*`` and pass the step result through.
+
+    The previous/new contact lists trade roles each step instead of being copied; after an
+    odd number of trades (``flip``) the history lives in ``buf.new_*`` and is moved back.
+    """
+    if flip:
+        for k in range(buf.n_prev[0]):
+            buf.prev_i[k] = buf.new_i[k]
+            buf.prev_j[k] = buf.new_j[k]
+            for a in range(3):
+                buf.prev_ft[k, a] = buf.new_ft[k, a]
+    return status, steps, bad
+
+
+@njit(cache=True)
+def world_step(
     n_steps: int,
     floes: Floes,
     props: FloeProps,
@@ -186,14 +204,29 @@ def _advance(
     stats: np.ndarray,
     vessel: VesselState,
     vprm: VesselKernelParams,
-) -> tuple[int, int, int, bool]:
-    """The step loop of :func:`world_step` (same arguments).
+) -> tuple[int, int, int]:
+    """Advance the world by up to ``n_steps`` DEM steps.
 
-    The previous/new contact lists swap roles each step instead of being copied: after an
-    odd number of swaps the history lives in ``buf.new_*``, which the caller moves back.
+    Args:
+        n_steps: steps to take.
+        floes, props, buf, hull, prm: state, constants, buffers, hull and scalars.
+        table: the hydrodynamic table (:class:`sim.hydro.HydroTable`).
+        current: (3,) current [m/s] (z = 0).
+        current_accel: (3,) dV_w/dt applied in the first step only [m/s^2] (the current
+            changed since the last call).
+        loads: (n_steps, LOAD_COLUMNS) output per step: hull ice force (3,) [N], moment
+            (3,) [N m], total drag on the floes (3,) [N], number of contacts; with a vessel
+            also its pose eta (3,) [m, m, rad], body velocity nu (3,) [m/s, m/s, rad/s],
+            realised thrust (3,) [N, N, N m] and the largest line tension [N] at the end
+            of the step (zeros without a vessel).
+        stats: (4,) running maxima [floe overlap [m], overlap / (r_i + r_j), hull overlap
+            [m], kinetic energy [J]].
+        vessel, vprm: the ship's state and constants (:mod:`sim.vessel`; placeholders
+            when ``prm.has_vessel`` is False).
 
     Returns:
-        (status, steps completed, offending floe or -1, history swapped).
+        (status, steps completed, offending floe or -1); status 0 ok, 1 pair buffer
+        overflow (the step was not taken), 2 NaN/Inf, 3 interpenetration, 4 energy blow-up.
     """
     pos = floes.pos
     n = pos.shape[0]
@@ -229,7 +262,7 @@ def _advance(
             buf.pair_j,
         )
         if n_pairs < 0:
-            return STATUS_OVERFLOW, step, -n_pairs, flip
+            return _settle_history(buf, flip, STATUS_OVERFLOW, step, -n_pairs)
         # hydrodynamics first: it overwrites the force/torque accumulators
         drag = hydro_loads(
             pos,
@@ -282,7 +315,7 @@ def _advance(
             stats,
         )
         if status != STATUS_OK:
-            return status, step, bad, flip
+            return _settle_history(buf, flip, status, step, bad)
         hull_load[:] = 0.0
         n_hull = 0
         if prm.has_hull:
@@ -328,7 +361,7 @@ def _advance(
                 stats,
             )
             if status != STATUS_OK:
-                return status, step, bad, flip
+                return _settle_history(buf, flip, status, step, bad)
         acc = current_accel if step == 0 else zero3
         integrate_floes(
             pos,
@@ -408,9 +441,9 @@ def _advance(
             for i in range(n):
                 for a in range(3):
                     if not (np.isfinite(pos[i, a]) and np.isfinite(floes.vel[i, a])):
-                        return STATUS_NONFINITE, step + 1, i, flip
+                        return _settle_history(buf, flip, STATUS_NONFINITE, step + 1, i)
                     if not np.isfinite(floes.omega[i, a]):
-                        return STATUS_NONFINITE, step + 1, i, flip
+                        return _settle_history(buf, flip, STATUS_NONFINITE, step + 1, i)
             ke = kinetic_energy(floes.vel, floes.omega, buf.normals, props.mass, props.inertia)
             if ke > stats[3]:
                 stats[3] = ke
@@ -424,58 +457,5 @@ def _advance(
                     if e > emax:
                         emax = e
                         worst = i
-                return STATUS_ENERGY, step + 1, worst, flip
-    return STATUS_OK, n_steps, -1, flip
-
-
-@njit(cache=True)
-def world_step(
-    n_steps: int,
-    floes: Floes,
-    props: FloeProps,
-    buf: Buffers,
-    hull: Hull,
-    prm: StepParams,
-    table: HydroTable,
-    current: np.ndarray,
-    current_accel: np.ndarray,
-    loads: np.ndarray,
-    stats: np.ndarray,
-    vessel: VesselState,
-    vprm: VesselKernelParams,
-) -> tuple[int, int, int]:
-    """Advance the world by up to ``n_steps`` DEM steps.
-
-    Args:
-        n_steps: steps to take.
-        floes, props, buf, hull, prm: state, constants, buffers, hull and scalars.
-        table: the hydrodynamic table (:class:`sim.hydro.HydroTable`).
-        current: (3,) current [m/s] (z = 0).
-        current_accel: (3,) dV_w/dt applied in the first step only [m/s^2] (the current
-            changed since the last call).
-        loads: (n_steps, LOAD_COLUMNS) output per step: hull ice force (3,) [N], moment
-            (3,) [N m], total drag on the floes (3,) [N], number of contacts; with a vessel
-            also its pose eta (3,) [m, m, rad], body velocity nu (3,) [m/s, m/s, rad/s],
-            realised thrust (3,) [N, N, N m] and the largest line tension [N] at the end
-            of the step (zeros without a vessel).
-        stats: (4,) running maxima [floe overlap [m], overlap / (r_i + r_j), hull overlap
-            [m], kinetic energy [J]].
-        vessel, vprm: the ship's state and constants (:mod:`sim.vessel`; placeholders
-            when ``prm.has_vessel`` is False).
-
-    Returns:
-        (status, steps completed, offending floe or -1); status 0 ok, 1 pair buffer
-        overflow (the step was not taken), 2 NaN/Inf, 3 interpenetration, 4 energy blow-up.
-    """
-    status, steps, bad, flip = _advance(
-        n_steps, floes, props, buf, hull, prm, table, current, current_accel, loads, stats,
-        vessel, vprm,
-    )  # fmt: skip
-    if flip:
-        # the history ended in the new_* lists: move it back where the caller keeps it
-        for k in range(buf.n_prev[0]):
-            buf.prev_i[k] = buf.new_i[k]
-            buf.prev_j[k] = buf.new_j[k]
-            for a in range(3):
-                buf.prev_ft[k, a] = buf.new_ft[k, a]
-    return status, steps, bad
+                return _settle_history(buf, flip, STATUS_ENERGY, step + 1, worst)
+    return _settle_history(buf, flip, STATUS_OK, n_steps, -1)
