@@ -16,11 +16,16 @@ from numba import njit
 def wrap_periodic(pos: np.ndarray, length: float, width: float) -> None:
     """Wrap positions (n, 3) [m] into [0, L_x) x [0, L_y) in place."""
     for i in range(pos.shape[0]):
-        x = pos[i, 0] % length
-        y = pos[i, 1] % width
-        # a tiny negative input can round to exactly the period
-        pos[i, 0] = x if x < length else 0.0
-        pos[i, 1] = y if y < width else 0.0
+        x = pos[i, 0]
+        y = pos[i, 1]
+        # most floes stay inside (where % is the identity): skip the float modulo there
+        if not 0.0 <= x < length:
+            x = x % length
+            # a tiny negative input can round to exactly the period
+            pos[i, 0] = x if x < length else 0.0
+        if not 0.0 <= y < width:
+            y = y % width
+            pos[i, 1] = y if y < width else 0.0
 
 
 @njit(cache=True)

@@ -582,7 +582,9 @@ def hydro_loads(
             ny = -ny
             nz = -nz
         sa = math.sqrt(nx * nx + ny * ny)  # sin(alpha) for a unit normal
-        if sa <= nz:
+        if sa == 0.0:
+            alpha = 0.0  # level floe: atan(0) without the call
+        elif sa <= nz:
             alpha = math.atan(sa / nz)
         else:
             alpha = 0.5 * math.pi - math.atan(nz / sa)
