@@ -16,16 +16,24 @@ from numba import njit
 def wrap_periodic(pos: np.ndarray, length: float, width: float) -> None:
     """Wrap positions (n, 3) [m] into [0, L_x) x [0, L_y) in place."""
     for i in range(pos.shape[0]):
-        x = pos[i, 0] % length
-        y = pos[i, 1] % width
-        # a tiny negative input can round to exactly the period
-        pos[i, 0] = x if x < length else 0.0
-        pos[i, 1] = y if y < width else 0.0
+        x = pos[i, 0]
+        y = pos[i, 1]
+        # most floes stay inside (where % is the identity): skip the float modulo there
+        if not 0.0 <= x < length:
+            x = x % length
+            # a tiny negative input can round to exactly the period
+            pos[i, 0] = x if x < length else 0.0
+        if not 0.0 <= y < width:
+            y = y % width
+            pos[i, 1] = y if y < width else 0.0
 
 
 @njit(cache=True)
 def min_image(d: float, period: float) -> float:
     """Minimum-image component of a displacement d [m] in a period [m]."""
+    h = 0.5 * period
+    if -h <= d < h:
+        return d  # the common case, without the division (the formula gives the same)
     return d - period * np.floor(d / period + 0.5)
 
 
@@ -81,6 +89,23 @@ def build_cells(
 
 
 @njit(cache=True)
+def _neighbour(c0: int, a: int, nc: int, small: bool) -> int:
+    """The a-th neighbour cell index of c0 along one axis of nc cells (periodic).
+
+    A small axis (under 3 cells) lists every cell once (a itself); otherwise the
+    neighbours c0 - 1, c0, c0 + 1, wrapped without an integer modulo (a division).
+    """
+    if small:
+        return a
+    c = c0 + a - 1
+    if c < 0:
+        return c + nc
+    if c >= nc:
+        return c - nc
+    return c
+
+
+@njit(cache=True)
 def floe_pairs(
     pos: np.ndarray,
     outer_radius: np.ndarray,
@@ -112,28 +137,31 @@ def floe_pairs(
     cap = pair_i.shape[0]
     small_x = ncx < 3
     small_y = ncy < 3
-    ox = np.arange(ncx) if small_x else np.arange(-1, 2)
-    oy = np.arange(ncy) if small_y else np.arange(-1, 2)
+    nox = ncx if small_x else 3
+    noy = ncy if small_y else 3
     local = np.empty(n, dtype=np.int64)
     count = 0
     for i in range(n):
         c = cell_of[i]
         cx0 = c // ncy
-        cy0 = c % ncy
+        cy0 = c - cx0 * ncy
+        xi = pos[i, 0]
+        yi = pos[i, 1]
+        zi = pos[i, 2]
+        ri = outer_radius[i]
         nloc = 0
-        for a in range(ox.shape[0]):
-            cx = ox[a] if small_x else (cx0 + ox[a]) % ncx
-            for b in range(oy.shape[0]):
-                cy = oy[b] if small_y else (cy0 + oy[b]) % ncy
-                cc = cx * ncy + cy
+        for a in range(nox):
+            cx = _neighbour(cx0, a, ncx, small_x)
+            for b in range(noy):
+                cc = cx * ncy + _neighbour(cy0, b, ncy, small_y)
                 for k in range(cell_start[cc], cell_start[cc + 1]):
                     j = cell_floes[k]
                     if j <= i:
                         continue
-                    dx = min_image(pos[j, 0] - pos[i, 0], length)
-                    dy = min_image(pos[j, 1] - pos[i, 1], width)
-                    dz = pos[j, 2] - pos[i, 2]
-                    rr = outer_radius[i] + outer_radius[j]
+                    dx = min_image(pos[j, 0] - xi, length)
+                    dy = min_image(pos[j, 1] - yi, width)
+                    dz = pos[j, 2] - zi
+                    rr = ri + outer_radius[j]
                     if dx * dx + dy * dy + dz * dz < rr * rr:
                         # insertion keeps the local list sorted by j
                         p = nloc

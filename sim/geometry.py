@@ -6,24 +6,28 @@ their cores is below ``r1 + r2``; the overlap is ``delta = r1 + r2 - d``.
 
 Core distance (:func:`core_closest_points`), exact for every configuration:
 
-* parallel planes (``|n1 x n2| <= 1e-13``): closed form (vertical offset, lateral gap);
+* parallel planes (``|n1 x n2| <= 1e-13``): closed form (vertical offset, lateral gap); level
+  floes side by side take it straight to the rim-type contact;
 * cores intersecting: for non-parallel planes each disk is cut with the planes' intersection
   line (a chord each) and the chords are tested for overlap; ``d = 0`` and ``p1 = p2 =`` the
   midpoint of the common segment;
-* otherwise one point of a closest pair lies on a rim circle, so
-  ``d = min(dist(circle1, disk2), dist(circle2, disk1))``. The distance from a point to a
-  filled disk is closed form; along a rim circle the squared distance ``F(theta)`` is C^1 with
-  analytic first and (piecewise) second derivatives (the gradient of dist^2 to a convex set is
-  ``2 (p - proj(p))``). Per circle: (i) a certificate: if the circle stays on one side of the
-  other plane and its point nearest that plane (closed form, the height along the circle is
-  ``h0 + a cos t + b sin t``) projects inside the other disk, that point is the exact minimum
-  (face-rim; no iteration); (ii) else ``F`` is sampled at 8 trig-free angles (relative to the
-  direction towards the other centre) plus that analytic candidate, and the (at most two best)
-  sampled local minima are refined by a safeguarded Newton iteration (backtracking, monotone,
-  quadratic convergence to round-off). If circle i projects entirely outside disk j (lateral
-  centre distance above ``R_i + R_j``), ``dist(circle i, disk j) >= dist(circle j, disk i)`` and
-  that half is skipped: two floes side by side need one minimisation. No alternating
-  projections, so nearly parallel and nearly coplanar disks are as cheap and exact as any.
+* otherwise one point of a closest pair lies on a rim circle, so ``d = min(dist(circle1, disk2),
+  dist(circle2, disk1))``. The distance from a point to a filled disk is closed form; along a rim
+  circle the squared distance ``F(theta)`` is C^1 with analytic first and (piecewise) second
+  derivatives (the gradient of dist^2 to a convex set is ``2 (p - proj(p))``). Per circle: (i) a
+  certificate: if the circle stays on one side of the other plane and its point nearest that plane
+  (closed form, the height along the circle is ``h0 + a cos t + b sin t``) projects inside the
+  other disk, that point is the exact minimum (face-rim; no iteration); (ii) if circle i lies
+  laterally clear of disk j (floes side by side, the common near-coplanar rim-rim contact), Newton
+  from the facing direction, accepted when a lateral lower bound confines every better point to a
+  window narrower than the sample spacing of (iii) (:func:`_circle_disk_apart`); (iii) else ``F``
+  is sampled at 8 trig-free angles (relative to the direction towards the other centre) plus that
+  analytic candidate, and the (at most two best) sampled local minima are refined by a safeguarded
+  Newton iteration (backtracking, monotone, quadratic convergence to round-off). If circle i
+  projects entirely outside disk j (lateral centre distance above ``R_i + R_j``), ``dist(circle i,
+  disk j) >= dist(circle j, disk i)`` and that half is skipped: two floes side by side need one
+  minimisation. No alternating projections, so nearly parallel and nearly coplanar disks are as
+  cheap and exact as any.
 
 Contact point (:func:`contact_geometry`):
 
@@ -71,6 +75,7 @@ _TWO_PI = 2.0 * math.pi
 _BLEND_AREA_FACTOR = 0.01  # A0 = 0.01 (r1 + r2)^2: face/rim blending below this region area
 _FACE_COS_FULL = math.cos(math.pi / 6.0)  # face-type in full up to 30 deg relative tilt
 _FACE_COS_OFF = 0.5  # and faded out (smoothstep in cos) to rim-type at 60 deg
+_WINDOW_COS = math.cos(math.pi / 8.0)  # side-by-side Newton: certified window < 45 deg wide
 
 KIND_RIM = 0
 KIND_FACE = 1
@@ -227,6 +232,106 @@ def _cd_refine(th, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx
 
 
 @numba.njit(cache=True)
+def _circle_disk_apart(
+    cix: float,
+    ciy: float,
+    ciz: float,
+    ri: float,
+    ux: float,
+    uy: float,
+    uz: float,
+    tx: float,
+    ty: float,
+    tz: float,
+    cjx: float,
+    cjy: float,
+    cjz: float,
+    njx: float,
+    njy: float,
+    njz: float,
+    rj: float,
+    h0: float,
+) -> tuple[bool, float, float, float, float, float, float, float]:
+    """Circle i vs disk j when circle i lies laterally clear of disk j: Newton, certified.
+
+    Applies when the lateral distance ``ell`` of c_i from the axis of disk j exceeds
+    ``R_i + R_j`` (floes side by side). Then every rim point p(theta) of circle i projects
+    outside disk j, F is smooth, and with e the lateral unit vector from c_j to c_i,
+    ``lat(theta) >= e.(p - c_j) = ell - R_i gamma cos(theta - phi)`` (gamma <= 1, phi the
+    facing direction, both from ``e.u`` and ``e.t``), so ``F >= (ell - R_j - R_i gamma
+    cos(theta - phi))^2``. Newton from phi (trig-free: the angle is advanced by rotating
+    (cos, sin) with Taylor series of the small step) finds a local minimum F*; every theta
+    with ``F(theta) < F*`` lies in the window ``cos(theta - phi) > kappa``, ``kappa = (ell -
+    R_j - sqrt(F*)) / (R_i gamma)``. The result is accepted when that window is narrower
+    than the 45-degree spacing of the general path's samples (which could not resolve two
+    minima in it either) and every Newton step decreased F with ``F'' > 0``; otherwise the
+    caller falls back to the general sampling.
+
+    Args:
+        cix, ciy, ciz, ri: centre [m] and radius [m] of circle i.
+        ux, uy, uz, tx, ty, tz: orthonormal basis of plane i, u towards c_j.
+        cjx, cjy, cjz, njx, njy, njz, rj: centre [m], unit normal and radius [m] of disk j.
+        h0: height of c_i above plane j [m].
+
+    Returns:
+        (accepted, F [m^2], rim point of circle i (3 scalars) [m], closest point of disk j
+        (3 scalars) [m]); only ``accepted`` is meaningful when it is False.
+    """
+    lx = cix - cjx - h0 * njx
+    ly = ciy - cjy - h0 * njy
+    lz = ciz - cjz - h0 * njz
+    ell = math.sqrt(lx * lx + ly * ly + lz * lz)
+    if not ell > ri + rj:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    al = (lx * ux + ly * uy + lz * uz) / ell
+    be = (lx * tx + ly * ty + lz * tz) / ell
+    ga = math.sqrt(al * al + be * be)
+    if not ga > 0.5:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    # facing direction: cos(phi), sin(phi) = -(al, be) / ga
+    ct = -al / ga
+    st = -be / ga
+    f, f1, f2, px, py, pz, bx, by, bz = _cd_eval(
+        ct, st, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj
+    )
+    converged = False
+    for _ in range(12):
+        if not f2 > 0.0:
+            return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        d = -f1 / f2
+        if abs(d) > 0.1:
+            return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        if d == 0.0:
+            converged = True
+            break
+        d2 = d * d
+        sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))))
+        cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)))
+        cn = ct * cd - st * sd
+        sn = st * cd + ct * sd
+        fn, g1, g2, qx, qy, qz, ax, ay, az = _cd_eval(
+            cn, sn, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj
+        )
+        if fn > f:
+            # no decrease: the step is at round-off level (converged) or F is not convex
+            if abs(d) < 1e-7:
+                converged = True
+                break
+            return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        ct, st = cn, sn
+        f, f1, f2, px, py, pz, bx, by, bz = fn, g1, g2, qx, qy, qz, ax, ay, az
+        if abs(d) < 1e-7:  # quadratic convergence: the angle error left is ~ d^2 (round-off)
+            converged = True
+            break
+    if not converged:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    kappa = (ell - rj - math.sqrt(f)) / (ri * ga)
+    if not kappa > _WINDOW_COS:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    return True, f, px, py, pz, bx, by, bz
+
+
+@numba.njit(cache=True)
 def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj):
     """Minimal squared distance from the rim circle of disk i to the filled disk j.
 
@@ -281,6 +386,13 @@ def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz,
     tx = niy * uz - niz * uy
     ty = niz * ux - nix * uz
     tz = nix * uy - niy * ux
+    # circle i laterally clear of disk j (floes side by side): Newton from the facing point,
+    # certified by a lateral lower bound (the common near-coplanar rim-rim contact)
+    ok, fs, spx, spy, spz, sbx, sby, sbz = _circle_disk_apart(
+        cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj, h0
+    )
+    if ok:
+        return fs, spx, spy, spz, sbx, sby, sbz
     # analytic candidate: the circle point nearest plane j (height h0 + R_i q.u along circle)
     tha = math.atan2(sg * (qx * tx + qy * ty + qz * tz), sg * (qx * ux + qy * uy + qz * uz))
     if tha < 0.0:
@@ -391,6 +503,82 @@ def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz,
 
 
 @numba.njit(cache=True)
+def _mean_normal(
+    n1x: float, n1y: float, n1z: float, n2x: float, n2y: float, n2z: float, cs: float
+) -> tuple[float, float, float]:
+    """Unit mean normal ``(n1 + sign(cs) n2) / |.|`` of two planes (``cs = n1 . n2``)."""
+    sg = 1.0 if cs >= 0.0 else -1.0
+    mx = n1x + sg * n2x
+    my = n1y + sg * n2y
+    mz = n1z + sg * n2z
+    mn = math.sqrt(mx * mx + my * my + mz * mz)
+    return mx / mn, my / mn, mz / mn
+
+
+@numba.njit(cache=True)
+def _closest_parallel(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2, cs):
+    """Closed-form core distance of disks in parallel planes (``cs = n1 . n2``).
+
+    Returns ``(d, p1, p2, intersecting, m, ell)``: as :func:`_closest`, plus the mean normal
+    ``m`` (3 scalars) and the lateral centre distance ``ell`` [m], which the contact point
+    of :func:`contact_geometry_scalar` reuses.
+    """
+    dcx = c2x - c1x
+    dcy = c2y - c1y
+    dcz = c2z - c1z
+    # parallel planes: mean normal, vertical offset s, lateral offset v
+    mx, my, mz = _mean_normal(n1x, n1y, n1z, n2x, n2y, n2z, cs)
+    s = dcx * mx + dcy * my + dcz * mz
+    vx = dcx - s * mx
+    vy = dcy - s * my
+    vz = dcz - s * mz
+    ell = math.sqrt(vx * vx + vy * vy + vz * vz)
+    if ell > 0.0:
+        vx /= ell
+        vy /= ell
+        vz /= ell
+    if ell <= R1 + R2:
+        # face-face: middle of the overlap of the two radii intervals along v
+        lo = max(-R1, ell - R2)
+        hi = min(R1, ell + R2)
+        t = 0.5 * (lo + hi)
+        if ell == 0.0:
+            t = 0.0
+    else:
+        t = R1
+    p1x = c1x + t * vx
+    p1y = c1y + t * vy
+    p1z = c1z + t * vz
+    e = n1x * (p1x - c1x) + n1y * (p1y - c1y) + n1z * (p1z - c1z)
+    p1x -= e * n1x
+    p1y -= e * n1y
+    p1z -= e * n1z
+    if ell <= R1 + R2:
+        e = n2x * (p1x - c2x) + n2y * (p1y - c2y) + n2z * (p1z - c2z)
+        p2x = p1x - e * n2x
+        p2y = p1y - e * n2y
+        p2z = p1z - e * n2z
+    else:
+        p2x = c2x - R2 * vx
+        p2y = c2y - R2 * vy
+        p2z = c2z - R2 * vz
+        e = n2x * (p2x - c2x) + n2y * (p2y - c2y) + n2z * (p2z - c2z)
+        p2x -= e * n2x
+        p2y -= e * n2y
+        p2z -= e * n2z
+    if s == 0.0 and ell <= R1 + R2:
+        px = 0.5 * (p1x + p2x)
+        py = 0.5 * (p1y + p2y)
+        pz = 0.5 * (p1z + p2z)
+        return 0.0, px, py, pz, px, py, pz, True, mx, my, mz, ell
+    ddx = p1x - p2x
+    ddy = p1y - p2y
+    ddz = p1z - p2z
+    d = math.sqrt(ddx * ddx + ddy * ddy + ddz * ddz)
+    return d, p1x, p1y, p1z, p2x, p2y, p2z, False, mx, my, mz, ell
+
+
+@numba.njit(cache=True)
 def _closest(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2):
     """Scalar core of :func:`core_closest_points`: returns ``(d, p1, p2, intersecting)``."""
     dcx = c2x - c1x
@@ -402,63 +590,9 @@ def _closest(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2)
     sn = math.sqrt(crx * crx + cry * cry + crz * crz)
     cs = n1x * n2x + n1y * n2y + n1z * n2z
     if sn <= _PARALLEL_SIN:
-        # parallel planes: mean normal, vertical offset s, lateral offset v
-        sg = 1.0 if cs >= 0.0 else -1.0
-        mx = n1x + sg * n2x
-        my = n1y + sg * n2y
-        mz = n1z + sg * n2z
-        mn = math.sqrt(mx * mx + my * my + mz * mz)
-        mx /= mn
-        my /= mn
-        mz /= mn
-        s = dcx * mx + dcy * my + dcz * mz
-        vx = dcx - s * mx
-        vy = dcy - s * my
-        vz = dcz - s * mz
-        ell = math.sqrt(vx * vx + vy * vy + vz * vz)
-        if ell > 0.0:
-            vx /= ell
-            vy /= ell
-            vz /= ell
-        if ell <= R1 + R2:
-            # face-face: middle of the overlap of the two radii intervals along v
-            lo = max(-R1, ell - R2)
-            hi = min(R1, ell + R2)
-            t = 0.5 * (lo + hi)
-            if ell == 0.0:
-                t = 0.0
-        else:
-            t = R1
-        p1x = c1x + t * vx
-        p1y = c1y + t * vy
-        p1z = c1z + t * vz
-        e = n1x * (p1x - c1x) + n1y * (p1y - c1y) + n1z * (p1z - c1z)
-        p1x -= e * n1x
-        p1y -= e * n1y
-        p1z -= e * n1z
-        if ell <= R1 + R2:
-            e = n2x * (p1x - c2x) + n2y * (p1y - c2y) + n2z * (p1z - c2z)
-            p2x = p1x - e * n2x
-            p2y = p1y - e * n2y
-            p2z = p1z - e * n2z
-        else:
-            p2x = c2x - R2 * vx
-            p2y = c2y - R2 * vy
-            p2z = c2z - R2 * vz
-            e = n2x * (p2x - c2x) + n2y * (p2y - c2y) + n2z * (p2z - c2z)
-            p2x -= e * n2x
-            p2y -= e * n2y
-            p2z -= e * n2z
-        if s == 0.0 and ell <= R1 + R2:
-            px = 0.5 * (p1x + p2x)
-            py = 0.5 * (p1y + p2y)
-            pz = 0.5 * (p1z + p2z)
-            return 0.0, px, py, pz, px, py, pz, True
-        ddx = p1x - p2x
-        ddy = p1y - p2y
-        ddz = p1z - p2z
-        d = math.sqrt(ddx * ddx + ddy * ddy + ddz * ddz)
-        return d, p1x, p1y, p1z, p2x, p2y, p2z, False
+        return _closest_parallel(
+            c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2, cs
+        )[:8]
 
     # intersection test: chords of both disks on the planes' intersection line
     s1 = -(n2x * dcx + n2y * dcy + n2z * dcz)  # height of c1 above plane 2
@@ -667,6 +801,46 @@ def _arc_moments(cx, cy, r, s, ln, ox, oy):
 
 
 @numba.njit(cache=True)
+def _add_arcs(
+    area: float,
+    mx: float,
+    my: float,
+    count: int,
+    cx: float,
+    cy: float,
+    r: float,
+    sa: float,
+    la: float,
+    sb: float,
+    lb: float,
+    ox: float,
+    oy: float,
+) -> tuple[float, float, float]:
+    """Add the fans O -> arc of ``count`` (0, 1 or 2) arcs of one circle to area and moments.
+
+    Args:
+        area, mx, my: running area [m^2] and first moments about O [m^3].
+        count: how many of the arcs (start ``sa``, length ``la``; ``sb``, ``lb``) [rad] count.
+        cx, cy, r: the circle's centre and radius [m].
+        ox, oy: the fan origin O [m].
+
+    Returns:
+        The updated (area, mx, my).
+    """
+    if count >= 1:
+        a, u, v = _arc_moments(cx, cy, r, sa, la, ox, oy)
+        area += a
+        mx += u
+        my += v
+    if count == 2:
+        a, u, v = _arc_moments(cx, cy, r, sb, lb, ox, oy)
+        area += a
+        mx += u
+        my += v
+    return area, mx, my
+
+
+@numba.njit(cache=True)
 def _region_centroid(x1, y1, r1, x2, y2, r2, gx, gy, kappa):
     """Area and centroid of ``disk(x1, r1) & disk(x2, r2) & {X : G.X < kappa}`` in 2-D.
 
@@ -720,29 +894,8 @@ def _region_centroid(x1, y1, r1, x2, y2, r2, gx, gy, kappa):
     else:
         ox = x2 + r2 * math.cos(s2a)
         oy = y2 + r2 * math.sin(s2a)
-    area = 0.0
-    mx = 0.0
-    my = 0.0
-    if n1 >= 1:
-        a, u, v = _arc_moments(x1, y1, r1, s1a, l1a, ox, oy)
-        area += a
-        mx += u
-        my += v
-    if n1 == 2:
-        a, u, v = _arc_moments(x1, y1, r1, s1b, l1b, ox, oy)
-        area += a
-        mx += u
-        my += v
-    if n2 >= 1:
-        a, u, v = _arc_moments(x2, y2, r2, s2a, l2a, ox, oy)
-        area += a
-        mx += u
-        my += v
-    if n2 == 2:
-        a, u, v = _arc_moments(x2, y2, r2, s2b, l2b, ox, oy)
-        area += a
-        mx += u
-        my += v
+    area, mx, my = _add_arcs(0.0, 0.0, 0.0, n1, x1, y1, r1, s1a, l1a, s1b, l1b, ox, oy)
+    area, mx, my = _add_arcs(area, mx, my, n2, x2, y2, r2, s2a, l2a, s2b, l2b, ox, oy)
     if nseg == 1:
         ax = qlx - ox
         ay = qly - oy
@@ -763,8 +916,53 @@ def _region_centroid(x1, y1, r1, x2, y2, r2, gx, gy, kappa):
 
 
 @numba.njit(cache=True)
-def _contact(c1x, c1y, c1z, n1x, n1y, n1z, R1, r1, c2x, c2y, c2z, n2x, n2y, n2z, R2, r2):
-    """Scalar core of :func:`contact_geometry`: ``(delta, normal, point, kind, area)``."""
+def contact_geometry_scalar(
+    c1x: float,
+    c1y: float,
+    c1z: float,
+    n1x: float,
+    n1y: float,
+    n1z: float,
+    R1: float,
+    r1: float,
+    c2x: float,
+    c2y: float,
+    c2z: float,
+    n2x: float,
+    n2y: float,
+    n2z: float,
+    R2: float,
+    r2: float,
+) -> tuple[float, float, float, float, float, float, float, int, float]:
+    """Scalar core of :func:`contact_geometry` (arguments as there, one scalar per component).
+
+    Hot loops call this form: it takes and returns scalars only, so no array views (each a
+    reference-count round trip in numba) are made per pair.
+
+    Returns:
+        (delta [m], normal (3 scalars), point (3 scalars) [m], kind, face-region area [m^2]).
+    """
+    crx = n1y * n2z - n1z * n2y
+    cry = n1z * n2x - n1x * n2z
+    crz = n1x * n2y - n1y * n2x
+    if math.sqrt(crx * crx + cry * cry + crz * crz) <= _PARALLEL_SIN:  # as in _closest
+        # Parallel disks side by side (level floes at their rims, the common case): the
+        # closed form gives the rim-type contact directly, reusing its mean normal and
+        # lateral offset (the general path below would compute the same bits again).
+        d, p1x, p1y, p1z, p2x, p2y, p2z, inter, _, _, _, ell = _closest_parallel(
+            c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2,
+            n1x * n2x + n1y * n2y + n1z * n2z,
+        )  # fmt: skip
+        if not inter and ell > R1 + R2 and d > 0.0:
+            delta = r1 + r2 - d
+            rnx = (p1x - p2x) / d
+            rny = (p1y - p2y) / d
+            rnz = (p1z - p2z) / d
+            hr = r2 - 0.5 * delta
+            return (
+                delta, rnx, rny, rnz, p2x + hr * rnx, p2y + hr * rny, p2z + hr * rnz,
+                KIND_RIM, 0.0,
+            )  # fmt: skip
     d, p1x, p1y, p1z, p2x, p2y, p2z, inter = _closest(
         c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2
     )
@@ -802,14 +1000,7 @@ def _contact(c1x, c1y, c1z, n1x, n1y, n1z, R1, r1, c2x, c2y, c2z, n2x, n2y, n2z,
     dn = math.sqrt(ddx * ddx + ddy * ddy + ddz * ddz)
     # mean normal m
     cs = n1x * n2x + n1y * n2y + n1z * n2z
-    sg = 1.0 if cs >= 0.0 else -1.0
-    mx = n1x + sg * n2x
-    my = n1y + sg * n2y
-    mz = n1z + sg * n2z
-    mn = math.sqrt(mx * mx + my * my + mz * mz)
-    mx /= mn
-    my /= mn
-    mz /= mn
+    mx, my, mz = _mean_normal(n1x, n1y, n1z, n2x, n2y, n2z, cs)
     if dn > 0.0:
         rnx, rny, rnz = ddx / dn, ddy / dn, ddz / dn
     else:  # d underflowed: use the mean normal oriented by the centre offset
@@ -915,6 +1106,41 @@ def _contact(c1x, c1y, c1z, n1x, n1y, n1z, R1, r1, c2x, c2y, c2z, n2x, n2y, n2z,
 
 
 @numba.njit(cache=True)
+def core_distance_lower_bound_scalar(
+    c1x: float,
+    c1y: float,
+    c1z: float,
+    n1x: float,
+    n1y: float,
+    n1z: float,
+    R1: float,
+    c2x: float,
+    c2y: float,
+    c2z: float,
+    n2x: float,
+    n2y: float,
+    n2z: float,
+    R2: float,
+) -> float:
+    """Scalar form of :func:`core_distance_lower_bound` (one scalar per component) [m]."""
+    dx = c1x - c2x
+    dy = c1y - c2y
+    dz = c1z - c2z
+    a = dx * n2x + dy * n2y + dz * n2z
+    lx = dx - a * n2x
+    ly = dy - a * n2y
+    lz = dz - a * n2z
+    rho = math.sqrt(lx * lx + ly * ly + lz * lz)
+    cx = n1y * n2z - n1z * n2y
+    cy = n1z * n2x - n1x * n2z
+    cz = n1x * n2y - n1y * n2x
+    lean = R1 * math.sqrt(cx * cx + cy * cy + cz * cz)
+    gl = max(0.0, rho - R1 - R2)
+    ga = max(0.0, abs(a) - lean)
+    return math.sqrt(gl * gl + ga * ga)
+
+
+@numba.njit(cache=True)
 def core_distance_lower_bound(
     c1: np.ndarray, n1: np.ndarray, R1: float, c2: np.ndarray, n2: np.ndarray, R2: float
 ) -> float:
@@ -930,21 +1156,9 @@ def core_distance_lower_bound(
         c1, n1, R1: centre (3,) [m], unit normal (3,), radius [m] of core 1.
         c2, n2, R2: the same of core 2.
     """
-    dx = c1[0] - c2[0]
-    dy = c1[1] - c2[1]
-    dz = c1[2] - c2[2]
-    a = dx * n2[0] + dy * n2[1] + dz * n2[2]
-    lx = dx - a * n2[0]
-    ly = dy - a * n2[1]
-    lz = dz - a * n2[2]
-    rho = np.sqrt(lx * lx + ly * ly + lz * lz)
-    cx = n1[1] * n2[2] - n1[2] * n2[1]
-    cy = n1[2] * n2[0] - n1[0] * n2[2]
-    cz = n1[0] * n2[1] - n1[1] * n2[0]
-    lean = R1 * np.sqrt(cx * cx + cy * cy + cz * cz)
-    gl = max(0.0, rho - R1 - R2)
-    ga = max(0.0, abs(a) - lean)
-    return np.sqrt(gl * gl + ga * ga)
+    return core_distance_lower_bound_scalar(
+        c1[0], c1[1], c1[2], n1[0], n1[1], n1[2], R1, c2[0], c2[1], c2[2], n2[0], n2[1], n2[2], R2
+    )
 
 
 @numba.njit(cache=True)
@@ -965,7 +1179,7 @@ def contact_geometry_into(
     Returns:
         (delta [m], kind); ``normal`` and ``point`` are overwritten.
     """
-    delta, nx, ny, nz, px, py, pz, kind, _ = _contact(
+    delta, nx, ny, nz, px, py, pz, kind, _ = contact_geometry_scalar(
         c1[0], c1[1], c1[2], n1[0], n1[1], n1[2], R1, r1,
         c2[0], c2[1], c2[2], n2[0], n2[1], n2[2], R2, r2,
     )  # fmt: skip
@@ -1007,7 +1221,7 @@ def contact_geometry(
         (3,) [m], and the kind: 0 rim-type, 1 face-type, 2 cores intersecting (see the module
         docstring for each).
     """
-    delta, nx, ny, nz, px, py, pz, kind, _ = _contact(
+    delta, nx, ny, nz, px, py, pz, kind, _ = contact_geometry_scalar(
         c1[0], c1[1], c1[2], n1[0], n1[1], n1[2], R1, r1,
         c2[0], c2[1], c2[2], n2[0], n2[1], n2[2], R2, r2,
     )  # fmt: skip
@@ -1037,7 +1251,7 @@ def face_region(
 
     Same arguments as :func:`contact_geometry`; for diagnostics and tests.
     """
-    return _contact(
+    return contact_geometry_scalar(
         c1[0], c1[1], c1[2], n1[0], n1[1], n1[2], R1, r1,
         c2[0], c2[1], c2[2], n2[0], n2[1], n2[2], R2, r2,
     )[8]  # fmt: skip

@@ -8,10 +8,11 @@ Per DEM step:
   4. floe-floe contacts (narrow phase, forces, history merge);
   5. floe-hull contacts (one combined contact per floe) and the hull's ice load;
   6. integration (gravity, added mass, exact free rotation after the torque kick);
-  7. periodic wrap, history swap; the hull: with a free vessel (``has_vessel`` and a
-     "spread" or "turret" mooring) :func:`sim.vessel.vessel_substep` advances the ship
-     under this step's ice load and the hull disks follow its pose; otherwise the
-     prescribed motion (a rigid mooring only ramps the thrusters); the load record;
+  7. periodic wrap, history swap (the two contact lists trade roles, no copy); the hull:
+     with a free vessel (``has_vessel`` and a "spread" or "turret" mooring)
+     :func:`sim.vessel.vessel_substep` advances the ship under this step's ice load and
+     the hull disks follow its pose; otherwise the prescribed motion (a rigid mooring
+     only ramps the thrusters); the load record;
   8. every ``check_every`` steps: NaN/Inf and kinetic-energy blow-up checks.
 """
 
@@ -74,7 +75,9 @@ class Buffers(NamedTuple):
     """Contact lists (fixed capacity), histories and scratch arrays.
 
     ``n_prev`` (1,) holds the length of the previous contact list (prev_i, prev_j, prev_ft);
-    ``hull_ft`` (n, 3) the floe-hull tangential histories [N].
+    ``hull_ft`` (n, 3) the floe-hull tangential histories [N]; ``hull_prev`` (n,) the floes
+    touching the hull after the last step (``n_hull_prev`` (1,) of them, sorted), a superset
+    of the floes with a non-zero ``hull_ft`` row.
     """
 
     pair_i: np.ndarray
@@ -99,6 +102,8 @@ class Buffers(NamedTuple):
     work_p: np.ndarray
     work_d: np.ndarray
     touched: np.ndarray
+    hull_prev: np.ndarray
+    n_hull_prev: np.ndarray
 
 
 class Hull(NamedTuple):
@@ -129,6 +134,7 @@ class Hull(NamedTuple):
 class StepParams(NamedTuple):
     """Scalars of the step: time step, domain, grid, contact, water, checks and flags.
 
+    ``max_outer_radius``: the largest floe bounding radius R + r [m] (hull search reach).
     ``has_vessel``: the hull is a ship of :mod:`sim.vessel` (thrusters and mooring step
     with the world; with a "spread" or "turret" mooring it moves under the ice load).
     """
@@ -149,6 +155,7 @@ class StepParams(NamedTuple):
     added_mass_coef: float
     ke_max: float
     check_every: int
+    max_outer_radius: float
     has_hull: bool
     has_vessel: bool
 
@@ -162,6 +169,24 @@ def place_hull(hull: Hull) -> None:
         for a in range(3):
             hull.world_c[k, a] = hull.ref[a] + c[a]
             hull.world_n[k, a] = nn[a]
+
+
+@njit(cache=True)
+def _settle_history(
+    buf: Buffers, flip: bool, status: int, steps: int, bad: int
+) -> tuple[int, int, int]:
+    """Leave the contact history in ``buf.prev_*`` and pass the step result through.
+
+    The previous/new contact lists trade roles each step instead of being copied; after an
+    odd number of trades (``flip``) the history lives in ``buf.new_*`` and is moved back.
+    """
+    if flip:
+        for k in range(buf.n_prev[0]):
+            buf.prev_i[k] = buf.new_i[k]
+            buf.prev_j[k] = buf.new_j[k]
+            for a in range(3):
+                buf.prev_ft[k, a] = buf.new_ft[k, a]
+    return status, steps, bad
 
 
 @njit(cache=True)
@@ -208,6 +233,9 @@ def world_step(
     zero3 = np.zeros(3)
     hull_load = np.zeros(6)
     free_vessel = prm.has_hull and prm.has_vessel and vprm.kind != KIND_RIGID
+    prev_i, prev_j, prev_ft = buf.prev_i, buf.prev_j, buf.prev_ft
+    new_i, new_j, new_ft = buf.new_i, buf.new_j, buf.new_ft
+    flip = False
     for step in range(n_steps):
         normals_into(floes.quat, buf.normals)
         build_cells(
@@ -234,7 +262,7 @@ def world_step(
             buf.pair_j,
         )
         if n_pairs < 0:
-            return STATUS_OVERFLOW, step, -n_pairs
+            return _settle_history(buf, flip, STATUS_OVERFLOW, step, -n_pairs)
         # hydrodynamics first: it overwrites the force/torque accumulators
         drag = hydro_loads(
             pos,
@@ -270,24 +298,24 @@ def world_step(
             buf.pair_i,
             buf.pair_j,
             n_pairs,
-            buf.prev_i,
-            buf.prev_j,
-            buf.prev_ft,
+            prev_i,
+            prev_j,
+            prev_ft,
             buf.n_prev[0],
             prm.kn,
             prm.kt,
             prm.mu,
             prm.zeta,
             prm.dt,
-            buf.new_i,
-            buf.new_j,
-            buf.new_ft,
+            new_i,
+            new_j,
+            new_ft,
             buf.force,
             buf.torque,
             stats,
         )
         if status != STATUS_OK:
-            return status, step, bad
+            return _settle_history(buf, flip, status, step, bad)
         hull_load[:] = 0.0
         n_hull = 0
         if prm.has_hull:
@@ -300,6 +328,7 @@ def world_step(
                 props.dil_radius,
                 props.outer_radius,
                 props.mass,
+                prm.max_outer_radius,
                 prm.length,
                 prm.width,
                 prm.ncx,
@@ -324,13 +353,15 @@ def world_step(
                 buf.work_p,
                 buf.work_d,
                 buf.touched,
+                buf.hull_prev,
+                buf.n_hull_prev,
                 buf.force,
                 buf.torque,
                 hull_load,
                 stats,
             )
             if status != STATUS_OK:
-                return status, step, bad
+                return _settle_history(buf, flip, status, step, bad)
         acc = current_accel if step == 0 else zero3
         integrate_floes(
             pos,
@@ -350,12 +381,11 @@ def world_step(
             prm.dt,
         )
         wrap_periodic(pos, prm.length, prm.width)
-        # this step's contacts become the history of the next
-        for k in range(n_new):
-            buf.prev_i[k] = buf.new_i[k]
-            buf.prev_j[k] = buf.new_j[k]
-            for a in range(3):
-                buf.prev_ft[k, a] = buf.new_ft[k, a]
+        # this step's contacts become the history of the next (swap, no copy)
+        prev_i, new_i = new_i, prev_i
+        prev_j, new_j = new_j, prev_j
+        prev_ft, new_ft = new_ft, prev_ft
+        flip = not flip
         buf.n_prev[0] = n_new
         if prm.has_vessel:
             vessel_substep(vessel, vprm, hull_load, current, prm.dt)
@@ -411,9 +441,9 @@ def world_step(
             for i in range(n):
                 for a in range(3):
                     if not (np.isfinite(pos[i, a]) and np.isfinite(floes.vel[i, a])):
-                        return STATUS_NONFINITE, step + 1, i
+                        return _settle_history(buf, flip, STATUS_NONFINITE, step + 1, i)
                     if not np.isfinite(floes.omega[i, a]):
-                        return STATUS_NONFINITE, step + 1, i
+                        return _settle_history(buf, flip, STATUS_NONFINITE, step + 1, i)
             ke = kinetic_energy(floes.vel, floes.omega, buf.normals, props.mass, props.inertia)
             if ke > stats[3]:
                 stats[3] = ke
@@ -427,5 +457,5 @@ def world_step(
                     if e > emax:
                         emax = e
                         worst = i
-                return STATUS_ENERGY, step + 1, worst
-    return STATUS_OK, n_steps, -1
+                return _settle_history(buf, flip, STATUS_ENERGY, step + 1, worst)
+    return _settle_history(buf, flip, STATUS_OK, n_steps, -1)
