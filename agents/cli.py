@@ -210,6 +210,8 @@ def _sweep_case(job: tuple) -> dict:
         "F_max_z_kN": st.F_max[2] / 1e3,
         "F_window_peak_mean_z_kN": st.F_window_peak_mean[2] / 1e3,
         "max_overlap_m": s.max_overlap,
+        "max_floe_overlap_m": s.max_floe_overlap,
+        "max_hull_overlap_m": s.max_hull_overlap,
         "n_submerged_end": int(sub.sum()),
         "bow_angle_deg": math.degrees(sc.hull.bow_angle),
     }
