@@ -10,6 +10,7 @@ import os
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -22,7 +23,9 @@ SWEEP_DEFAULTS = {
     "floe_diameter": [5.0, 6.0, 7.0, 8.0],
     "normal_stiffness": [293.5e3, 587e3, 1174e3],
 }
-# the paper's reference case (section 3), where its F_max / F'_max (x) are given in numbers
+# the paper's reference case (section 3), the one point where it gives numbers: the study
+# parameter's value there [SI: m, m/s, -, m, N/m] and F_max, F'_max (x) [kN]
+PAPER_X_LOADS_KN = (155.1, 87.2)
 PAPER_REFERENCE_CASE = {
     "thickness": 0.6,
     "speed": 0.4,
@@ -32,18 +35,29 @@ PAPER_REFERENCE_CASE = {
 }
 
 
-def _with_bow_angle(sc, bow_angle_deg: float | None):
-    """The scenario with its hull's bow inclined ``bow_angle_deg`` [deg] (None: unchanged)."""
-    if bow_angle_deg is None:
-        return sc
+def _with_case_options(sc: Any, bow_angle_deg: float | None, domain: Any) -> Any:
+    """The scenario with the CLI's hull and domain options applied.
+
+    Args:
+        sc: a ``sim.Scenario``.
+        bow_angle_deg: bow inclination from the horizontal [deg], in (0, 90); None: unchanged.
+        domain: (length, width) [m] of the periodic domain; None: unchanged.
+    """
     import dataclasses
 
-    if not 0.0 < bow_angle_deg < 90.0:
-        raise ValueError(f"--bow-angle-deg must be in (0, 90), got {bow_angle_deg}")
-    return sc.replace(hull=dataclasses.replace(sc.hull, bow_angle=math.radians(bow_angle_deg)))
+    import sim
+
+    if bow_angle_deg is not None:
+        if not 0.0 < bow_angle_deg < 90.0:
+            raise ValueError(f"--bow-angle-deg must be in (0, 90), got {bow_angle_deg}")
+        hull = dataclasses.replace(sc.hull, bow_angle=math.radians(bow_angle_deg))
+        sc = sc.replace(hull=hull)
+    if domain is not None:
+        sc = sc.replace(domain=sim.DomainParams(float(domain[0]), float(domain[1])))
+    return sc
 
 
-def _scenario(args: argparse.Namespace):
+def _scenario(args: argparse.Namespace) -> Any:
     import sim
 
     sc = sim.Scenario.paper_reference(
@@ -54,7 +68,7 @@ def _scenario(args: argparse.Namespace):
         dt=args.dt,
         variant=getattr(args, "variant", "text"),
     )
-    return _with_bow_angle(sc, args.bow_angle_deg)
+    return _with_case_options(sc, args.bow_angle_deg, args.domain)
 
 
 def history_digest(hist) -> str:
@@ -91,7 +105,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from sim import report
 
     sc = _scenario(args)
-    if args.write_golden and sc != sim.Scenario.paper_reference(dt=sc.solver.dt):
+    if args.write_golden and sc != sim.Scenario.paper_reference():
         raise ValueError("--write-golden records the reference case only: drop the overrides")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -177,7 +191,7 @@ def _print_summary(summ: dict) -> None:
 
 def _sweep_case(job: tuple) -> dict:
     """One sweep case in a worker process."""
-    param, value, seed, duration, dt, bow_angle_deg = job
+    param, value, seed, duration, dt, bow_angle_deg, domain = job
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     import dataclasses
 
@@ -187,7 +201,7 @@ def _sweep_case(job: tuple) -> dict:
     kw = {}
     if param in ("thickness", "speed", "concentration", "floe_diameter"):
         kw[param] = value
-    sc = _with_bow_angle(sim.Scenario.paper_reference(dt=dt, **kw), bow_angle_deg)
+    sc = _with_case_options(sim.Scenario.paper_reference(dt=dt, **kw), bow_angle_deg, domain)
     if param == "normal_stiffness":
         sc = sc.replace(contact=dataclasses.replace(sc.contact, normal_stiffness=value))
     t0 = time.perf_counter()
@@ -200,7 +214,7 @@ def _sweep_case(job: tuple) -> dict:
         "value": value,
         "seed": seed,
         "n_floes": s.n_floes,
-        "duration_s": duration,
+        **_sweep_setup(duration, dt, sc),
         "wall_s": time.perf_counter() - t0,
         "F_max_x_kN": st.F_max[0] / 1e3,
         "F_window_peak_mean_x_kN": st.F_window_peak_mean[0] / 1e3,
@@ -213,7 +227,17 @@ def _sweep_case(job: tuple) -> dict:
         "max_floe_overlap_m": s.max_floe_overlap,
         "max_hull_overlap_m": s.max_hull_overlap,
         "n_submerged_end": int(sub.sum()),
-        "bow_angle_deg": math.degrees(sc.hull.bow_angle),
+    }
+
+
+def _sweep_setup(duration: float, dt: float, sc: Any) -> dict:
+    """The columns that must agree between the rows of one sweep table (see ``--append``)."""
+    return {
+        "duration_s": float(duration),
+        "dt_s": float(dt),
+        "bow_angle_deg": round(math.degrees(sc.hull.bow_angle), 9),
+        "domain_length_m": float(sc.domain.length),
+        "domain_width_m": float(sc.domain.width),
     }
 
 
@@ -223,7 +247,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     values = args.values or SWEEP_DEFAULTS[args.param]
     jobs = [
-        (args.param, float(v), s, args.duration, args.dt, args.bow_angle_deg)
+        (args.param, float(v), s, args.duration, args.dt, args.bow_angle_deg, args.domain)
         for v in values
         for s in range(args.seed, args.seed + args.seeds)
     ]
@@ -234,6 +258,18 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     csv_path = out / "sweep.csv"
     # read (and check) the earlier table before spending time on the new cases
     earlier = _read_sweep(csv_path, args.param) if args.append and csv_path.exists() else []
+    if earlier:
+        import sim
+
+        ref = _with_case_options(sim.Scenario.paper_reference(), args.bow_angle_deg, args.domain)
+        want = _sweep_setup(args.duration, args.dt, ref)
+        for r in earlier:
+            bad = {k: r.get(k) for k in want if r.get(k) != want[k]}
+            if bad:
+                raise ValueError(
+                    f"--append: {csv_path} was run with {bad}, this sweep with "
+                    f"{ {k: want[k] for k in bad} }: use another --out"
+                )
     results = []
     with ProcessPoolExecutor(max_workers=args.jobs) as ex:
         for r in tqdm(ex.map(_sweep_case, jobs), total=len(jobs), desc="sweep", disable=args.quiet):
@@ -265,14 +301,23 @@ def _read_sweep(path: Path, param: str) -> list[dict]:
             if row["param"] != param:
                 raise ValueError(f"--append: {path} holds a {row['param']!r} sweep, not {param!r}")
             # a column added later is blank in older rows: leave it out of those
-            rows.append({k: (v if k == "param" else float(v)) for k, v in row.items() if v != ""})
+            rows.append({k: _sweep_cell(k, v) for k, v in row.items() if v != ""})
     return rows
+
+
+def _sweep_cell(key: str, text: str) -> Any:
+    """A ``sweep.csv`` cell: str for ``param``, int for counts and seeds, else float."""
+    if key == "param":
+        return text
+    if key in ("seed", "n_floes", "n_submerged_end"):
+        return int(float(text))
+    return float(text)
 
 
 def _merge_sweep(old: list[dict], new: list[dict]) -> list[dict]:
     """Earlier rows plus new ones; a new (value, seed) replaces the old; sorted."""
-    merged = {(r["value"], int(r["seed"])): r for r in old}
-    merged.update({(r["value"], int(r["seed"])): r for r in new})
+    merged = {(r["value"], r["seed"]): r for r in old}
+    merged.update({(r["value"], r["seed"]): r for r in new})
     return [merged[k] for k in sorted(merged)]
 
 
@@ -294,8 +339,8 @@ def _plot_sweep(path: Path, param: str, results: list[dict]) -> None:
         sd = [_sample_sd([r[key] for r in results if r["value"] == v]) for v in vals]
         ax.errorbar(vals, m, yerr=sd, marker="o", capsize=3, label=label)
     ref = PAPER_REFERENCE_CASE.get(param)
-    if ref is not None:  # the paper gives numbers only for its reference case (section 3)
-        ax.plot([ref, ref], [155.1, 87.2], "k*", ms=10, label="paper, reference case")
+    if ref is not None and abs(results[0].get("bow_angle_deg", 52.0) - 52.0) < 1e-6:
+        ax.plot([ref, ref], PAPER_X_LOADS_KN, "k*", ms=10, label="paper, reference case")
     ax.set_xlabel(param)
     ax.set_ylabel("x ice force [kN]")
     ax.grid(alpha=0.3)
@@ -389,11 +434,23 @@ def _add_case_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--concentration", type=float, default=0.7, help="ice concentration")
     p.add_argument("--floe-diameter", type=float, default=5.0, help="floe diameter D [m]")
     p.add_argument("--dt", type=float, default=0.005, help="DEM time step [s]")
+    _add_hull_domain_args(p)
+
+
+def _add_hull_domain_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--bow-angle-deg",
         type=float,
         default=None,
         help="bow inclination from the horizontal [deg] (default: the paper's 52)",
+    )
+    p.add_argument(
+        "--domain",
+        type=float,
+        nargs=2,
+        metavar=("L", "W"),
+        default=None,
+        help="periodic domain length and width [m] (default: the paper's 200 x 70)",
     )
 
 
@@ -427,12 +484,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--seed", type=int, default=0, help="first seed")
     s.add_argument("--jobs", type=int, default=max(1, (os.cpu_count() or 1)))
     s.add_argument("--dt", type=float, default=0.005)
-    s.add_argument(
-        "--bow-angle-deg",
-        type=float,
-        default=None,
-        help="bow inclination from the horizontal [deg] (default: the paper's 52)",
-    )
+    _add_hull_domain_args(s)
     s.add_argument("--out", default="runs/sweep")
     s.add_argument(
         "--append",

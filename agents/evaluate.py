@@ -203,11 +203,10 @@ def run_episode(
     hist: dict[str, list[float]] = {
         k: []
         for k in (
-            "t", "x", "y", "offset", "heading_error", "tension_max", "ice_force",
+            "t", "dx", "dy", "offset", "heading_error", "tension_max", "ice_force",
             "ice_force_peak", "thrust_util", "reward",
         )
     }  # fmt: skip
-    station = np.asarray(info["eta"], dtype=float).copy()
     frames = [env.render()] if frame_every > 0 else []
     ret = 0.0
     terminated = False
@@ -219,8 +218,8 @@ def run_episode(
         f = np.asarray(info["ice_force"], dtype=float)
         fp = np.asarray(info["ice_force_peak"], dtype=float)
         hist["t"].append(float(info["t"]))
-        hist["x"].append(float(info["eta"][0]))
-        hist["y"].append(float(info["eta"][1]))
+        hist["dx"].append(float(info["offset_vector"][0]))
+        hist["dy"].append(float(info["offset_vector"][1]))
         hist["offset"].append(float(info["offset"]))
         hist["heading_error"].append(float(info["heading_error"]))
         hist["tension_max"].append(float(info["tension_max"]))
@@ -257,8 +256,7 @@ def run_episode(
         "termination_reason": reason,
         "conditions": info.get("conditions") or dict(u.conditions.as_dict()),
     }
-    h["station_x"] = np.array([station[0]])
-    h["station_y"] = np.array([station[1]])
+    h["watch_circle"] = np.array([watch])
     return {"metrics": m, "history": h, "frames": frames}
 
 
@@ -349,7 +347,10 @@ def write_outputs(
 
 
 def plot_histories(out: Path, hists: Sequence[dict[str, np.ndarray]], title: str) -> None:
-    """trajectory.png (ship reference point on the plan) and loads.png (ice force, tension)."""
+    """trajectory.png (the mooring centre's offset on the plan) and loads.png (ice force, tension).
+
+    The mooring centre is midship, or the turret for a turret mooring (what the env measures).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -357,14 +358,15 @@ def plot_histories(out: Path, hists: Sequence[dict[str, np.ndarray]], title: str
 
     fig, ax = plt.subplots(figsize=(5, 5))
     for k, h in enumerate(hists):
-        ax.plot(h["x"] - h["station_x"][0], h["y"] - h["station_y"][0], lw=0.8, label=f"ep {k}")
+        ax.plot(h["dx"], h["dy"], lw=0.8, label=f"ep {k}")
     th = np.linspace(0, 2 * np.pi, 200)
-    ax.plot(5 * np.cos(th), 5 * np.sin(th), "k--", lw=0.8, label="watch circle")
+    rw = float(hists[0]["watch_circle"][0]) if hists else 5.0
+    ax.plot(rw * np.cos(th), rw * np.sin(th), "k--", lw=0.8, label="watch circle")
     ax.plot(0, 0, "k+")
     ax.set_aspect("equal")
-    ax.set_xlabel("x - x_station [m]")
-    ax.set_ylabel("y - y_station [m]")
-    ax.set_title(f"{title}: trajectory (midship)")
+    ax.set_xlabel("x offset, world [m]")
+    ax.set_ylabel("y offset, world [m]")
+    ax.set_title(f"{title}: trajectory (mooring centre)")
     if len(hists) <= 12:
         ax.legend(fontsize=6, loc="upper right")
     fig.tight_layout()

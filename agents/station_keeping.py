@@ -385,6 +385,9 @@ class BaselineController:
         else:
             self._psi_ref = 0.0
         err = np.array([x[I_POS_X], x[I_POS_Y], _wrap(e_head - self._psi_ref)])
+        # the derivative term damps the midship velocity (u, v, r), also for the turret: damping
+        # the turret's sway rate v + x_t r instead couples the yaw rate into sway thrust and
+        # measured worse (turret, 3 episodes from seed 4: max offset 1.58 m against 0.91 m)
         vel = x[[I_U, I_V, I_R]]
         kp = np.array([g.kp for g in self.gains])
         ki = np.array([g.ki for g in self.gains])

@@ -45,13 +45,13 @@ def main() -> None:
         f"{'H [m]':>6} {'m [t]':>7} {'sqrt(m/m06)':>11} {'1 floe [kN]':>12} "
         f"{'10 floes [kN]':>14} {'drag stopped [kN]':>18} {'net buoy. sub. [kN]':>20}"
     )
-    m06 = None
+    ref = sim.Scenario.paper_reference().ice
+    m06 = floe_mass(ref.core_radius, ref.dilation_radius, ref.density)
     for h in (0.4, 0.6, 0.8, 1.0):
         sc = sim.Scenario.paper_reference(thickness=h)
         ice, w = sc.ice, sc.water
         R, r = ice.core_radius, ice.dilation_radius
         m = floe_mass(R, r, ice.density)
-        m06 = m06 or floe_mass(2.2, 0.3, ice.density)
         draft = level_draft(R, r, ice.density, w.density)
         _, _, area = hydro_point(R, r, r - draft, 0.0)
         v_full, _, _ = hydro_point(R, r, -10.0, 0.0)

@@ -141,7 +141,7 @@ class PackIceShipEnv(gym.Env):
     ``alive`` +w, ``termination`` -w on termination. Default weights: position 1, heading 1,
     thrust 0.1, ice_load 0.1, mooring 0.5, alive 1, termination 100.
 
-    **Termination**: offset from the station > ``terminate_radius`` (default: the watch
+    **Termination**: offset of the mooring centre > ``terminate_radius`` (default: the watch
     circle, 5 m), a line tension > breaking load, or a simulation failure. Truncation:
     ``max_episode_steps`` (600 control steps = 10 min by default via ``gym.make``).
 
@@ -635,6 +635,7 @@ class PackIceShipEnv(gym.Env):
             "tension_max": float(rec.tension_max),
             "n_contacts": int(rec.n_contacts),
             "offset": offset,
+            "offset_vector": np.array(snap.offset_vector, dtype=np.float64),
             "heading_error": head,
             "eta": snap.eta.copy(),
             "nu": snap.nu.copy(),

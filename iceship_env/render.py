@@ -89,7 +89,8 @@ class Renderer:
         if snap.anchors.shape[0] and snap.fairleads.shape[0] == snap.anchors.shape[0]:
             segs = np.stack([snap.fairleads, snap.anchors], axis=1)
             ax.add_collection(LineCollection(segs, colors="yellow", linewidths=1.0))
-        st = snap.station
+        # the watch circle around the mooring centre's station (the turret's, for "turret")
+        st = snap.centre - snap.offset_vector
         ax.add_patch(Circle((st[0], st[1]), env.watch_circle, fill=False, ec="w", ls="--", lw=0.8))
         rec = env._record
         f = rec.f_world_mean if rec is not None else np.zeros(3)

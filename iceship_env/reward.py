@@ -73,7 +73,8 @@ def reward_terms(
 
     Args:
         weights: weight per term.
-        offset: horizontal distance of the hull reference point from the station [m].
+        offset: horizontal distance of the mooring centre (midship; the turret for a turret
+            mooring) from its station [m].
         watch_circle: watch-circle radius [m].
         heading_error: heading minus station heading, wrapped [rad].
         command_sq_mean: mean of the squared (clipped) command, in [0, 1].

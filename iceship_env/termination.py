@@ -20,7 +20,7 @@ def termination_reason(
     """Why the episode ends now, or None.
 
     Args:
-        offset: distance from the station [m].
+        offset: distance of the mooring centre from its station [m].
         terminate_radius: largest allowed offset [m] (``inf`` disables the check).
         tension_max: largest line tension over the control step [N].
         breaking_load: line breaking load [N].

@@ -34,6 +34,7 @@ class ShipSnapshot:
         fairleads: (n_lines, 2) fairleads, world [m].
         offset_vector: (2,) displacement of the mooring centre (midship; the turret for a
             turret mooring) from its station, world, periodic minimum image [m].
+        centre: (2,) where the mooring centre is, world [m].
     """
 
     eta: np.ndarray
@@ -45,6 +46,7 @@ class ShipSnapshot:
     anchors: np.ndarray
     fairleads: np.ndarray
     offset_vector: np.ndarray
+    centre: np.ndarray
 
 
 def has_vessel_support() -> bool:
@@ -99,7 +101,7 @@ class ShipIO:
             z = np.zeros(3)
             return ShipSnapshot(
                 e, z.copy(), z.copy(), self._command.copy(), np.zeros(0), e.copy(),
-                np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(2),
+                np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(2), e[:2].copy(),
             )  # fmt: skip
         d: dict[str, Any] = self.sim.vessel_state()
 
@@ -123,4 +125,5 @@ class ShipIO:
             anchors[:, :2] if anchors.ndim == 2 else anchors.reshape(-1, 2),
             fair[:, :2] if fair.ndim == 2 else fair.reshape(-1, 2),
             arr("offset_vector", (2,)),
+            arr("mooring_centre_world", (2,)),
         )

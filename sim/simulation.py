@@ -589,6 +589,7 @@ class Simulation:
         station (3,); offset_vector (2,): horizontal displacement of the mooring centre
         (midship; the turret for "turret") from its station position, periodic minimum
         image [m]; offset: its length [m], to compare with :attr:`watch_circle`;
+        mooring_centre_world (2,): where that centre is now [m];
         anchors_world
         (n_lines, 2) [m]; fairleads_world (n_lines, 2) [m].
 
@@ -614,10 +615,21 @@ class Simulation:
             "broken": ves.peak_tension > brk,
             "station": ves.station.copy(),
             "offset_vector": off,
+            "mooring_centre_world": self._mooring_centre(eta),
             "offset": float(math.hypot(off[0], off[1])),
             "anchors_world": ves.anchors.copy(),
             "fairleads_world": fw,
         }
+
+    def _mooring_centre_x(self) -> float:
+        """Body x coordinate x' of the mooring centre [m]: 0 (midship), the turret for "turret"."""
+        mo = self.scenario.vessel.mooring
+        return float(self._vessel.fairleads[0, 0]) if mo.kind == "turret" else 0.0
+
+    def _mooring_centre(self, eta: np.ndarray) -> np.ndarray:
+        """World position (2,) [m] of the mooring centre of a ship at pose ``eta`` (3,)."""
+        xt = self._mooring_centre_x()
+        return np.array([eta[0] + xt * math.cos(eta[2]), eta[1] + xt * math.sin(eta[2])])
 
     def _mooring_offset_vector(self) -> np.ndarray:
         """Horizontal displacement (2,) of the mooring centre from its station [m], world.
@@ -626,15 +638,8 @@ class Simulation:
         for "turret" (about which the ship weathervanes freely); periodic minimum image.
         """
         ves = self._vessel
-        mo = self.scenario.vessel.mooring
-        xt = float(ves.fairleads[0, 0]) if mo.kind == "turret" else 0.0
-        e, st = ves.eta, ves.station
-        d = np.array(
-            [
-                e[0] + xt * math.cos(e[2]) - (st[0] + xt * math.cos(st[2])),
-                e[1] + xt * math.sin(e[2]) - (st[1] + xt * math.sin(st[2])),
-            ]
-        )
+        # all turret fairleads sit on the turret at (x_t, 0)
+        d = self._mooring_centre(ves.eta) - self._mooring_centre(ves.station)
         dom = self.scenario.domain
         d[0] -= dom.length * np.round(d[0] / dom.length)
         d[1] -= dom.width * np.round(d[1] / dom.width)

@@ -82,8 +82,13 @@ def test_sweep_and_hull_commands(tmp_path):
                "1", "--jobs", "1", "--out", str(out), "--quiet", "--append"])  # fmt: skip
     assert rc == 0
     rows = [ln.split(",") for ln in (out / "sweep.csv").read_text().splitlines()[1:]]
-    got = [(float(r[1]), int(float(r[2]))) for r in rows]
+    got = [(float(r[1]), int(r[2])) for r in rows]
     assert got == [(0.3, 0), (0.3, 1), (0.5, 0), (0.7, 1)]
+    assert [ln.split(",") for ln in lines[1:]][1] == rows[2]  # (0.5, 0) kept verbatim
+    for other in (["--bow-angle-deg", "80"], ["--dt", "0.0025"], ["--domain", "100", "70"]):
+        rc = main(["sweep", "--param", "speed", "--values", "0.3", "--duration", "1", "--jobs",
+                   "1", "--out", str(out), "--quiet", "--append", *other])  # fmt: skip
+        assert rc == 2  # another setup: refused before any case runs
     rc = main(["sweep", "--param", "thickness", "--values", "0.6", "--duration", "1", "--jobs",
                "1", "--out", str(out), "--quiet", "--append"])  # fmt: skip
     assert rc == 2  # the table holds a speed sweep: refused before any case runs

@@ -66,9 +66,9 @@ def paper_runs():
         ends.setdefault(next(iter(kw.items())), []).append(r)
     for k, a in enumerate("xyz"):
         print(
-            f"{a}: F_max {ref[0][:, k].mean():.1f} +- {ref[0][:, k].std():.1f} "
+            f"{a}: F_max {ref[0][:, k].mean():.1f} +- {ref[0][:, k].std(ddof=1):.1f} "
             f"(paper {PAPER[a][0]}), F'_max {ref[1][:, k].mean():.1f} +- "
-            f"{ref[1][:, k].std():.1f} (paper {PAPER[a][1]})"
+            f"{ref[1][:, k].std(ddof=1):.1f} (paper {PAPER[a][1]})"
         )
     return ref, ends
 
@@ -106,9 +106,10 @@ def test_paper_trend_speed(paper_runs):
 @full
 @pytest.mark.xfail(
     strict=True,
+    raises=AssertionError,
     reason="known difference from the paper: our loads are set by the drag on the ice held "
     "at the bow (area-driven, nearly independent of H), so they do not grow with thickness "
-    "(F'_max,x, README, seeds 0-2: H = 0.4 m 146 kN, H = 1.0 m 126 kN, ratio 0.87)",
+    "(README, F'_max,x over 3 seeds: H = 0.4 m 146 kN, H = 1.0 m 126 kN, ratio 0.87)",
 )
 def test_paper_trend_thickness(paper_runs):
     # the paper: strong, roughly exponential growth from H = 0.4 to 1.0 m; "strong" = 1.5x
