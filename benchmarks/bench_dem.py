@@ -6,6 +6,9 @@ aspect 200:70 sized for the concentration, no hull, current 0.4 m/s along +x.
   * "compacted": 85 %, hex-packed floes touching their neighbours (1 cm overlap) with
     evenly spaced open leads (whole lattice rows removed): compact ice, ~5.6 contacts
     per floe.
+Each field runs with level floes and with floes released tilted by up to 3 deg (random
+azimuth; they then roll): level floes side by side take the parallel closed form of the core
+distance, tilted ones the certified Newton path, so both costs are shown.
 Prints ns per floe-step and mean contacts per floe. Run: python benchmarks/bench_dem.py
 """
 
@@ -52,7 +55,18 @@ def _packed_patches(n: int, outer: float, conc: float, rng: np.random.Generator)
     return xy, cols * s, rows * h
 
 
-def make(n: int, conc: float, compact: bool, seed: int = 0) -> sim.Simulation:
+def _tilted(n: int, tilt: float, rng: np.random.Generator) -> np.ndarray:
+    """Unit quaternions (n, 4) (w, x, y, z): tilts uniform in [0, tilt] [rad], random azimuth."""
+    a = rng.uniform(0.0, tilt, n)
+    az = rng.uniform(0.0, 2.0 * math.pi, n)
+    q = np.zeros((n, 4))
+    q[:, 0] = np.cos(0.5 * a)
+    q[:, 1] = np.sin(0.5 * a) * np.cos(az)
+    q[:, 2] = np.sin(0.5 * a) * np.sin(az)
+    return q
+
+
+def make(n: int, conc: float, compact: bool, seed: int = 0, tilt: float = 0.0) -> sim.Simulation:
     ice = sim.IceParams(concentration=conc)
     outer = 0.5 * ice.floe_diameter
     rng = np.random.default_rng(seed)
@@ -76,11 +90,14 @@ def make(n: int, conc: float, compact: bool, seed: int = 0) -> sim.Simulation:
     pos = np.column_stack([xy, np.full(len(xy), z)])
     vel = np.zeros_like(pos)
     vel[:, 0] = 0.4
-    return sim.Simulation(sc, positions=pos, velocities=vel)
+    quat = _tilted(len(pos), tilt, rng) if tilt > 0.0 else None
+    return sim.Simulation(sc, positions=pos, velocities=vel, orientations=quat)
 
 
-def bench(n: int, conc: float, compact: bool, seconds: float) -> tuple[float, float, int, float]:
-    s = make(n, conc, compact)
+def bench(
+    n: int, conc: float, compact: bool, seconds: float, tilt: float = 0.0
+) -> tuple[float, float, int, float]:
+    s = make(n, conc, compact, tilt=tilt)
     s.step(20)  # compile / warm caches
     steps = max(20, int(seconds / s.dt))
     t0 = time.perf_counter()
@@ -96,13 +113,22 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--sizes", type=int, nargs="+", default=[500, 5000, 50000])
     p.add_argument("--sim-seconds", type=float, default=2.0)
+    p.add_argument(
+        "--tilt-deg",
+        type=float,
+        nargs="+",
+        default=[0.0, 3.0],
+        help="largest initial floe tilt [deg]; each value is a run (0: level floes)",
+    )
     a = p.parse_args()
-    print(f"{'field':>10} {'N':>7} {'C':>6} {'ns/floe-step':>13} {'contacts/floe':>14}")
-    for compact, conc, name in ((False, 0.70, "generated"), (True, 0.85, "compacted")):
-        for n in a.sizes:
-            secs = a.sim_seconds if n <= 5000 else a.sim_seconds / 4
-            ns, cpf, nf, c = bench(n, conc, compact, secs)
-            print(f"{name:>10} {nf:7d} {c:6.3f} {ns:13.0f} {cpf:14.2f}", flush=True)
+    hdr = f"{'field':>10} {'tilt':>5} {'N':>7} {'C':>6} {'ns/floe-step':>13} {'contacts/floe':>14}"
+    print(hdr)
+    for tilt in a.tilt_deg:
+        for compact, conc, name in ((False, 0.70, "generated"), (True, 0.85, "compacted")):
+            for n in a.sizes:
+                secs = a.sim_seconds if n <= 5000 else a.sim_seconds / 4
+                ns, cpf, nf, c = bench(n, conc, compact, secs, math.radians(tilt))
+                print(f"{name:>10} {tilt:5.1f} {nf:7d} {c:6.3f} {ns:13.0f} {cpf:14.2f}", flush=True)
 
 
 if __name__ == "__main__":

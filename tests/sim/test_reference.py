@@ -109,7 +109,7 @@ def test_paper_trend_speed(paper_runs):
     raises=AssertionError,
     reason="known difference from the paper: our loads are set by the drag on the ice held "
     "at the bow (area-driven, nearly independent of H), so they do not grow with thickness "
-    "(README, F'_max,x over 3 seeds: H = 0.4 m 146 kN, H = 1.0 m 126 kN, ratio 0.87)",
+    "(README, F'_max,x over 3 seeds: H = 0.4 m 140 kN, H = 1.0 m 130 kN, ratio 0.93)",
 )
 def test_paper_trend_thickness(paper_runs):
     # the paper: strong, roughly exponential growth from H = 0.4 to 1.0 m; "strong" = 1.5x
