@@ -8,22 +8,9 @@ Run: python benchmarks/hull_dt_check.py
 
 from __future__ import annotations
 
-import numpy as np
+from impacts import impact_peak  # benchmarks/impacts.py
 
 import sim
-from sim.hydro import level_draft
-
-
-def impact_peak(dt: float, n_floes: int) -> float:
-    sc = sim.Scenario.paper_reference(dt=dt).replace(water=sim.WaterParams(current=(0.4, 0.0)))
-    z = sc.ice.dilation_radius - level_draft(
-        sc.ice.core_radius, sc.ice.dilation_radius, sc.ice.density, sc.water.density
-    )
-    ys = 35.0 + (np.arange(n_floes) - (n_floes - 1) / 2) * 5.4
-    pos = np.array([[62.0, y, z] for y in ys])
-    vel = np.tile([0.4, 0.0, 0.0], (n_floes, 1))
-    s = sim.Simulation(sc, positions=pos, velocities=vel)
-    return float(np.abs(s.run(30.0).force[:, 0]).max())
 
 
 def main() -> None:
@@ -32,7 +19,15 @@ def main() -> None:
         f"{'10 vs 5':>9} {'5 vs 2.5':>9}"
     )
     for n in (1, 10):
-        a, b, c = (impact_peak(dt, n) for dt in (0.01, 0.005, 0.0025))
+        a, b, c = (
+            impact_peak(
+                sim.Scenario.paper_reference(dt=dt).replace(
+                    water=sim.WaterParams(current=(0.4, 0.0))
+                ),
+                n,
+            )
+            for dt in (0.01, 0.005, 0.0025)
+        )
         print(f"{n:6d} {a:13.1f} {b:13.1f} {c:13.1f} {a / b - 1:9.2e} {b / c - 1:9.2e}")
 
 

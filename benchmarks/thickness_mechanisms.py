@@ -19,25 +19,11 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
+from impacts import impact_peak  # benchmarks/impacts.py
 
 import sim
 from sim.floe import floe_mass
 from sim.hydro import hydro_point, level_draft
-
-
-def impact_peak(thickness: float, n_floes: int) -> float:
-    """Peak |F_x| [N] of n_floes level floes drifting at 0.4 m/s into the fixed bow."""
-    sc = sim.Scenario.paper_reference(thickness=thickness)
-    ice = sc.ice
-    z = ice.dilation_radius - level_draft(
-        ice.core_radius, ice.dilation_radius, ice.density, sc.water.density
-    )
-    ys = 35.0 + (np.arange(n_floes) - (n_floes - 1) / 2) * (ice.floe_diameter + 0.4)
-    pos = np.array([[62.0, y, z] for y in ys])
-    vel = np.tile([0.4, 0.0, 0.0], (n_floes, 1))
-    s = sim.Simulation(sc, positions=pos, velocities=vel)
-    return float(np.abs(s.run(30.0).force[:, 0]).max())
 
 
 def main() -> None:
@@ -57,7 +43,7 @@ def main() -> None:
         v_full, _, _ = hydro_point(R, r, -10.0, 0.0)
         drag = 0.5 * sc.hydro.drag_coefficient * w.density * area * 0.4**2
         buoy = (w.density - ice.density) * 9.81 * v_full
-        p1, p10 = impact_peak(h, 1), impact_peak(h, 10)
+        p1, p10 = impact_peak(sc, 1), impact_peak(sc, 10)
         print(
             f"{h:6.2f} {m / 1e3:7.2f} {math.sqrt(m / m06):11.3f} {p1 / 1e3:12.1f} "
             f"{p10 / 1e3:14.1f} {drag / 1e3:18.2f} {buoy / 1e3:20.2f}",
