@@ -1221,18 +1221,9 @@ def contact_geometry(
         (3,) [m], and the kind: 0 rim-type, 1 face-type, 2 cores intersecting (see the module
         docstring for each).
     """
-    delta, nx, ny, nz, px, py, pz, kind, _ = contact_geometry_scalar(
-        c1[0], c1[1], c1[2], n1[0], n1[1], n1[2], R1, r1,
-        c2[0], c2[1], c2[2], n2[0], n2[1], n2[2], R2, r2,
-    )  # fmt: skip
     normal = np.empty(3)
     point = np.empty(3)
-    normal[0] = nx
-    normal[1] = ny
-    normal[2] = nz
-    point[0] = px
-    point[1] = py
-    point[2] = pz
+    delta, kind = contact_geometry_into(c1, n1, R1, r1, c2, n2, R2, r2, normal, point)
     return delta, normal, point, kind
 
 
