@@ -85,8 +85,6 @@ class PlantModel:
         line_stiffness: axial stiffness of one line [N/m].
         yaw_stretch: largest line stretch per radian of yaw about midship [m/rad] (spread:
             the corner fairleads move along the lines; 0 for turret and rigid).
-        turret_offset: turret position along x' [m] (0 unless "turret").
-        watch_circle: watch-circle radius [m].
     """
 
     mass: np.ndarray
@@ -96,8 +94,6 @@ class PlantModel:
     kind: str = "spread"
     line_stiffness: float = 30.0e3
     yaw_stretch: float = 6.6
-    turret_offset: float = 0.0
-    watch_circle: float = 5.0
 
     @classmethod
     def default(cls) -> PlantModel:
@@ -154,7 +150,6 @@ def plant_from_env(env: Any) -> PlantModel:
     along = (-st.fairleads[:, 1] * d[:, 0] + st.fairleads[:, 0] * d[:, 1]) / ln
     cos_el = ln / np.sqrt(ln**2 + mo.water_depth**2)
     stretch = float(np.max(np.abs(along) * cos_el))
-    xt = float(st.fairleads[0, 0]) if mo.kind == "turret" else 0.0
     k_yaw = float(K[2, 2])
     if mo.kind == "turret" and K[1, 1] > 0:  # yaw about the held turret: (nearly) free
         k_yaw = max(k_yaw - K[1, 2] ** 2 / K[1, 1], 0.0)
@@ -166,8 +161,6 @@ def plant_from_env(env: Any) -> PlantModel:
         mo.kind,
         float(mo.stiffness),
         0.0 if mo.kind == "turret" else stretch,
-        xt,
-        float(mo.watch_circle),
     )
 
 
