@@ -283,7 +283,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(f"{args.param:>16} {'F_max_x mean±sd':>18} {'Fp_max_x mean±sd':>18}")
         for v in sorted({r["value"] for r in results}):
-            rs = [r for r in results if r["value"] == float(v)]
+            rs = [r for r in results if r["value"] == v]
             a = np.array([r["F_max_x_kN"] for r in rs])
             b = np.array([r["F_window_peak_mean_x_kN"] for r in rs])
             sa, sb = _sample_sd(list(a)), _sample_sd(list(b))
@@ -292,7 +292,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _read_sweep(path: Path, param: str) -> list[dict]:
-    """Rows of an earlier ``sweep.csv`` of the same parameter (numbers as float)."""
+    """Rows of an earlier ``sweep.csv`` of the same parameter (cells by :func:`_sweep_cell`)."""
     import csv
 
     rows = []
