@@ -92,8 +92,10 @@ def _cd_eval(ct, st, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, n
     """Squared distance of a rim point of circle i to disk j and its theta derivatives.
 
     The rim point is ``c_i + R_i (ct u + st t)`` (``u, t`` orthonormal in plane i,
-    ``t = n_i x u``). Returns ``(F, F', F'', p, proj_j(p))`` with ``p`` and its projection
-    onto disk j as 3 scalars each [m^2, m^2, m^2, m, m].
+    ``t = n_i x u``). Returns ``(F, F', F'', p, proj_j(p), k, nt, ws)`` with ``p`` and its
+    projection ``b`` onto disk j as 3 scalars each [m^2, m^2, m^2, m, m], and the pieces of
+    ``db/dtheta = k R_i (w_t - nt n_j - ws e_w)`` (``w_t = dv/dtheta``, ``e_w = (b - c_j) /
+    R_j``; ``k = 1, ws = 0`` when p projects inside disk j) [-].
     """
     vx = ct * ux + st * tx
     vy = ct * uy + st * ty
@@ -118,7 +120,7 @@ def _cd_eval(ct, st, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, n
         f1 = 2.0 * ri * h * nt
         nv = njx * vx + njy * vy + njz * vz
         f2 = 2.0 * ri * ri * nt * nt - 2.0 * ri * h * nv
-        return f, f1, f2, px, py, pz, cjx + wx, cjy + wy, cjz + wz
+        return f, f1, f2, px, py, pz, cjx + wx, cjy + wy, cjz + wz, 1.0, nt, 0.0
     rho = math.sqrt(rho2)
     k = rj / rho
     bx = cjx + k * wx
@@ -136,7 +138,7 @@ def _cd_eval(ct, st, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, n
     f2 = 2.0 * ri * ri * (nt * nt + wt * wt + (1.0 - k) * rest) - 2.0 * ri * (
         dx * vx + dy * vy + dz * vz
     )
-    return f, f1, f2, px, py, pz, bx, by, bz
+    return f, f1, f2, px, py, pz, bx, by, bz, k, nt, wt
 
 
 @numba.njit(cache=True)
@@ -151,7 +153,7 @@ def _cd_refine(th, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx
     f, f1, f2, px, py, pz, bx, by, bz = _cd_eval(
         math.cos(th), math.sin(th), cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz,
         cjx, cjy, cjz, njx, njy, njz, rj,
-    )  # fmt: skip
+    )[:9]  # fmt: skip
     fb, qx, qy, qz, ax, ay, az = f, px, py, pz, bx, by, bz  # best so far
     lo = hi = 0.0
     has_lo = f1 < 0.0
@@ -172,7 +174,7 @@ def _cd_refine(th, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx
             f, f1, f2, px, py, pz, bx, by, bz = _cd_eval(
                 math.cos(th), math.sin(th), cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz,
                 cjx, cjy, cjz, njx, njy, njz, rj,
-            )  # fmt: skip
+            )[:9]  # fmt: skip
             if f < fb:
                 fb, qx, qy, qz, ax, ay, az = f, px, py, pz, bx, by, bz
             if f1 < 0.0:
@@ -203,7 +205,7 @@ def _cd_refine(th, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx
             fn, g1, g2, rx, ry, rz, sx, sy, sz = _cd_eval(
                 math.cos(tn), math.sin(tn), cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz,
                 cjx, cjy, cjz, njx, njy, njz, rj,
-            )  # fmt: skip
+            )[:9]  # fmt: skip
             if g1 < 0.0:
                 lo = tn
                 has_lo = True
@@ -236,13 +238,10 @@ def _circle_disk_apart(
     cix: float,
     ciy: float,
     ciz: float,
+    nix: float,
+    niy: float,
+    niz: float,
     ri: float,
-    ux: float,
-    uy: float,
-    uz: float,
-    tx: float,
-    ty: float,
-    tz: float,
     cjx: float,
     cjy: float,
     cjz: float,
@@ -257,21 +256,25 @@ def _circle_disk_apart(
     Applies when the lateral distance ``ell`` of c_i from the axis of disk j exceeds
     ``R_i + R_j`` (floes side by side). Then every rim point p(theta) of circle i projects
     outside disk j, F is smooth, and with e the lateral unit vector from c_j to c_i,
-    ``lat(theta) >= e.(p - c_j) = ell - R_i gamma cos(theta - phi)`` (gamma <= 1, phi the
-    facing direction, both from ``e.u`` and ``e.t``), so ``F >= (ell - R_j - R_i gamma
-    cos(theta - phi))^2``. Newton from phi (trig-free: the angle is advanced by rotating
-    (cos, sin) with Taylor series of the small step) finds a local minimum F*; every theta
-    with ``F(theta) < F*`` lies in the window ``cos(theta - phi) > kappa``, ``kappa = (ell -
-    R_j - sqrt(F*)) / (R_i gamma)``. The result is accepted when that window is narrower
-    than the 45-degree spacing of the general path's samples (which could not resolve two
-    minima in it either) and every Newton step decreased F with ``F'' > 0``; otherwise the
-    caller falls back to the general sampling.
+    ``lat(theta) >= e.(p - c_j) = ell - R_i gamma cos(theta)`` (theta from the facing
+    direction u, the in-plane part of -e; gamma = |that part| <= 1), so ``F >= (ell - R_j -
+    R_i gamma cos(theta))^2``. Newton from theta = 0 (trig-free: the angle is advanced by
+    rotating (cos, sin) with Taylor series of the small step) finds a local minimum F*;
+    every theta with ``F(theta) < F*`` lies in the window ``cos(theta) > kappa``, ``kappa =
+    (ell - R_j - sqrt(F*)) / (R_i gamma)``. The result is accepted when that window is
+    narrower than the 45-degree spacing of the general path's samples (which could not
+    resolve two minima in it either) and every Newton step decreased F with ``F'' > 0``;
+    otherwise the caller falls back to the general sampling.
+
+    Convergence is quadratic, so a Newton step ``d`` below ``1e-7`` rad is the last one: it
+    is applied to the two points to first order (``p += d dp/dtheta``, ``b += d
+    db/dtheta``) instead of being evaluated. Their error is ``O(R d^2) < 1e-14 R``, and the
+    angle error left after the step ``~ C d^2`` (measured ``C ~ 1e-3``) is below round-off.
 
     Args:
-        cix, ciy, ciz, ri: centre [m] and radius [m] of circle i.
-        ux, uy, uz, tx, ty, tz: orthonormal basis of plane i, u towards c_j.
+        cix, ciy, ciz, nix, niy, niz, ri: centre [m], unit normal and radius [m] of circle i.
         cjx, cjy, cjz, njx, njy, njz, rj: centre [m], unit normal and radius [m] of disk j.
-        h0: height of c_i above plane j [m].
+        h0: height of c_i above plane j, ``n_j . (c_i - c_j)`` [m].
 
     Returns:
         (accepted, F [m^2], rim point of circle i (3 scalars) [m], closest point of disk j
@@ -283,15 +286,24 @@ def _circle_disk_apart(
     ell = math.sqrt(lx * lx + ly * ly + lz * lz)
     if not ell > ri + rj:
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    al = (lx * ux + ly * uy + lz * uz) / ell
-    be = (lx * tx + ly * ty + lz * tz) / ell
-    ga = math.sqrt(al * al + be * be)
+    # facing direction u: the in-plane (plane i) part of -l; gamma = |u before scaling| / ell
+    a = lx * nix + ly * niy + lz * niz
+    ux = a * nix - lx
+    uy = a * niy - ly
+    uz = a * niz - lz
+    gl = math.sqrt(ux * ux + uy * uy + uz * uz)
+    ga = gl / ell
     if not ga > 0.5:
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    # facing direction: cos(phi), sin(phi) = -(al, be) / ga
-    ct = -al / ga
-    st = -be / ga
-    f, f1, f2, px, py, pz, bx, by, bz = _cd_eval(
+    ux /= gl
+    uy /= gl
+    uz /= gl
+    tx = niy * uz - niz * uy
+    ty = niz * ux - nix * uz
+    tz = nix * uy - niy * ux
+    ct = 1.0
+    st = 0.0
+    f, f1, f2, px, py, pz, bx, by, bz, k, nt, ws = _cd_eval(
         ct, st, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj
     )
     converged = False
@@ -299,30 +311,41 @@ def _circle_disk_apart(
         if not f2 > 0.0:
             return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         d = -f1 / f2
-        if abs(d) > 0.1:
-            return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-        if d == 0.0:
+        if abs(d) < 1e-7:
+            # last step, to first order: dp = d R_i w_t, db = d k R_i (w_t - nt n_j - ws e_w)
+            wtx = ct * tx - st * ux
+            wty = ct * ty - st * uy
+            wtz = ct * tz - st * uz
+            dr = d * ri
+            px += dr * wtx
+            py += dr * wty
+            pz += dr * wtz
+            g = ws / rj
+            dk = dr * k
+            bx += dk * (wtx - nt * njx - g * (bx - cjx))
+            by += dk * (wty - nt * njy - g * (by - cjy))
+            bz += dk * (wtz - nt * njz - g * (bz - cjz))
+            ex = px - bx
+            ey = py - by
+            ez = pz - bz
+            f = ex * ex + ey * ey + ez * ez
             converged = True
             break
+        if abs(d) > 0.1:
+            return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         d2 = d * d
         sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))))
         cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)))
         cn = ct * cd - st * sd
         sn = st * cd + ct * sd
-        fn, g1, g2, qx, qy, qz, ax, ay, az = _cd_eval(
+        fn, g1, g2, qx, qy, qz, ax, ay, az, kn, ntn, wsn = _cd_eval(
             cn, sn, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj
         )
-        if fn > f:
-            # no decrease: the step is at round-off level (converged) or F is not convex
-            if abs(d) < 1e-7:
-                converged = True
-                break
+        if fn > f:  # a step of at least 1e-7 rad that does not decrease F: not convex here
             return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         ct, st = cn, sn
         f, f1, f2, px, py, pz, bx, by, bz = fn, g1, g2, qx, qy, qz, ax, ay, az
-        if abs(d) < 1e-7:  # quadratic convergence: the angle error left is ~ d^2 (round-off)
-            converged = True
-            break
+        k, nt, ws = kn, ntn, wsn
     if not converged:
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     kappa = (ell - rj - math.sqrt(f)) / (ri * ga)
@@ -378,6 +401,13 @@ def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz,
         rho2 = (bx - cjx) ** 2 + (by - cjy) ** 2 + (bz - cjz) ** 2
         if rho2 <= rj * rj:
             return h * h, px, py, pz, bx, by, bz
+    # circle i laterally clear of disk j (floes side by side): Newton from the facing point,
+    # certified by a lateral lower bound (the common near-coplanar rim-rim contact)
+    ok, fs, spx, spy, spz, sbx, sby, sbz = _circle_disk_apart(
+        cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj, h0
+    )
+    if ok:
+        return fs, spx, spy, spz, sbx, sby, sbz
     wn = math.sqrt(wx * wx + wy * wy + wz * wz)
     if wn > 1e-12 * (ri + rj):
         ux, uy, uz = wx / wn, wy / wn, wz / wn
@@ -386,13 +416,6 @@ def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz,
     tx = niy * uz - niz * uy
     ty = niz * ux - nix * uz
     tz = nix * uy - niy * ux
-    # circle i laterally clear of disk j (floes side by side): Newton from the facing point,
-    # certified by a lateral lower bound (the common near-coplanar rim-rim contact)
-    ok, fs, spx, spy, spz, sbx, sby, sbz = _circle_disk_apart(
-        cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj, h0
-    )
-    if ok:
-        return fs, spx, spy, spz, sbx, sby, sbz
     # analytic candidate: the circle point nearest plane j (height h0 + R_i q.u along circle)
     tha = math.atan2(sg * (qx * tx + qy * ty + qz * tz), sg * (qx * ux + qy * uy + qz * uz))
     if tha < 0.0:
@@ -594,9 +617,27 @@ def _closest(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2)
             c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2, cs
         )[:8]
 
-    # intersection test: chords of both disks on the planes' intersection line
     s1 = -(n2x * dcx + n2y * dcy + n2z * dcz)  # height of c1 above plane 2
     s2 = n1x * dcx + n1y * dcy + n1z * dcz  # height of c2 above plane 1
+    rr2 = (R1 + R2) * (R1 + R2)
+    dd2 = dcx * dcx + dcy * dcy + dcz * dcz
+    ell12 = dd2 - s1 * s1  # |lateral offset of c1 in plane 2|^2
+    ell21 = dd2 - s2 * s2
+    if ell12 > rr2 and ell21 > rr2:
+        # Side by side, each circle laterally clear of the other disk: the disks cannot
+        # intersect (each projects outside the other), the closest points are rim points of
+        # both, and one certified circle-disk minimisation gives them (see below).
+        ok, f, p2x, p2y, p2z, p1x, p1y, p1z = _circle_disk_apart(
+            c2x, c2y, c2z, n2x, n2y, n2z, R2, c1x, c1y, c1z, n1x, n1y, n1z, R1, s2
+        )
+        if ok:
+            ddx = p1x - p2x
+            ddy = p1y - p2y
+            ddz = p1z - p2z
+            d = math.sqrt(ddx * ddx + ddy * ddy + ddz * ddz)
+            return d, p1x, p1y, p1z, p2x, p2y, p2z, False
+
+    # intersection test: chords of both disks on the planes' intersection line
     if abs(s1) <= R1 * sn and abs(s2) <= R2 * sn:
         a1 = s1 / sn
         a2 = s2 / sn
@@ -624,9 +665,6 @@ def _closest(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2)
     # above R_i + R_j), all its closest points on disk j are rim points, so
     # dist(circle i, disk j) >= dist(circle j, disk i) and that problem can be skipped: the
     # common case of two floes side by side needs one circle-disk minimisation only.
-    rr2 = (R1 + R2) * (R1 + R2)
-    ell12 = dcx * dcx + dcy * dcy + dcz * dcz - s1 * s1  # |lateral offset of c1 in plane 2|^2
-    ell21 = dcx * dcx + dcy * dcy + dcz * dcz - s2 * s2
     skip1 = ell12 > rr2
     skip2 = ell21 > rr2 and not skip1
     # Lower bounds: dist(circle i, disk j) >= min height of circle i above plane j; solve the
@@ -998,8 +1036,34 @@ def contact_geometry_scalar(
     ddy = p1y - p2y
     ddz = p1z - p2z
     dn = math.sqrt(ddx * ddx + ddy * ddy + ddz * ddz)
-    # mean normal m
     cs = n1x * n2x + n1y * n2y + n1z * n2z
+    # face-type treatment fades out between relative tilts of 30 and 60 degrees
+    wt = (abs(cs) - _FACE_COS_OFF) / (_FACE_COS_FULL - _FACE_COS_OFF)
+    if dn > 0.0:
+        # Rim-type unless the lateral centre offset in the mean plane, ell, is below R1 + R2
+        # (tested without normalising the mean normal m = mu / |mu|: ell^2 |mu|^2 = |dc|^2
+        # |mu|^2 - (dc . mu)^2), so floes side by side skip the mean normal altogether.
+        sg = 1.0 if cs >= 0.0 else -1.0
+        mux = n1x + sg * n2x
+        muy = n1y + sg * n2y
+        muz = n1z + sg * n2z
+        mm = mux * mux + muy * muy + muz * muz
+        scu = dcx * mux + dcy * muy + dcz * muz
+        dd2 = dcx * dcx + dcy * dcy + dcz * dcz
+        if wt <= 0.0 or dd2 * mm - scu * scu >= (R1 + R2) * (R1 + R2) * mm:
+            rnx, rny, rnz = ddx / dn, ddy / dn, ddz / dn
+            hr = r2 - 0.5 * delta
+            return (
+                delta,
+                rnx,
+                rny,
+                rnz,
+                p2x + hr * rnx,
+                p2y + hr * rny,
+                p2z + hr * rnz,
+                KIND_RIM,
+                0.0,
+            )
     mx, my, mz = _mean_normal(n1x, n1y, n1z, n2x, n2y, n2z, cs)
     if dn > 0.0:
         rnx, rny, rnz = ddx / dn, ddy / dn, ddz / dn
@@ -1016,8 +1080,6 @@ def contact_geometry_scalar(
     ly = dcy - sc * my
     lz = dcz - sc * mz
     ell = math.sqrt(lx * lx + ly * ly + lz * lz)
-    # face-type treatment fades out between relative tilts of 30 and 60 degrees
-    wt = (abs(cs) - _FACE_COS_OFF) / (_FACE_COS_FULL - _FACE_COS_OFF)
     if ell >= R1 + R2 or wt <= 0.0:
         return delta, rnx, rny, rnz, rpx, rpy, rpz, KIND_RIM, 0.0
     if wt < 1.0:

@@ -519,20 +519,20 @@ def test_side_by_side_newton_path_vs_bruteforce(max_tilt):
     rng = np.random.default_rng(11)
     taken = 0
     for c1, n1, R1, c2, n2, R2 in _side_by_side_pairs(rng, 25, max_tilt):
-        # circle 2 against disk 1, in the basis _circle_disk uses (u towards c1)
-        e = c1 - c2
-        w = e - (e @ n2) * n2
-        u = _unit(w - (w @ n2) * n2)
-        t = np.cross(n2, u)
+        # circle 2 against disk 1, as _closest calls it for floes side by side
         h0 = n1 @ (c2 - c1)
-        ok, f, *pts = _circle_disk_apart(*c2, R2, *u, *t, *c1, *n1, R1, h0)
+        ok, f, *pts = _circle_disk_apart(*c2, *n2, R2, *c1, *n1, R1, h0)
         taken += ok
         d, p1, p2 = core_closest_points(c1, n1, R1, c2, n2, R2)
         rim = _rim_reference(c1, n1, R1, c2, n2, R2)
-        assert abs(d - rim) < 1e-9, (d, rim)
+        assert abs(d - rim) < 1e-12, (d, rim)
         if ok:
-            assert abs(np.sqrt(f) - rim) < 1e-9
+            assert abs(np.sqrt(f) - rim) < 1e-12
             assert abs(np.linalg.norm(np.subtract(pts[:3], pts[3:])) ** 2 - f) < 1e-12
+            # the points lie on the rims (the last Newton step is applied to first order)
+            for q, c, nn, R in ((pts[:3], c2, n2, R2), (pts[3:], c1, n1, R1)):
+                v = np.subtract(q, c)
+                assert abs(v @ nn) < 1e-12 and abs(np.linalg.norm(v) - R) < 1e-12
         delta, nrm, pt, kind = contact_geometry(c1, n1, R1, r0, c2, n2, R2, r0)
         ds, ns, ps, ks = contact_geometry(c2, n2, R2, r0, c1, n1, R1, r0)
         assert abs(ds - delta) < 1e-12 and np.allclose(ns, -nrm, atol=1e-9)
