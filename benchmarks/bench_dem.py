@@ -9,7 +9,11 @@ aspect 200:70 sized for the concentration, no hull, current 0.4 m/s along +x.
 Each field runs with level floes and with floes released tilted by up to 3 deg (random
 azimuth; they then roll): level floes side by side take the parallel closed form of the core
 distance, tilted ones the certified Newton path, so both costs are shown.
-Prints ns per floe-step and mean contacts per floe. Run: python benchmarks/bench_dem.py
+Every N is timed over the same simulated window (after 20 warm-up steps), in two parts: the
+first 0.5 s, while the compacted field is still dense (~5.2 contacts per floe), and the rest
+of ``--sim-seconds`` (default 2 s), after the 1 cm overlaps have pushed floes into the leads
+(~3.5 contacts per floe). Prints ns per floe-step and mean contacts per floe for both parts.
+Run: python benchmarks/bench_dem.py
 """
 
 from __future__ import annotations
@@ -95,18 +99,25 @@ def make(n: int, conc: float, compact: bool, seed: int = 0, tilt: float = 0.0) -
 
 
 def bench(
-    n: int, conc: float, compact: bool, seconds: float, tilt: float = 0.0
-) -> tuple[float, float, int, float]:
+    n: int, conc: float, compact: bool, seconds: float, tilt: float = 0.0, first: float = 0.5
+) -> tuple[float, float, float, float, int, float]:
+    """Time one field: ns per floe-step and contacts per floe over [0, first] and the rest.
+
+    Returns:
+        (ns first, contacts first, ns rest, contacts rest, floes, realised concentration).
+    """
     s = make(n, conc, compact, tilt=tilt)
     s.step(20)  # compile / warm caches
-    steps = max(20, int(seconds / s.dt))
-    t0 = time.perf_counter()
-    loads = s.step(steps)
-    wall = time.perf_counter() - t0
-    ns = wall / (steps * s.n_floes) * 1e9
+    out = []
+    for window in (first, seconds - first):
+        steps = max(20, int(round(window / s.dt)))
+        t0 = time.perf_counter()
+        loads = s.step(steps)
+        wall = time.perf_counter() - t0
+        out += [wall / (steps * s.n_floes) * 1e9, float(loads[:, 9].mean() * 2.0 / s.n_floes)]
     area = math.pi * (0.5 * s.scenario.ice.floe_diameter) ** 2 * s.n_floes
     conc = area / (s.scenario.domain.length * s.scenario.domain.width)
-    return ns, float(loads[:, 9].mean() * 2.0 / s.n_floes), s.n_floes, conc
+    return out[0], out[1], out[2], out[3], s.n_floes, conc
 
 
 def main() -> None:
@@ -121,14 +132,20 @@ def main() -> None:
         help="largest initial floe tilt [deg]; each value is a run (0: level floes)",
     )
     a = p.parse_args()
-    hdr = f"{'field':>10} {'tilt':>5} {'N':>7} {'C':>6} {'ns/floe-step':>13} {'contacts/floe':>14}"
+    hdr = (
+        f"{'field':>10} {'tilt':>5} {'N':>7} {'C':>6} | first 0.5 s: {'ns/floe-step':>12} "
+        f"{'contacts':>8} | rest: {'ns/floe-step':>12} {'contacts':>8}"
+    )
     print(hdr)
     for tilt in a.tilt_deg:
         for compact, conc, name in ((False, 0.70, "generated"), (True, 0.85, "compacted")):
             for n in a.sizes:
-                secs = a.sim_seconds if n <= 5000 else a.sim_seconds / 4
-                ns, cpf, nf, c = bench(n, conc, compact, secs, math.radians(tilt))
-                print(f"{name:>10} {tilt:5.1f} {nf:7d} {c:6.3f} {ns:13.0f} {cpf:14.2f}", flush=True)
+                ns0, c0, ns1, c1, nf, c = bench(n, conc, compact, a.sim_seconds, math.radians(tilt))
+                print(
+                    f"{name:>10} {tilt:5.1f} {nf:7d} {c:6.3f} | {'':12} {ns0:12.0f} {c0:8.2f} "
+                    f"| {'':5} {ns1:12.0f} {c1:8.2f}",
+                    flush=True,
+                )
 
 
 if __name__ == "__main__":

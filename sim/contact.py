@@ -264,9 +264,16 @@ def floe_floe_contacts(
         n2y = normals[j, 1]
         n2z = normals[j, 2]
         rsum = dil_radius[i] + dil_radius[j]
-        if core_distance_lower_bound_scalar(c1x, c1y, c1z, n1x, n1y, n1z, core_radius[i],
-                                            c2x, c2y, c2z, n2x, n2y, n2z,
-                                            core_radius[j]) >= rsum:  # fmt: skip
+        # advance the merge pointer over the previous (sorted) contact list
+        while p < n_prev and (prev_i[p] < i or (prev_i[p] == i and prev_j[p] < j)):
+            p += 1
+        touching = p < n_prev and prev_i[p] == i and prev_j[p] == j
+        # the cheap bound rejects pairs that cannot touch; pairs in contact last step
+        # almost always still are, so they go straight to the exact geometry
+        if not touching and core_distance_lower_bound_scalar(
+            c1x, c1y, c1z, n1x, n1y, n1z, core_radius[i],
+            c2x, c2y, c2z, n2x, n2y, n2z, core_radius[j],
+        ) >= rsum:  # fmt: skip
             continue
         delta, nx, ny, nz, px, py, pz, kind, _ = contact_geometry_scalar(
             c1x, c1y, c1z, n1x, n1y, n1z, core_radius[i], dil_radius[i],
@@ -274,9 +281,6 @@ def floe_floe_contacts(
         )  # fmt: skip
         if kind == 2 or delta >= rsum:
             return n_new, STATUS_INTERPENETRATION, i
-        # advance the merge pointer over the previous (sorted) contact list
-        while p < n_prev and (prev_i[p] < i or (prev_i[p] == i and prev_j[p] < j)):
-            p += 1
         if delta <= 0.0:
             continue
         if delta > stats[0]:
@@ -284,7 +288,7 @@ def floe_floe_contacts(
         if delta / rsum > stats[1]:
             stats[1] = delta / rsum
         ox = oy = oz = 0.0
-        if p < n_prev and prev_i[p] == i and prev_j[p] == j:
+        if touching:
             ox = prev_ft[p, 0]
             oy = prev_ft[p, 1]
             oz = prev_ft[p, 2]

@@ -8,6 +8,11 @@ Core distance (:func:`core_closest_points`), exact for every configuration:
 
 * parallel planes (``|n1 x n2| <= 1e-13``): closed form (vertical offset, lateral gap); level
   floes side by side take it straight to the rim-type contact;
+* side by side, each circle laterally clear of the other disk (lateral centre distance from
+  the other's axis above ``R1 + R2``; the common near-coplanar rim-rim contact of floating
+  floes): the cores cannot intersect and the closest points are rim points of both; a 2-D
+  Newton iteration over both rim angles from the facing points, certified as (ii) below
+  (:func:`_rim_rim_apart`; no projection onto a disk per iteration), else the general path;
 * cores intersecting: for non-parallel planes each disk is cut with the planes' intersection
   line (a chord each) and the chords are tested for overlap; ``d = 0`` and ``p1 = p2 =`` the
   midpoint of the common segment;
@@ -234,6 +239,27 @@ def _cd_refine(th, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx
 
 
 @numba.njit(cache=True)
+def _rotate_small(ct: float, st: float, d: float) -> tuple[float, float]:
+    """(cos, sin) of ``theta + d`` from those of theta, for ``|d| <= 0.1`` [rad], trig-free.
+
+    sin d and cos d by Taylor series to d^9 and d^8 (error below 3e-19 at |d| = 0.1), or to
+    d^5 and d^4 when ``|d| < 1e-3`` (below 2e-22 relative); constant reciprocals are
+    multiplied, since a division is not folded without fastmath and would lengthen the
+    serial chain of a Newton iteration.
+    """
+    d2 = d * d
+    if abs(d) < 1e-3:
+        sd = d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0)))
+        cd = 1.0 - d2 * 0.5 * (1.0 - d2 * (1.0 / 12.0))
+    else:
+        s4 = 1.0 - d2 * (1.0 / 42.0) * (1.0 - d2 * (1.0 / 72.0))
+        sd = d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * s4))
+        c4 = 1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))
+        cd = 1.0 - d2 * 0.5 * (1.0 - d2 * (1.0 / 12.0) * c4)
+    return ct * cd - st * sd, st * cd + ct * sd
+
+
+@numba.njit(cache=True)
 def _circle_disk_apart(
     cix: float,
     ciy: float,
@@ -333,11 +359,7 @@ def _circle_disk_apart(
             break
         if abs(d) > 0.1:
             return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-        d2 = d * d
-        sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))))
-        cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)))
-        cn = ct * cd - st * sd
-        sn = st * cd + ct * sd
+        cn, sn = _rotate_small(ct, st, d)
         fn, g1, g2, qx, qy, qz, ax, ay, az, kn, ntn, wsn = _cd_eval(
             cn, sn, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj
         )
@@ -352,6 +374,151 @@ def _circle_disk_apart(
     if not kappa > _WINDOW_COS:
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     return True, f, px, py, pz, bx, by, bz
+
+
+@numba.njit(cache=True)
+def _rim_rim_apart(
+    c1x: float,
+    c1y: float,
+    c1z: float,
+    n1x: float,
+    n1y: float,
+    n1z: float,
+    R1: float,
+    c2x: float,
+    c2y: float,
+    c2z: float,
+    n2x: float,
+    n2y: float,
+    n2z: float,
+    R2: float,
+    s2: float,
+) -> tuple[bool, float, float, float, float, float, float, float]:
+    """Closest rim points of two disks side by side: 2-D Newton over both rim angles, certified.
+
+    Applies when each circle lies laterally clear of the other disk (the lateral distance of
+    either centre from the other's axis exceeds ``R1 + R2``); the closest points of the
+    disks are then rim points of both. With rim points ``p1(phi) = c1 + R1 v1(phi)`` and
+    ``p2(theta) = c2 + R2 v2(theta)`` (``v = cos u + sin t``, ``w = dv/d(angle)``), Newton
+    minimises ``G = |D|^2``, ``D = p2 - p1``:
+
+        g = (R2 D.w2, -R1 D.w1),
+        H = [[R2^2 - R2 D.v2, -R1 R2 w1.w2], [-R1 R2 w1.w2, R1^2 + R1 D.v1]]   (G/2)
+
+    from the facing points (phi = theta = 0: u1 along the lateral offset l of c2 from the
+    axis of disk 1, u2 along the plane-2 part of -l), with trig-free angle updates. Unlike
+    circle-vs-disk Newton (:func:`_circle_disk_apart`) no projection onto a disk (a square
+    root and a division) is needed per iteration. At the solution ``G* = F2(theta*)``, the
+    squared distance of ``p2(theta*)`` to disk 1, and the certificate of
+    :func:`_circle_disk_apart` applies to circle 2: every theta with ``F2 < G*`` lies in the
+    window ``cos(theta) > kappa = (ell - R1 - sqrt(G*)) / (R2 gamma)``; accepted when the
+    window is narrower than 45 degrees, H was positive definite and every step decreased G.
+    A step below 1e-7 rad is the last (convergence is quadratic) and is applied to the
+    points to first order (error ``O(R d^2) < 1e-14 R``).
+
+    Args:
+        c1x, c1y, c1z, n1x, n1y, n1z, R1: centre [m], unit normal and radius [m] of disk 1.
+        c2x, c2y, c2z, n2x, n2y, n2z, R2: the same of disk 2.
+        s2: height of c2 above plane 1, ``n1 . (c2 - c1)`` [m].
+
+    Returns:
+        (accepted, G [m^2], p1 (3 scalars) [m], p2 (3 scalars) [m]); only ``accepted`` is
+        meaningful when it is False.
+    """
+    dcx = c2x - c1x
+    dcy = c2y - c1y
+    dcz = c2z - c1z
+    lx = dcx - s2 * n1x
+    ly = dcy - s2 * n1y
+    lz = dcz - s2 * n1z
+    ell = math.sqrt(lx * lx + ly * ly + lz * lz)
+    if not ell > R1 + R2:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    # circle 1: u1 = l / ell (l lies in plane 1); circle 2: u2 = plane-2 part of -l
+    u1x = lx / ell
+    u1y = ly / ell
+    u1z = lz / ell
+    a = lx * n2x + ly * n2y + lz * n2z
+    u2x = a * n2x - lx
+    u2y = a * n2y - ly
+    u2z = a * n2z - lz
+    gl = math.sqrt(u2x * u2x + u2y * u2y + u2z * u2z)
+    ga = gl / ell
+    if not ga > 0.5:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    u2x /= gl
+    u2y /= gl
+    u2z /= gl
+    t1x = n1y * u1z - n1z * u1y
+    t1y = n1z * u1x - n1x * u1z
+    t1z = n1x * u1y - n1y * u1x
+    t2x = n2y * u2z - n2z * u2y
+    t2y = n2z * u2x - n2x * u2z
+    t2z = n2x * u2y - n2y * u2x
+    c1 = 1.0  # cos, sin of phi (circle 1) and theta (circle 2)
+    s1 = 0.0
+    c2 = 1.0
+    s2_ = 0.0
+    g_old = np.inf
+    converged = False
+    v1x = v1y = v1z = v2x = v2y = v2z = 0.0
+    w1x = w1y = w1z = w2x = w2y = w2z = 0.0
+    dth = dph = 0.0
+    for _ in range(12):
+        v1x = c1 * u1x + s1 * t1x
+        v1y = c1 * u1y + s1 * t1y
+        v1z = c1 * u1z + s1 * t1z
+        v2x = c2 * u2x + s2_ * t2x
+        v2y = c2 * u2y + s2_ * t2y
+        v2z = c2 * u2z + s2_ * t2z
+        w1x = c1 * t1x - s1 * u1x
+        w1y = c1 * t1y - s1 * u1y
+        w1z = c1 * t1z - s1 * u1z
+        w2x = c2 * t2x - s2_ * u2x
+        w2y = c2 * t2y - s2_ * u2y
+        w2z = c2 * t2z - s2_ * u2z
+        ddx = dcx + R2 * v2x - R1 * v1x
+        ddy = dcy + R2 * v2y - R1 * v1y
+        ddz = dcz + R2 * v2z - R1 * v1z
+        g = ddx * ddx + ddy * ddy + ddz * ddz
+        if g > g_old:  # a step of at least 1e-7 rad that does not decrease G
+            return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        g_old = g
+        gt = R2 * (ddx * w2x + ddy * w2y + ddz * w2z)
+        gp = -R1 * (ddx * w1x + ddy * w1y + ddz * w1z)
+        htt = R2 * R2 - R2 * (ddx * v2x + ddy * v2y + ddz * v2z)
+        hpp = R1 * R1 + R1 * (ddx * v1x + ddy * v1y + ddz * v1z)
+        htp = -R1 * R2 * (w1x * w2x + w1y * w2y + w1z * w2z)
+        det = htt * hpp - htp * htp
+        if not (htt > 0.0 and det > 0.0):
+            return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        inv = 1.0 / det
+        dth = (gp * htp - gt * hpp) * inv
+        dph = (gt * htp - gp * htt) * inv
+        if abs(dth) < 1e-7 and abs(dph) < 1e-7:
+            converged = True
+            break
+        if abs(dth) > 0.1 or abs(dph) > 0.1:
+            return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        c1, s1 = _rotate_small(c1, s1, dph)
+        c2, s2_ = _rotate_small(c2, s2_, dth)
+    if not converged:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    # the last step to first order: v += d w
+    p1x = c1x + R1 * (v1x + dph * w1x)
+    p1y = c1y + R1 * (v1y + dph * w1y)
+    p1z = c1z + R1 * (v1z + dph * w1z)
+    p2x = c2x + R2 * (v2x + dth * w2x)
+    p2y = c2y + R2 * (v2y + dth * w2y)
+    p2z = c2z + R2 * (v2z + dth * w2z)
+    ex = p2x - p1x
+    ey = p2y - p1y
+    ez = p2z - p1z
+    g = ex * ex + ey * ey + ez * ez
+    kappa = (ell - R1 - math.sqrt(g)) / (R2 * ga)
+    if not kappa > _WINDOW_COS:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    return True, g, p1x, p1y, p1z, p2x, p2y, p2z
 
 
 @numba.njit(cache=True)
@@ -627,8 +794,8 @@ def _closest(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2)
         # Side by side, each circle laterally clear of the other disk: the disks cannot
         # intersect (each projects outside the other), the closest points are rim points of
         # both, and one certified circle-disk minimisation gives them (see below).
-        ok, f, p2x, p2y, p2z, p1x, p1y, p1z = _circle_disk_apart(
-            c2x, c2y, c2z, n2x, n2y, n2z, R2, c1x, c1y, c1z, n1x, n1y, n1z, R1, s2
+        ok, f, p1x, p1y, p1z, p2x, p2y, p2z = _rim_rim_apart(
+            c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2, s2
         )
         if ok:
             ddx = p1x - p2x

@@ -510,32 +510,45 @@ def _side_by_side_pairs(rng, k, max_tilt):
     return out
 
 
+def _on_rim(q, c, n, R):
+    v = np.subtract(q, c)
+    return abs(v @ n) < 1e-12 and abs(np.linalg.norm(v) - R) < 1e-12
+
+
 @pytest.mark.parametrize("max_tilt", [1e-9, 0.01, 0.07, 0.3])
-def test_side_by_side_newton_path_vs_bruteforce(max_tilt):
-    # the certified Newton path (_circle_disk_apart) of laterally clear floes is taken and
-    # agrees with the dense rim reference; the full contact agrees under swap
-    from sim.geometry import _circle_disk_apart
+def test_side_by_side_newton_paths_vs_bruteforce(max_tilt):
+    # both certified Newton paths of laterally clear floes, the 2-D rim-rim one that
+    # _closest takes and the circle-disk one of _circle_disk, are taken and agree with the
+    # dense rim reference to 1e-12 m with their points on the rims (the last Newton step is
+    # applied to first order); the full contact agrees under swap
+    from sim.geometry import _circle_disk_apart, _rim_rim_apart
 
     rng = np.random.default_rng(11)
-    taken = 0
+    taken_cd = taken_rr = 0
     for c1, n1, R1, c2, n2, R2 in _side_by_side_pairs(rng, 25, max_tilt):
-        # circle 2 against disk 1, as _closest calls it for floes side by side
-        h0 = n1 @ (c2 - c1)
-        ok, f, *pts = _circle_disk_apart(*c2, *n2, R2, *c1, *n1, R1, h0)
-        taken += ok
-        d, p1, p2 = core_closest_points(c1, n1, R1, c2, n2, R2)
+        h0 = n1 @ (c2 - c1)  # height of c2 above plane 1
         rim = _rim_reference(c1, n1, R1, c2, n2, R2)
+        d, p1, p2 = core_closest_points(c1, n1, R1, c2, n2, R2)
         assert abs(d - rim) < 1e-12, (d, rim)
+        # circle 2 against disk 1
+        ok, f, *pts = _circle_disk_apart(*c2, *n2, R2, *c1, *n1, R1, h0)
+        taken_cd += ok
         if ok:
             assert abs(np.sqrt(f) - rim) < 1e-12
             assert abs(np.linalg.norm(np.subtract(pts[:3], pts[3:])) ** 2 - f) < 1e-12
-            # the points lie on the rims (the last Newton step is applied to first order)
-            for q, c, nn, R in ((pts[:3], c2, n2, R2), (pts[3:], c1, n1, R1)):
-                v = np.subtract(q, c)
-                assert abs(v @ nn) < 1e-12 and abs(np.linalg.norm(v) - R) < 1e-12
+            assert _on_rim(pts[:3], c2, n2, R2) and _on_rim(pts[3:], c1, n1, R1)
+        # both rims at once (when each circle is clear of the other disk)
+        ok, g, *pts = _rim_rim_apart(*c1, *n1, R1, *c2, *n2, R2, h0)
+        taken_rr += ok
+        if ok:
+            assert abs(np.sqrt(g) - rim) < 1e-12
+            assert abs(np.linalg.norm(np.subtract(pts[:3], pts[3:])) ** 2 - g) < 1e-12
+            assert _on_rim(pts[:3], c1, n1, R1) and _on_rim(pts[3:], c2, n2, R2)
+            assert np.allclose(pts[:3], p1, atol=1e-12) and np.allclose(pts[3:], p2, atol=1e-12)
         delta, nrm, pt, kind = contact_geometry(c1, n1, R1, r0, c2, n2, R2, r0)
         ds, ns, ps, ks = contact_geometry(c2, n2, R2, r0, c1, n1, R1, r0)
         assert abs(ds - delta) < 1e-12 and np.allclose(ns, -nrm, atol=1e-9)
         assert np.allclose(ps, pt, atol=1e-9)
-    # the fast path is the common case for floating floes (a few degrees of tilt)
-    assert taken >= (20 if max_tilt < 0.1 else 10)
+    # the fast paths are the common case for floating floes (a few degrees of tilt)
+    assert taken_cd >= (20 if max_tilt < 0.1 else 10)
+    assert taken_rr >= (20 if max_tilt < 0.1 else 10)
