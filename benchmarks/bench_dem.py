@@ -12,8 +12,9 @@ distance, tilted ones the certified Newton path, so both costs are shown.
 Every N is timed over the same simulated window (after 20 warm-up steps), in two parts: the
 first 0.5 s, while the compacted field is still dense (~5.2 contacts per floe), and the rest
 of ``--sim-seconds`` (default 2 s), after the 1 cm overlaps have pushed floes into the leads
-(~3.5 contacts per floe). Prints ns per floe-step and mean contacts per floe for both parts.
-Run: python benchmarks/bench_dem.py
+(~3.5 contacts per floe). Prints ns per floe-step and mean contacts per floe for both parts,
+each the best of ``--repeat`` runs of the same (seeded) field: other tenants of a shared
+machine slow single runs by up to ~1.5x. Run: python benchmarks/bench_dem.py
 """
 
 from __future__ import annotations
@@ -131,6 +132,7 @@ def main() -> None:
         default=[0.0, 3.0],
         help="largest initial floe tilt [deg]; each value is a run (0: level floes)",
     )
+    p.add_argument("--repeat", type=int, default=3, help="runs per field; the best is shown")
     a = p.parse_args()
     hdr = (
         f"{'field':>10} {'tilt':>5} {'N':>7} {'C':>6} | first 0.5 s: {'ns/floe-step':>12} "
@@ -140,7 +142,13 @@ def main() -> None:
     for tilt in a.tilt_deg:
         for compact, conc, name in ((False, 0.70, "generated"), (True, 0.85, "compacted")):
             for n in a.sizes:
-                ns0, c0, ns1, c1, nf, c = bench(n, conc, compact, a.sim_seconds, math.radians(tilt))
+                runs = [
+                    bench(n, conc, compact, a.sim_seconds, math.radians(tilt))
+                    for _ in range(max(1, a.repeat))
+                ]
+                ns0 = min(r[0] for r in runs)
+                ns1 = min(r[2] for r in runs)
+                _, c0, _, c1, nf, c = runs[0]
                 print(
                     f"{name:>10} {tilt:5.1f} {nf:7d} {c:6.3f} | {'':12} {ns0:12.0f} {c0:8.2f} "
                     f"| {'':5} {ns1:12.0f} {c1:8.2f}",
