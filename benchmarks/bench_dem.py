@@ -71,7 +71,15 @@ def _tilted(n: int, tilt: float, rng: np.random.Generator) -> np.ndarray:
     return q
 
 
-def make(n: int, conc: float, compact: bool, seed: int = 0, tilt: float = 0.0) -> sim.Simulation:
+def make(
+    n: int,
+    conc: float,
+    compact: bool,
+    seed: int = 0,
+    tilt: float = 0.0,
+    shuffle: bool = False,
+    sort_interval: float | None = None,
+) -> sim.Simulation:
     ice = sim.IceParams(concentration=conc)
     outer = 0.5 * ice.floe_diameter
     rng = np.random.default_rng(seed)
@@ -82,10 +90,16 @@ def make(n: int, conc: float, compact: bool, seed: int = 0, tilt: float = 0.0) -
         width = math.sqrt(area * 70.0 / 200.0)
         length = area / width
         xy = generate_ice_field(rng, length, width, outer, n_floes=n)
+    if shuffle:  # floes handed over in random order (e.g. from another tool)
+        xy = xy[rng.permutation(len(xy))]
+    solver = sim.SolverParams()
+    if sort_interval is not None:
+        solver = sim.SolverParams(sort_interval=sort_interval)
     sc = sim.Scenario(
         ice=ice,
         domain=sim.DomainParams(length, width),
         water=sim.WaterParams(current=(0.4, 0.0)),
+        solver=solver,
     )
     from sim.hydro import level_draft
 
@@ -100,14 +114,20 @@ def make(n: int, conc: float, compact: bool, seed: int = 0, tilt: float = 0.0) -
 
 
 def bench(
-    n: int, conc: float, compact: bool, seconds: float, tilt: float = 0.0, first: float = 0.5
+    n: int,
+    conc: float,
+    compact: bool,
+    seconds: float,
+    tilt: float = 0.0,
+    first: float = 0.5,
+    shuffle: bool = False,
 ) -> tuple[float, float, float, float, int, float]:
     """Time one field: ns per floe-step and contacts per floe over [0, first] and the rest.
 
     Returns:
         (ns first, contacts first, ns rest, contacts rest, floes, realised concentration).
     """
-    s = make(n, conc, compact, tilt=tilt)
+    s = make(n, conc, compact, tilt=tilt, shuffle=shuffle)
     s.step(20)  # compile / warm caches
     out = []
     for window in (first, seconds - first):
@@ -133,6 +153,12 @@ def main() -> None:
         help="largest initial floe tilt [deg]; each value is a run (0: level floes)",
     )
     p.add_argument("--repeat", type=int, default=3, help="runs per field; the best is shown")
+    p.add_argument(
+        "--shuffle",
+        action="store_true",
+        help="hand the floes over in random order (fields of >= 10 000 floes are then "
+        "re-sorted by cell at the first step, see SolverParams.sort_interval)",
+    )
     a = p.parse_args()
     hdr = (
         f"{'field':>10} {'tilt':>5} {'N':>7} {'C':>6} | first 0.5 s: {'ns/floe-step':>12} "
@@ -143,7 +169,7 @@ def main() -> None:
         for compact, conc, name in ((False, 0.70, "generated"), (True, 0.85, "compacted")):
             for n in a.sizes:
                 runs = [
-                    bench(n, conc, compact, a.sim_seconds, math.radians(tilt))
+                    bench(n, conc, compact, a.sim_seconds, math.radians(tilt), shuffle=a.shuffle)
                     for _ in range(max(1, a.repeat))
                 ]
                 ns0 = min(r[0] for r in runs)

@@ -180,12 +180,21 @@ class SolverParams:
         check_every: steps between physical sanity checks (NaN, interpenetration, energy).
         max_kinetic_energy_per_floe: kinetic energy per floe [J] above which the run is
             declared blown up (a floe of 11 t at 10 m/s has 0.5 MJ).
+        sort_interval: simulated time between re-sorts of the floes' internal storage by
+            grid cell [s] (0: never), so that neighbours stay close in memory as the pack
+            mixes; the public arrays keep the caller's floe order. At the first step and
+            then every whole number of steps in this interval, fixed in the step count,
+            so results do not depend on how the run is split into calls.
+        sort_min_floes: fields with fewer floes are never re-sorted (they fit the cache:
+            sorting would only reorder the force sums; the reference case has 454 floes).
     """
 
     dt: float = 0.005
     contact_capacity: int = 0
     check_every: int = 20
     max_kinetic_energy_per_floe: float = 5.0e6
+    sort_interval: float = 10.0
+    sort_min_floes: int = 10_000
 
     def __post_init__(self) -> None:
         _positive("solver.dt", self.dt)
@@ -194,6 +203,12 @@ class SolverParams:
         if int(self.contact_capacity) < 0:
             raise ValueError(f"solver.contact_capacity must be >= 0, got {self.contact_capacity!r}")
         _positive("solver.max_kinetic_energy_per_floe", self.max_kinetic_energy_per_floe)
+        if not (math.isfinite(self.sort_interval) and self.sort_interval >= 0.0):
+            raise ValueError(
+                f"solver.sort_interval must be a finite number >= 0 [s], got {self.sort_interval!r}"
+            )
+        if int(self.sort_min_floes) < 0:
+            raise ValueError(f"solver.sort_min_floes must be >= 0, got {self.sort_min_floes!r}")
 
 
 @dataclass(frozen=True)

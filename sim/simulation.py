@@ -286,6 +286,12 @@ class Simulation:
         self._stats = np.zeros(4)
         self._step_count = 0
         self._last = np.zeros(LOAD_COLUMNS)
+        # internal storage order: row k holds the caller's floe _ids[k] (None: identity)
+        self._ids: np.ndarray | None = None
+        self._rank: np.ndarray | None = None  # internal row of each caller's floe
+        self._sort_steps = 0
+        if sol.sort_interval > 0.0 and n >= int(sol.sort_min_floes):
+            self._sort_steps = max(1, int(round(sol.sort_interval / sol.dt)))
 
     # ------------------------------------------------------------------ construction
     def _make_hull(self, ref: np.ndarray, quat: np.ndarray) -> Hull:
@@ -402,6 +408,12 @@ class Simulation:
         t_prm = self._table
         while done < n_steps:
             k = min(_CHUNK, n_steps - done)
+            if self._sort_steps:
+                # sorts fall on fixed step counts, however the run is split into calls
+                r = self._step_count % self._sort_steps
+                if r == 0:
+                    self._sort_by_cell()
+                k = min(k, self._sort_steps - r)
             loads = out[done : done + k]
             status, steps, bad = world_step(
                 k,
@@ -428,8 +440,50 @@ class Simulation:
                 continue
             if status != STATUS_OK:
                 msg, reason = _FAILURES[status]
+                if self._ids is not None and bad >= 0:
+                    bad = self._ids[bad]  # the caller's floe index
                 raise SimulationError(msg, self.t, int(bad), reason)
         return out
+
+    def _sort_by_cell(self) -> None:
+        """Re-sort the internal floe storage by grid cell (the order of the broad phase).
+
+        Keeps memory access local as the pack mixes: the broad phase and the contact loop
+        visit a floe's neighbours, which are then close in memory. Contact histories are
+        relabelled (a pair whose labels swap keeps ``i < j`` with its tangential force,
+        stored for body i, negated) and re-sorted by (i, j); the hull histories move with
+        their floes. Physics is unchanged; force sums run in another order (round-off).
+        """
+        f, p, b = self._floes, self._prm, self._buf
+        n = f.pos.shape[0]
+        cx = np.minimum((f.pos[:, 0] / p.length * p.ncx).astype(np.int64), p.ncx - 1)
+        cy = np.minimum((f.pos[:, 1] / p.width * p.ncy).astype(np.int64), p.ncy - 1)
+        perm = np.argsort(cx * p.ncy + cy, kind="stable")
+        if np.array_equal(perm, np.arange(n)):
+            return
+        inv = np.empty(n, np.int64)
+        inv[perm] = np.arange(n)
+        self._floes = Floes(*(np.ascontiguousarray(a[perm]) for a in f))
+        self._props = FloeProps(*(np.ascontiguousarray(a[perm]) for a in self._props))
+        ids = np.arange(n) if self._ids is None else self._ids
+        self._ids = ids[perm]
+        self._rank = np.empty(n, np.int64)
+        self._rank[self._ids] = np.arange(n)
+        k = int(b.n_prev[0])
+        ci = inv[b.prev_i[:k]]
+        cj = inv[b.prev_j[:k]]
+        ft = b.prev_ft[:k].copy()
+        swap = ci > cj
+        ci, cj = np.where(swap, cj, ci), np.where(swap, ci, cj)
+        ft[swap] *= -1.0
+        order = np.lexsort((cj, ci))
+        b.prev_i[:k] = ci[order]
+        b.prev_j[:k] = cj[order]
+        b.prev_ft[:k] = ft[order]
+        b.hull_ft[:] = b.hull_ft[perm]
+        m = int(b.n_hull_prev[0])
+        b.hull_prev[:m] = np.sort(inv[b.hull_prev[:m]])
+        b.touched[:] = b.touched[perm]
 
     def run(self, duration: float, progress: bool = False) -> LoadHistory:
         """Advance by ``duration`` [s] and return the hull load history of the run.
@@ -674,34 +728,41 @@ class Simulation:
     @property
     def positions(self) -> np.ndarray:
         """(n, 3) floe centres [m] (copy)."""
-        return self._floes.pos.copy()
+        return self._public(self._floes.pos)
 
     @property
     def velocities(self) -> np.ndarray:
         """(n, 3) floe velocities [m/s] (copy)."""
-        return self._floes.vel.copy()
+        return self._public(self._floes.vel)
 
     @property
     def orientations(self) -> np.ndarray:
         """(n, 4) unit quaternions (w, x, y, z), body -> world (copy)."""
-        return self._floes.quat.copy()
+        return self._public(self._floes.quat)
 
     @property
     def angular_velocities(self) -> np.ndarray:
         """(n, 3) world-frame angular velocities [rad/s] (copy)."""
-        return self._floes.omega.copy()
+        return self._public(self._floes.omega)
 
     @property
     def normals(self) -> np.ndarray:
         """(n, 3) world core normals of the floes."""
+        return self._public(self._internal_normals())
+
+    def _internal_normals(self) -> np.ndarray:
         out = np.empty((self.n_floes, 3))
         normals_into(self._floes.quat, out)
         return out
 
+    def _public(self, a: np.ndarray) -> np.ndarray:
+        """A copy of per-floe internal rows ``a`` in the caller's floe order."""
+        return a.copy() if self._rank is None else a[self._rank]
+
     @property
     def masses(self) -> np.ndarray:
         """(n,) floe masses [kg]."""
-        return self._props.mass.copy()
+        return self._public(self._props.mass)
 
     @property
     def hull_force(self) -> np.ndarray:
@@ -767,7 +828,7 @@ class Simulation:
 
     def kinetic_energy(self) -> float:
         """Total kinetic energy of the floes [J] (rigid-body mass, no added mass)."""
-        normals = self.normals
+        normals = self._internal_normals()
         return float(
             kinetic_energy(
                 self._floes.vel, self._floes.omega, normals, self._props.mass, self._props.inertia
@@ -786,7 +847,7 @@ class Simulation:
         if include_added_mass:
             f = self._floes
             _, _, v_sub, _ = hydro.hydro_loads_table(
-                self._table, f.pos, self.normals, f.vel, f.omega, self._current,
+                self._table, f.pos, self._internal_normals(), f.vel, f.omega, self._current,
                 self._prm.rho_w, self._prm.gravity, self._prm.drag_coef, kind=self._props.kind,
             )  # fmt: skip
             m = m + self._prm.added_mass_coef * self._prm.rho_w * v_sub
@@ -817,6 +878,8 @@ class Simulation:
             "last": self._last.copy(),
             "seed": self.seed,
             "vessel": {k: a.copy() for k, a in self._vessel._asdict().items()},
+            # internal storage order (see SolverParams.sort_interval); None: the caller's
+            "floe_ids": None if self._ids is None else self._ids.copy(),
         }
 
     @classmethod
@@ -862,6 +925,11 @@ class Simulation:
         self._stats = state["stats"].copy()
         self._last = state["last"].copy()
         self._step_count = int(state["step_count"])
+        ids = state.get("floe_ids")
+        if ids is not None:
+            self._ids = np.array(ids, dtype=np.int64)
+            self._rank = np.empty(self._ids.size, np.int64)
+            self._rank[self._ids] = np.arange(self._ids.size)
         ves = state.get("vessel")
         if ves is not None and self.has_vessel:
             self._vessel = VesselState(**{k: np.array(a, copy=True) for k, a in ves.items()})
