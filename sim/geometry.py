@@ -242,7 +242,8 @@ def _cd_refine(th, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx
 def _rotate_small(ct: float, st: float, d: float) -> tuple[float, float]:
     """(cos, sin) of ``theta + d`` from those of theta, for ``|d| <= 0.1`` [rad], trig-free.
 
-    sin d and cos d by Taylor series to d^9 and d^8 (error below 3e-19 at |d| = 0.1), or to
+    sin d and cos d by Taylor series to d^9 and d^8 (errors 3e-19 and 3e-17 at |d| = 0.1,
+    below half an ulp), or to
     d^5 and d^4 when ``|d| < 1e-3`` (below 2e-22 relative); constant reciprocals are
     multiplied, since a division is not folded without fastmath and would lengthen the
     serial chain of a Newton iteration.
@@ -346,7 +347,7 @@ def _circle_disk_apart(
             px += dr * wtx
             py += dr * wty
             pz += dr * wtz
-            g = ws / rj
+            g = ws / rj if rj > 0.0 else 0.0  # a point disk: b = c_j stays
             dk = dr * k
             bx += dk * (wtx - nt * njx - g * (bx - cjx))
             by += dk * (wty - nt * njy - g * (by - cjy))
@@ -793,7 +794,7 @@ def _closest(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2)
     if ell12 > rr2 and ell21 > rr2:
         # Side by side, each circle laterally clear of the other disk: the disks cannot
         # intersect (each projects outside the other), the closest points are rim points of
-        # both, and one certified circle-disk minimisation gives them (see below).
+        # both, and one certified 2-D Newton minimisation over both rim angles gives them.
         ok, f, p1x, p1y, p1z, p2x, p2y, p2z = _rim_rim_apart(
             c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2, s2
         )

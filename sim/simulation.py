@@ -483,7 +483,6 @@ class Simulation:
         b.hull_ft[:] = b.hull_ft[perm]
         m = int(b.n_hull_prev[0])
         b.hull_prev[:m] = np.sort(inv[b.hull_prev[:m]])
-        b.touched[:] = b.touched[perm]
 
     def run(self, duration: float, progress: bool = False) -> LoadHistory:
         """Advance by ``duration`` [s] and return the hull load history of the run.
@@ -926,6 +925,7 @@ class Simulation:
         self._last = state["last"].copy()
         self._step_count = int(state["step_count"])
         ids = state.get("floe_ids")
+        self._ids = self._rank = None
         if ids is not None:
             self._ids = np.array(ids, dtype=np.int64)
             self._rank = np.empty(self._ids.size, np.int64)

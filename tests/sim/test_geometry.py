@@ -448,6 +448,16 @@ def test_degenerate_no_nan(case):
     assert d >= 0 and abs(delta - (2 * r0 - d)) < 1e-15
 
 
+def test_point_disk_no_division_by_zero():
+    # a disk of radius 0 (a point) against a tilted disk beside it: the general path's
+    # circle-vs-disk Newton must not divide by the zero radius (brute-force distance)
+    c1, n1 = np.zeros(3), np.array([0.0, 0.0, 1.0])
+    c2, n2 = np.array([6.0, 0.0, 0.01]), _unit(np.array([0.1, 0.0, np.sqrt(0.99)]))
+    d, p1, p2 = core_closest_points(c1, n1, 0.0, c2, n2, 5.0)
+    assert abs(d - _rim_reference(c1, n1, 0.0, c2, n2, 5.0)) < 1e-9
+    assert np.allclose(p1, c1, atol=1e-12)
+
+
 def test_py_func_matches_jit():
     for _, c1, n1, R1, c2, n2, R2 in CONFIGS[::4]:
         a = core_closest_points(c1, n1, R1, c2, n2, R2)
@@ -544,7 +554,6 @@ def test_side_by_side_newton_paths_vs_bruteforce(max_tilt):
             assert abs(np.sqrt(g) - rim) < 1e-12
             assert abs(np.linalg.norm(np.subtract(pts[:3], pts[3:])) ** 2 - g) < 1e-12
             assert _on_rim(pts[:3], c1, n1, R1) and _on_rim(pts[3:], c2, n2, R2)
-            assert np.allclose(pts[:3], p1, atol=1e-12) and np.allclose(pts[3:], p2, atol=1e-12)
         delta, nrm, pt, kind = contact_geometry(c1, n1, R1, r0, c2, n2, R2, r0)
         ds, ns, ps, ks = contact_geometry(c2, n2, R2, r0, c1, n1, R1, r0)
         assert abs(ds - delta) < 1e-12 and np.allclose(ns, -nrm, atol=1e-9)

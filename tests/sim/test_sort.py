@@ -148,6 +148,12 @@ def test_sort_with_the_hull_keeps_loads_and_hull_histories():
     state = warm.get_state()
     plain = sim.Simulation.from_state(ref, state)
     srt = sim.Simulation.from_state(srt_sc, state)  # sorted at its first step (6000 % 50 = 0)
+    srt._sort_by_cell()  # as the first step would; check the hull bookkeeping right after it
+    b = srt._buf
+    m = int(b.n_hull_prev[0])
+    held_rows = np.flatnonzero(np.any(b.hull_ft != 0.0, axis=1))
+    assert held_rows.size > 3 and set(held_rows.tolist()) <= set(b.hull_prev[:m].tolist())
+    assert np.all(np.diff(b.hull_prev[:m]) > 0)
     hp = plain.step(400)
     hs = srt.step(400)
     assert srt._ids is not None
