@@ -854,7 +854,12 @@ class Simulation:
 
     # ------------------------------------------------------------------ save / restore
     def get_state(self) -> dict[str, Any]:
-        """A copy of everything the next step depends on (continues bitwise on restore)."""
+        """A copy of everything the next step depends on (continues bitwise on restore).
+
+        Per-floe arrays are in the internal storage order: row k is the caller's floe
+        ``floe_ids[k]`` (``floe_ids`` None: the caller's order; see
+        ``SolverParams.sort_interval``). Read floes through the public properties.
+        """
         k = int(self._buf.n_prev[0])
         h = self._hull
         return {
