@@ -35,18 +35,26 @@ PAPER_REFERENCE_CASE = {
 }
 
 
-def _with_case_options(sc: Any, bow_angle_deg: float | None, domain: Any) -> Any:
+def _with_case_options(
+    sc: Any, bow_angle_deg: float | None, domain: Any, hull_friction: float | None = None
+) -> Any:
     """The scenario with the CLI's hull and domain options applied.
 
     Args:
         sc: a ``sim.Scenario``.
         bow_angle_deg: bow inclination from the horizontal [deg], in (0, 90); None: unchanged.
         domain: (length, width) [m] of the periodic domain; None: unchanged.
+        hull_friction: floe-hull friction coefficient (>= 0); None: unchanged (the paper
+            gives none; the default is the floe-floe 0.35).
     """
     import dataclasses
 
     import sim
 
+    if hull_friction is not None:
+        if not (math.isfinite(hull_friction) and hull_friction >= 0.0):
+            raise ValueError(f"--hull-friction must be a finite number >= 0, got {hull_friction}")
+        sc = sc.replace(contact=dataclasses.replace(sc.contact, hull_friction=float(hull_friction)))
     if bow_angle_deg is not None:
         if not 0.0 < bow_angle_deg < 90.0:
             raise ValueError(f"--bow-angle-deg must be in (0, 90), got {bow_angle_deg}")
@@ -68,7 +76,7 @@ def _scenario(args: argparse.Namespace) -> Any:
         dt=args.dt,
         variant=getattr(args, "variant", "text"),
     )
-    return _with_case_options(sc, args.bow_angle_deg, args.domain)
+    return _with_case_options(sc, args.bow_angle_deg, args.domain, args.hull_friction)
 
 
 def history_digest(hist) -> str:
@@ -158,6 +166,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
         "domain_m": [sc.domain.length, sc.domain.width],
         "variant": sc.variant,
         "bow_angle_deg": math.degrees(sc.hull.bow_angle),
+        "hull_friction": sc.contact.hull_mu,
     }
     summ["sha256_full_rate"] = history_digest(hist)
     report.write_summary_json(out / "summary.json", summ)
@@ -191,7 +200,7 @@ def _print_summary(summ: dict) -> None:
 
 def _sweep_case(job: tuple) -> dict:
     """One sweep case in a worker process."""
-    param, value, seed, duration, dt, bow_angle_deg, domain = job
+    param, value, seed, duration, dt, bow_angle_deg, domain, hull_friction = job
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     import dataclasses
 
@@ -201,7 +210,9 @@ def _sweep_case(job: tuple) -> dict:
     kw = {}
     if param in ("thickness", "speed", "concentration", "floe_diameter"):
         kw[param] = value
-    sc = _with_case_options(sim.Scenario.paper_reference(dt=dt, **kw), bow_angle_deg, domain)
+    sc = _with_case_options(
+        sim.Scenario.paper_reference(dt=dt, **kw), bow_angle_deg, domain, hull_friction
+    )
     if param == "normal_stiffness":
         sc = sc.replace(contact=dataclasses.replace(sc.contact, normal_stiffness=value))
     t0 = time.perf_counter()
@@ -238,6 +249,7 @@ def _sweep_setup(duration: float, dt: float, sc: Any) -> dict:
         "bow_angle_deg": round(math.degrees(sc.hull.bow_angle), 9),
         "domain_length_m": float(sc.domain.length),
         "domain_width_m": float(sc.domain.width),
+        "hull_friction": float(sc.contact.hull_mu),
     }
 
 
@@ -245,9 +257,24 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     """The paper's parameter study (Fig. 8): cases in parallel processes."""
     from concurrent.futures import ProcessPoolExecutor
 
+    import sim
+
+    # the case options, checked before anything is written or run
+    ref = _with_case_options(
+        sim.Scenario.paper_reference(), args.bow_angle_deg, args.domain, args.hull_friction
+    )
     values = args.values or SWEEP_DEFAULTS[args.param]
     jobs = [
-        (args.param, float(v), s, args.duration, args.dt, args.bow_angle_deg, args.domain)
+        (
+            args.param,
+            float(v),
+            s,
+            args.duration,
+            args.dt,
+            args.bow_angle_deg,
+            args.domain,
+            args.hull_friction,
+        )  # fmt: skip
         for v in values
         for s in range(args.seed, args.seed + args.seeds)
     ]
@@ -259,12 +286,11 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     # read (and check) the earlier table before spending time on the new cases
     earlier = _read_sweep(csv_path, args.param) if args.append and csv_path.exists() else []
     if earlier:
-        import sim
-
-        ref = _with_case_options(sim.Scenario.paper_reference(), args.bow_angle_deg, args.domain)
         want = _sweep_setup(args.duration, args.dt, ref)
+        # tables written before the hull-friction option ran with the default
+        old_default = {"hull_friction": sim.Scenario.paper_reference().contact.hull_mu}
         for r in earlier:
-            bad = {k: r.get(k) for k in want if r.get(k) != want[k]}
+            bad = {k: r.get(k) for k in want if r.get(k, old_default.get(k)) != want[k]}
             if bad:
                 raise ValueError(
                     f"--append: {csv_path} was run with {bad}, this sweep with "
@@ -340,6 +366,7 @@ def _plot_sweep(path: Path, param: str, results: list[dict]) -> None:
         ax.errorbar(vals, m, yerr=sd, marker="o", capsize=3, label=label)
     ref = PAPER_REFERENCE_CASE.get(param)
     if ref is not None and abs(results[0].get("bow_angle_deg", 52.0) - 52.0) < 1e-6:
+        # the paper's point (its hull friction is not given)
         ax.plot([ref, ref], PAPER_X_LOADS_KN, "k*", ms=10, label="paper, reference case")
     ax.set_xlabel(param)
     ax.set_ylabel("x ice force [kN]")
@@ -451,6 +478,13 @@ def _add_hull_domain_args(p: argparse.ArgumentParser) -> None:
         metavar=("L", "W"),
         default=None,
         help="periodic domain length and width [m] (default: the paper's 200 x 70)",
+    )
+    p.add_argument(
+        "--hull-friction",
+        type=float,
+        default=None,
+        metavar="MU",
+        help="floe-hull friction coefficient (default: the floe-floe 0.35; the paper gives none)",
     )
 
 

@@ -85,7 +85,14 @@ def test_sweep_and_hull_commands(tmp_path):
     got = [(float(r[1]), int(r[2])) for r in rows]
     assert got == [(0.3, 0), (0.3, 1), (0.5, 0), (0.7, 1)]
     assert [ln.split(",") for ln in lines[1:]][1] == rows[2]  # (0.5, 0) kept verbatim
-    for other in (["--bow-angle-deg", "80"], ["--dt", "0.0025"], ["--domain", "100", "70"]):
+    head = (out / "sweep.csv").read_text().splitlines()[0].split(",")
+    assert float(rows[0][head.index("hull_friction")]) == 0.35  # the default, recorded
+    for other in (
+        ["--bow-angle-deg", "80"],
+        ["--dt", "0.0025"],
+        ["--domain", "100", "70"],
+        ["--hull-friction", "0.1"],
+    ):
         rc = main(["sweep", "--param", "speed", "--values", "0.3", "--duration", "1", "--jobs",
                    "1", "--out", str(out), "--quiet", "--append", *other])  # fmt: skip
         assert rc == 2  # another setup: refused before any case runs
@@ -96,3 +103,19 @@ def test_sweep_and_hull_commands(tmp_path):
     assert rc == 0
     rep = json.loads((tmp_path / "hull" / "hull.json").read_text())
     assert rep["n_disks"] == 103
+
+
+def test_hull_friction_option(tmp_path):
+    import sim
+    from agents.cli import _with_case_options
+
+    ref = sim.Scenario.paper_reference()
+    sc = _with_case_options(ref, None, None, 0.1)
+    assert sc.contact.hull_mu == 0.1 and sc.contact.friction == ref.contact.friction
+    assert _with_case_options(ref, None, None) == ref
+    out = tmp_path / "never"
+    assert main(["sweep", "--param", "speed", "--values", "0.4", "--duration", "1",
+                 "--hull-friction", "-1", "--out", str(out), "--quiet"]) == 2  # fmt: skip
+    assert main(["reproduce", "--duration", "1", "--hull-friction", "0.1", "--write-golden",
+                 "--out", str(out), "--quiet"]) == 2  # fmt: skip
+    assert not out.exists()  # refused before anything is written
