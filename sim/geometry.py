@@ -261,6 +261,68 @@ def _rotate_small(ct: float, st: float, d: float) -> tuple[float, float]:
 
 
 @numba.njit(cache=True)
+def _facing_frame(
+    cix: float,
+    ciy: float,
+    ciz: float,
+    nix: float,
+    niy: float,
+    niz: float,
+    ri: float,
+    cjx: float,
+    cjy: float,
+    cjz: float,
+    njx: float,
+    njy: float,
+    njz: float,
+    rj: float,
+    h0: float,
+) -> tuple[bool, float, float, float, float, float, float, float, float, float, float, float]:
+    """Lateral offset and facing frame of circle i beside disk j (the side-by-side paths).
+
+    ``l = c_i - c_j - h0 n_j`` is the lateral offset of c_i from the axis of disk j (in
+    plane j), ``ell = |l|``; ``u`` the unit in-plane (plane i) part of ``-l``, the facing
+    direction, ``gamma = |that part| / ell``; ``t = n_i x u``.
+
+    Returns:
+        (usable: ``ell > R_i + R_j`` and ``gamma > 0.5``, ell [m], gamma, l (3 scalars)
+        [m], u (3 scalars), t (3 scalars)); the rest is meaningful only when usable.
+    """
+    lx = cix - cjx - h0 * njx
+    ly = ciy - cjy - h0 * njy
+    lz = ciz - cjz - h0 * njz
+    ell = math.sqrt(lx * lx + ly * ly + lz * lz)
+    if not ell > ri + rj:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    a = lx * nix + ly * niy + lz * niz
+    ux = a * nix - lx
+    uy = a * niy - ly
+    uz = a * niz - lz
+    gl = math.sqrt(ux * ux + uy * uy + uz * uz)
+    ga = gl / ell
+    if not ga > 0.5:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    ux /= gl
+    uy /= gl
+    uz /= gl
+    tx = niy * uz - niz * uy
+    ty = niz * ux - nix * uz
+    tz = nix * uy - niy * ux
+    return True, ell, ga, lx, ly, lz, ux, uy, uz, tx, ty, tz
+
+
+@numba.njit(cache=True)
+def _window_certified(ell: float, rj: float, f: float, ri: float, ga: float) -> bool:
+    """The side-by-side certificate: every better rim angle lies within 22.5 deg of facing.
+
+    ``kappa = (ell - R_j - sqrt(F)) / (R_i gamma) > cos(pi / 8)`` (see
+    :func:`_circle_disk_apart`); ``F`` the squared distance found [m^2].
+    """
+    kappa = (ell - rj - math.sqrt(f)) / (ri * ga)
+    return kappa > _WINDOW_COS
+
+
+@numba.njit(cache=True)
 def _circle_disk_apart(
     cix: float,
     ciy: float,
@@ -307,27 +369,11 @@ def _circle_disk_apart(
         (accepted, F [m^2], rim point of circle i (3 scalars) [m], closest point of disk j
         (3 scalars) [m]); only ``accepted`` is meaningful when it is False.
     """
-    lx = cix - cjx - h0 * njx
-    ly = ciy - cjy - h0 * njy
-    lz = ciz - cjz - h0 * njz
-    ell = math.sqrt(lx * lx + ly * ly + lz * lz)
-    if not ell > ri + rj:
+    ok, ell, ga, _, _, _, ux, uy, uz, tx, ty, tz = _facing_frame(
+        cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj, h0
+    )
+    if not ok:
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    # facing direction u: the in-plane (plane i) part of -l; gamma = |u before scaling| / ell
-    a = lx * nix + ly * niy + lz * niz
-    ux = a * nix - lx
-    uy = a * niy - ly
-    uz = a * niz - lz
-    gl = math.sqrt(ux * ux + uy * uy + uz * uz)
-    ga = gl / ell
-    if not ga > 0.5:
-        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    ux /= gl
-    uy /= gl
-    uz /= gl
-    tx = niy * uz - niz * uy
-    ty = niz * ux - nix * uz
-    tz = nix * uy - niy * ux
     ct = 1.0
     st = 0.0
     f, f1, f2, px, py, pz, bx, by, bz, k, nt, ws = _cd_eval(
@@ -371,8 +417,7 @@ def _circle_disk_apart(
         k, nt, ws = kn, ntn, wsn
     if not converged:
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    kappa = (ell - rj - math.sqrt(f)) / (ri * ga)
-    if not kappa > _WINDOW_COS:
+    if not _window_certified(ell, rj, f, ri, ga):
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     return True, f, px, py, pz, bx, by, bz
 
@@ -429,33 +474,18 @@ def _rim_rim_apart(
     dcx = c2x - c1x
     dcy = c2y - c1y
     dcz = c2z - c1z
-    lx = dcx - s2 * n1x
-    ly = dcy - s2 * n1y
-    lz = dcz - s2 * n1z
-    ell = math.sqrt(lx * lx + ly * ly + lz * lz)
-    if not ell > R1 + R2:
+    # circle 2: the facing frame beside disk 1; circle 1: u1 = l / ell (l lies in plane 1)
+    ok, ell, ga, lx, ly, lz, u2x, u2y, u2z, t2x, t2y, t2z = _facing_frame(
+        c2x, c2y, c2z, n2x, n2y, n2z, R2, c1x, c1y, c1z, n1x, n1y, n1z, R1, s2
+    )
+    if not ok:
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    # circle 1: u1 = l / ell (l lies in plane 1); circle 2: u2 = plane-2 part of -l
     u1x = lx / ell
     u1y = ly / ell
     u1z = lz / ell
-    a = lx * n2x + ly * n2y + lz * n2z
-    u2x = a * n2x - lx
-    u2y = a * n2y - ly
-    u2z = a * n2z - lz
-    gl = math.sqrt(u2x * u2x + u2y * u2y + u2z * u2z)
-    ga = gl / ell
-    if not ga > 0.5:
-        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    u2x /= gl
-    u2y /= gl
-    u2z /= gl
     t1x = n1y * u1z - n1z * u1y
     t1y = n1z * u1x - n1x * u1z
     t1z = n1x * u1y - n1y * u1x
-    t2x = n2y * u2z - n2z * u2y
-    t2y = n2z * u2x - n2x * u2z
-    t2z = n2x * u2y - n2y * u2x
     c1 = 1.0  # cos, sin of phi (circle 1) and theta (circle 2)
     s1 = 0.0
     c2 = 1.0
@@ -516,8 +546,7 @@ def _rim_rim_apart(
     ey = p2y - p1y
     ez = p2z - p1z
     g = ex * ex + ey * ey + ez * ez
-    kappa = (ell - R1 - math.sqrt(g)) / (R2 * ga)
-    if not kappa > _WINDOW_COS:
+    if not _window_certified(ell, R1, g, R2, ga):
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     return True, g, p1x, p1y, p1z, p2x, p2y, p2z
 
