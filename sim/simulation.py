@@ -16,7 +16,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from . import hydro
-from .broadphase import grid_shape
+from .broadphase import build_cells, grid_shape
 from .contact import (
     STATUS_ENERGY,
     STATUS_INTERPENETRATION,
@@ -454,11 +454,12 @@ class Simulation:
         stored for body i, negated) and re-sorted by (i, j); the hull histories move with
         their floes. Physics is unchanged; force sums run in another order (round-off).
         """
+        self._ensure_cells()
         f, p, b = self._floes, self._prm, self._buf
         n = f.pos.shape[0]
-        cx = np.minimum((f.pos[:, 0] / p.length * p.ncx).astype(np.int64), p.ncx - 1)
-        cy = np.minimum((f.pos[:, 1] / p.width * p.ncy).astype(np.int64), p.ncy - 1)
-        perm = np.argsort(cx * p.ncy + cy, kind="stable")
+        # the broad phase's counting sort: floes grouped by cell, increasing within a cell
+        build_cells(f.pos, p.length, p.width, p.ncx, p.ncy, b.cell_of, b.cell_start, b.cell_floes)
+        perm = b.cell_floes.copy()
         if np.array_equal(perm, np.arange(n)):
             return
         inv = np.empty(n, np.int64)
