@@ -121,13 +121,14 @@ def bench(
     tilt: float = 0.0,
     first: float = 0.5,
     shuffle: bool = False,
+    sort_interval: float | None = None,
 ) -> tuple[float, float, float, float, int, float]:
     """Time one field: ns per floe-step and contacts per floe over [0, first] and the rest.
 
     Returns:
         (ns first, contacts first, ns rest, contacts rest, floes, realised concentration).
     """
-    s = make(n, conc, compact, tilt=tilt, shuffle=shuffle)
+    s = make(n, conc, compact, tilt=tilt, shuffle=shuffle, sort_interval=sort_interval)
     s.step(20)  # compile / warm caches
     out = []
     for window in (first, seconds - first):
@@ -159,6 +160,9 @@ def main() -> None:
         help="hand the floes over in random order (fields of >= 10 000 floes are then "
         "re-sorted by cell at the first step, see SolverParams.sort_interval)",
     )
+    p.add_argument(
+        "--no-sort", action="store_true", help="never re-sort the floes by cell (sort_interval 0)"
+    )
     a = p.parse_args()
     hdr = (
         f"{'field':>10} {'tilt':>5} {'N':>7} {'C':>6} | first 0.5 s: {'ns/floe-step':>12} "
@@ -169,7 +173,15 @@ def main() -> None:
         for compact, conc, name in ((False, 0.70, "generated"), (True, 0.85, "compacted")):
             for n in a.sizes:
                 runs = [
-                    bench(n, conc, compact, a.sim_seconds, math.radians(tilt), shuffle=a.shuffle)
+                    bench(
+                        n,
+                        conc,
+                        compact,
+                        a.sim_seconds,
+                        math.radians(tilt),
+                        shuffle=a.shuffle,
+                        sort_interval=0.0 if a.no_sort else None,
+                    )  # fmt: skip
                     for _ in range(max(1, a.repeat))
                 ]
                 ns0 = min(r[0] for r in runs)
