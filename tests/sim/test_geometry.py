@@ -525,6 +525,13 @@ def _on_rim(q, c, n, R):
     return abs(v @ n) < 1e-12 and abs(np.linalg.norm(v) - R) < 1e-12
 
 
+def _assert_rim_pair(f, pts, rim, disk_a, disk_b):
+    """A fast path's (F, point on disk a, point on disk b) against the rim reference."""
+    assert abs(np.sqrt(f) - rim) < 1e-12
+    assert abs(np.linalg.norm(np.subtract(pts[:3], pts[3:])) ** 2 - f) < 1e-12
+    assert _on_rim(pts[:3], *disk_a) and _on_rim(pts[3:], *disk_b)
+
+
 @pytest.mark.parametrize("max_tilt", [1e-9, 0.01, 0.07, 0.3])
 def test_side_by_side_newton_paths_vs_bruteforce(max_tilt):
     # both certified Newton paths of laterally clear floes, the 2-D rim-rim one that
@@ -544,16 +551,12 @@ def test_side_by_side_newton_paths_vs_bruteforce(max_tilt):
         ok, f, *pts = _circle_disk_apart(*c2, *n2, R2, *c1, *n1, R1, h0)
         taken_cd += ok
         if ok:
-            assert abs(np.sqrt(f) - rim) < 1e-12
-            assert abs(np.linalg.norm(np.subtract(pts[:3], pts[3:])) ** 2 - f) < 1e-12
-            assert _on_rim(pts[:3], c2, n2, R2) and _on_rim(pts[3:], c1, n1, R1)
+            _assert_rim_pair(f, pts, rim, (c2, n2, R2), (c1, n1, R1))
         # both rims at once (when each circle is clear of the other disk)
         ok, g, *pts = _rim_rim_apart(*c1, *n1, R1, *c2, *n2, R2, h0)
         taken_rr += ok
         if ok:
-            assert abs(np.sqrt(g) - rim) < 1e-12
-            assert abs(np.linalg.norm(np.subtract(pts[:3], pts[3:])) ** 2 - g) < 1e-12
-            assert _on_rim(pts[:3], c1, n1, R1) and _on_rim(pts[3:], c2, n2, R2)
+            _assert_rim_pair(g, pts, rim, (c1, n1, R1), (c2, n2, R2))
         delta, nrm, pt, kind = contact_geometry(c1, n1, R1, r0, c2, n2, R2, r0)
         ds, ns, ps, ks = contact_geometry(c2, n2, R2, r0, c1, n1, R1, r0)
         assert abs(ds - delta) < 1e-12 and np.allclose(ns, -nrm, atol=1e-9)
