@@ -26,6 +26,7 @@ SWEEP_DEFAULTS = {
 # the paper's reference case (section 3), the one point where it gives numbers: the study
 # parameter's value there [SI: m, m/s, -, m, N/m] and F_max, F'_max (x) [kN]
 PAPER_X_LOADS_KN = (155.1, 87.2)
+BOW_FORMS = ("stem", "wedge")  # sim.hull.BOW_FORMS, without importing sim for --help
 PAPER_REFERENCE_CASE = {
     "thickness": 0.6,
     "speed": 0.4,
@@ -36,16 +37,22 @@ PAPER_REFERENCE_CASE = {
 
 
 def _with_case_options(
-    sc: Any, bow_angle_deg: float | None, domain: Any, hull_friction: float | None = None
+    sc: Any,
+    bow_angle_deg: float | None,
+    domain: Any,
+    hull_friction: float | None = None,
+    bow_form: str | None = None,
 ) -> Any:
     """The scenario with the CLI's hull and domain options applied.
 
     Args:
         sc: a ``sim.Scenario``.
-        bow_angle_deg: bow inclination from the horizontal [deg], in (0, 90); None: unchanged.
+        bow_angle_deg: the bow's angle [deg], in (0, 90): from the horizontal for the stem
+            form, the waterline's half-angle of entrance for the wedge; None: unchanged.
         domain: (length, width) [m] of the periodic domain; None: unchanged.
         hull_friction: floe-hull friction coefficient (>= 0); None: unchanged (the paper
             gives none; the default is the floe-floe 0.35).
+        bow_form: ``"stem"`` or ``"wedge"`` (``sim.HullParams.bow_form``); None: unchanged.
     """
     import dataclasses
 
@@ -55,6 +62,10 @@ def _with_case_options(
         if not (math.isfinite(hull_friction) and hull_friction >= 0.0):
             raise ValueError(f"--hull-friction must be a finite number >= 0, got {hull_friction}")
         sc = sc.replace(contact=dataclasses.replace(sc.contact, hull_friction=float(hull_friction)))
+    if bow_form is not None:
+        if bow_form not in BOW_FORMS:
+            raise ValueError(f"--bow-form must be one of {BOW_FORMS}, got {bow_form!r}")
+        sc = sc.replace(hull=dataclasses.replace(sc.hull, bow_form=bow_form))
     if bow_angle_deg is not None:
         if not 0.0 < bow_angle_deg < 90.0:
             raise ValueError(f"--bow-angle-deg must be in (0, 90), got {bow_angle_deg}")
@@ -76,7 +87,9 @@ def _scenario(args: argparse.Namespace) -> Any:
         dt=args.dt,
         variant=getattr(args, "variant", "text"),
     )
-    return _with_case_options(sc, args.bow_angle_deg, args.domain, args.hull_friction)
+    return _with_case_options(
+        sc, args.bow_angle_deg, args.domain, args.hull_friction, args.bow_form
+    )
 
 
 def history_digest(hist) -> str:
@@ -166,6 +179,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
         "domain_m": [sc.domain.length, sc.domain.width],
         "variant": sc.variant,
         "bow_angle_deg": math.degrees(sc.hull.bow_angle),
+        "bow_form": sc.hull.bow_form,
         "hull_friction": sc.contact.hull_mu,
     }
     summ["sha256_full_rate"] = history_digest(hist)
@@ -200,7 +214,7 @@ def _print_summary(summ: dict) -> None:
 
 def _sweep_case(job: tuple) -> dict:
     """One sweep case in a worker process."""
-    param, value, seed, duration, dt, bow_angle_deg, domain, hull_friction = job
+    param, value, seed, duration, dt, bow_angle_deg, domain, hull_friction, bow_form = job
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     import dataclasses
 
@@ -211,7 +225,7 @@ def _sweep_case(job: tuple) -> dict:
     if param in ("thickness", "speed", "concentration", "floe_diameter"):
         kw[param] = value
     sc = _with_case_options(
-        sim.Scenario.paper_reference(dt=dt, **kw), bow_angle_deg, domain, hull_friction
+        sim.Scenario.paper_reference(dt=dt, **kw), bow_angle_deg, domain, hull_friction, bow_form
     )
     if param == "normal_stiffness":
         sc = sc.replace(contact=dataclasses.replace(sc.contact, normal_stiffness=value))
@@ -247,6 +261,7 @@ def _sweep_setup(duration: float, dt: float, sc: Any) -> dict:
         "duration_s": float(duration),
         "dt_s": float(dt),
         "bow_angle_deg": round(math.degrees(sc.hull.bow_angle), 9),
+        "bow_form": sc.hull.bow_form,
         "domain_length_m": float(sc.domain.length),
         "domain_width_m": float(sc.domain.width),
         "hull_friction": float(sc.contact.hull_mu),
@@ -261,7 +276,11 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     # the case options, checked before anything is written or run
     ref = _with_case_options(
-        sim.Scenario.paper_reference(), args.bow_angle_deg, args.domain, args.hull_friction
+        sim.Scenario.paper_reference(),
+        args.bow_angle_deg,
+        args.domain,
+        args.hull_friction,
+        args.bow_form,
     )
     values = args.values or SWEEP_DEFAULTS[args.param]
     jobs = [
@@ -274,6 +293,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             args.bow_angle_deg,
             args.domain,
             args.hull_friction,
+            args.bow_form,
         )  # fmt: skip
         for v in values
         for s in range(args.seed, args.seed + args.seeds)
@@ -287,8 +307,11 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     earlier = _read_sweep(csv_path, args.param) if args.append and csv_path.exists() else []
     if earlier:
         want = _sweep_setup(args.duration, args.dt, ref)
-        # tables written before the hull-friction option ran with the default
-        old_default = {"hull_friction": sim.Scenario.paper_reference().contact.hull_mu}
+        # tables written before the hull-friction and bow-form options ran with the defaults
+        old_default = {
+            "hull_friction": sim.Scenario.paper_reference().contact.hull_mu,
+            "bow_form": sim.Scenario.paper_reference().hull.bow_form,
+        }
         for r in earlier:
             bad = {k: r.get(k) for k in want if r.get(k, old_default.get(k)) != want[k]}
             if bad:
@@ -332,8 +355,8 @@ def _read_sweep(path: Path, param: str) -> list[dict]:
 
 
 def _sweep_cell(key: str, text: str) -> Any:
-    """A ``sweep.csv`` cell: str for ``param``, int for counts and seeds, else float."""
-    if key == "param":
+    """A ``sweep.csv`` cell: str for ``param``, ``bow_form``; int for counts, seeds; else float."""
+    if key in ("param", "bow_form"):
         return text
     if key in ("seed", "n_floes", "n_submerged_end"):
         return int(float(text))
@@ -366,7 +389,7 @@ def _plot_sweep(path: Path, param: str, results: list[dict]) -> None:
         ax.errorbar(vals, m, yerr=sd, marker="o", capsize=3, label=label)
     ref = PAPER_REFERENCE_CASE.get(param)
     if ref is not None and abs(results[0].get("bow_angle_deg", 52.0) - 52.0) < 1e-6:
-        # the paper's point (its hull friction is not given)
+        # the paper's point (its hull friction is not given; either reading of its 52 deg bow)
         ax.plot([ref, ref], PAPER_X_LOADS_KN, "k*", ms=10, label="paper, reference case")
     ax.set_xlabel(param)
     ax.set_ylabel("x ice force [kN]")
@@ -379,9 +402,9 @@ def _plot_sweep(path: Path, param: str, results: list[dict]) -> None:
 
 def cmd_hull(args: argparse.Namespace) -> int:
     """Write the hull report (JSON) and its top/side view picture."""
-    from sim.hull import main_hull_report
+    from sim.hull import HullParams, main_hull_report
 
-    main_hull_report(args.out)
+    main_hull_report(args.out, HullParams(bow_form=args.bow_form))
     return 0
 
 
@@ -469,7 +492,15 @@ def _add_hull_domain_args(p: argparse.ArgumentParser) -> None:
         "--bow-angle-deg",
         type=float,
         default=None,
-        help="bow inclination from the horizontal [deg] (default: the paper's 52)",
+        help="the bow's angle [deg] (default: the paper's 52): from the horizontal (stem) or "
+        "the waterline's half-angle of entrance (wedge)",
+    )
+    p.add_argument(
+        "--bow-form",
+        choices=list(BOW_FORMS),
+        default=None,
+        help="stem (default): the bow a plane inclined at the bow angle, pushing floes under; "
+        "wedge: vertical stem, waterline converging at the bow angle in plan (docs/hull.md)",
     )
     p.add_argument(
         "--domain",
@@ -529,6 +560,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_sweep)
     h = sub.add_parser("hull", help="hull design report and picture")
     h.add_argument("--out", default="runs/hull")
+    h.add_argument("--bow-form", choices=list(BOW_FORMS), default="stem", help="see reproduce")
     h.set_defaults(func=cmd_hull)
     e = sub.add_parser("evaluate", help="evaluate station-keeping agents on seeded episodes")
     e.add_argument(

@@ -54,6 +54,7 @@ from numba import njit
 SEA_WATER_DENSITY = 1025.0  # [kg/m^3]
 GROUP_NAMES = ("bottom", "top", "keel", "bow", "stern")
 PIECE_NAMES = ("midbody", "deck", "bow", "stern")
+BOW_FORMS = ("stem", "wedge")
 _CHUNK = 4096
 
 
@@ -84,9 +85,17 @@ class HullParams:
         depth: moulded depth, keel to deck at midship [m] (paper: 10); must be >= 2 r.
         draft: depth of the keel below the waterline [m], in (0, depth) (5: keel at
             z' = -5 m, deck at +5 m).
-        bow_angle: inclination of the bow plane from the horizontal [rad], in (0, pi/2)
-            (paper: 52 degrees).
-        stern_angle: inclination of the stern plane [rad], in (0, pi/2) (default: as the bow).
+        bow_angle: the paper's "inclination of the bow" (52 degrees) [rad], in (0, pi/2). With
+            ``bow_form="stem"`` the inclination of the bow plane from the horizontal; with
+            ``"wedge"`` the waterline's half-angle of entrance, from the centreline.
+        stern_angle: the same at the stern [rad], in (0, pi/2) (default: as the bow).
+        bow_form: how the bow (and, mirrored, the stern) is built: ``"stem"`` (default, the
+            issue's reading) a plane of inclined disks rising forward at ``bow_angle``, which
+            pushes floes down and under the hull; ``"wedge"`` (an alternative reading of the
+            paper's figure, see docs/hull.md) horizontal disks only, the side rows converging
+            to the centreline at ``bow_angle`` in plan, so the stem is vertical and floes are
+            turned aside; no bow or stern disks across the beam (``bow_disks`` and
+            ``stern_disks`` are not used).
         n_disks: total number of disks (paper: 103); the side rows take what the bow, stern
             and keel rows leave, which must be an even number >= 4.
         disk_core_radius: core radius R of every hull disk [m] (paper: 3).
@@ -103,6 +112,7 @@ class HullParams:
     draft: float = 5.0
     bow_angle: float = math.radians(52.0)
     stern_angle: float = math.radians(52.0)
+    bow_form: str = "stem"
     n_disks: int = 103
     disk_core_radius: float = 3.0
     disk_dilation_radius: float = 4.0
@@ -132,8 +142,10 @@ class HullParams:
                 f"hull.beam must be > 2 (R + r) = {2 * (R + r)} m (two rows of disks), "
                 f"got {self.beam}"
             )
+        if self.bow_form not in BOW_FORMS:
+            raise ValueError(f"hull.bow_form must be one of {BOW_FORMS}, got {self.bow_form!r}")
         rise = self.depth - 2.0 * r
-        for name in ("bow_angle", "stern_angle"):
+        for name in ("bow_angle", "stern_angle") if self.bow_form == "stem" else ():
             a = getattr(self, name)
             if rise > 2.0 * R * math.sin(a) + 1e-12:
                 raise ValueError(
@@ -164,14 +176,17 @@ class _Layout(NamedTuple):
     w: float
     z_bot: float
     z_top: float
-    x_bow: float  # x' of the bow plate's lower core edge (= bottom layer's front core edge)
-    x_stern: float  # x' of the stern plate's lower core edge
+    form: str  # bow_form
+    x_bow: float  # stem: x' of the bow plate's lower core edge; wedge: of the bow shoulder
+    x_stern: float  # the same at the stern
     ext_bow: float  # extra length of the top layer at the bow end [m]
     ext_stern: float
     bow_angle: float
     stern_angle: float
-    n_side_bottom: int  # per row
+    n_side_bottom: int  # per row (wedge: per half loop of the layer, tips counted once)
     n_side_top: int  # per row
+    x_bow_tip: float  # wedge: x' of the bow tip's core centre (stem: = x_bow)
+    x_stern_tip: float
 
 
 def _spaced(a: float, b: float, n: int) -> np.ndarray:
@@ -182,6 +197,19 @@ def _spaced(a: float, b: float, n: int) -> np.ndarray:
 
 def _layout(p: HullParams) -> _Layout:
     """Disk positions of the design (raises ValueError when the parameters cannot be met)."""
+    return _layout_wedge(p) if p.bow_form == "wedge" else _layout_stem(p)
+
+
+def _check_spacing(checks: list[tuple[str, float]], two_r: float) -> None:
+    for name, spacing in checks:
+        if spacing > two_r + 1e-9:
+            raise ValueError(
+                f"{name} too small: neighbouring cores {spacing:.3f} m apart do not overlap "
+                f"(spacing must be <= 2 R = {two_r} m)"
+            )
+
+
+def _layout_stem(p: HullParams) -> _Layout:
     R, r = p.disk_core_radius, p.disk_dilation_radius
     w = p.row_offset
     z_bot = r - p.draft
@@ -223,12 +251,7 @@ def _layout(p: HullParams) -> _Layout:
                 f"{math.ceil(span / two_r) + 1} keel disks)"
             )
         checks.append(("hull.keel_disks", span / (p.keel_disks - 1) if p.keel_disks > 1 else span))
-    for name, spacing in checks:
-        if spacing > two_r + 1e-9:
-            raise ValueError(
-                f"{name} too small: neighbouring cores {spacing:.3f} m apart do not overlap "
-                f"(spacing must be <= 2 R = {two_r} m)"
-            )
+    _check_spacing(checks, two_r)
 
     cs, ns, gs = [], [], []
     up = np.array([0.0, 0.0, 1.0])
@@ -263,6 +286,7 @@ def _layout(p: HullParams) -> _Layout:
         w,
         z_bot,
         z_top,
+        "stem",
         x_bow,
         x_stern,
         ext_b,
@@ -271,6 +295,114 @@ def _layout(p: HullParams) -> _Layout:
         ast,
         n_bot,
         n_top,
+        x_bow,
+        x_stern,
+    )
+
+
+def _wedge_half_loop(vertices: list[tuple[float, float]], k: int) -> tuple[np.ndarray, float]:
+    """Core centres along the polyline bow tip -> shoulders -> stern tip, k intervals.
+
+    Each of the three segments gets at least one interval; the rest go one at a time to the
+    segment with the widest spacing (so the largest spacing is as small as it can be).
+
+    Returns:
+        (k + 1, 2) centres x', y' from the bow tip to the stern tip [m], largest spacing [m].
+    """
+    lengths = [math.dist(vertices[i], vertices[i + 1]) for i in range(3)]
+    m = [1, 1, 1]
+    for _ in range(k - 3):
+        i = max(range(3), key=lambda j: lengths[j] / m[j])
+        m[i] += 1
+    pts = [vertices[0]]
+    for i in range(3):
+        (xa, ya), (xb, yb) = vertices[i], vertices[i + 1]
+        for t in np.arange(1, m[i] + 1) / m[i]:
+            pts.append((xa + t * (xb - xa), ya + t * (yb - ya)))
+    return np.array(pts, dtype=np.float64), max(lengths[j] / m[j] for j in range(3))
+
+
+def _layout_wedge(p: HullParams) -> _Layout:
+    R, r = p.disk_core_radius, p.disk_dilation_radius
+    w = p.row_offset
+    z_bot = r - p.draft
+    z_top = p.depth - p.draft - r
+    ab, ast = p.bow_angle, p.stern_angle
+    x_bt = 0.5 * p.length - R - r  # tip cores: the union reaches R + r beyond them
+    x_st = -x_bt
+    x_bs = x_bt - w / math.tan(ab)  # shoulders: where the side rows start to converge
+    x_ss = x_st + w / math.tan(ast)
+    if x_bs < x_ss:
+        raise ValueError(
+            f"hull.length must be >= {2 * (R + r) + w / math.tan(ab) + w / math.tan(ast):.3f} m "
+            f"for these entrance angles (bow_form='wedge'), got {p.length}"
+        )
+    if w > 2.0 * R:
+        raise ValueError(
+            f"hull.beam must be <= 2 (3 R + r) = {2 * (3 * R + r)} m with bow_form='wedge': "
+            f"the side rows at y' = +-{w} m and a keel row cannot close the bottom"
+        )
+    n_side = p.n_disks - p.keel_disks
+    if n_side < 12 or n_side % 2:
+        raise ValueError(
+            f"hull.n_disks = {p.n_disks} leaves {n_side} disks for the two layers' loops after "
+            f"{p.keel_disks} keel disks: with bow_form='wedge' it must be an even number >= 12 "
+            f"(change n_disks or keel_disks)"
+        )
+    k_bot = n_side // 4  # intervals per half loop; the top loop takes one more if needed
+    k_top = n_side // 2 - k_bot
+    verts = [(x_bt, 0.0), (x_bs, w), (x_ss, w), (x_st, 0.0)]
+    loops, checks = [], []
+    for k, name in ((k_bot, "bottom"), (k_top, "top")):
+        half, spacing = _wedge_half_loop(verts, k)
+        loops.append(np.vstack([half, half[-2:0:-1] * np.array([1.0, -1.0])]))
+        checks.append((f"hull.n_disks ({name} loop)", spacing))
+    keel = np.zeros(0)
+    if w > R:  # the bottom rows' cores leave a gap on the centreline
+        x0 = x_ss - (w - R) / math.tan(ast)  # where the converging rows close it themselves
+        x1 = x_bs + (w - R) / math.tan(ab)
+        if p.keel_disks == 0:
+            raise ValueError(
+                f"hull.keel_disks must be >= 1: the bottom rows at y' = +-{w} m leave a "
+                f"{2 * (w - R):.3f} m gap under the keel (needs >= "
+                f"{math.ceil((x1 - x0) / (2 * R)) + 1} keel disks)"
+            )
+        keel = _spaced(x0, x1, p.keel_disks)
+        checks.append(
+            ("hull.keel_disks", (x1 - x0) / (p.keel_disks - 1) if p.keel_disks > 1 else x1 - x0)
+        )
+    elif p.keel_disks:
+        keel = _spaced(x_ss, x_bs, p.keel_disks)
+    _check_spacing(checks, 2.0 * R)
+    cs, gs = [], []
+    for z, g, loop in ((z_bot, 0, loops[0]), (z_top, 1, loops[1])):
+        for x, y in loop:
+            cs.append((x, y, z))
+            gs.append(3 if x > x_bs + 1e-9 else (4 if x < x_ss - 1e-9 else g))
+    for x in keel:
+        cs.append((x, 0.0, z_bot))
+        gs.append(2)
+    c = np.array(cs, dtype=np.float64)
+    return _Layout(
+        c,
+        np.tile(np.array([0.0, 0.0, 1.0]), (c.shape[0], 1)),
+        np.array(gs, dtype=np.int64),
+        R,
+        r,
+        w,
+        z_bot,
+        z_top,
+        "wedge",
+        x_bs,
+        x_ss,
+        0.0,
+        0.0,
+        ab,
+        ast,
+        k_bot,
+        k_top,
+        x_bt,
+        x_st,
     )
 
 
@@ -644,6 +776,42 @@ def end_slope(
     return float(math.atan2(1.0, slope))
 
 
+def waterline_entrance(geometry: HullGeometry, end: str = "bow") -> float:
+    """Measured half-angle of entrance of a wedge hull's waterline, from the centreline [rad].
+
+    The straight flank of the waterline (between its tangents to the tip's and the
+    shoulder's disk sections, 0.5 m in from each) is fitted by least squares, x' against |y'|,
+    on the 8192-ray outline of the union's section at z' = 0.
+
+    Args:
+        geometry: a hull built with ``bow_form="wedge"``.
+        end: "bow" or "stern".
+
+    Returns:
+        The angle between the flank and the centreline [rad].
+    """
+    if end not in ("bow", "stern"):
+        raise ValueError(f"end must be 'bow' or 'stern', got {end!r}")
+    lay = _layout(geometry.params)
+    if lay.form != "wedge":
+        raise ValueError("waterline_entrance needs a hull built with bow_form='wedge'")
+    a = lay.bow_angle if end == "bow" else lay.stern_angle
+    # radius of the disks' sections at z' = 0 (the larger of the two layers')
+    h = min(abs(lay.z_bot), abs(lay.z_top))
+    rho = lay.R + math.sqrt(max(lay.r**2 - h * h, 0.0))
+    y0, y1 = rho * math.cos(a) + 0.5, lay.w + rho * math.cos(a) - 0.5
+    wl = _section_outline(
+        lambda q: hull_signed_distance(q, geometry), 0.0, geometry.bounding_radius, 8192
+    )
+    sign = 1.0 if end == "bow" else -1.0
+    ay = np.abs(wl[:, 1])
+    pick = (sign * wl[:, 0] > 0.0) & (ay >= y0) & (ay <= y1)
+    if np.count_nonzero(pick) < 4:  # pragma: no cover - the layout guarantees a flank
+        raise ValueError(f"the {end} waterline has no straight flank")
+    slope = np.polyfit(ay[pick], sign * wl[pick, 0], 1)[0]  # = -1 / tan(a)
+    return float(math.atan2(1.0, -slope))
+
+
 def build_hull(
     params: HullParams | None = None,
     grid_spacing: float = 0.05,
@@ -757,8 +925,58 @@ def _rounded_rect_closest(x, y, xa, xb, w, R):  # noqa: ANN001, ANN202
     return rx + ex * s, ry + ey * s
 
 
+def _segment_closest(x, y, a, b):  # noqa: ANN001, ANN202
+    ex, ey = b[0] - a[0], b[1] - a[1]
+    t = np.clip(((x - a[0]) * ex + (y - a[1]) * ey) / (ex * ex + ey * ey), 0.0, 1.0)
+    return a[0] + t * ex, a[1] + t * ey
+
+
+def _wedge_closest(points: np.ndarray, lay: _Layout) -> np.ndarray:
+    """Closest points (N, 4, 3) of the wedge design's ideal core, in the slot of its piece.
+
+    The ideal core is the centre hexagon (tips and shoulders of the side rows) grown by R in
+    plan and extruded from ``z_bot`` to ``z_top``; the slot is the bow (x' beyond the bow
+    shoulder), the stern, or the midbody; other slots are far away.
+    """
+    x, y, z = points[:, 0], points[:, 1], points[:, 2]
+    w = lay.w
+    hexagon = [
+        (lay.x_bow_tip, 0.0),
+        (lay.x_bow, w),
+        (lay.x_stern, w),
+        (lay.x_stern_tip, 0.0),
+        (lay.x_stern, -w),
+        (lay.x_bow, -w),
+    ]
+    best = np.full(x.shape, np.inf)
+    cx, cy = np.empty_like(x), np.empty_like(y)
+    inside = np.ones(x.shape, dtype=bool)
+    for i in range(6):
+        a, b = hexagon[i], hexagon[(i + 1) % 6]
+        sx, sy = _segment_closest(x, y, a, b)
+        d2 = (x - sx) ** 2 + (y - sy) ** 2
+        take = d2 < best
+        best = np.where(take, d2, best)
+        cx, cy = np.where(take, sx, cx), np.where(take, sy, cy)
+        inside &= (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]) >= 0.0  # CCW
+    cx, cy = np.where(inside, x, cx), np.where(inside, y, cy)
+    ex, ey = x - cx, y - cy
+    rho = np.hypot(ex, ey)
+    s = np.where(rho > lay.R, lay.R / np.maximum(rho, 1e-300), 1.0)
+    px, py = cx + ex * s, cy + ey * s
+    piece = np.where(cx > lay.x_bow + 1e-9, 2, np.where(cx < lay.x_stern - 1e-9, 3, 0))
+    out = np.full((points.shape[0], 4, 3), 1e30)
+    rows = np.arange(points.shape[0])
+    out[rows, piece, 0] = px
+    out[rows, piece, 1] = py
+    out[rows, piece, 2] = np.clip(z, lay.z_bot, lay.z_top)
+    return out
+
+
 def _designed_closest(points: np.ndarray, lay: _Layout) -> np.ndarray:
     """Closest points (N, 4, 3) of the four ideal cores (midbody, deck, bow, stern)."""
+    if lay.form == "wedge":
+        return _wedge_closest(points, lay)
     x, y, z = points[:, 0], points[:, 1], points[:, 2]
     R, w = lay.R, lay.w
     xa, xb = lay.x_stern + R, lay.x_bow - R
@@ -795,7 +1013,10 @@ def designed_signed_distance(
     (the bottom rows' rounded rectangle ``[x_stern + R, x_bow - R] x [-w, w]`` grown by R,
     extruded from ``z_bot`` to ``z_top``), the deck plate (the top rows' longer rounded
     rectangle at ``z_top``), and the bow and stern plates (the stadium swept by the end disks'
-    cores). Exact outside (the distance to a union of convex sets).
+    cores). Exact outside (the distance to a union of convex sets). With
+    ``bow_form="wedge"`` it is one convex prism: the hexagon of the side rows' tips and
+    shoulders grown by R, extruded from ``z_bot`` to ``z_top``, dilated by r (its piece is the
+    bow, stern or midbody by where its closest core point lies; no deck piece).
 
     Args:
         points: (N, 3) body-frame points [m].
@@ -979,10 +1200,11 @@ def hull_report(
     _, zl, _, nint, _ = union_vertical_extent(xy, geometry, 0.0)
     keel = lay.z_bot - lay.r
     _, _, zc, _, _ = union_vertical_extent(np.zeros((1, 2)), geometry)
-    faces = {}
+    faces: dict = {"bow": None, "stern": None}
     for end, a in (("bow", lay.bow_angle), ("stern", lay.stern_angle)):
-        z_lo = lay.z_bot - lay.r * math.cos(a)
-        faces[end] = [z_lo, z_lo + 2.0 * lay.R * math.sin(a)]
+        if lay.form == "stem":
+            z_lo = lay.z_bot - lay.r * math.cos(a)
+            faces[end] = [z_lo, z_lo + 2.0 * lay.R * math.sin(a)]
     dz_bilge = max(lay.z_bot - band[0], 0.0)
     setback = lay.r - math.sqrt(max(lay.r**2 - dz_bilge**2, 0.0)) if dz_bilge < lay.r else lay.r
     groups = {name: int(np.sum(geometry.group == k)) for k, name in enumerate(GROUP_NAMES)}
@@ -1016,6 +1238,11 @@ def hull_report(
         "bounding_radius": geometry.bounding_radius,
         "bow_face_z": faces["bow"],
         "stern_face_z": faces["stern"],
+        "bow_form": lay.form,
+        "waterline_entrance_deg": {
+            end: (math.degrees(waterline_entrance(geometry, end)) if lay.form == "wedge" else None)
+            for end in ("bow", "stern")
+        },
         "bilge_setback_at_band_bottom": setback,
         "deck_groove_on_centreline": float(lay.z_top + lay.r - zc[0]),
         "band_z": list(band),

@@ -1,8 +1,10 @@
 """The iceship CLI: reproduce writes its files with the documented keys."""
 
 import json
+import math
 
 import numpy as np
+import pytest
 
 from agents.cli import main
 
@@ -87,11 +89,13 @@ def test_sweep_and_hull_commands(tmp_path):
     assert [ln.split(",") for ln in lines[1:]][1] == rows[2]  # (0.5, 0) kept verbatim
     head = (out / "sweep.csv").read_text().splitlines()[0].split(",")
     assert float(rows[0][head.index("hull_friction")]) == 0.35  # the default, recorded
+    assert rows[0][head.index("bow_form")] == "stem"
     for other in (
         ["--bow-angle-deg", "80"],
         ["--dt", "0.0025"],
         ["--domain", "100", "70"],
         ["--hull-friction", "0.1"],
+        ["--bow-form", "wedge"],
     ):
         rc = main(["sweep", "--param", "speed", "--values", "0.3", "--duration", "1", "--jobs",
                    "1", "--out", str(out), "--quiet", "--append", *other])  # fmt: skip
@@ -119,3 +123,29 @@ def test_hull_friction_option(tmp_path):
     assert main(["reproduce", "--duration", "1", "--hull-friction", "0.1", "--write-golden",
                  "--out", str(out), "--quiet"]) == 2  # fmt: skip
     assert not out.exists()  # refused before anything is written
+
+
+def test_bow_form_option(tmp_path):
+    import sim
+    from agents.cli import BOW_FORMS, _with_case_options
+    from sim.hull import BOW_FORMS as SIM_BOW_FORMS
+
+    assert BOW_FORMS == SIM_BOW_FORMS
+    ref = sim.Scenario.paper_reference()
+    sc = _with_case_options(ref, 40.0, None, None, "wedge")
+    assert sc.hull.bow_form == "wedge" and sc.hull.bow_angle == pytest.approx(math.radians(40))
+    assert sc.hull.stern_angle == ref.hull.stern_angle
+    with pytest.raises(ValueError, match="--bow-form"):
+        _with_case_options(ref, None, None, None, "round")
+    out = tmp_path / "r"
+    assert main(["reproduce", "--duration", "1", "--bow-form", "wedge", "--out", str(out),
+                 "--no-plots", "--quiet"]) == 0  # fmt: skip
+    summ = json.loads((out / "summary.json").read_text())
+    assert summ["scenario"]["bow_form"] == "wedge"
+    never = tmp_path / "never"
+    assert main(["reproduce", "--duration", "1", "--bow-form", "wedge", "--write-golden",
+                 "--out", str(never), "--quiet"]) == 2  # fmt: skip
+    assert not never.exists()
+    assert main(["hull", "--bow-form", "wedge", "--out", str(tmp_path / "h")]) == 0
+    rep = json.loads((tmp_path / "h" / "hull.json").read_text())
+    assert rep["bow_form"] == "wedge" and rep["height_overall"] == pytest.approx(10.0)

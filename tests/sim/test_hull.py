@@ -19,6 +19,7 @@ from sim.hull import (
     main_hull_report,
     surface_deviation,
     union_vertical_extent,
+    waterline_entrance,
 )
 
 TOL_GAP = 0.3  # [m] allowed deviation of the union from the designed surface
@@ -275,3 +276,125 @@ def test_report_and_files(hull, tmp_path):
     assert (tmp_path / "hull" / "hull.png").stat().st_size > 10_000
     data = json.loads((tmp_path / "hull" / "hull.json").read_text())
     assert data["length"] == pytest.approx(55.0) and data == json.loads(json.dumps(out))
+
+
+# ---------------------------------------------------------------- the wedge bow (plan reading)
+WEDGE = HullParams(bow_form="wedge")
+
+
+@pytest.fixture(scope="module")
+def wedge():
+    return build_hull(WEDGE)
+
+
+def test_wedge_counts_dimensions_and_angles(wedge):
+    assert wedge.n_disks == 103
+    np.testing.assert_array_equal(wedge.normals, np.tile([0.0, 0.0, 1.0], (103, 1)))
+    # side rows (bottom 2 x 23 intervals, top 2 x 24; tips once) split into the parallel
+    # body and the bow and stern flanks; no disks across the beam
+    counts = np.bincount(wedge.group, minlength=5)
+    assert counts.sum() == 103 and counts[2] == 9
+    assert counts[0] + counts[1] + counts[3] + counts[4] == 46 + 48
+    assert counts[3] == counts[4] > 0
+    assert abs(wedge.length - 55.0) <= 1e-9 and abs(wedge.beam - 25.0) <= 1e-9
+    assert abs(wedge.depth - 10.0) <= 0.5
+    assert wedge.height_overall == pytest.approx(10.0)  # nothing rises above the deck
+    assert wedge.draft == pytest.approx(5.0)
+    for end in ("bow", "stern"):
+        assert math.degrees(waterline_entrance(wedge, end)) == pytest.approx(52.0, abs=0.1)
+    assert math.degrees(wedge.bow_slope) > 85.0  # vertical stem (the bilge rounds below -1 m)
+    # port/starboard symmetric
+    mirrored = wedge.centres * np.array([1.0, -1.0, 1.0])
+    key = np.lexsort(wedge.centres.T)
+    np.testing.assert_allclose(mirrored[np.lexsort(mirrored.T)], wedge.centres[key], atol=1e-12)
+
+
+@pytest.mark.parametrize("deg", [30.0, 70.0])
+def test_wedge_entrance_follows_parameter(deg):
+    a = math.radians(deg)
+    g = build_hull(HullParams(bow_form="wedge", bow_angle=a, stern_angle=a), grid_spacing=0.2)
+    assert math.degrees(waterline_entrance(g, "bow")) == pytest.approx(deg, abs=0.1)
+    assert math.degrees(waterline_entrance(g, "stern")) == pytest.approx(deg, abs=0.1)
+
+
+def test_wedge_no_gap_in_ice_band(wedge):
+    pts, nrm, piece = designed_surface_samples(WEDGE, z_range=(-3.0, 2.0), spacing=0.25)
+    assert pts.shape[0] > 5000
+    assert set(np.unique(piece)) == {0, 2, 3}  # midbody, bow, stern: one convex piece
+    d, _, _ = designed_signed_distance(pts, WEDGE)
+    assert np.max(np.abs(d)) < 1e-9
+    dev = surface_deviation(pts, nrm, wedge)
+    assert np.all(np.isfinite(dev))
+    assert dev.max() <= 1e-9
+    assert -dev.min() <= TOL_GAP, f"largest gap {-dev.min():.3f} m"
+    rep = hull_report(wedge)
+    assert rep["bottom_max_gap"] <= TOL_GAP and rep["bottom_columns_split"] == 0
+    assert rep["bow_form"] == "wedge" and rep["bow_face_z"] is None
+    assert rep["waterline_entrance_deg"]["bow"] == pytest.approx(52.0, abs=0.1)
+    assert hull_report(build_hull(HullParams()))["waterline_entrance_deg"]["bow"] is None
+
+
+def test_wedge_designed_distance_against_point_cloud(rng):
+    # brute-force twin: the ideal core (centre hexagon grown by R, z' in [-1, 1]) sampled on
+    # a 0.05 m grid in plan; outside, the designed distance + r is the distance to that set
+    from scipy.spatial import cKDTree
+
+    d_in, _, _ = designed_signed_distance(np.zeros((1, 3)), WEDGE)
+    assert d_in[0] == pytest.approx(-4.0)  # inside the core: -r (exact only outside)
+    w, R = WEDGE.row_offset, WEDGE.disk_core_radius
+    xt = 27.5 - 7.0
+    xs = xt - w / math.tan(WEDGE.bow_angle)
+    hexagon = np.array([(xt, 0), (xs, w), (-xs, w), (-xt, 0), (-xs, -w), (xs, -w)], float)
+    gx, gy = np.meshgrid(np.arange(-24.0, 24.0, 0.05), np.arange(-9.0, 9.0, 0.05))
+    q2 = np.column_stack([gx.ravel(), gy.ravel()])
+    dist = np.full(len(q2), np.inf)
+    inside = np.ones(len(q2), bool)
+    for i in range(6):
+        a, b = hexagon[i], hexagon[(i + 1) % 6]
+        e = b - a
+        t = np.clip((q2 - a) @ e / (e @ e), 0.0, 1.0)
+        dist = np.minimum(dist, np.linalg.norm(q2 - (a + t[:, None] * e), axis=1))
+        inside &= e[0] * (q2[:, 1] - a[1]) - e[1] * (q2[:, 0] - a[0]) >= 0
+    dist[inside] = 0.0
+    core = q2[dist <= R]
+    pts = rng.uniform([-32.0, -16.0, -4.0], [32.0, 16.0, 4.0], size=(3000, 3))
+    d, nrm, _ = designed_signed_distance(pts, WEDGE)
+    out = d > 0.2
+    assert out.sum() > 500
+    # beside the prism (|z'| <= 1) the nearest core point is level with the point; above or
+    # below it lies on the top or bottom face
+    side, _ = cKDTree(core).query(pts[out, :2])
+    face, _ = cKDTree(np.column_stack([core, np.zeros(len(core))])).query(
+        np.column_stack([pts[out, :2], np.maximum(np.abs(pts[out, 2]) - 1.0, 0.0)])
+    )
+    brute = np.where(np.abs(pts[out, 2]) <= 1.0, side, face)
+    # the sampled set lies inside the true one by less than a grid diagonal (0.071 m)
+    np.testing.assert_allclose(d[out] + 4.0, brute, atol=0.075)
+    assert np.all(brute >= d[out] + 4.0 - 1e-9)
+    np.testing.assert_allclose(np.linalg.norm(nrm[out], axis=1), 1.0, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("changes", "name"),
+    [
+        ({"bow_form": "round"}, "hull.bow_form"),
+        ({"length": 22.0}, "hull.length"),
+        ({"beam": 27.0}, "hull.beam"),
+        ({"n_disks": 102}, "hull.n_disks"),
+        ({"n_disks": 29}, "hull.n_disks"),  # rows too sparse
+        ({"n_disks": 19}, "hull.n_disks"),
+        ({"keel_disks": 0, "n_disks": 94}, "hull.keel_disks"),
+        ({"keel_disks": 2, "n_disks": 96}, "hull.keel_disks"),
+        ({"bow_angle": math.radians(90.0)}, "hull.bow_angle"),
+    ],
+)
+def test_wedge_bad_parameters(changes, name):
+    with pytest.raises(ValueError, match=name.replace(".", r"\.")):
+        HullParams(**{"bow_form": "wedge", **changes})
+
+
+def test_wedge_allows_shallow_angles_and_entrance_needs_wedge(hull):
+    # the stem form's 'too shallow to span the layers' limit is not the wedge's
+    HullParams(bow_form="wedge", bow_angle=math.radians(20.0), stern_angle=math.radians(20.0))
+    with pytest.raises(ValueError, match="wedge"):
+        waterline_entrance(hull)

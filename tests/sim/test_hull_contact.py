@@ -1,5 +1,7 @@
 """Floe-hull contacts: seams, time-step convergence, momentum balance with the hull."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -106,3 +108,31 @@ def test_overlap_properties():
     assert s.max_hull_overlap > 0.0
     assert s.max_floe_overlap == 0.0
     assert s.max_overlap == s.max_hull_overlap
+
+
+def _flank_impact(form):
+    # one floe drifting at 0.4 m/s into the bow 7 m off the centreline (world y = 28 m, the
+    # hull's starboard side with its bow at -x): on the wedge's flank, in the stem's corner
+    sc = sim.Scenario.paper_reference()
+    sc = sc.replace(hull=dataclasses.replace(sc.hull, bow_form=form))
+    s = sim.Simulation(sc, positions=[[62.0, 28.0, Z]], velocities=[[0.4, 0.0, 0.0]])
+    h = s.run(60.0)
+    return h, s
+
+
+def test_wedge_bow_turns_floes_aside_stem_pushes_them_down():
+    hw, sw = _flank_impact("wedge")
+    hs, ss = _flank_impact("stem")
+    for h in (hw, hs):
+        assert h.force[:, 0].max() > 1e3  # the floe hit the bow, pushing it along the drift
+    # the wedge's flank normal has no vertical part: the floe is pushed outwards (-y), the
+    # hull towards the centreline (+y), hardly any vertical force; it slides past the bow
+    fw = np.abs(hw.force).max(axis=0)
+    assert hw.force[:, 1].max() > 0.3 * fw[0] and -hw.force[:, 1].min() < 0.05 * fw[1]
+    assert fw[2] < 0.1 * fw[0]
+    assert sw.velocities[0, 1] < -0.1 and np.linalg.norm(sw.velocities[0]) > 0.1
+    # the stem's 52 deg plane presses the floe down (the hull up); alone, the drag cannot
+    # push it under (the floes behind do that in the field): it stops against the bow
+    fs = np.abs(hs.force).max(axis=0)
+    assert hs.force[:, 2].max() > 0.3 * fs[0]
+    assert np.linalg.norm(ss.velocities[0]) < 0.02
