@@ -31,6 +31,15 @@ Design (defaults in brackets; ``w = beam/2 - R - r`` [5.5 m], ``z_bot = r - draf
   up to z' = 4.5 m and disks reaching z' = 8.5 m or more;
 * stern: the same as the bow, mirrored, at ``stern_angle`` (a double-ended hull).
 
+Alternative ``bow_form="wedge"`` (the paper's "52 degrees" read in plan, not in profile): only
+horizontal disks in the same two layers; each layer's side rows run from the stern tip
+``(-x_t, 0)`` through the shoulders ``(x_s', +-w)`` to the bow tip ``(x_t, 0)``, with
+``x_t = length/2 - R - r`` and the flanks at ``bow_angle`` (``stern_angle``) from the
+centreline, so the waterline is a wedge with a rounded nose and the stem is vertical: floes
+meeting the bow are turned aside instead of pushed under. The keel row closes the bottom
+where the rows are more than R off the centreline. The designed hull is the centre hexagon
+grown by R, extruded between the core planes and dilated by r.
+
 ``depth`` is the moulded depth (keel to deck at midship); ``height_overall`` includes the bow
 and stern rising above the deck. The designed (ideal) hull that the disks approximate is the
 dilation by ``r`` of four ideal cores: the midbody prism (the bottom layer's rounded
@@ -1366,6 +1375,15 @@ def plot_hull(geometry: HullGeometry, path: str | os.PathLike) -> None:
                 f"stern slope {math.degrees(geometry.stern_slope):.2f} deg",
                 f"bounding radius {geometry.bounding_radius:.2f} m",
             ]
+            + (
+                [
+                    f"bow form wedge: waterline entrance "
+                    f"{math.degrees(waterline_entrance(geometry, 'bow')):.2f} deg (bow), "
+                    f"{math.degrees(waterline_entrance(geometry, 'stern')):.2f} deg (stern)"
+                ]
+                if lay.form == "wedge"
+                else []
+            )
         ),
         va="top",
         family="monospace",

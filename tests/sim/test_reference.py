@@ -5,6 +5,7 @@ tests re-run the case and compare bitwise. The full 600 s record and the paper c
 run only with ICESHIP_FULL=1 (CI sets it).
 """
 
+import dataclasses
 import json
 import os
 from concurrent.futures import ProcessPoolExecutor
@@ -44,11 +45,14 @@ def test_reference_case_full_golden():
 
 
 def _case(args):
-    kw, seed = args
-    s = sim.Simulation(sim.Scenario.paper_reference(**kw), seed=seed)
+    kw, seed, *form = args
+    sc = sim.Scenario.paper_reference(**kw)
+    if form:  # the hull's bow form ("wedge"; default: the stem)
+        sc = sc.replace(hull=dataclasses.replace(sc.hull, bow_form=form[0]))
+    s = sim.Simulation(sc, seed=seed)
     h = s.run(600.0)
     st = sim.loads.peak_statistics(h.t, h.force)
-    return st.F_max / 1e3, st.F_window_peak_mean / 1e3
+    return st.F_max / 1e3, st.F_window_peak_mean / 1e3, st.F_mean / 1e3
 
 
 ENDS = [("thickness", 0.4), ("thickness", 1.0), ("speed", 0.2), ("speed", 0.8)]
@@ -117,6 +121,29 @@ def test_paper_trend_thickness(paper_runs):
     ends = paper_runs[1]
     for k in (0, 1):  # F_max and F'_max, x
         assert _end_mean(ends, ("thickness", 1.0), k) > 1.5 * _end_mean(ends, ("thickness", 0.4), k)
+
+
+@pytest.fixture(scope="module")
+def wedge_runs():
+    """The ends of the thickness range with the wedge bow (bow_form="wedge"), 3 seeds."""
+    jobs = [({"thickness": h}, s, "wedge") for h in (0.4, 1.0) for s in range(3)]
+    with ProcessPoolExecutor(max_workers=2) as ex:
+        res = list(ex.map(_case, jobs))
+    return {h: res[3 * k : 3 * k + 3] for k, h in enumerate((0.4, 1.0))}
+
+
+@pytest.mark.full
+@full
+def test_paper_trend_thickness_wedge(wedge_runs):
+    # with the plan reading of the 52 deg bow the floes are turned aside, not pushed under,
+    # and the load grows with H (README: +50 % F_max, +64 % F'_max, +62 % mean over 5 seeds)
+    def mean(h, k, stat=1):
+        return np.mean([r[stat][k] for r in wedge_runs[h]])
+
+    assert mean(1.0, 0) > 1.5 * mean(0.4, 0)  # F'_max,x (window-peak mean)
+    assert mean(1.0, 0, stat=2) > 1.5 * mean(0.4, 0, stat=2)  # mean F_x
+    # the record's single peak is an extreme value (sd ~10 % over seeds): a looser bound
+    assert mean(1.0, 0, stat=0) > 1.3 * mean(0.4, 0, stat=0)
 
 
 def test_paper_reference_variants():
