@@ -193,6 +193,9 @@ class PackIceShipEnv(gym.Env):
             ``info["load_history"]`` ((substeps, LOAD_COLUMNS), world frame).
         render_mode: None, "rgb_array" or "human".
         render_size: (width, height) of rendered frames [px].
+        hull: optional ``sim.HullParams`` of the ship's hull (default: the paper's, with the
+            stem bow; e.g. ``HullParams(bow_form="wedge")``). The vessel's mass and inertia
+            follow from the built hull.
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}
@@ -223,6 +226,7 @@ class PackIceShipEnv(gym.Env):
         return_load_history: bool = False,
         render_mode: str | None = None,
         render_size: tuple[int, int] = (800, 400),
+        hull: HullParams | None = None,
     ) -> None:
         if scenario not in SCENARIOS:
             raise ValueError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
@@ -274,6 +278,9 @@ class PackIceShipEnv(gym.Env):
         self.render_mode = render_mode
         self.render_size = (int(render_size[0]), int(render_size[1]))
         self.vessel_params = self._vessel_params(mooring, vessel)
+        if hull is not None and not isinstance(hull, HullParams):
+            raise ValueError(f"hull must be a sim.HullParams or None, got {type(hull).__name__}")
+        self.hull_params = HullParams() if hull is None else hull
 
         # scales (known before the first reset, so the spaces are fixed)
         vp = self.vessel_params
@@ -405,10 +412,12 @@ class PackIceShipEnv(gym.Env):
                 water=sim.WaterParams(current=u),
                 domain=sim.DomainParams(*self.domain),
                 solver=sim.SolverParams(dt=self.dem_dt),
-                hull=HullParams(),
+                hull=self.hull_params,
                 hull_heading=math.pi,
                 variant="custom",
             )
+        if self.scenario_name == "paper":
+            sc = sc.replace(hull=self.hull_params)
         if self.vessel_params is not None:
             sc = sc.replace(vessel=self.vessel_params)
         return sc

@@ -279,3 +279,21 @@ def test_observation_table_documented():
     assert -1 not in pos and pos == sorted(pos)
     md = (Path(__file__).resolve().parents[2] / "docs" / "env.md").read_text()
     assert iceship_env.observation_table(8) in md
+
+
+def test_hull_option(small_kwargs):
+    from sim.hull import HullParams
+
+    wedge = HullParams(bow_form="wedge")
+    for scenario in ("random", "paper"):
+        kw = small_kwargs if scenario == "random" else {"mooring": "rigid"}
+        env = PackIceShipEnv(scenario=scenario, hull=wedge, **kw)
+        obs, _ = env.reset(seed=0)
+        assert env.sim.scenario.hull == wedge
+        assert env.sim.hull_geometry.height_overall == pytest.approx(10.0)  # no stem disks
+        obs, *_ = env.step(np.zeros(3, np.float32))
+        assert np.all(np.isfinite(obs))
+        env.close()
+    assert PackIceShipEnv(**small_kwargs).hull_params == HullParams()
+    with pytest.raises(ValueError, match="hull"):
+        PackIceShipEnv(hull="wedge", **small_kwargs)
