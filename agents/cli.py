@@ -52,7 +52,7 @@ def _with_case_options(
         domain: (length, width) [m] of the periodic domain; None: unchanged.
         hull_friction: floe-hull friction coefficient (>= 0); None: unchanged (the paper
             gives none; the default is the floe-floe 0.35).
-        bow_form: ``"stem"`` or ``"wedge"`` (``sim.HullParams.bow_form``); None: unchanged.
+        bow_form: ``"stem"`` or ``"wedge"`` (``sim.hull.HullParams.bow_form``); None: unchanged.
     """
     import dataclasses
 

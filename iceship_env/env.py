@@ -193,7 +193,7 @@ class PackIceShipEnv(gym.Env):
             ``info["load_history"]`` ((substeps, LOAD_COLUMNS), world frame).
         render_mode: None, "rgb_array" or "human".
         render_size: (width, height) of rendered frames [px].
-        hull: optional ``sim.HullParams`` of the ship's hull (default: the paper's, with the
+        hull: optional ``sim.hull.HullParams`` of the ship's hull (default: the paper's, with the
             stem bow; e.g. ``HullParams(bow_form="wedge")``). The vessel's mass and inertia
             follow from the built hull.
     """
@@ -279,7 +279,7 @@ class PackIceShipEnv(gym.Env):
         self.render_size = (int(render_size[0]), int(render_size[1]))
         self.vessel_params = self._vessel_params(mooring, vessel)
         if hull is not None and not isinstance(hull, HullParams):
-            raise ValueError(f"hull must be a sim.HullParams or None, got {type(hull).__name__}")
+            raise ValueError(f"hull must be a sim.hull.HullParams or None, got {type(hull).__name__}")
         self.hull_params = HullParams() if hull is None else hull
 
         # scales (known before the first reset, so the spaces are fixed)
