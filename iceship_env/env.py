@@ -279,7 +279,9 @@ class PackIceShipEnv(gym.Env):
         self.render_size = (int(render_size[0]), int(render_size[1]))
         self.vessel_params = self._vessel_params(mooring, vessel)
         if hull is not None and not isinstance(hull, HullParams):
-            raise ValueError(f"hull must be a sim.hull.HullParams or None, got {type(hull).__name__}")
+            raise ValueError(
+                f"hull must be a sim.hull.HullParams or None, got {type(hull).__name__}"
+            )
         self.hull_params = HullParams() if hull is None else hull
 
         # scales (known before the first reset, so the spaces are fixed)
