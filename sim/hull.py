@@ -175,6 +175,12 @@ class HullParams:
         """Lateral position w of the side rows, beam/2 - R - r [m]."""
         return 0.5 * self.beam - self.disk_core_radius - self.disk_dilation_radius
 
+    @property
+    def core_planes(self) -> tuple[float, float]:
+        """Heights z' of the two layers' core planes, (r - draft, depth - draft - r) [m]."""
+        r = self.disk_dilation_radius
+        return r - self.draft, self.depth - self.draft - r
+
 
 class _Layout(NamedTuple):
     centres: np.ndarray
@@ -219,11 +225,8 @@ def _check_spacing(checks: list[tuple[str, float]], two_r: float) -> None:
 
 
 def _layout_stem(p: HullParams) -> _Layout:
-    R, r = p.disk_core_radius, p.disk_dilation_radius
-    w = p.row_offset
-    z_bot = r - p.draft
-    z_top = p.depth - p.draft - r
-    ab, ast = p.bow_angle, p.stern_angle
+    R, r, w = p.disk_core_radius, p.disk_dilation_radius, p.row_offset
+    (z_bot, z_top), ab, ast = p.core_planes, p.bow_angle, p.stern_angle
     reach_bow = 2.0 * R * math.cos(ab) + r  # union's x' extent beyond x_bow
     reach_stern = 2.0 * R * math.cos(ast) + r
     x_bow = 0.5 * p.length - reach_bow
@@ -332,11 +335,8 @@ def _wedge_half_loop(vertices: list[tuple[float, float]], k: int) -> tuple[np.nd
 
 
 def _layout_wedge(p: HullParams) -> _Layout:
-    R, r = p.disk_core_radius, p.disk_dilation_radius
-    w = p.row_offset
-    z_bot = r - p.draft
-    z_top = p.depth - p.draft - r
-    ab, ast = p.bow_angle, p.stern_angle
+    R, r, w = p.disk_core_radius, p.disk_dilation_radius, p.row_offset
+    (z_bot, z_top), ab, ast = p.core_planes, p.bow_angle, p.stern_angle
     x_bt = 0.5 * p.length - R - r  # tip cores: the union reaches R + r beyond them
     x_st = -x_bt
     x_bs = x_bt - w / math.tan(ab)  # shoulders: where the side rows start to converge
