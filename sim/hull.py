@@ -60,28 +60,13 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .checks import integer, positive
+
 SEA_WATER_DENSITY = 1025.0  # [kg/m^3]
 GROUP_NAMES = ("bottom", "top", "keel", "bow", "stern")
 PIECE_NAMES = ("midbody", "deck", "bow", "stern")
 BOW_FORMS = ("stem", "wedge")
 _CHUNK = 4096
-
-
-def _positive(name: str, value: float) -> None:
-    if not (
-        isinstance(value, (int, float))
-        and not isinstance(value, bool)
-        and math.isfinite(value)
-        and value > 0
-    ):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-
-
-def _count(name: str, value: int, minimum: int) -> None:
-    if not (isinstance(value, (int, np.integer)) and not isinstance(value, bool)) or (
-        value < minimum
-    ):
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -131,12 +116,12 @@ class HullParams:
 
     def __post_init__(self) -> None:
         for name in ("length", "beam", "depth", "draft", "disk_core_radius"):
-            _positive(f"hull.{name}", getattr(self, name))
-        _positive("hull.disk_dilation_radius", self.disk_dilation_radius)
+            positive(f"hull.{name}", getattr(self, name))
+        positive("hull.disk_dilation_radius", self.disk_dilation_radius)
         R, r = self.disk_core_radius, self.disk_dilation_radius
         for name in ("bow_angle", "stern_angle"):
             a = getattr(self, name)
-            _positive(f"hull.{name}", a)
+            positive(f"hull.{name}", a)
             if a >= 0.5 * math.pi:
                 raise ValueError(f"hull.{name} must be in (0, pi/2) rad, got {a!r}")
         if self.depth < 2.0 * r:
@@ -163,10 +148,10 @@ class HullParams:
                     f"{math.degrees(math.asin(min(1.0, rise / (2 * R)))):.3f} deg, "
                     f"got {math.degrees(a):.3f} deg"
                 )
-        _count("hull.n_disks", self.n_disks, 8)
-        _count("hull.bow_disks", self.bow_disks, 2)
-        _count("hull.stern_disks", self.stern_disks, 2)
-        _count("hull.keel_disks", self.keel_disks, 0)
+        integer("hull.n_disks", self.n_disks, 8)
+        integer("hull.bow_disks", self.bow_disks, 2)
+        integer("hull.stern_disks", self.stern_disks, 2)
+        integer("hull.keel_disks", self.keel_disks, 0)
         # the layout checks the rest (spacings, length budget)
         _layout(self)
 
@@ -842,8 +827,8 @@ def build_hull(
         ValueError: when the parameters cannot be met (see :class:`HullParams`).
     """
     p = HullParams() if params is None else params
-    _positive("grid_spacing", grid_spacing)
-    _positive("waterline_spacing", waterline_spacing)
+    positive("grid_spacing", grid_spacing)
+    positive("waterline_spacing", waterline_spacing)
     lay = _layout(p)
     m = lay.centres.shape[0]
     if m != p.n_disks:  # pragma: no cover - the layout allocates exactly n_disks
@@ -1072,7 +1057,7 @@ def designed_surface_samples(
         (midbody, deck, bow, stern).
     """
     p = HullParams() if params is None else params
-    _positive("spacing", spacing)
+    positive("spacing", spacing)
     z0, z1 = float(z_range[0]), float(z_range[1])
     if not z1 >= z0:
         raise ValueError(f"z_range must be (z_min, z_max) with z_max >= z_min, got {z_range!r}")

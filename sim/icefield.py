@@ -48,6 +48,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import integer, nonneg, positive
 from .params import HEX_PACKING_LIMIT
 
 _SAFETY = 1.0e-9  # relative excess of the spacing over 2 floe_radius, absorbs rounding
@@ -56,24 +57,6 @@ _CHUNK = 1 << 15  # point-edge pairs per vectorised block (cache sized)
 
 # ---------------------------------------------------------------------------------------------
 # validation
-
-
-def _is_real(value: object) -> bool:
-    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
-        value, (bool, np.bool_)
-    )
-
-
-def _positive(name: str, value: float) -> float:
-    if not (_is_real(value) and math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    return float(value)
-
-
-def _nonneg(name: str, value: float) -> float:
-    if not (_is_real(value) and math.isfinite(value) and value >= 0):
-        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-    return float(value)
 
 
 def _as_polygon(name: str, poly: object) -> np.ndarray:
@@ -167,7 +150,7 @@ def points_outside_polygon(points: np.ndarray, poly: np.ndarray, margin: float =
         (n,) bool: True where the point is outside the polygon (crossing number) and at least
         ``margin`` from every edge (exact point-segment distance).
     """
-    m = _nonneg("margin", margin)
+    m = nonneg("margin", margin, numpy_scalars=True)
     return polygon_distance(points, poly) >= m
 
 
@@ -361,10 +344,10 @@ def _setup(
     exclude: np.ndarray | None,
     exclude_margin: float,
 ) -> tuple[float, float, float, np.ndarray | None, float, float]:
-    length = _positive("length", length)
-    width = _positive("width", width)
-    floe_radius = _positive("floe_radius", floe_radius)
-    exclude_margin = _nonneg("exclude_margin", exclude_margin)
+    length = positive("length", length, numpy_scalars=True)
+    width = positive("width", width, numpy_scalars=True)
+    floe_radius = positive("floe_radius", floe_radius, numpy_scalars=True)
+    exclude_margin = nonneg("exclude_margin", exclude_margin, numpy_scalars=True)
     area_excl = 0.0
     poly = None
     if exclude is not None:
@@ -494,12 +477,8 @@ def _n_target(
             f"concentration={concentration!r}, n_floes={n_floes!r}"
         )
     if n_floes is not None:
-        if not (isinstance(n_floes, (int, np.integer)) and not isinstance(n_floes, bool)) or (
-            n_floes < 0
-        ):
-            raise ValueError(f"n_floes must be an integer >= 0, got {n_floes!r}")
-        return int(n_floes)
-    c = _positive("concentration", concentration)
+        return integer("n_floes", n_floes, 0)
+    c = positive("concentration", concentration, numpy_scalars=True)
     return round(c * open_area / (math.pi * floe_radius**2))
 
 
@@ -626,8 +605,6 @@ def floe_orientations_level(n: int) -> np.ndarray:
         (n, 4) unit quaternions (w, x, y, z) = (1, 0, 0, 0) (body frame = world frame). A random
         yaw is pointless for axisymmetric floes.
     """
-    if not (isinstance(n, (int, np.integer)) and not isinstance(n, bool)) or n < 0:
-        raise ValueError(f"n must be an integer >= 0, got {n!r}")
-    q = np.zeros((int(n), 4))
+    q = np.zeros((integer("n", n, 0), 4))
     q[:, 0] = 1.0
     return q

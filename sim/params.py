@@ -14,18 +14,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .checks import nonneg, positive
+
 GRAVITY = 9.81  # [m/s^2]
 HEX_PACKING_LIMIT = math.pi / (2.0 * math.sqrt(3.0))  # densest packing of equal circles, 0.9069
-
-
-def _positive(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-
-
-def _nonneg(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -46,9 +38,9 @@ class IceParams:
     density: float = 970.0
 
     def __post_init__(self) -> None:
-        _positive("ice.thickness", self.thickness)
-        _positive("ice.floe_diameter", self.floe_diameter)
-        _positive("ice.density", self.density)
+        positive("ice.thickness", self.thickness)
+        positive("ice.floe_diameter", self.floe_diameter)
+        positive("ice.density", self.density)
         if self.floe_diameter <= self.thickness:
             raise ValueError(
                 f"ice.floe_diameter must exceed ice.thickness (a disk core needs R > 0), got "
@@ -85,7 +77,7 @@ class WaterParams:
     current: tuple[float, float] = (0.4, 0.0)
 
     def __post_init__(self) -> None:
-        _positive("water.density", self.density)
+        positive("water.density", self.density)
         cur = tuple(float(v) for v in np.asarray(self.current, dtype=float).ravel())
         if len(cur) != 2 or not all(math.isfinite(v) for v in cur):
             raise ValueError(f"water.current must be 2 finite numbers [m/s], got {self.current!r}")
@@ -107,9 +99,9 @@ class HydroParams:
     gravity: float = GRAVITY
 
     def __post_init__(self) -> None:
-        _nonneg("hydro.drag_coefficient", self.drag_coefficient)
-        _nonneg("hydro.added_mass_coefficient", self.added_mass_coefficient)
-        _positive("hydro.gravity", self.gravity)
+        nonneg("hydro.drag_coefficient", self.drag_coefficient)
+        nonneg("hydro.added_mass_coefficient", self.added_mass_coefficient)
+        positive("hydro.gravity", self.gravity)
 
 
 @dataclass(frozen=True)
@@ -132,14 +124,14 @@ class ContactParams:
     hull_friction: float | None = None
 
     def __post_init__(self) -> None:
-        _positive("contact.normal_stiffness", self.normal_stiffness)
-        _nonneg("contact.tangential_ratio", self.tangential_ratio)
-        _nonneg("contact.friction", self.friction)
-        _nonneg("contact.damping_ratio", self.damping_ratio)
+        positive("contact.normal_stiffness", self.normal_stiffness)
+        nonneg("contact.tangential_ratio", self.tangential_ratio)
+        nonneg("contact.friction", self.friction)
+        nonneg("contact.damping_ratio", self.damping_ratio)
         if self.damping_ratio >= 1.0:
             raise ValueError(f"contact.damping_ratio must be in [0, 1), got {self.damping_ratio!r}")
         if self.hull_friction is not None:
-            _nonneg("contact.hull_friction", self.hull_friction)
+            nonneg("contact.hull_friction", self.hull_friction)
 
     @property
     def tangential_stiffness(self) -> float:
@@ -165,8 +157,8 @@ class DomainParams:
     width: float = 70.0
 
     def __post_init__(self) -> None:
-        _positive("domain.length", self.length)
-        _positive("domain.width", self.width)
+        positive("domain.length", self.length)
+        positive("domain.width", self.width)
 
 
 @dataclass(frozen=True)
@@ -197,16 +189,13 @@ class SolverParams:
     sort_min_floes: int = 10_000
 
     def __post_init__(self) -> None:
-        _positive("solver.dt", self.dt)
+        positive("solver.dt", self.dt)
         if int(self.check_every) < 1:
             raise ValueError(f"solver.check_every must be >= 1, got {self.check_every!r}")
         if int(self.contact_capacity) < 0:
             raise ValueError(f"solver.contact_capacity must be >= 0, got {self.contact_capacity!r}")
-        _positive("solver.max_kinetic_energy_per_floe", self.max_kinetic_energy_per_floe)
-        if not (math.isfinite(self.sort_interval) and self.sort_interval >= 0.0):
-            raise ValueError(
-                f"solver.sort_interval must be a finite number >= 0 [s], got {self.sort_interval!r}"
-            )
+        positive("solver.max_kinetic_energy_per_floe", self.max_kinetic_energy_per_floe)
+        nonneg("solver.sort_interval", self.sort_interval)
         if int(self.sort_min_floes) < 0:
             raise ValueError(f"solver.sort_min_floes must be >= 0, got {self.sort_min_floes!r}")
 
@@ -249,7 +238,7 @@ class Scenario:
     vessel: object | None = None
 
     def __post_init__(self) -> None:
-        _positive("duration", self.duration)
+        positive("duration", self.duration)
         if self.vessel is not None:
             from .vessel import VesselParams
 
@@ -303,7 +292,7 @@ class Scenario:
         """
         if variant not in ("text", "table"):
             raise ValueError(f"variant must be 'text' or 'table', got {variant!r}")
-        _nonneg("speed", speed)
+        nonneg("speed", speed)
         hull_params = None
         if hull:
             try:

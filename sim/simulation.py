@@ -17,6 +17,7 @@ import numpy as np
 
 from . import hydro
 from .broadphase import build_cells, grid_shape
+from .checks import nonneg
 from .contact import (
     STATUS_ENERGY,
     STATUS_INTERPENETRATION,
@@ -492,8 +493,7 @@ class Simulation:
             duration: simulated time [s], rounded to whole steps.
             progress: show a tqdm progress bar.
         """
-        if not (math.isfinite(duration) and duration >= 0):
-            raise ValueError(f"duration must be a finite number >= 0 [s], got {duration!r}")
+        nonneg("duration", duration, numpy_scalars=True)
         dt = self._prm.dt
         n = int(round(duration / dt))
         t0 = self._step_count

@@ -118,19 +118,13 @@ from typing import Any, NamedTuple
 import numpy as np
 from numba import njit
 
+from .checks import integer, real_in
+
 KIND_SPREAD = 0
 KIND_TURRET = 1
 KIND_RIGID = 2
 _KINDS = {"spread": KIND_SPREAD, "turret": KIND_TURRET, "rigid": KIND_RIGID}
 SPREAD_FAN = math.radians(5.0)  # angle between neighbouring lines of one corner's bundle
-
-
-def _finite(name: str, value: Any, lo: float, lo_open: bool, hi: float = math.inf) -> None:
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-    ok = ok and math.isfinite(value) and (value > lo if lo_open else value >= lo) and value <= hi
-    if not ok:
-        rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{']' if math.isfinite(hi) else ')'}"
-        raise ValueError(f"{name} must be a finite number in {rng}, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -171,25 +165,23 @@ class MooringParams:
             raise ValueError(
                 f"mooring.kind must be 'spread', 'turret' or 'rigid', got {self.kind!r}"
             )
-        n = self.n_lines
-        if not (isinstance(n, (int, np.integer)) and not isinstance(n, bool)) or n < 1:
-            raise ValueError(f"mooring.n_lines must be an integer >= 1, got {n!r}")
+        n = integer("mooring.n_lines", self.n_lines, 1)
         if self.kind == "spread" and n % 4 != 0:
             raise ValueError(f"mooring.n_lines must be a multiple of 4 for 'spread', got {n}")
         if self.kind == "turret" and n < 3:
             raise ValueError(f"mooring.n_lines must be >= 3 for 'turret', got {n}")
-        _finite("mooring.anchor_radius", self.anchor_radius, 0.0, True)
-        _finite("mooring.water_depth", self.water_depth, 0.0, True)
-        _finite("mooring.pretension", self.pretension, 0.0, True)
-        _finite("mooring.stiffness", self.stiffness, 0.0, False)
-        _finite("mooring.breaking_load", self.breaking_load, self.pretension, True)
-        _finite("mooring.watch_circle", self.watch_circle, 0.0, True)
+        real_in("mooring.anchor_radius", self.anchor_radius, 0.0, lo_open=True)
+        real_in("mooring.water_depth", self.water_depth, 0.0, lo_open=True)
+        real_in("mooring.pretension", self.pretension, 0.0, lo_open=True)
+        real_in("mooring.stiffness", self.stiffness, 0.0)
+        real_in("mooring.breaking_load", self.breaking_load, self.pretension, lo_open=True)
+        real_in("mooring.watch_circle", self.watch_circle, 0.0, lo_open=True)
         for name in ("turret_offset", "fairlead_x"):
             v = getattr(self, name)
             if v is not None:
-                _finite(f"mooring.{name}", v, -math.inf, True)
+                real_in(f"mooring.{name}", v, -math.inf, lo_open=True)
         if self.fairlead_y is not None:
-            _finite("mooring.fairlead_y", self.fairlead_y, 0.0, False)
+            real_in("mooring.fairlead_y", self.fairlead_y, 0.0)
 
 
 @dataclass(frozen=True)
@@ -210,10 +202,10 @@ class ThrusterParams:
     ramp_time: float = 5.0
 
     def __post_init__(self) -> None:
-        _finite("thrusters.max_surge", self.max_surge, 0.0, False)
-        _finite("thrusters.max_sway", self.max_sway, 0.0, False)
-        _finite("thrusters.max_yaw", self.max_yaw, 0.0, False)
-        _finite("thrusters.ramp_time", self.ramp_time, 0.0, False)
+        real_in("thrusters.max_surge", self.max_surge, 0.0)
+        real_in("thrusters.max_sway", self.max_sway, 0.0)
+        real_in("thrusters.max_yaw", self.max_yaw, 0.0)
+        real_in("thrusters.ramp_time", self.ramp_time, 0.0)
 
     @property
     def capacity(self) -> np.ndarray:
@@ -264,16 +256,16 @@ class VesselParams:
 
     def __post_init__(self) -> None:
         if self.mass is not None:
-            _finite("vessel.mass", self.mass, 0.0, True)
+            real_in("vessel.mass", self.mass, 0.0, lo_open=True)
         if self.izz is not None:
-            _finite("vessel.izz", self.izz, 0.0, True)
+            real_in("vessel.izz", self.izz, 0.0, lo_open=True)
         for name in ("added_mass_surge", "added_mass_sway", "added_inertia_yaw"):
-            _finite(f"vessel.{name}", getattr(self, name), 0.0, False, 10.0)
-        _finite("vessel.surge_drag_coef", self.surge_drag_coef, 0.0, False)
-        _finite("vessel.sway_drag_coef", self.sway_drag_coef, 0.0, False)
-        _finite("vessel.current_moment_arm", self.current_moment_arm, 0.0, False, 0.5)
+            real_in(f"vessel.{name}", getattr(self, name), 0.0, 10.0)
+        real_in("vessel.surge_drag_coef", self.surge_drag_coef, 0.0)
+        real_in("vessel.sway_drag_coef", self.sway_drag_coef, 0.0)
+        real_in("vessel.current_moment_arm", self.current_moment_arm, 0.0, 0.5)
         if self.yaw_lift_damping is not None:
-            _finite("vessel.yaw_lift_damping", self.yaw_lift_damping, 0.0, False)
+            real_in("vessel.yaw_lift_damping", self.yaw_lift_damping, 0.0)
         t = self.linear_damping_time
         if not (isinstance(t, (int, float)) and not isinstance(t, bool) and t > 0) or t != t:
             raise ValueError(
