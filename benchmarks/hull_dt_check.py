@@ -8,9 +8,8 @@ Run: python benchmarks/hull_dt_check.py
 
 from __future__ import annotations
 
-from impacts import impact_peak  # benchmarks/impacts.py
-
 import sim
+from sim.experiments import bow_impact
 
 
 def main() -> None:
@@ -20,12 +19,12 @@ def main() -> None:
     )
     for n in (1, 10):
         a, b, c = (
-            impact_peak(
+            bow_impact(
                 sim.Scenario.paper_reference(dt=dt).replace(
                     water=sim.WaterParams(current=(0.4, 0.0))
                 ),
                 n,
-            )
+            )[0][0]
             for dt in (0.01, 0.005, 0.0025)
         )
         print(f"{n:6d} {a:13.1f} {b:13.1f} {c:13.1f} {a / b - 1:9.2e} {b / c - 1:9.2e}")

@@ -19,9 +19,8 @@ from __future__ import annotations
 
 import math
 
-from impacts import impact_peak  # benchmarks/impacts.py
-
 import sim
+from sim.experiments import bow_impact
 from sim.floe import floe_mass
 from sim.hydro import hydro_point, level_draft
 
@@ -43,7 +42,7 @@ def main() -> None:
         v_full, _, _ = hydro_point(R, r, -10.0, 0.0)
         drag = 0.5 * sc.hydro.drag_coefficient * w.density * area * 0.4**2
         buoy = (w.density - ice.density) * 9.81 * v_full
-        p1, p10 = impact_peak(sc, 1), impact_peak(sc, 10)
+        p1, p10 = bow_impact(sc, 1)[0][0], bow_impact(sc, 10)[0][0]
         print(
             f"{h:6.2f} {m / 1e3:7.2f} {math.sqrt(m / m06):11.3f} {p1 / 1e3:12.1f} "
             f"{p10 / 1e3:14.1f} {drag / 1e3:18.2f} {buoy / 1e3:20.2f}",

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import sim
+from sim.experiments import bow_impact
 from sim.hydro import level_draft
 
 R, r = 2.2, 0.3
@@ -53,13 +54,7 @@ def test_no_force_jump_across_hull_seams(seam_sim):
 
 
 def _impact_peak(dt, n_floes):
-    sc = hull_scenario(dt=dt, current=(0.4, 0.0))
-    ys = 35.0 + (np.arange(n_floes) - (n_floes - 1) / 2) * 5.4 if n_floes > 1 else [35.0]
-    pos = np.array([[62.0, y, Z] for y in ys])
-    vel = np.tile([0.4, 0.0, 0.0], (len(pos), 1))
-    s = sim.Simulation(sc, positions=pos, velocities=vel)
-    h = s.run(30.0)
-    return np.abs(h.force).max(axis=0), s
+    return bow_impact(hull_scenario(dt=dt, current=(0.4, 0.0)), n_floes)
 
 
 @pytest.mark.parametrize("n_floes", [1, 10])
