@@ -313,7 +313,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             "bow_form": sim.Scenario.paper_reference().hull.bow_form,
         }
         for r in earlier:
-            bad = {k: r.get(k) for k in want if r.get(k, old_default.get(k)) != want[k]}
+            for k, v in old_default.items():  # written as what it ran with
+                r.setdefault(k, v)
+            bad = {k: r.get(k) for k in want if r.get(k) != want[k]}
             if bad:
                 raise ValueError(
                     f"--append: {csv_path} was run with {bad}, this sweep with "
@@ -404,7 +406,8 @@ def cmd_hull(args: argparse.Namespace) -> int:
     """Write the hull report (JSON) and its top/side view picture."""
     from sim.hull import HullParams, main_hull_report
 
-    main_hull_report(args.out, HullParams(bow_form=args.bow_form))
+    kw = {} if args.bow_angle_deg is None else {"bow_angle": math.radians(args.bow_angle_deg)}
+    main_hull_report(args.out, HullParams(bow_form=args.bow_form, **kw))
     return 0
 
 
@@ -561,6 +564,7 @@ def build_parser() -> argparse.ArgumentParser:
     h = sub.add_parser("hull", help="hull design report and picture")
     h.add_argument("--out", default="runs/hull")
     h.add_argument("--bow-form", choices=list(BOW_FORMS), default="stem", help="see reproduce")
+    h.add_argument("--bow-angle-deg", type=float, default=None, help="see reproduce")
     h.set_defaults(func=cmd_hull)
     e = sub.add_parser("evaluate", help="evaluate station-keeping agents on seeded episodes")
     e.add_argument(

@@ -91,11 +91,13 @@ class HullParams:
             turned aside; no bow or stern disks across the beam (``bow_disks`` and
             ``stern_disks`` are not used).
         n_disks: total number of disks (paper: 103); the side rows take what the bow, stern
-            and keel rows leave, which must be an even number >= 4.
+            and keel rows leave, which must be an even number >= 4 (wedge: what the keel row
+            leaves, an even number >= 12, shared by the two layers' loops). Fewer disks give
+            deeper scallops between them; :func:`hull_report` measures the gaps.
         disk_core_radius: core radius R of every hull disk [m] (paper: 3).
         disk_dilation_radius: dilation radius r of every hull disk [m] (paper: 4).
-        bow_disks: disks across the bow, >= 2 (5).
-        stern_disks: disks across the stern, >= 2 (5).
+        bow_disks: disks across the bow, >= 2 (5); stem form only.
+        stern_disks: disks across the stern, >= 2 (5); stem form only.
         keel_disks: disks in the bottom layer's centre row, >= 0 (9); needed when the two
             bottom rows' cores leave a gap (w > R).
     """
@@ -148,9 +150,16 @@ class HullParams:
                     f"{math.degrees(math.asin(min(1.0, rise / (2 * R)))):.3f} deg, "
                     f"got {math.degrees(a):.3f} deg"
                 )
+        if self.bow_form == "wedge" and rise >= 2.0 * r:
+            raise ValueError(
+                f"hull.depth must be < 4 * disk_dilation_radius = {4 * r} m with "
+                f"bow_form='wedge' (the two layers of horizontal disks must overlap), "
+                f"got {self.depth}"
+            )
         integer("hull.n_disks", self.n_disks, 8)
-        integer("hull.bow_disks", self.bow_disks, 2)
-        integer("hull.stern_disks", self.stern_disks, 2)
+        if self.bow_form == "stem":
+            integer("hull.bow_disks", self.bow_disks, 2)
+            integer("hull.stern_disks", self.stern_disks, 2)
         integer("hull.keel_disks", self.keel_disks, 0)
         # the layout checks the rest (spacings, length budget)
         _layout(self)
@@ -183,9 +192,10 @@ class _Layout(NamedTuple):
     ext_stern: float
     bow_angle: float
     stern_angle: float
-    n_side_bottom: int  # per row (wedge: per half loop of the layer, tips counted once)
-    n_side_top: int  # per row
+    n_side_bottom: int  # disks per side row (wedge: in the bottom layer's loop)
+    n_side_top: int  # the same in the top layer
     x_bow_tip: float  # wedge: x' of the bow tip's core centre (stem: = x_bow)
+    # (wedge: x_bow, x_stern are the shoulders, where the side rows start to converge)
     x_stern_tip: float
 
 
@@ -242,11 +252,7 @@ def _layout_stem(p: HullParams) -> _Layout:
     ]
     if w > R:  # the bottom rows' cores leave a gap on the centreline: a keel row is needed
         if p.keel_disks == 0:
-            raise ValueError(
-                f"hull.keel_disks must be >= 1: the bottom rows at y' = +-{w} m leave a "
-                f"{2 * (w - R):.3f} m gap under the keel (needs >= "
-                f"{math.ceil(span / two_r) + 1} keel disks)"
-            )
+            raise _keel_gap_error(w, R, span)
         checks.append(("hull.keel_disks", span / (p.keel_disks - 1) if p.keel_disks > 1 else span))
     _check_spacing(checks, two_r)
 
@@ -275,48 +281,70 @@ def _layout_stem(p: HullParams) -> _Layout:
         ns.append(np.array([-math.sin(ast), 0.0, -math.cos(ast)]))
         gs.append(4)
     return _Layout(
-        np.array(cs, dtype=np.float64),
-        np.array(ns, dtype=np.float64),
-        np.array(gs, dtype=np.int64),
-        R,
-        r,
-        w,
-        z_bot,
-        z_top,
-        "stem",
-        x_bow,
-        x_stern,
-        ext_b,
-        ext_s,
-        ab,
-        ast,
-        n_bot,
-        n_top,
-        x_bow,
-        x_stern,
+        centres=np.array(cs, dtype=np.float64),
+        normals=np.array(ns, dtype=np.float64),
+        group=np.array(gs, dtype=np.int64),
+        R=R,
+        r=r,
+        w=w,
+        z_bot=z_bot,
+        z_top=z_top,
+        form="stem",
+        x_bow=x_bow,
+        x_stern=x_stern,
+        ext_bow=ext_b,
+        ext_stern=ext_s,
+        bow_angle=ab,
+        stern_angle=ast,
+        n_side_bottom=n_bot,
+        n_side_top=n_top,
+        x_bow_tip=x_bow,
+        x_stern_tip=x_stern,
     )
 
 
 def _wedge_half_loop(vertices: list[tuple[float, float]], k: int) -> tuple[np.ndarray, float]:
     """Core centres along the polyline bow tip -> shoulders -> stern tip, k intervals.
 
-    Each of the three segments gets at least one interval; the rest go one at a time to the
-    segment with the widest spacing (so the largest spacing is as small as it can be).
+    The intervals go to the three segments (bow flank, parallel body, stern flank; a parallel
+    body of zero length gets none) so that the largest spacing is as small as it can be:
+    one at a time to the widest (ties to the bow), except that flanks of equal length get
+    equal counts, so that equal bow and stern angles give a fore-aft symmetric layout.
 
     Returns:
         (k + 1, 2) centres x', y' from the bow tip to the stern tip [m], largest spacing [m].
     """
     lengths = [math.dist(vertices[i], vertices[i + 1]) for i in range(3)]
-    m = [1, 1, 1]
-    for _ in range(k - 3):
-        i = max(range(3), key=lambda j: lengths[j] / m[j])
-        m[i] += 1
+    live = [j for j in range(3) if lengths[j] > 1e-9]
+    if len(live) > k:  # pragma: no cover - n_disks >= 12 leaves k >= 3
+        raise ValueError(f"a half loop needs >= {len(live)} intervals, got {k}")
+    symmetric = abs(lengths[0] - lengths[2]) <= 1e-9 * max(lengths)
+    if symmetric and 1 in live:  # m on each flank, k - 2 m on the parallel body
+        m_f = min(
+            range(1, (k - 1) // 2 + 1), key=lambda f: max(lengths[0] / f, lengths[1] / (k - 2 * f))
+        )
+        m = [m_f, k - 2 * m_f, m_f]
+    elif symmetric and k % 2 == 0:  # no parallel body
+        m = [k // 2, 0, k // 2]
+    else:
+        m = [1 if j in live else 0 for j in range(3)]
+        for _ in range(k - sum(m)):
+            i = max(live, key=lambda j: lengths[j] / m[j])
+            m[i] += 1
     pts = [vertices[0]]
-    for i in range(3):
+    for i in live:
         (xa, ya), (xb, yb) = vertices[i], vertices[i + 1]
         for t in np.arange(1, m[i] + 1) / m[i]:
             pts.append((xa + t * (xb - xa), ya + t * (yb - ya)))
-    return np.array(pts, dtype=np.float64), max(lengths[j] / m[j] for j in range(3))
+    return np.array(pts, dtype=np.float64), max(lengths[j] / m[j] for j in live)
+
+
+def _keel_gap_error(w: float, R: float, span: float) -> ValueError:
+    return ValueError(
+        f"hull.keel_disks must be >= 1: the bottom rows at y' = +-{w} m leave a "
+        f"{2 * (w - R):.3f} m gap under the keel (needs >= {math.ceil(span / (2 * R)) + 1} "
+        f"keel disks)"
+    )
 
 
 def _layout_wedge(p: HullParams) -> _Layout:
@@ -356,11 +384,7 @@ def _layout_wedge(p: HullParams) -> _Layout:
         x0 = x_ss - (w - R) / math.tan(ast)  # where the converging rows close it themselves
         x1 = x_bs + (w - R) / math.tan(ab)
         if p.keel_disks == 0:
-            raise ValueError(
-                f"hull.keel_disks must be >= 1: the bottom rows at y' = +-{w} m leave a "
-                f"{2 * (w - R):.3f} m gap under the keel (needs >= "
-                f"{math.ceil((x1 - x0) / (2 * R)) + 1} keel disks)"
-            )
+            raise _keel_gap_error(w, R, x1 - x0)
         keel = _spaced(x0, x1, p.keel_disks)
         checks.append(
             ("hull.keel_disks", (x1 - x0) / (p.keel_disks - 1) if p.keel_disks > 1 else x1 - x0)
@@ -378,25 +402,25 @@ def _layout_wedge(p: HullParams) -> _Layout:
         gs.append(2)
     c = np.array(cs, dtype=np.float64)
     return _Layout(
-        c,
-        np.tile(np.array([0.0, 0.0, 1.0]), (c.shape[0], 1)),
-        np.array(gs, dtype=np.int64),
-        R,
-        r,
-        w,
-        z_bot,
-        z_top,
-        "wedge",
-        x_bs,
-        x_ss,
-        0.0,
-        0.0,
-        ab,
-        ast,
-        k_bot,
-        k_top,
-        x_bt,
-        x_st,
+        centres=c,
+        normals=np.tile(np.array([0.0, 0.0, 1.0]), (c.shape[0], 1)),
+        group=np.array(gs, dtype=np.int64),
+        R=R,
+        r=r,
+        w=w,
+        z_bot=z_bot,
+        z_top=z_top,
+        form="wedge",
+        x_bow=x_bs,
+        x_stern=x_ss,
+        ext_bow=0.0,
+        ext_stern=0.0,
+        bow_angle=ab,
+        stern_angle=ast,
+        n_side_bottom=2 * k_bot,
+        n_side_top=2 * k_top,
+        x_bow_tip=x_bt,
+        x_stern_tip=x_st,
     )
 
 
@@ -405,10 +429,13 @@ class HullGeometry(NamedTuple):
 
     Attributes:
         centres: (m, 3) disk centres [m].
-        normals: (m, 3) unit disk normals (bow and stern disks: pointing outwards).
+        normals: (m, 3) unit disk normals (stem form's bow and stern disks: pointing
+            outwards; every wedge disk: +z').
         core_radius: (m,) core radii R [m].
         dilation_radius: (m,) dilation radii r [m].
-        group: (m,) design group index into ``GROUP_NAMES`` (bottom, top, keel, bow, stern).
+        group: (m,) design group index into ``GROUP_NAMES`` (bottom, top, keel, bow, stern;
+            wedge: "bow" and "stern" are the flank and tip disks of both layers, beyond the
+            shoulders).
         length: x' extent of the union [m].
         beam: y' extent of the union [m].
         depth: moulded depth: keel to deck at midship (x' = 0) [m].
@@ -771,39 +798,42 @@ def end_slope(
 
 
 def waterline_entrance(geometry: HullGeometry, end: str = "bow") -> float:
-    """Measured half-angle of entrance of a wedge hull's waterline, from the centreline [rad].
+    """Measured half-angle of entrance of the waterline at one end, from the centreline [rad].
 
-    The straight flank of the waterline (between its tangents to the tip's and the
-    shoulder's disk sections, 0.5 m in from each) is fitted by least squares, x' against |y'|,
-    on the 8192-ray outline of the union's section at z' = 0.
+    The waterline (the 8192-ray outline of the union's section at z' = 0) is wrapped in its
+    convex hull; the angle is that of the longest hull edge on the end's port quarter (the
+    edges running to port from the bow tip, or from port towards the stern tip), leaving out
+    edges within 0.5 deg of the centreline (the parallel body). Over the scallops between
+    disks the hull runs from crest to crest, i.e. along the flank's common tangent, so the
+    angle does not depend on the number of disks. A wedge's flank gives ``bow_angle``; the
+    stem form's bow, flat across the beam in plan, gives pi/2.
 
     Args:
-        geometry: a hull built with ``bow_form="wedge"``.
+        geometry: the hull.
         end: "bow" or "stern".
 
     Returns:
-        The angle between the flank and the centreline [rad].
+        The angle between the waterline's flank and the centreline [rad], in (0, pi/2].
+
+    Raises:
+        ValueError: for an unknown ``end``, or a waterline without a straight flank.
     """
     if end not in ("bow", "stern"):
         raise ValueError(f"end must be 'bow' or 'stern', got {end!r}")
-    lay = _layout(geometry.params)
-    if lay.form != "wedge":
-        raise ValueError("waterline_entrance needs a hull built with bow_form='wedge'")
-    a = lay.bow_angle if end == "bow" else lay.stern_angle
-    # radius of the disks' sections at z' = 0 (the larger of the two layers')
-    h = min(abs(lay.z_bot), abs(lay.z_top))
-    rho = lay.R + math.sqrt(max(lay.r**2 - h * h, 0.0))
-    y0, y1 = rho * math.cos(a) + 0.5, lay.w + rho * math.cos(a) - 0.5
     wl = _section_outline(
         lambda q: hull_signed_distance(q, geometry), 0.0, geometry.bounding_radius, 8192
     )
-    sign = 1.0 if end == "bow" else -1.0
-    ay = np.abs(wl[:, 1])
-    pick = (sign * wl[:, 0] > 0.0) & (ay >= y0) & (ay <= y1)
-    if np.count_nonzero(pick) < 4:  # pragma: no cover - the layout guarantees a flank
+    hull = wl[_convex_hull(wl)]
+    e = np.roll(hull, -1, axis=0) - hull  # counter-clockwise edges
+    length = np.hypot(e[:, 0], e[:, 1])
+    side = e[:, 1] > 0.0 if end == "bow" else e[:, 1] < 0.0
+    # running to port from the bow tip (or towards the stern tip) means dx' <= 0
+    pick = side & (e[:, 0] <= 0.01 * length)
+    angle = np.arctan2(np.abs(e[:, 1]), np.abs(e[:, 0]))
+    pick &= angle > math.radians(0.5)
+    if not np.any(pick):  # pragma: no cover - a closed waterline has both quarters
         raise ValueError(f"the {end} waterline has no straight flank")
-    slope = np.polyfit(ay[pick], sign * wl[pick, 0], 1)[0]  # = -1 / tan(a)
-    return float(math.atan2(1.0, -slope))
+    return float(angle[np.flatnonzero(pick)[np.argmax(length[pick])]])
 
 
 def build_hull(
@@ -921,7 +951,7 @@ def _rounded_rect_closest(x, y, xa, xb, w, R):  # noqa: ANN001, ANN202
 
 def _segment_closest(x, y, a, b):  # noqa: ANN001, ANN202
     ex, ey = b[0] - a[0], b[1] - a[1]
-    t = np.clip(((x - a[0]) * ex + (y - a[1]) * ey) / (ex * ex + ey * ey), 0.0, 1.0)
+    t = np.clip(((x - a[0]) * ex + (y - a[1]) * ey) / max(ex * ex + ey * ey, 1e-300), 0.0, 1.0)
     return a[0] + t * ex, a[1] + t * ey
 
 
@@ -1122,9 +1152,8 @@ def surface_deviation(
 
 
 # ---------------------------------------------------------------------------- report
-def _concavity(poly: np.ndarray) -> float:
-    """Deepest pocket of a simple polygon: max distance of a vertex to its convex hull [m]."""
-    n = poly.shape[0]
+def _convex_hull(poly: np.ndarray) -> np.ndarray:
+    """Vertex indices of the convex hull of points (k, 2), counter-clockwise (Andrew)."""
     order = np.lexsort((poly[:, 1], poly[:, 0]))
 
     def chain(idx: np.ndarray) -> list[int]:
@@ -1140,7 +1169,13 @@ def _concavity(poly: np.ndarray) -> float:
             h.append(int(i))
         return h
 
-    hull_idx = np.array(sorted(set(chain(order)[:-1] + chain(order[::-1])[:-1])))
+    return np.array(chain(order)[:-1] + chain(order[::-1])[:-1], dtype=np.int64)
+
+
+def _concavity(poly: np.ndarray) -> float:
+    """Deepest pocket of a simple polygon: max distance of a vertex to its convex hull [m]."""
+    n = poly.shape[0]
+    hull_idx = np.sort(_convex_hull(poly))
     worst = 0.0
     for i0, i1 in zip(hull_idx, np.roll(hull_idx, -1), strict=True):
         j = np.arange(i0, i1 if i1 > i0 else i1 + n) % n
@@ -1183,7 +1218,10 @@ def hull_report(
         PIECE_NAMES[k]: float(dev[piece == k].min()) for k in range(4) if np.any(piece == k)
     }
     # flat bottom of the midbody core footprint
-    xb = np.arange(lay.x_stern + lay.R, lay.x_bow - lay.R, spacing)
+    if lay.form == "wedge":  # the footprint runs to the tips
+        xb = np.arange(lay.x_stern_tip - lay.R, lay.x_bow_tip + lay.R, spacing)
+    else:
+        xb = np.arange(lay.x_stern + lay.R, lay.x_bow - lay.R, spacing)
     yb = np.arange(-lay.w - lay.R, lay.w + lay.R + 1e-9, spacing)
     X, Y = np.meshgrid(xb, yb, indexing="ij")
     xy = np.stack([X.ravel(), Y.ravel()], axis=1)
@@ -1234,8 +1272,7 @@ def hull_report(
         "stern_face_z": faces["stern"],
         "bow_form": lay.form,
         "waterline_entrance_deg": {
-            end: (math.degrees(waterline_entrance(geometry, end)) if lay.form == "wedge" else None)
-            for end in ("bow", "stern")
+            end: math.degrees(waterline_entrance(geometry, end)) for end in ("bow", "stern")
         },
         "bilge_setback_at_band_bottom": setback,
         "deck_groove_on_centreline": float(lay.z_top + lay.r - zc[0]),
@@ -1360,15 +1397,11 @@ def plot_hull(geometry: HullGeometry, path: str | os.PathLike) -> None:
                 f"stern slope {math.degrees(geometry.stern_slope):.2f} deg",
                 f"bounding radius {geometry.bounding_radius:.2f} m",
             ]
-            + (
-                [
-                    f"bow form wedge: waterline entrance "
-                    f"{math.degrees(waterline_entrance(geometry, 'bow')):.2f} deg (bow), "
-                    f"{math.degrees(waterline_entrance(geometry, 'stern')):.2f} deg (stern)"
-                ]
-                if lay.form == "wedge"
-                else []
-            )
+            + [
+                f"bow form {lay.form}: waterline entrance "
+                f"{math.degrees(waterline_entrance(geometry, 'bow')):.2f} deg (bow), "
+                f"{math.degrees(waterline_entrance(geometry, 'stern')):.2f} deg (stern)"
+            ]
         ),
         va="top",
         family="monospace",

@@ -132,8 +132,9 @@ def test_bow_form_option(tmp_path):
 
     assert BOW_FORMS == SIM_BOW_FORMS
     ref = sim.Scenario.paper_reference()
-    sc = _with_case_options(ref, 40.0, None, None, "wedge")
-    assert sc.hull.bow_form == "wedge" and sc.hull.bow_angle == pytest.approx(math.radians(40))
+    # 17 deg is too shallow for the stem: the form must be applied before the angle
+    sc = _with_case_options(ref, 17.0, None, None, "wedge")
+    assert sc.hull.bow_form == "wedge" and sc.hull.bow_angle == pytest.approx(math.radians(17))
     assert sc.hull.stern_angle == ref.hull.stern_angle
     with pytest.raises(ValueError, match="--bow-form"):
         _with_case_options(ref, None, None, None, "round")
@@ -146,6 +147,33 @@ def test_bow_form_option(tmp_path):
     assert main(["reproduce", "--duration", "1", "--bow-form", "wedge", "--write-golden",
                  "--out", str(never), "--quiet"]) == 2  # fmt: skip
     assert not never.exists()
-    assert main(["hull", "--bow-form", "wedge", "--out", str(tmp_path / "h")]) == 0
+    assert main(["hull", "--bow-form", "wedge", "--bow-angle-deg", "40", "--out",
+                 str(tmp_path / "h")]) == 0  # fmt: skip
     rep = json.loads((tmp_path / "h" / "hull.json").read_text())
     assert rep["bow_form"] == "wedge" and rep["height_overall"] == pytest.approx(10.0)
+    assert rep["waterline_entrance_deg"]["bow"] == pytest.approx(40.0, abs=0.05)
+    assert rep["waterline_entrance_deg"]["stern"] == pytest.approx(52.0, abs=0.05)
+    assert main(["hull", "--bow-angle-deg", "10", "--out", str(tmp_path / "x")]) == 2
+
+
+def test_wedge_sweep_and_old_tables(tmp_path):
+    out = tmp_path / "sw"
+    assert main(["sweep", "--param", "speed", "--values", "0.4", "--duration", "1", "--jobs",
+                 "1", "--bow-form", "wedge", "--out", str(out), "--quiet"]) == 0  # fmt: skip
+    head, row = [ln.split(",") for ln in (out / "sweep.csv").read_text().splitlines()]
+    assert row[head.index("bow_form")] == "wedge"
+    # a table written before the hull-friction and bow-form columns ran with the defaults
+    old = tmp_path / "old"
+    assert main(["sweep", "--param", "speed", "--values", "0.4", "--duration", "1", "--jobs",
+                 "1", "--out", str(old), "--quiet"]) == 0  # fmt: skip
+    drop = [head.index("bow_form"), head.index("hull_friction")]
+    lines = [",".join(c for i, c in enumerate(ln.split(",")) if i not in drop)
+             for ln in (old / "sweep.csv").read_text().splitlines()]  # fmt: skip
+    (old / "sweep.csv").write_text("\n".join(lines) + "\n")
+    assert main(["sweep", "--param", "speed", "--values", "0.4", "--duration", "1", "--jobs", "1",
+                 "--bow-form", "wedge", "--out", str(old), "--quiet", "--append"]) == 2  # fmt: skip
+    assert main(["sweep", "--param", "speed", "--values", "0.5", "--duration", "1", "--jobs",
+                 "1", "--out", str(old), "--quiet", "--append"]) == 0  # fmt: skip
+    head, *rows = [ln.split(",") for ln in (old / "sweep.csv").read_text().splitlines()]
+    assert [r[head.index("bow_form")] for r in rows] == ["stem", "stem"]  # the old row filled
+    assert [float(r[head.index("hull_friction")]) for r in rows] == [0.35, 0.35]

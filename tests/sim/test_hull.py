@@ -331,7 +331,9 @@ def test_wedge_no_gap_in_ice_band(wedge):
     assert rep["bottom_max_gap"] <= TOL_GAP and rep["bottom_columns_split"] == 0
     assert rep["bow_form"] == "wedge" and rep["bow_face_z"] is None
     assert rep["waterline_entrance_deg"]["bow"] == pytest.approx(52.0, abs=0.1)
-    assert hull_report(build_hull(HullParams()))["waterline_entrance_deg"]["bow"] is None
+    # the stem form's bow is flat across the beam in plan
+    stem_rep = hull_report(build_hull(HullParams()))
+    assert stem_rep["waterline_entrance_deg"]["bow"] == pytest.approx(90.0, abs=0.01)
 
 
 def test_wedge_designed_distance_against_point_cloud(rng):
@@ -382,19 +384,57 @@ def test_wedge_designed_distance_against_point_cloud(rng):
         ({"beam": 27.0}, "hull.beam"),
         ({"n_disks": 102}, "hull.n_disks"),
         ({"n_disks": 29}, "hull.n_disks"),  # rows too sparse
-        ({"n_disks": 19}, "hull.n_disks"),
+        ({"n_disks": 19}, r"hull.n_disks = 19 leaves 10 disks .* even number >= 12"),
+        ({"depth": 16.0, "draft": 8.0}, "hull.depth"),  # the two layers would not overlap
         ({"keel_disks": 0, "n_disks": 94}, "hull.keel_disks"),
         ({"keel_disks": 2, "n_disks": 96}, "hull.keel_disks"),
         ({"bow_angle": math.radians(90.0)}, "hull.bow_angle"),
     ],
 )
 def test_wedge_bad_parameters(changes, name):
-    with pytest.raises(ValueError, match=name.replace(".", r"\.")):
+    with pytest.raises(ValueError, match=name.replace("hull.", r"hull\.")):
         HullParams(**{"bow_form": "wedge", **changes})
 
 
-def test_wedge_allows_shallow_angles_and_entrance_needs_wedge(hull):
+def test_wedge_allows_shallow_angles_and_entrance_of_the_stem(hull):
     # the stem form's 'too shallow to span the layers' limit is not the wedge's
-    HullParams(bow_form="wedge", bow_angle=math.radians(20.0), stern_angle=math.radians(20.0))
-    with pytest.raises(ValueError, match="wedge"):
-        waterline_entrance(hull)
+    with pytest.raises(ValueError, match="hull.bow_angle too shallow"):
+        HullParams(bow_angle=math.radians(17.0), stern_angle=math.radians(17.0))
+    HullParams(bow_form="wedge", bow_angle=math.radians(17.0), stern_angle=math.radians(17.0))
+    assert waterline_entrance(hull, "bow") == pytest.approx(math.pi / 2, abs=1e-3)
+    with pytest.raises(ValueError, match="end"):
+        waterline_entrance(hull, "side")
+
+
+@pytest.mark.parametrize(
+    "changes",
+    [
+        {"stern_angle": math.radians(30.0)},  # each end its own angle
+        {"bow_angle": math.radians(20.0), "stern_angle": math.radians(85.0)},
+        {"beam": 16.0},  # narrow: w = 1 m, flanks 1.3 m long
+        {"beam": 19.0, "keel_disks": 3},  # w = 2.5 m <= R: the rows close the keel themselves
+        {"draft": 4.0},
+        {"n_disks": 69},  # sparse: scallops deeper, flanks still straight
+        # no parallel body (105 disks: an even interval count in both loops)
+        {"length": 25.0 + 2 * 5.5 / math.tan(math.radians(52.0)), "n_disks": 105},
+    ],
+)
+def test_wedge_variants_build_and_measure(changes):
+    p = HullParams(**{"bow_form": "wedge", **changes})
+    g = build_hull(p, grid_spacing=0.2)
+    assert g.n_disks == p.n_disks
+    assert len(np.unique(g.centres.round(9), axis=0)) == g.n_disks  # no coincident disks
+    for end, a in (("bow", p.bow_angle), ("stern", p.stern_angle)):
+        assert waterline_entrance(g, end) == pytest.approx(a, abs=math.radians(0.05))
+    assert g.length == pytest.approx(p.length) and g.beam == pytest.approx(p.beam)
+    rep = hull_report(g, spacing=0.5)
+    assert rep["bottom_max_gap"] <= TOL_GAP and rep["bottom_columns_split"] == 0
+    assert rep["bottom_samples"] > 0
+    if "n_disks" not in changes:
+        assert rep["band_max_gap"] <= TOL_GAP
+    # equal angles give a fore-aft symmetric layout
+    if p.bow_angle == p.stern_angle:
+        flipped = (g.centres * np.array([-1.0, 1.0, 1.0])).round(6) + 0.0  # no -0.0
+        np.testing.assert_array_equal(
+            np.unique(flipped, axis=0), np.unique(g.centres.round(6) + 0.0, axis=0)
+        )
