@@ -1204,11 +1204,14 @@ def hull_report(
         spacing: sample spacing of that check [m].
 
     Returns:
-        A dict: disk counts, realised dimensions, displacement, waterplane, bow and stern
-        slopes and the heights of their flat faces, bounding radius, the deviation of the
-        union from the designed surface in the band (overall and per designed piece) and on
-        the flat bottom, the bilge's setback from a vertical side at the band's bottom and
-        the depth of the (harmless) groove along the deck's centreline.
+        A dict: disk counts (``side_row_disks``: per side row; wedge: per layer loop),
+        realised dimensions, displacement, waterplane, bow and stern slopes in profile and
+        the heights of their flat faces (stem form; None for the wedge), ``bow_form`` and
+        the measured waterline entrance angles (:func:`waterline_entrance`), bounding
+        radius, the deviation of the union from the designed surface in the band (overall
+        and per designed piece) and on the flat bottom (the whole footprint), the bilge's
+        setback from a vertical side at the band's bottom and the depth of the (harmless)
+        groove along the deck's centreline.
     """
     p = geometry.params
     lay = _layout(p)
