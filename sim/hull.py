@@ -210,6 +210,18 @@ def _layout(p: HullParams) -> _Layout:
     return _layout_wedge(p) if p.bow_form == "wedge" else _layout_stem(p)
 
 
+def _frame(p: HullParams) -> dict[str, float]:
+    """The layout fields every design shares: R, r, w and the core planes z_bot, z_top [m]."""
+    z_bot, z_top = p.core_planes
+    return {
+        "R": p.disk_core_radius,
+        "r": p.disk_dilation_radius,
+        "w": p.row_offset,
+        "z_bot": z_bot,
+        "z_top": z_top,
+    }
+
+
 def _check_spacing(checks: list[tuple[str, float]], two_r: float) -> None:
     for name, spacing in checks:
         if spacing > two_r + 1e-9:
@@ -220,8 +232,9 @@ def _check_spacing(checks: list[tuple[str, float]], two_r: float) -> None:
 
 
 def _layout_stem(p: HullParams) -> _Layout:
-    R, r, w = p.disk_core_radius, p.disk_dilation_radius, p.row_offset
-    (z_bot, z_top), ab, ast = p.core_planes, p.bow_angle, p.stern_angle
+    frame = _frame(p)
+    R, r, w, z_bot, z_top = (frame[k] for k in ("R", "r", "w", "z_bot", "z_top"))
+    ab, ast = p.bow_angle, p.stern_angle
     reach_bow = 2.0 * R * math.cos(ab) + r  # union's x' extent beyond x_bow
     reach_stern = 2.0 * R * math.cos(ast) + r
     x_bow = 0.5 * p.length - reach_bow
@@ -284,11 +297,7 @@ def _layout_stem(p: HullParams) -> _Layout:
         centres=np.array(cs, dtype=np.float64),
         normals=np.array(ns, dtype=np.float64),
         group=np.array(gs, dtype=np.int64),
-        R=R,
-        r=r,
-        w=w,
-        z_bot=z_bot,
-        z_top=z_top,
+        **frame,
         form="stem",
         x_bow=x_bow,
         x_stern=x_stern,
@@ -348,8 +357,9 @@ def _keel_gap_error(w: float, R: float, span: float) -> ValueError:
 
 
 def _layout_wedge(p: HullParams) -> _Layout:
-    R, r, w = p.disk_core_radius, p.disk_dilation_radius, p.row_offset
-    (z_bot, z_top), ab, ast = p.core_planes, p.bow_angle, p.stern_angle
+    frame = _frame(p)
+    R, r, w, z_bot, z_top = (frame[k] for k in ("R", "r", "w", "z_bot", "z_top"))
+    ab, ast = p.bow_angle, p.stern_angle
     x_bt = 0.5 * p.length - R - r  # tip cores: the union reaches R + r beyond them
     x_st = -x_bt
     x_bs = x_bt - w / math.tan(ab)  # shoulders: where the side rows start to converge
@@ -405,11 +415,7 @@ def _layout_wedge(p: HullParams) -> _Layout:
         centres=c,
         normals=np.tile(np.array([0.0, 0.0, 1.0]), (c.shape[0], 1)),
         group=np.array(gs, dtype=np.int64),
-        R=R,
-        r=r,
-        w=w,
-        z_bot=z_bot,
-        z_top=z_top,
+        **frame,
         form="wedge",
         x_bow=x_bs,
         x_stern=x_ss,
