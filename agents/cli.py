@@ -244,6 +244,8 @@ def _sweep_case(job: tuple) -> dict:
         "F_max_x_kN": st.F_max[0] / 1e3,
         "F_window_peak_mean_x_kN": st.F_window_peak_mean[0] / 1e3,
         "F_mean_x_kN": st.F_mean[0] / 1e3,
+        "F_mean_y_kN": st.F_mean[1] / 1e3,
+        "F_mean_z_kN": st.F_mean[2] / 1e3,
         "F_max_y_kN": st.F_max[1] / 1e3,
         "F_window_peak_mean_y_kN": st.F_window_peak_mean[1] / 1e3,
         "F_max_z_kN": st.F_max[2] / 1e3,

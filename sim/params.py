@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .checks import nonneg, positive
+from .checks import integer, nonneg, positive, real_in
 
 GRAVITY = 9.81  # [m/s^2]
 HEX_PACKING_LIMIT = math.pi / (2.0 * math.sqrt(3.0))  # densest packing of equal circles, 0.9069
@@ -46,12 +46,8 @@ class IceParams:
                 f"ice.floe_diameter must exceed ice.thickness (a disk core needs R > 0), got "
                 f"D = {self.floe_diameter} m, H = {self.thickness} m"
             )
-        c = self.concentration
-        if not (isinstance(c, (int, float)) and 0.0 < c <= HEX_PACKING_LIMIT):
-            raise ValueError(
-                f"ice.concentration must be in (0, {HEX_PACKING_LIMIT:.4f}] (packing limit), "
-                f"got {c!r}"
-            )
+        # up to the packing limit of equal disks
+        real_in("ice.concentration", self.concentration, 0.0, HEX_PACKING_LIMIT, lo_open=True)
 
     @property
     def core_radius(self) -> float:
@@ -190,14 +186,11 @@ class SolverParams:
 
     def __post_init__(self) -> None:
         positive("solver.dt", self.dt)
-        if int(self.check_every) < 1:
-            raise ValueError(f"solver.check_every must be >= 1, got {self.check_every!r}")
-        if int(self.contact_capacity) < 0:
-            raise ValueError(f"solver.contact_capacity must be >= 0, got {self.contact_capacity!r}")
+        integer("solver.check_every", self.check_every, 1)
+        integer("solver.contact_capacity", self.contact_capacity, 0)
         positive("solver.max_kinetic_energy_per_floe", self.max_kinetic_energy_per_floe)
         nonneg("solver.sort_interval", self.sort_interval)
-        if int(self.sort_min_floes) < 0:
-            raise ValueError(f"solver.sort_min_floes must be >= 0, got {self.sort_min_floes!r}")
+        integer("solver.sort_min_floes", self.sort_min_floes, 0)
 
 
 @dataclass(frozen=True)

@@ -58,3 +58,12 @@ def test_dataclasses_refuse_bools_and_single_precision():
     with pytest.raises(ValueError, match="solver.sort_interval"):
         sim.SolverParams(sort_interval=-1.0)
     sim.SolverParams(dt=np.float64(0.005))
+
+
+def test_integer_fields_and_concentration():
+    for kw in ({"check_every": True}, {"contact_capacity": 2.7}, {"sort_min_floes": -1}):
+        with pytest.raises(ValueError, match=f"solver.{next(iter(kw))} must be an integer"):
+            sim.SolverParams(**kw)
+    for c in (0.0, 0.95, True):
+        with pytest.raises(ValueError, match=r"ice.concentration must be a finite number in \(0"):
+            sim.IceParams(concentration=c)
