@@ -76,7 +76,8 @@ class HullParams:
     Attributes:
         length: overall length, the x' extent of the union of the disks [m] (paper: 55).
         beam: overall beam, the y' extent [m] (paper: 25); must exceed 2 (R + r).
-        depth: moulded depth, keel to deck at midship [m] (paper: 10); must be >= 2 r.
+        depth: moulded depth, keel to deck at midship [m] (paper: 10); must be >= 2 r (wedge:
+            also < 4 r, so that the two layers overlap).
         draft: depth of the keel below the waterline [m], in (0, depth) (5: keel at
             z' = -5 m, deck at +5 m).
         bow_angle: the paper's "inclination of the bow" (52 degrees) [rad], in (0, pi/2). With
