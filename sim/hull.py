@@ -453,6 +453,9 @@ class HullGeometry(NamedTuple):
         bow_slope: bow inclination from the horizontal measured on the union's profile at
             y' = 0, least squares over z' in [-2, 1] m [rad].
         stern_slope: the same at the stern [rad].
+        bow_entrance: half-angle of entrance of the waterline at the bow, from the
+            centreline, measured on its convex hull (:func:`waterline_entrance`) [rad].
+        stern_entrance: the same at the stern [rad].
         displacement_volume: volume of the union below z' = 0 [m^3].
         bounding_radius: radius of the sphere about the origin enclosing the union [m].
         params: the parameters it was built from.
@@ -472,6 +475,8 @@ class HullGeometry(NamedTuple):
     waterplane_area: float
     bow_slope: float
     stern_slope: float
+    bow_entrance: float
+    stern_entrance: float
     displacement_volume: float
     bounding_radius: float
     params: HullParams
@@ -807,13 +812,9 @@ def end_slope(
 def waterline_entrance(geometry: HullGeometry, end: str = "bow") -> float:
     """Measured half-angle of entrance of the waterline at one end, from the centreline [rad].
 
-    The waterline (the 8192-ray outline of the union's section at z' = 0) is wrapped in its
-    convex hull; the angle is that of the longest hull edge on the end's port quarter (the
-    edges running to port from the bow tip, or from port towards the stern tip), leaving out
-    edges within 0.5 deg of the centreline (the parallel body). Over the scallops between
-    disks the hull runs from crest to crest, i.e. along the flank's common tangent, so the
-    angle does not depend on the number of disks. A wedge's flank gives ``bow_angle``; the
-    stem form's bow, flat across the beam in plan, gives pi/2.
+    Measured once, by :func:`build_hull` on the 8192-ray outline of the union's section at
+    z' = 0 (see :func:`_outline_entrances`): a wedge's flank gives ``bow_angle``; the stem
+    form's bow, flat across the beam in plan, gives pi/2.
 
     Args:
         geometry: the hull.
@@ -823,24 +824,35 @@ def waterline_entrance(geometry: HullGeometry, end: str = "bow") -> float:
         The angle between the waterline's flank and the centreline [rad], in (0, pi/2].
 
     Raises:
-        ValueError: for an unknown ``end``, or a waterline without a straight flank.
+        ValueError: for an unknown ``end``.
     """
     if end not in ("bow", "stern"):
         raise ValueError(f"end must be 'bow' or 'stern', got {end!r}")
-    wl = _section_outline(
-        lambda q: hull_signed_distance(q, geometry), 0.0, geometry.bounding_radius, 8192
-    )
-    hull = wl[_convex_hull(wl)]
+    return geometry.bow_entrance if end == "bow" else geometry.stern_entrance
+
+
+def _outline_entrances(outline: np.ndarray) -> tuple[float, float]:
+    """Half-angles of entrance [rad] of a waterline polygon (k, 2) [m]: (bow, stern).
+
+    The outline is wrapped in its convex hull; each angle is that of the longest hull edge on
+    the end's port quarter (the edges running to port from the bow tip, or from port towards
+    the stern tip), leaving out edges within 0.5 deg of the centreline (the parallel body).
+    Over the scallops between disks the hull runs from crest to crest, i.e. along the
+    flank's common tangent, so the angle does not depend on the number of disks.
+    """
+    hull = outline[_convex_hull(outline)]
     e = np.roll(hull, -1, axis=0) - hull  # counter-clockwise edges
     length = np.hypot(e[:, 0], e[:, 1])
-    side = e[:, 1] > 0.0 if end == "bow" else e[:, 1] < 0.0
-    # running to port from the bow tip (or towards the stern tip) means dx' <= 0
-    pick = side & (e[:, 0] <= 0.01 * length)
     angle = np.arctan2(np.abs(e[:, 1]), np.abs(e[:, 0]))
-    pick &= angle > math.radians(0.5)
-    if not np.any(pick):  # pragma: no cover - a closed waterline has both quarters
-        raise ValueError(f"the {end} waterline has no straight flank")
-    return float(angle[np.flatnonzero(pick)[np.argmax(length[pick])]])
+    # running to port from the bow tip (or towards the stern tip) means dx' <= 0
+    usable = (e[:, 0] <= 0.01 * length) & (angle > math.radians(0.5))
+    out = []
+    for end, side in (("bow", e[:, 1] > 0.0), ("stern", e[:, 1] < 0.0)):
+        pick = usable & side
+        if not np.any(pick):  # pragma: no cover - a closed waterline has both quarters
+            raise ValueError(f"the {end} waterline has no straight flank")
+        out.append(float(angle[np.flatnonzero(pick)[np.argmax(length[pick])]]))
+    return out[0], out[1]
 
 
 def build_hull(
@@ -895,6 +907,8 @@ def build_hull(
         float("nan"),
         float("nan"),
         float("nan"),
+        float("nan"),
+        float("nan"),
         bounding,
         p,
     )
@@ -922,6 +936,8 @@ def build_hull(
         waterplane_area=abs(_polygon_area(dense)),
         displacement_volume=volume,
     )
+    bow_entrance, stern_entrance = _outline_entrances(dense)
+    geo = geo._replace(bow_entrance=bow_entrance, stern_entrance=stern_entrance)
     return geo._replace(bow_slope=end_slope(geo, "bow"), stern_slope=end_slope(geo, "stern"))
 
 
