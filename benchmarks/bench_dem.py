@@ -101,12 +101,7 @@ def make(
         water=sim.WaterParams(current=(0.4, 0.0)),
         solver=solver,
     )
-    from sim.hydro import level_draft
-
-    z = ice.dilation_radius - level_draft(
-        ice.core_radius, ice.dilation_radius, ice.density, sc.water.density
-    )
-    pos = np.column_stack([xy, np.full(len(xy), z)])
+    pos = np.column_stack([xy, np.full(len(xy), sc.level_floe_height)])
     vel = np.zeros_like(pos)
     vel[:, 0] = 0.4
     quat = _tilted(len(pos), tilt, rng) if tilt > 0.0 else None

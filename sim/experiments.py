@@ -9,7 +9,6 @@ from __future__ import annotations
 import numpy as np
 
 from .checks import integer, positive
-from .hydro import level_draft
 from .params import Scenario
 from .simulation import Simulation
 
@@ -37,12 +36,8 @@ def bow_impact(
     positive("duration", duration)
     if scenario.hull is None:
         raise ValueError("bow_impact needs a scenario with a hull")
-    ice = scenario.ice
-    z = ice.dilation_radius - level_draft(
-        ice.core_radius, ice.dilation_radius, ice.density, scenario.water.density
-    )
-    ys = 35.0 + (np.arange(n) - (n - 1) / 2) * (ice.floe_diameter + 0.4)
-    pos = np.array([[62.0, y, z] for y in ys])
+    ys = 35.0 + (np.arange(n) - (n - 1) / 2) * (scenario.ice.floe_diameter + 0.4)
+    pos = np.array([[62.0, y, scenario.level_floe_height] for y in ys])
     vel = np.tile([scenario.water.current[0], scenario.water.current[1], 0.0], (n, 1))
     s = Simulation(scenario, positions=pos, velocities=vel)
     return np.abs(s.run(duration).force).max(axis=0), s

@@ -256,6 +256,20 @@ class Scenario:
         """Return a copy with top-level fields replaced (``dataclasses.replace``)."""
         return replace(self, **changes)
 
+    @property
+    def level_floe_height(self) -> float:
+        """Height z of a level floe's centre floating at rest [m]: r minus its draft.
+
+        World frame (water surface z = 0); the draft from Archimedes on the tabulated
+        immersed volume (:func:`sim.hydro.level_draft`).
+        """
+        from .hydro import level_draft
+
+        ice = self.ice
+        return ice.dilation_radius - level_draft(
+            ice.core_radius, ice.dilation_radius, ice.density, self.water.density
+        )
+
     @classmethod
     def paper_reference(
         cls,

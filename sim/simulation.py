@@ -210,7 +210,7 @@ class Simulation:
             n = xy.shape[0]
             pos = np.zeros((n, 3))
             pos[:, :2] = xy
-            pos[:, 2] = dil - hydro.level_draft(core, dil, ice.density, scenario.water.density)
+            pos[:, 2] = scenario.level_floe_height
             vel = np.zeros((n, 3))
             vel[:, :2] = scenario.water.current
             if velocities is not None:

@@ -11,7 +11,6 @@ import numpy as np
 import pytest
 
 import sim
-from sim.hydro import level_draft
 
 DT = 0.005
 
@@ -33,10 +32,7 @@ def _field(sc: sim.Scenario):
     rng = np.random.default_rng(5)
     perm = rng.permutation(n)
     pos = base.positions[perm]
-    ice = sc.ice
-    pos[:, 2] = ice.dilation_radius - level_draft(
-        ice.core_radius, ice.dilation_radius, ice.density, sc.water.density
-    )
+    pos[:, 2] = sc.level_floe_height
     vel = rng.normal(0.0, 0.3, (n, 3)) * [1.0, 1.0, 0.0]
     a = rng.uniform(0.0, 0.03, n)
     az = rng.uniform(0.0, 2 * np.pi, n)
