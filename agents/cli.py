@@ -57,19 +57,26 @@ def _with_case_options(
     import dataclasses
 
     import sim
+    from sim.checks import nonneg, real_in
 
     if hull_friction is not None:
-        if not (math.isfinite(hull_friction) and hull_friction >= 0.0):
-            raise ValueError(f"--hull-friction must be a finite number >= 0, got {hull_friction}")
-        sc = sc.replace(contact=dataclasses.replace(sc.contact, hull_friction=float(hull_friction)))
+        mu = nonneg("--hull-friction", hull_friction, numpy_scalars=True)
+        sc = sc.replace(contact=dataclasses.replace(sc.contact, hull_friction=mu))
     if bow_form is not None:
         if bow_form not in BOW_FORMS:
             raise ValueError(f"--bow-form must be one of {BOW_FORMS}, got {bow_form!r}")
         sc = sc.replace(hull=dataclasses.replace(sc.hull, bow_form=bow_form))
     if bow_angle_deg is not None:
-        if not 0.0 < bow_angle_deg < 90.0:
-            raise ValueError(f"--bow-angle-deg must be in (0, 90), got {bow_angle_deg}")
-        hull = dataclasses.replace(sc.hull, bow_angle=math.radians(bow_angle_deg))
+        deg = real_in(
+            "--bow-angle-deg",
+            bow_angle_deg,
+            0.0,
+            90.0,
+            lo_open=True,
+            hi_open=True,
+            numpy_scalars=True,
+        )
+        hull = dataclasses.replace(sc.hull, bow_angle=math.radians(deg))
         sc = sc.replace(hull=hull)
     if domain is not None:
         sc = sc.replace(domain=sim.DomainParams(float(domain[0]), float(domain[1])))
