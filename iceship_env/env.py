@@ -194,7 +194,7 @@ class PackIceShipEnv(gym.Env):
         render_mode: None, "rgb_array" or "human".
         render_size: (width, height) of rendered frames [px].
         hull: optional ``sim.hull.HullParams`` of the ship's hull (default: the paper's, with the
-            stem bow; e.g. ``HullParams(bow_form="wedge")``). The vessel's mass and inertia
+            wedge bow; e.g. ``HullParams(bow_form="stem")`` for the profile reading). The vessel's mass and inertia
             follow from the built hull.
     """
 

@@ -10,7 +10,10 @@ on the centreline, at the waterline; x' towards the bow, y' to port, z' up. In t
 moored case the ice drifts along +x, so the scenario places the hull with heading pi (bow
 facing -x, into the drift; ``Scenario.hull_heading``).
 
-Design (defaults in brackets; ``w = beam/2 - R - r`` [5.5 m], ``z_bot = r - draft`` [-1 m],
+Two bow forms share the parallel body. The default, ``bow_form="wedge"``, reads the paper's
+52 degrees in plan; ``bow_form="stem"`` reads them in profile (docs/paper.md compares the two).
+
+Stem design (defaults in brackets; ``w = beam/2 - R - r`` [5.5 m], ``z_bot = r - draft`` [-1 m],
 ``z_top = depth - draft - r`` [+1 m]):
 
 * parallel body: two layers of horizontal disks (normals +z') with core planes ``z_bot`` and
@@ -31,7 +34,7 @@ Design (defaults in brackets; ``w = beam/2 - R - r`` [5.5 m], ``z_bot = r - draf
   up to z' = 4.5 m and disks reaching z' = 8.5 m or more;
 * stern: the same as the bow, mirrored, at ``stern_angle`` (a double-ended hull).
 
-Alternative ``bow_form="wedge"`` (the paper's "52 degrees" read in plan, not in profile): only
+Wedge design (``bow_form="wedge"``, the default; the paper's "52 degrees" read in plan): only
 horizontal disks in the same two layers; each layer's side rows run from the stern tip
 ``(-x_t, 0)`` through the shoulders ``(x_s', +-w)`` to the bow tip ``(x_t, 0)``, with
 ``x_t = length/2 - R - r`` and the flanks at ``bow_angle`` (``stern_angle``) from the
@@ -84,13 +87,13 @@ class HullParams:
             ``bow_form="stem"`` the inclination of the bow plane from the horizontal; with
             ``"wedge"`` the waterline's half-angle of entrance, from the centreline.
         stern_angle: the same at the stern [rad], in (0, pi/2) (default: as the bow).
-        bow_form: how the bow (and, mirrored, the stern) is built: ``"stem"`` (default, the
-            issue's reading) a plane of inclined disks rising forward at ``bow_angle``, which
-            pushes floes down and under the hull; ``"wedge"`` (an alternative reading of the
-            paper's figure, see docs/hull.md) horizontal disks only, the side rows converging
-            to the centreline at ``bow_angle`` in plan, so the stem is vertical and floes are
-            turned aside; no bow or stern disks across the beam (``bow_disks`` and
-            ``stern_disks`` are not used).
+        bow_form: how the bow (and, mirrored, the stern) is built: ``"wedge"`` (default, the
+            plan reading of the paper's 52 degree bow, see docs/hull.md) horizontal disks only,
+            the side rows converging to the centreline at ``bow_angle`` in plan, so the stem is
+            vertical and floes are turned aside; no bow or stern disks across the beam
+            (``bow_disks`` and ``stern_disks`` are not used); ``"stem"`` (the profile reading)
+            a plane of inclined disks rising forward at ``bow_angle``, which pushes floes down
+            and under the hull.
         n_disks: total number of disks (paper: 103); the side rows take what the bow, stern
             and keel rows leave, which must be an even number >= 4 (wedge: what the keel row
             leaves, an even number >= 12, shared by the two layers' loops). Fewer disks give
@@ -109,7 +112,7 @@ class HullParams:
     draft: float = 5.0
     bow_angle: float = math.radians(52.0)
     stern_angle: float = math.radians(52.0)
-    bow_form: str = "stem"
+    bow_form: str = "wedge"
     n_disks: int = 103
     disk_core_radius: float = 3.0
     disk_dilation_radius: float = 4.0
