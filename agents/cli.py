@@ -1,433 +1,181 @@
-"""The ``iceship`` command line: reproduce, sweep, hull, evaluate agents, train RL agents."""
+"""The ``iceship`` command line: reproduce, sweep, hull, evaluate agents, train RL agents.
+
+This module only parses and dispatches: the paper's reproduction is :mod:`sim.paper`, the
+agents' evaluation and training are :mod:`agents.evaluate` and :mod:`agents.train`. Every
+flag's value is checked here, before any work: a bad value exits with status 2 and a message
+that names the flag and its valid range.
+"""
 
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import math
 import os
 import sys
-import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-SNAPSHOT_TIMES = (0.0, 60.0, 180.0, 600.0)
-GOLDEN_DIR = Path(__file__).resolve().parent.parent / "tests" / "golden"
-SWEEP_DEFAULTS = {
-    "thickness": [0.4, 0.6, 0.8, 1.0],
-    "speed": [0.2, 0.4, 0.6, 0.8],
-    "concentration": [0.5, 0.6, 0.7, 0.8],
-    "floe_diameter": [5.0, 6.0, 7.0, 8.0],
-    "normal_stiffness": [293.5e3, 587e3, 1174e3],
-}
-# the paper's reference case (section 3), the one point where it gives numbers: the study
-# parameter's value there [SI: m, m/s, -, m, N/m] and F_max, F'_max (x) [kN]
-PAPER_X_LOADS_KN = (155.1, 87.2)
-BOW_FORMS = ("stem", "wedge")  # sim.hull.BOW_FORMS, without importing sim for --help
-PAPER_REFERENCE_CASE = {
-    "thickness": 0.6,
-    "speed": 0.4,
-    "concentration": 0.7,
-    "floe_diameter": 5.0,
-    "normal_stiffness": 587e3,
-}
+# sim.hull.BOW_FORMS and sim.paper.SWEEP_DEFAULTS' keys, written out so that --help does not
+# import (and compile) the DEM; tests/agents/test_cli.py checks that they agree
+BOW_FORMS = ("wedge", "stem")
+SWEEP_PARAMS = ("thickness", "speed", "concentration", "floe_diameter", "normal_stiffness")
+MOORINGS = ("spread", "turret", "rigid")
 
 
-def _with_case_options(
-    sc: Any,
-    bow_angle_deg: float | None,
-    domain: Any,
-    hull_friction: float | None = None,
-    bow_form: str | None = None,
-) -> Any:
-    """The scenario with the CLI's hull and domain options applied.
+def real(
+    lo: float = -math.inf, hi: float = math.inf, lo_open: bool = False, hi_open: bool = False
+) -> Callable[[str], float]:
+    """An argparse type: a finite number in a range (the message gives the range)."""
+    if math.isinf(hi):
+        rng = f" {'>' if lo_open else '>='} {lo:g}" if math.isfinite(lo) else ""
+    else:
+        rng = f" in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
 
-    Args:
-        sc: a ``sim.Scenario``.
-        bow_angle_deg: the bow's angle [deg], in (0, 90): from the horizontal for the stem
-            form, the waterline's half-angle of entrance for the wedge; None: unchanged.
-        domain: (length, width) [m] of the periodic domain; None: unchanged.
-        hull_friction: floe-hull friction coefficient (>= 0); None: unchanged (the paper
-            gives none; the default is the floe-floe 0.35).
-        bow_form: ``"stem"`` or ``"wedge"`` (``sim.hull.HullParams.bow_form``); None: unchanged.
-    """
-    import dataclasses
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            v = math.nan
+        ok = math.isfinite(v) and (v > lo if lo_open else v >= lo)
+        if not (ok and (v < hi if hi_open else v <= hi)):
+            raise argparse.ArgumentTypeError(f"must be a finite number{rng}, got {text!r}")
+        return v
 
-    import sim
-    from sim.checks import nonneg, real_in
+    return parse
 
-    if hull_friction is not None:
-        mu = nonneg("--hull-friction", hull_friction, numpy_scalars=True)
-        sc = sc.replace(contact=dataclasses.replace(sc.contact, hull_friction=mu))
-    if bow_form is not None:
-        if bow_form not in BOW_FORMS:
-            raise ValueError(f"--bow-form must be one of {BOW_FORMS}, got {bow_form!r}")
-        sc = sc.replace(hull=dataclasses.replace(sc.hull, bow_form=bow_form))
-    if bow_angle_deg is not None:
-        deg = real_in(
-            "--bow-angle-deg",
-            bow_angle_deg,
-            0.0,
-            90.0,
-            lo_open=True,
-            hi_open=True,
-            numpy_scalars=True,
+
+def count(minimum: int) -> Callable[[str], int]:
+    """An argparse type: an integer >= ``minimum``."""
+
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            v = minimum - 1
+        if v < minimum:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {minimum}, got {text!r}")
+        return v
+
+    return parse
+
+
+def reset_option(text: str) -> tuple[str, float]:
+    """An argparse type: ``KEY=VALUE`` with a finite number VALUE (a reset option)."""
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"must be KEY=VALUE, got {text!r}")
+    try:
+        v = float(value)
+    except ValueError:
+        v = math.nan
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(
+            f"{key}: the value must be a finite number, got {value!r} (KEY=VALUE)"
         )
-        hull = dataclasses.replace(sc.hull, bow_angle=math.radians(deg))
-        sc = sc.replace(hull=hull)
-    if domain is not None:
-        sc = sc.replace(domain=sim.DomainParams(float(domain[0]), float(domain[1])))
-    return sc
+    return key, v
 
 
-def _scenario(args: argparse.Namespace) -> Any:
-    import sim
+def json_dict(text: str) -> dict[str, Any]:
+    """An argparse type: a JSON object."""
+    try:
+        d = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise argparse.ArgumentTypeError(f"must be a JSON object: {e}") from None
+    if not isinstance(d, dict):
+        raise argparse.ArgumentTypeError(f"must be a JSON object, got {text!r}")
+    return d
 
-    sc = sim.Scenario.paper_reference(
+
+POSITIVE = real(0.0, lo_open=True)
+NONNEG = real(0.0)
+SEED = count(0)
+
+
+def _case_options(args: argparse.Namespace) -> Any:
+    from sim.paper import CaseOptions
+
+    return CaseOptions(
+        bow_angle_deg=args.bow_angle_deg,
+        bow_form=args.bow_form,
+        domain=None if args.domain is None else tuple(args.domain),
+        hull_friction=args.hull_friction,
+    )
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    """Run the moored-ship reference case and write its outputs (:func:`sim.paper.reproduce`)."""
+    from sim import paper
+
+    sc = paper.case_scenario(
+        _case_options(args),
         thickness=args.thickness,
         speed=args.speed,
         concentration=args.concentration,
         floe_diameter=args.floe_diameter,
         dt=args.dt,
-        variant=getattr(args, "variant", "text"),
+        variant=args.variant,
     )
-    return _with_case_options(
-        sc, args.bow_angle_deg, args.domain, args.hull_friction, args.bow_form
+    golden = None
+    if args.write_golden is not None:
+        golden = Path(args.write_golden) if args.write_golden else paper.project_golden_dir()
+    summ = paper.reproduce(
+        sc,
+        args.out,
+        seed=args.seed,
+        duration=args.duration,
+        write_states=args.write_states,
+        golden_dir=golden,
+        plots=not args.no_plots,
+        progress=not args.quiet,
     )
-
-
-def history_digest(hist) -> str:
-    """SHA-256 of the full-rate load record (t, force, moment as little-endian float64)."""
-    h = hashlib.sha256()
-    for a in (hist.t, hist.force, hist.moment):
-        h.update(np.ascontiguousarray(a, dtype="<f8").tobytes())
-    return h.hexdigest()
-
-
-def golden_record(hist, dt: float, every: float = 0.1) -> dict:
-    """The golden file's content: the history decimated to ``every`` seconds plus a digest."""
-    k = max(1, int(round(every / dt)))
-    sel = slice(k - 1, None, k)
-    return {
-        "dt_s": dt,
-        "decimation_s": every,
-        "t_s": hist.t[sel].tolist(),
-        "force_N": hist.force[sel].tolist(),
-        "moment_N_m": hist.moment[sel].tolist(),
-        "sha256_full_rate": history_digest(hist),
-        "n_steps": len(hist.t),
-    }
-
-
-def golden_path(duration: float, seed: int) -> Path:
-    """Where the golden record of a reference run lives."""
-    return GOLDEN_DIR / f"reference_{int(round(duration))}s_seed{seed}.json"
-
-
-def cmd_reproduce(args: argparse.Namespace) -> int:
-    """Run the moored-ship reference case and write its outputs."""
-    import sim
-    from sim import report
-
-    sc = _scenario(args)
-    if args.write_golden and sc != sim.Scenario.paper_reference():
-        raise ValueError("--write-golden records the reference case only: drop the overrides")
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    t_wall = time.perf_counter()
-    s = sim.Simulation(sc, seed=args.seed)
-    build_s = time.perf_counter() - t_wall
-    snaps = sorted({t for t in SNAPSHOT_TIMES if t <= args.duration + 1e-9})
-    states_every = args.write_states
-    rows = []
-    t0 = time.perf_counter()
-    plots = not args.no_plots
-    if plots and 0.0 in snaps:
-        report.plot_snapshot(out / "snapshot_0s.png", s)
-    if states_every:
-        report.write_states(out / "states", s)
-    # chunk the run at snapshot and state-writing times
-    marks = set(snaps[1:] if snaps and snaps[0] == 0.0 else snaps)
-    if states_every:
-        k = 1
-        while k * states_every <= args.duration + 1e-9:
-            marks.add(round(k * states_every, 9))
-            k += 1
-    marks.add(args.duration)
-    from tqdm.auto import tqdm
-
-    bar = tqdm(total=args.duration, unit="s", desc="reproduce", disable=args.quiet)
-    for m in sorted(marks):
-        if m <= s.t + 1e-9:
-            continue
-        seg = s.run(m - s.t)
-        rows.append(seg)
-        bar.update(seg.t[-1] - bar.n if len(seg.t) else 0)
-        if plots and any(abs(m - t) < 1e-6 for t in snaps):
-            report.plot_snapshot(out / f"snapshot_{int(round(m))}s.png", s)
-        if states_every and abs(m / states_every - round(m / states_every)) < 1e-6:
-            report.write_states(out / "states", s)
-    bar.close()
-    wall = time.perf_counter() - t0
-    hist = sim.LoadHistory(
-        *[np.concatenate([getattr(r, f) for r in rows]) for f in rows[0]._fields]
-    )
-    report.write_ice_force_csv(out / "ice_force.csv", hist)
-    summ = report.summary(hist, s, wall, args.seed)
-    summ["build_s"] = build_s
-    summ["scenario"] = {
-        "thickness_m": sc.ice.thickness,
-        "speed_mps": sc.water.current[0],
-        "concentration": sc.ice.concentration,
-        "floe_diameter_m": sc.ice.floe_diameter,
-        "domain_m": [sc.domain.length, sc.domain.width],
-        "variant": sc.variant,
-        "bow_angle_deg": math.degrees(sc.hull.bow_angle),
-        "bow_form": sc.hull.bow_form,
-        "hull_friction": sc.contact.hull_mu,
-    }
-    summ["sha256_full_rate"] = history_digest(hist)
-    report.write_summary_json(out / "summary.json", summ)
-    if plots:
-        report.plot_force_history(out / "force_history.png", hist, title="Ice force on the hull")
-    if args.write_golden:
-        path = golden_path(args.duration, args.seed)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        rec = golden_record(hist, sc.solver.dt)
-        rec.update({"duration_s": args.duration, "seed": args.seed})
-        path.write_text(json.dumps(rec) + "\n")
-        print(f"golden record written: {path}")
+    for p in summ.get("golden_records", []):
+        print(f"golden record written: {p}")
     if not args.quiet:
-        _print_summary(summ)
+        print(paper.format_summary(summ))
     return 0
-
-
-def _print_summary(summ: dict) -> None:
-    print(
-        f"{summ['n_floes']} floes, {summ['duration_s']:.1f} s simulated in "
-        f"{summ['wall_s']:.1f} s (real-time factor {summ['realtime_factor']:.1f})"
-    )
-    print(f"{'':>4} {'F_max [kN]':>11} {'Fp_max [kN]':>12} {'mean [kN]':>10} {'std [kN]':>9}")
-    for a in "xyz":
-        print(
-            f"{a:>4} {summ['F_max_kN'][a]:11.1f} {summ['F_window_peak_mean_kN'][a]:12.1f} "
-            f"{summ['F_mean_kN'][a]:10.1f} {summ['F_std_kN'][a]:9.1f}"
-        )
-    print(f"max overlap {summ['max_overlap_m']:.4f} m")
-
-
-def _sweep_case(job: tuple) -> dict:
-    """One sweep case in a worker process."""
-    param, value, seed, duration, dt, bow_angle_deg, domain, hull_friction, bow_form = job
-    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-    import dataclasses
-
-    import sim
-    from sim.loads import peak_statistics, submerged_floes
-
-    kw = {}
-    if param in ("thickness", "speed", "concentration", "floe_diameter"):
-        kw[param] = value
-    sc = _with_case_options(
-        sim.Scenario.paper_reference(dt=dt, **kw), bow_angle_deg, domain, hull_friction, bow_form
-    )
-    if param == "normal_stiffness":
-        sc = sc.replace(contact=dataclasses.replace(sc.contact, normal_stiffness=value))
-    t0 = time.perf_counter()
-    s = sim.Simulation(sc, seed=seed)
-    h = s.run(duration)
-    st = peak_statistics(h.t, h.force)
-    sub = submerged_floes(s.positions, s.normals, sc.ice.core_radius, sc.ice.dilation_radius)
-    return {
-        "param": param,
-        "value": value,
-        "seed": seed,
-        "n_floes": s.n_floes,
-        **_sweep_setup(duration, dt, sc),
-        "wall_s": time.perf_counter() - t0,
-        "F_max_x_kN": st.F_max[0] / 1e3,
-        "F_window_peak_mean_x_kN": st.F_window_peak_mean[0] / 1e3,
-        "F_mean_x_kN": st.F_mean[0] / 1e3,
-        "F_mean_y_kN": st.F_mean[1] / 1e3,
-        "F_mean_z_kN": st.F_mean[2] / 1e3,
-        "F_max_y_kN": st.F_max[1] / 1e3,
-        "F_window_peak_mean_y_kN": st.F_window_peak_mean[1] / 1e3,
-        "F_max_z_kN": st.F_max[2] / 1e3,
-        "F_window_peak_mean_z_kN": st.F_window_peak_mean[2] / 1e3,
-        "max_overlap_m": s.max_overlap,
-        "max_floe_overlap_m": s.max_floe_overlap,
-        "max_hull_overlap_m": s.max_hull_overlap,
-        "n_submerged_end": int(sub.sum()),
-    }
-
-
-def _sweep_setup(duration: float, dt: float, sc: Any) -> dict:
-    """The columns that must agree between the rows of one sweep table (see ``--append``)."""
-    return {
-        "duration_s": float(duration),
-        "dt_s": float(dt),
-        "bow_angle_deg": round(math.degrees(sc.hull.bow_angle), 9),
-        "bow_form": sc.hull.bow_form,
-        "domain_length_m": float(sc.domain.length),
-        "domain_width_m": float(sc.domain.width),
-        "hull_friction": float(sc.contact.hull_mu),
-    }
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    """The paper's parameter study (Fig. 8): cases in parallel processes."""
-    from concurrent.futures import ProcessPoolExecutor
+    """The paper's parameter study, Fig. 8 (:func:`sim.paper.sweep`)."""
+    from sim import paper
 
-    import sim
-
-    # the case options, checked before anything is written or run
-    ref = _with_case_options(
-        sim.Scenario.paper_reference(),
-        args.bow_angle_deg,
-        args.domain,
-        args.hull_friction,
-        args.bow_form,
+    results = paper.sweep(
+        args.param,
+        args.out,
+        values=args.values,
+        seeds=args.seeds,
+        seed=args.seed,
+        duration=args.duration,
+        dt=args.dt,
+        options=_case_options(args),
+        append=args.append,
+        jobs=args.jobs,
+        quiet=args.quiet,
     )
-    values = args.values or SWEEP_DEFAULTS[args.param]
-    jobs = [
-        (
-            args.param,
-            float(v),
-            s,
-            args.duration,
-            args.dt,
-            args.bow_angle_deg,
-            args.domain,
-            args.hull_friction,
-            args.bow_form,
-        )  # fmt: skip
-        for v in values
-        for s in range(args.seed, args.seed + args.seeds)
-    ]
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    from tqdm.auto import tqdm
-
-    csv_path = out / "sweep.csv"
-    # read (and check) the earlier table before spending time on the new cases
-    earlier = _read_sweep(csv_path, args.param) if args.append and csv_path.exists() else []
-    if earlier:
-        want = _sweep_setup(args.duration, args.dt, ref)
-        # tables written before the hull-friction and bow-form options ran with the defaults
-        old_default = {
-            "hull_friction": sim.Scenario.paper_reference().contact.hull_mu,
-            "bow_form": sim.Scenario.paper_reference().hull.bow_form,
-        }
-        for r in earlier:
-            for k, v in old_default.items():  # written as what it ran with
-                r.setdefault(k, v)
-            bad = {k: r.get(k) for k in want if r.get(k) != want[k]}
-            if bad:
-                raise ValueError(
-                    f"--append: {csv_path} was run with {bad}, this sweep with "
-                    f"{ {k: want[k] for k in bad} }: use another --out"
-                )
-    results = []
-    with ProcessPoolExecutor(max_workers=args.jobs) as ex:
-        for r in tqdm(ex.map(_sweep_case, jobs), total=len(jobs), desc="sweep", disable=args.quiet):
-            results.append(r)
-    if earlier:
-        results = _merge_sweep(earlier, results)
-    keys = list(dict.fromkeys(k for r in results for k in r))  # columns of old and new rows
-    lines = [",".join(keys)] + [",".join(str(r.get(k, "")) for k in keys) for r in results]
-    csv_path.write_text("\n".join(lines) + "\n")
-    _plot_sweep(out / f"sweep_{args.param}.png", args.param, results)
     if not args.quiet:
-        print(f"{args.param:>16} {'F_max_x mean±sd':>18} {'Fp_max_x mean±sd':>18}")
-        for v in sorted({r["value"] for r in results}):
-            rs = [r for r in results if r["value"] == v]
-            a = np.array([r["F_max_x_kN"] for r in rs])
-            b = np.array([r["F_window_peak_mean_x_kN"] for r in rs])
-            sa, sb = _sample_sd(list(a)), _sample_sd(list(b))
-            print(f"{v:16.4g} {a.mean():9.1f} ± {sa:5.1f} {b.mean():10.1f} ± {sb:5.1f}")
+        print(paper.format_sweep(args.param, results))
     return 0
 
 
-def _read_sweep(path: Path, param: str) -> list[dict]:
-    """Rows of an earlier ``sweep.csv`` of the same parameter (cells by :func:`_sweep_cell`)."""
-    import csv
-
-    rows = []
-    with open(path, newline="") as f:
-        for row in csv.DictReader(f):
-            if row["param"] != param:
-                raise ValueError(f"--append: {path} holds a {row['param']!r} sweep, not {param!r}")
-            # a column added later is blank in older rows: leave it out of those
-            rows.append({k: _sweep_cell(k, v) for k, v in row.items() if v != ""})
-    return rows
-
-
-def _sweep_cell(key: str, text: str) -> Any:
-    """A ``sweep.csv`` cell: str for ``param``, ``bow_form``; int for counts, seeds; else float."""
-    if key in ("param", "bow_form"):
-        return text
-    if key in ("seed", "n_floes", "n_submerged_end"):
-        return int(float(text))
-    return float(text)
-
-
-def _merge_sweep(old: list[dict], new: list[dict]) -> list[dict]:
-    """Earlier rows plus new ones; a new (value, seed) replaces the old; sorted."""
-    merged = {(r["value"], r["seed"]): r for r in old}
-    merged.update({(r["value"], r["seed"]): r for r in new})
-    return [merged[k] for k in sorted(merged)]
-
-
-def _sample_sd(x: list[float]) -> float:
-    """Sample standard deviation (ddof = 1); 0 for a single value."""
-    return float(np.std(x, ddof=1)) if len(x) > 1 else 0.0
-
-
-def _plot_sweep(path: Path, param: str, results: list[dict]) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    vals = sorted({r["value"] for r in results})
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for key, label in (("F_max_x_kN", "F_max"), ("F_window_peak_mean_x_kN", "F'_max")):
-        m = [np.mean([r[key] for r in results if r["value"] == v]) for v in vals]
-        sd = [_sample_sd([r[key] for r in results if r["value"] == v]) for v in vals]
-        ax.errorbar(vals, m, yerr=sd, marker="o", capsize=3, label=label)
-    ref = PAPER_REFERENCE_CASE.get(param)
-    if ref is not None and abs(results[0].get("bow_angle_deg", 52.0) - 52.0) < 1e-6:
-        # the paper's point (its hull friction is not given; either reading of its 52 deg bow)
-        ax.plot([ref, ref], PAPER_X_LOADS_KN, "k*", ms=10, label="paper, reference case")
-    ax.set_xlabel(param)
-    ax.set_ylabel("x ice force [kN]")
-    ax.grid(alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
 def cmd_hull(args: argparse.Namespace) -> int:
-    """Write the hull report (JSON) and its top/side view picture."""
-    from sim.hull import HullParams, main_hull_report
+    """Write the hull report (JSON) and its top/side view picture (:func:`sim.paper.hull`)."""
+    from sim import paper
 
-    kw = {} if args.bow_angle_deg is None else {"bow_angle": math.radians(args.bow_angle_deg)}
-    main_hull_report(args.out, HullParams(bow_form=args.bow_form, **kw))
+    opts = paper.CaseOptions(bow_angle_deg=args.bow_angle_deg, bow_form=args.bow_form)
+    paper.hull(args.out, opts)
     return 0
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     """Evaluate agents on seeded episodes (the same ice and drift for each agent)."""
+    from sim.paper import writable_dir
+
     from .evaluate import EvalConfig, evaluate, format_table
 
-    opts: dict[str, float] = {}
-    for kv in args.option or []:
-        k, _, v = kv.partition("=")
-        opts[k] = float(v)
+    if args.out:  # before any episode is run
+        writable_dir(args.out)
     env_kwargs: dict = {}
     if args.terminate_radius is not None:
         env_kwargs["terminate_radius"] = args.terminate_radius
@@ -439,7 +187,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         max_steps=args.max_steps,
         mooring=args.mooring,
         turning_drift=args.turning_drift,
-        options=opts,
+        options=dict(args.option or []),
         env_kwargs=env_kwargs,
         gif_every=args.gif_every,
     )
@@ -462,9 +210,11 @@ def _agent_dir(agent: str) -> str:
 
 def cmd_train(args: argparse.Namespace) -> int:
     """Train an SB3 agent on PackIceShip-v0; see agents.train."""
+    from sim.paper import writable_dir
+
     from .train import TrainConfig, train
 
-    hp = json.loads(args.hyperparams) if args.hyperparams else {}
+    writable_dir(args.out)
     cfg = TrainConfig(
         algo=args.algo,
         timesteps=args.timesteps,
@@ -473,7 +223,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         out=args.out,
         max_episode_steps=args.max_episode_steps,
         mooring=args.mooring,
-        hyperparams=hp,
+        hyperparams=args.hyperparams or {},
         env_kwargs={"domain": tuple(args.domain)} if args.domain is not None else {},
         eval_freq=args.eval_freq,
         eval_episodes=args.eval_episodes,
@@ -490,33 +240,42 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def _add_case_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--duration", type=float, default=600.0, help="simulated time [s]")
-    p.add_argument("--thickness", type=float, default=0.6, help="ice thickness H [m]")
-    p.add_argument("--speed", type=float, default=0.4, help="drift speed along +x [m/s]")
-    p.add_argument("--concentration", type=float, default=0.7, help="ice concentration")
-    p.add_argument("--floe-diameter", type=float, default=5.0, help="floe diameter D [m]")
-    p.add_argument("--dt", type=float, default=0.005, help="DEM time step [s]")
+    p.add_argument("--duration", type=POSITIVE, default=600.0, help="simulated time [s]")
+    p.add_argument("--thickness", type=POSITIVE, default=0.6, help="ice thickness H [m]")
+    p.add_argument("--speed", type=NONNEG, default=0.4, help="drift speed along +x [m/s]")
+    p.add_argument(
+        "--concentration",
+        type=real(0.0, 1.0, lo_open=True, hi_open=True),
+        default=0.7,
+        help="ice concentration",
+    )
+    p.add_argument("--floe-diameter", type=POSITIVE, default=5.0, help="floe diameter D [m]")
+    p.add_argument("--dt", type=POSITIVE, default=0.005, help="DEM time step [s]")
     _add_hull_domain_args(p)
 
 
-def _add_hull_domain_args(p: argparse.ArgumentParser) -> None:
+def _add_bow_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--bow-angle-deg",
-        type=float,
+        type=real(0.0, 90.0, lo_open=True, hi_open=True),
         default=None,
-        help="the bow's angle [deg] (default: the paper's 52): from the horizontal (stem) or "
-        "the waterline's half-angle of entrance (wedge)",
+        help="the bow's angle [deg] (default: the paper's 52): the waterline's half-angle of "
+        "entrance (wedge) or the bow plane's inclination from the horizontal (stem)",
     )
     p.add_argument(
         "--bow-form",
         choices=list(BOW_FORMS),
         default=None,
-        help="stem (default): the bow a plane inclined at the bow angle, pushing floes under; "
-        "wedge: vertical stem, waterline converging at the bow angle in plan (docs/hull.md)",
+        help="wedge (default): vertical stem, waterline converging at the bow angle in plan; "
+        "stem: the bow a plane inclined at the bow angle, pushing floes under (docs/hull.md)",
     )
+
+
+def _add_hull_domain_args(p: argparse.ArgumentParser) -> None:
+    _add_bow_args(p)
     p.add_argument(
         "--domain",
-        type=float,
+        type=POSITIVE,
         nargs=2,
         metavar=("L", "W"),
         default=None,
@@ -524,7 +283,7 @@ def _add_hull_domain_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--hull-friction",
-        type=float,
+        type=NONNEG,
         default=None,
         metavar="MU",
         help="floe-hull friction coefficient (default: the floe-floe 0.35; the paper gives none)",
@@ -533,34 +292,40 @@ def _add_hull_domain_args(p: argparse.ArgumentParser) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``iceship``."""
-    p = argparse.ArgumentParser(prog="iceship", description=__doc__)
+    p = argparse.ArgumentParser(prog="iceship", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("reproduce", help="the paper's moored-ship reference case")
     _add_case_args(r)
-    r.add_argument("--seed", type=int, default=0)
+    r.add_argument("--seed", type=SEED, default=0)
     r.add_argument("--out", default="runs/reproduce")
     r.add_argument("--variant", choices=["text", "table"], default="text")
     r.add_argument(
         "--write-states",
-        type=float,
+        type=NONNEG,
         default=0.0,
         metavar="EVERY_S",
-        help="write floe states (VTK + CSV) every EVERY_S seconds",
+        help="write floe states (VTK + CSV) every EVERY_S seconds (0: none)",
     )
     r.add_argument(
-        "--write-golden", action="store_true", help="write the golden load record used by the tests"
+        "--write-golden",
+        nargs="?",
+        const="",
+        default=None,
+        metavar="DIR",
+        help="write the golden load records (20 s and the run's duration) to DIR (default: "
+        "./tests/golden of this project's checkout, when run from its top directory)",
     )
     r.add_argument("--no-plots", action="store_true")
     r.add_argument("--quiet", action="store_true")
     r.set_defaults(func=cmd_reproduce)
     s = sub.add_parser("sweep", help="the paper's parameter study (Fig. 8)")
-    s.add_argument("--param", required=True, choices=list(SWEEP_DEFAULTS))
-    s.add_argument("--values", type=float, nargs="+")
-    s.add_argument("--duration", type=float, default=600.0)
-    s.add_argument("--seeds", type=int, default=1)
-    s.add_argument("--seed", type=int, default=0, help="first seed")
-    s.add_argument("--jobs", type=int, default=max(1, (os.cpu_count() or 1)))
-    s.add_argument("--dt", type=float, default=0.005)
+    s.add_argument("--param", required=True, choices=list(SWEEP_PARAMS))
+    s.add_argument("--values", type=real(), nargs="+")
+    s.add_argument("--duration", type=POSITIVE, default=600.0)
+    s.add_argument("--seeds", type=count(1), default=1)
+    s.add_argument("--seed", type=SEED, default=0, help="first seed")
+    s.add_argument("--jobs", type=count(1), default=max(1, (os.cpu_count() or 1)))
+    s.add_argument("--dt", type=POSITIVE, default=0.005)
     _add_hull_domain_args(s)
     s.add_argument("--out", default="runs/sweep")
     s.add_argument(
@@ -572,8 +337,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_sweep)
     h = sub.add_parser("hull", help="hull design report and picture")
     h.add_argument("--out", default="runs/hull")
-    h.add_argument("--bow-form", choices=list(BOW_FORMS), default="stem", help="see reproduce")
-    h.add_argument("--bow-angle-deg", type=float, default=None, help="see reproduce")
+    _add_bow_args(h)
     h.set_defaults(func=cmd_hull)
     e = sub.add_parser("evaluate", help="evaluate station-keeping agents on seeded episodes")
     e.add_argument(
@@ -582,59 +346,74 @@ def build_parser() -> argparse.ArgumentParser:
         default=["baseline"],
         help="baseline, pid, passive or an SB3 model .zip (several: one after the other)",
     )
-    e.add_argument("--episodes", type=int, default=10)
-    e.add_argument("--seed", type=int, default=0, help="reset seed of the first episode")
-    e.add_argument("--max-steps", type=int, default=180, help="control steps per episode")
-    e.add_argument("--mooring", choices=["spread", "turret", "rigid"], default="spread")
+    e.add_argument("--episodes", type=count(1), default=10)
+    e.add_argument("--seed", type=SEED, default=0, help="reset seed of the first episode")
+    e.add_argument("--max-steps", type=count(1), default=180, help="control steps per episode")
+    e.add_argument("--mooring", choices=list(MOORINGS), default="spread")
     e.add_argument(
         "--turning-drift",
-        type=float,
+        type=real(),
         default=None,
         metavar="RATE",
         help="drift turn rate [rad/s], sign alternating per episode (default: drawn)",
     )
     e.add_argument(
-        "--terminate-radius", type=float, default=None, help="[m] (default: the watch circle)"
+        "--terminate-radius",
+        type=POSITIVE,
+        default=None,
+        help="[m] (default: the watch circle)",
     )
     e.add_argument(
-        "--option", action="append", metavar="KEY=VALUE", help="a reset option (conditions)"
+        "--option",
+        action="append",
+        type=reset_option,
+        metavar="KEY=VALUE",
+        help="a reset option (conditions)",
     )
-    e.add_argument("--domain", type=float, nargs=2, metavar=("L", "W"), help="domain [m]")
+    e.add_argument("--domain", type=POSITIVE, nargs=2, metavar=("L", "W"), help="domain [m]")
     e.add_argument("--out", default=None, help="directory for metrics.json/.csv and plots")
     e.add_argument("--no-plots", action="store_true")
     e.add_argument(
-        "--gif-every", type=int, default=0, metavar="N",
+        "--gif-every", type=count(0), default=0, metavar="N",
         help="write DIR/episode0.gif of the first episode, a frame every N control steps",
     )  # fmt: skip
     e.add_argument("--quiet", action="store_true")
     e.set_defaults(func=cmd_evaluate)
     t = sub.add_parser("train", help="train an SB3 agent (SAC, PPO, TD3)")
     t.add_argument("--algo", choices=["sac", "ppo", "td3"], default="sac")
-    t.add_argument("--timesteps", type=int, default=20000)
-    t.add_argument("--n-envs", type=int, default=1)
-    t.add_argument("--seed", type=int, default=0)
+    t.add_argument("--timesteps", type=count(1), default=20000)
+    t.add_argument("--n-envs", type=count(1), default=1)
+    t.add_argument("--seed", type=SEED, default=0)
     t.add_argument("--out", default="runs/train")
-    t.add_argument("--max-episode-steps", type=int, default=200)
-    t.add_argument("--mooring", choices=["spread", "turret", "rigid"], default="spread")
-    t.add_argument("--domain", type=float, nargs=2, metavar=("L", "W"), help="domain [m]")
-    t.add_argument("--hyperparams", default=None, help="JSON dict of algo overrides")
-    t.add_argument("--eval-freq", type=int, default=2000, help="env steps between evaluations")
-    t.add_argument("--eval-episodes", type=int, default=2)
-    t.add_argument("--checkpoint-freq", type=int, default=5000)
+    t.add_argument("--max-episode-steps", type=count(1), default=200)
+    t.add_argument("--mooring", choices=list(MOORINGS), default="spread")
+    t.add_argument("--domain", type=POSITIVE, nargs=2, metavar=("L", "W"), help="domain [m]")
+    t.add_argument(
+        "--hyperparams", type=json_dict, default=None, help="JSON dict of algo overrides"
+    )
+    t.add_argument("--eval-freq", type=count(1), default=2000, help="env steps between evaluations")
+    t.add_argument("--eval-episodes", type=count(1), default=2)
+    t.add_argument("--checkpoint-freq", type=count(1), default=5000)
     t.add_argument("--no-progress-bar", action="store_true")
-    t.add_argument("--verbose", type=int, default=0)
+    t.add_argument("--verbose", type=count(0), default=0)
     t.set_defaults(func=cmd_train)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``iceship`` console script."""
-    args = build_parser().parse_args(argv)
+    """Entry point of the ``iceship`` console script (exit 2: a bad flag or value)."""
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as e:  # argparse has printed the usage and the flag's error
+        return int(e.code or 0)
     try:
         return int(args.func(args) or 0)
     except ValueError as e:
-        print(f"iceship: error: {e}", file=sys.stderr)
+        print(f"iceship {args.cmd}: error: {e}", file=sys.stderr)
         return 2
+    except ImportError as e:  # an optional extra is missing
+        print(f"iceship {args.cmd}: error: {e}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -194,8 +194,8 @@ class PackIceShipEnv(gym.Env):
         render_mode: None, "rgb_array" or "human".
         render_size: (width, height) of rendered frames [px].
         hull: optional ``sim.hull.HullParams`` of the ship's hull (default: the paper's, with the
-            wedge bow; e.g. ``HullParams(bow_form="stem")`` for the profile reading). The vessel's mass and inertia
-            follow from the built hull.
+            wedge bow; ``HullParams(bow_form="stem")`` for the profile reading). The vessel's
+            mass and inertia follow from the built hull.
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}

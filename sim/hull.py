@@ -68,7 +68,7 @@ from .checks import integer, positive
 SEA_WATER_DENSITY = 1025.0  # [kg/m^3]
 GROUP_NAMES = ("bottom", "top", "keel", "bow", "stern")
 PIECE_NAMES = ("midbody", "deck", "bow", "stern")
-BOW_FORMS = ("stem", "wedge")
+BOW_FORMS = ("wedge", "stem")
 _CHUNK = 4096
 
 

@@ -1,7 +1,6 @@
 """The iceship CLI: reproduce writes its files with the documented keys."""
 
 import json
-import math
 
 import numpy as np
 import pytest
@@ -89,13 +88,13 @@ def test_sweep_and_hull_commands(tmp_path):
     assert [ln.split(",") for ln in lines[1:]][1] == rows[2]  # (0.5, 0) kept verbatim
     head = (out / "sweep.csv").read_text().splitlines()[0].split(",")
     assert float(rows[0][head.index("hull_friction")]) == 0.35  # the default, recorded
-    assert rows[0][head.index("bow_form")] == "stem"
+    assert rows[0][head.index("bow_form")] == "wedge"
     for other in (
         ["--bow-angle-deg", "80"],
         ["--dt", "0.0025"],
         ["--domain", "100", "70"],
         ["--hull-friction", "0.1"],
-        ["--bow-form", "wedge"],
+        ["--bow-form", "stem"],
     ):
         rc = main(["sweep", "--param", "speed", "--values", "0.3", "--duration", "1", "--jobs",
                    "1", "--out", str(out), "--quiet", "--append", *other])  # fmt: skip
@@ -110,70 +109,161 @@ def test_sweep_and_hull_commands(tmp_path):
 
 
 def test_hull_friction_option(tmp_path):
-    import sim
-    from agents.cli import _with_case_options
-
-    ref = sim.Scenario.paper_reference()
-    sc = _with_case_options(ref, None, None, 0.1)
-    assert sc.contact.hull_mu == 0.1 and sc.contact.friction == ref.contact.friction
-    assert _with_case_options(ref, None, None) == ref
     out = tmp_path / "never"
     assert main(["sweep", "--param", "speed", "--values", "0.4", "--duration", "1",
                  "--hull-friction", "-1", "--out", str(out), "--quiet"]) == 2  # fmt: skip
-    assert main(["reproduce", "--duration", "1", "--hull-friction", "0.1", "--write-golden",
-                 "--out", str(out), "--quiet"]) == 2  # fmt: skip
-    assert not out.exists()  # refused before anything is written
+    gold = tmp_path / "gold"
+    assert main(["reproduce", "--duration", "20", "--hull-friction", "0.1", "--write-golden",
+                 str(gold), "--out", str(out), "--quiet"]) == 2  # fmt: skip
+    assert not out.exists() and not gold.exists()  # refused before anything is written
 
 
 def test_bow_form_option(tmp_path):
-    import sim
-    from agents.cli import BOW_FORMS, _with_case_options
+    import sim.paper
+    from agents.cli import BOW_FORMS, MOORINGS, SWEEP_PARAMS
+    from iceship_env.env import MOORINGS as ENV_MOORINGS
     from sim.hull import BOW_FORMS as SIM_BOW_FORMS
 
     assert BOW_FORMS == SIM_BOW_FORMS
-    ref = sim.Scenario.paper_reference()
-    # 17 deg is too shallow for the stem: the form must be applied before the angle
-    sc = _with_case_options(ref, 17.0, None, None, "wedge")
-    assert sc.hull.bow_form == "wedge" and sc.hull.bow_angle == pytest.approx(math.radians(17))
-    assert sc.hull.stern_angle == ref.hull.stern_angle
-    with pytest.raises(ValueError, match="--bow-form"):
-        _with_case_options(ref, None, None, None, "round")
+    assert SWEEP_PARAMS == tuple(sim.paper.SWEEP_DEFAULTS)
+    assert set(MOORINGS) <= set(ENV_MOORINGS)
     out = tmp_path / "r"
-    assert main(["reproduce", "--duration", "1", "--bow-form", "wedge", "--out", str(out),
+    assert main(["reproduce", "--duration", "1", "--bow-form", "stem", "--out", str(out),
                  "--no-plots", "--quiet"]) == 0  # fmt: skip
     summ = json.loads((out / "summary.json").read_text())
-    assert summ["scenario"]["bow_form"] == "wedge"
+    assert summ["scenario"]["bow_form"] == "stem"
     never = tmp_path / "never"
-    assert main(["reproduce", "--duration", "1", "--bow-form", "wedge", "--write-golden",
-                 "--out", str(never), "--quiet"]) == 2  # fmt: skip
+    assert main(["reproduce", "--duration", "20", "--bow-form", "stem", "--write-golden",
+                 str(tmp_path / "g"), "--out", str(never), "--quiet"]) == 2  # fmt: skip
     assert not never.exists()
-    assert main(["hull", "--bow-form", "wedge", "--bow-angle-deg", "40", "--out",
-                 str(tmp_path / "h")]) == 0  # fmt: skip
+    assert main(["hull", "--bow-angle-deg", "40", "--out", str(tmp_path / "h")]) == 0
     rep = json.loads((tmp_path / "h" / "hull.json").read_text())
     assert rep["bow_form"] == "wedge" and rep["height_overall"] == pytest.approx(10.0)
     assert rep["waterline_entrance_deg"]["bow"] == pytest.approx(40.0, abs=0.05)
     assert rep["waterline_entrance_deg"]["stern"] == pytest.approx(52.0, abs=0.05)
-    assert main(["hull", "--bow-angle-deg", "10", "--out", str(tmp_path / "x")]) == 2
+    assert main(["hull", "--bow-form", "stem", "--out", str(tmp_path / "hs")]) == 0
+    rep = json.loads((tmp_path / "hs" / "hull.json").read_text())
+    assert rep["bow_form"] == "stem" and rep["height_overall"] > 10.0  # the forecastle
 
 
-def test_wedge_sweep_and_old_tables(tmp_path):
+def test_stem_sweep_and_old_tables(tmp_path):
     out = tmp_path / "sw"
     assert main(["sweep", "--param", "speed", "--values", "0.4", "--duration", "1", "--jobs",
-                 "1", "--bow-form", "wedge", "--out", str(out), "--quiet"]) == 0  # fmt: skip
+                 "1", "--bow-form", "stem", "--out", str(out), "--quiet"]) == 0  # fmt: skip
     head, row = [ln.split(",") for ln in (out / "sweep.csv").read_text().splitlines()]
-    assert row[head.index("bow_form")] == "wedge"
-    # a table written before the hull-friction and bow-form columns ran with the defaults
-    old = tmp_path / "old"
-    assert main(["sweep", "--param", "speed", "--values", "0.4", "--duration", "1", "--jobs",
-                 "1", "--out", str(old), "--quiet"]) == 0  # fmt: skip
+    assert row[head.index("bow_form")] == "stem"
+    # a table written before the hull-friction and bow-form columns ran with the stem bow and
+    # friction 0.35: such a table is read as that, never as today's default (the wedge)
     drop = [head.index("bow_form"), head.index("hull_friction")]
     lines = [",".join(c for i, c in enumerate(ln.split(",")) if i not in drop)
-             for ln in (old / "sweep.csv").read_text().splitlines()]  # fmt: skip
-    (old / "sweep.csv").write_text("\n".join(lines) + "\n")
+             for ln in (out / "sweep.csv").read_text().splitlines()]  # fmt: skip
+    (out / "sweep.csv").write_text("\n".join(lines) + "\n")
     assert main(["sweep", "--param", "speed", "--values", "0.4", "--duration", "1", "--jobs", "1",
-                 "--bow-form", "wedge", "--out", str(old), "--quiet", "--append"]) == 2  # fmt: skip
-    assert main(["sweep", "--param", "speed", "--values", "0.5", "--duration", "1", "--jobs",
-                 "1", "--out", str(old), "--quiet", "--append"]) == 0  # fmt: skip
-    head, *rows = [ln.split(",") for ln in (old / "sweep.csv").read_text().splitlines()]
+                 "--out", str(out), "--quiet", "--append"]) == 2  # fmt: skip
+    assert main(["sweep", "--param", "speed", "--values", "0.5", "--duration", "1", "--jobs", "1",
+                 "--bow-form", "stem", "--out", str(out), "--quiet", "--append"]) == 0  # fmt: skip
+    head, *rows = [ln.split(",") for ln in (out / "sweep.csv").read_text().splitlines()]
     assert [r[head.index("bow_form")] for r in rows] == ["stem", "stem"]  # the old row filled
     assert [float(r[head.index("hull_friction")]) for r in rows] == [0.35, 0.35]
+
+
+BAD_FLAGS = [
+    (["reproduce", "--duration", "0"], "--duration"),
+    (["reproduce", "--duration", "-5"], "--duration"),
+    (["reproduce", "--duration", "inf"], "--duration"),
+    (["reproduce", "--duration", "nan"], "--duration"),
+    (["reproduce", "--write-states", "-1"], "--write-states"),
+    (["reproduce", "--seed", "abc"], "--seed"),
+    (["reproduce", "--seed", "1.5"], "--seed"),
+    (["reproduce", "--seed", "-1"], "--seed"),
+    (["reproduce", "--domain", "200"], "--domain"),
+    (["reproduce", "--bow-angle-deg", "90"], "--bow-angle-deg"),
+    (["sweep", "--param", "speed", "--seeds", "0"], "--seeds"),
+    (["sweep", "--param", "speed", "--jobs", "0"], "--jobs"),
+    (["sweep", "--param", "speed", "--values", "nan"], "--values"),
+    (["evaluate", "--episodes", "0"], "--episodes"),
+    (["evaluate", "--episodes", "-1"], "--episodes"),
+    (["evaluate", "--gif-every", "-1"], "--gif-every"),
+    (["evaluate", "--option", "current_speed"], "--option"),
+    (["evaluate", "--option", "current_speed=abc"], "--option"),
+    (["evaluate", "--terminate-radius", "nan"], "--terminate-radius"),
+    (["train", "--hyperparams", "{bad json"], "--hyperparams"),
+    (["train", "--hyperparams", "[1, 2]"], "--hyperparams"),
+    (["train", "--timesteps", "0"], "--timesteps"),
+]
+
+
+@pytest.mark.parametrize("argv, flag", BAD_FLAGS)
+def test_bad_flags_exit_2_naming_the_flag(argv, flag, capsys, tmp_path):
+    assert main([*argv, "--out", str(tmp_path / "o")]) == 2
+    assert flag in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("cmd", [["reproduce"], ["sweep", "--param", "speed"], ["hull"],
+                                 ["evaluate"], ["train"]])  # fmt: skip
+def test_out_checked_before_any_work(cmd, capsys, tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    for bad in (f, f / "below"):
+        assert main([*cmd, "--out", str(bad)]) == 2
+        assert "--out" in capsys.readouterr().err
+    assert f.read_text() == "x"
+
+
+def test_write_golden_outside_the_checkout(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["reproduce", "--duration", "20", "--write-golden", "--out", "o"]) == 2
+    assert "give a DIR" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists() and not (tmp_path / "tests").exists()
+
+
+def test_reproduce_outputs_and_nothing_under_tests(tmp_path, monkeypatch):
+    # from another directory (an installed package): the documented files, nothing else
+    monkeypatch.chdir(tmp_path)
+    assert main(["reproduce", "--duration", "1", "--out", "runs/reference", "--quiet"]) == 0
+    names = sorted(p.name for p in (tmp_path / "runs" / "reference").iterdir())
+    assert names == ["force_history.png", "ice_force.csv", "snapshot_0s.png", "summary.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["runs"]
+
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+CASE_FLAGS = ["--thickness", "--speed", "--concentration", "--floe-diameter", "--dt",
+              "--bow-angle-deg", "--hull-friction", "--duration", "--write-states"]  # fmt: skip
+NUMBER_TEXT = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.integers(-10, 10).map(str),
+    st.sampled_from(["", "abc", "1e400", "-0", "0x10", " 1", "1.5.2"]),
+)
+
+
+@settings(
+    max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(flag=st.sampled_from(CASE_FLAGS), text=NUMBER_TEXT)
+def test_property_case_flags(flag, text, capsys):
+    # every value either exits 2 naming the flag or gives a scenario that builds
+    from agents.cli import _case_options, build_parser
+    from sim import paper
+
+    try:
+        args = build_parser().parse_args(["reproduce", flag, text])
+    except SystemExit as e:
+        assert e.code == 2
+        assert flag in capsys.readouterr().err
+        return
+    try:
+        paper.case_scenario(
+            _case_options(args),
+            thickness=args.thickness,
+            speed=args.speed,
+            concentration=args.concentration,
+            floe_diameter=args.floe_diameter,
+            dt=args.dt,
+        )
+    except ValueError as e:  # a value the scenario refuses: named there
+        name = flag.lstrip("-").replace("-", "_").replace("_deg", "")
+        # or the time step whose stability limit the value moves (thin ice: light floes)
+        assert name.split("_")[0] in str(e) or "solver.dt" in str(e)

@@ -9,19 +9,22 @@ import dataclasses
 import json
 import os
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import sim
-from agents.cli import golden_path, golden_record
+from sim.paper import golden_path, golden_record
+
+GOLDEN_DIR = Path(__file__).resolve().parents[1] / "golden"
 
 FULL = os.environ.get("ICESHIP_FULL") == "1"
 PAPER = {"x": (155.1, 87.2), "y": (138.2, 91.6), "z": (31.7, 19.5)}
 
 
 def _check_golden(duration, seed):
-    path = golden_path(duration, seed)
+    path = golden_path(duration, seed, GOLDEN_DIR)
     assert path.exists(), f"missing golden file {path}: run iceship reproduce --write-golden"
     gold = json.loads(path.read_text())
     s = sim.Simulation(sim.Scenario.paper_reference(), seed=seed)
@@ -47,7 +50,7 @@ def test_reference_case_full_golden():
 def _case(args):
     kw, seed, *form = args
     sc = sim.Scenario.paper_reference(**kw)
-    if form:  # the hull's bow form ("wedge"; default: the stem)
+    if form:  # the hull's bow form ("stem"; default: the wedge)
         sc = sc.replace(hull=dataclasses.replace(sc.hull, bow_form=form[0]))
     s = sim.Simulation(sc, seed=seed)
     h = s.run(600.0)
@@ -55,18 +58,21 @@ def _case(args):
     return st.F_max / 1e3, st.F_window_peak_mean / 1e3, st.F_mean / 1e3
 
 
-ENDS = [("thickness", 0.4), ("thickness", 1.0), ("speed", 0.2), ("speed", 0.8)]
+ENDS = [("speed", 0.2), ("speed", 0.8)]
+STEM_ENDS = [("thickness", 0.4), ("thickness", 1.0)]  # with bow_form="stem"
 
 
 @pytest.fixture(scope="module")
 def paper_runs():
-    """Reference case over 3 seeds and the ends of the thickness and speed ranges (2 seeds)."""
+    """Reference case over 3 seeds, the ends of the speed range and, with the stem bow, of the
+    thickness range (2 seeds)."""
     jobs = [({}, s) for s in range(3)] + [({k: v}, s) for k, v in ENDS for s in range(2)]
+    jobs += [({k: v}, s, "stem") for k, v in STEM_ENDS for s in range(2)]
     with ProcessPoolExecutor(max_workers=2) as ex:
         res = list(ex.map(_case, jobs))
     ref = (np.array([r[0] for r in res[:3]]), np.array([r[1] for r in res[:3]]))
     ends = {}
-    for (kw, _), r in zip(jobs[3:], res[3:], strict=True):
+    for (kw, *_), r in zip(jobs[3:], res[3:], strict=True):
         ends.setdefault(next(iter(kw.items())), []).append(r)
     for k, a in enumerate("xyz"):
         print(
@@ -111,9 +117,10 @@ def test_paper_trend_speed(paper_runs):
 @pytest.mark.xfail(
     strict=True,
     raises=AssertionError,
-    reason="known difference from the paper: our loads are set by the drag on the ice held "
-    "at the bow (area-driven, nearly independent of H), so they do not grow with thickness "
-    "(README, F'_max,x over 3 seeds: H = 0.4 m 140 kN, H = 1.0 m 130 kN, ratio 0.93)",
+    reason="known difference from the paper with the stem bow (bow_form='stem'): its loads "
+    "are set by the drag on the ice held under the bow (area-driven, nearly independent of "
+    "H), so they do not grow with thickness (docs/paper.md, F'_max,x over 3 seeds: "
+    "H = 0.4 m 140 kN, H = 1.0 m 130 kN, ratio 0.93)",
 )
 def test_paper_trend_thickness(paper_runs):
     # the paper: strong, roughly exponential growth from H = 0.4 to 1.0 m; "strong" = 1.5x
@@ -125,8 +132,9 @@ def test_paper_trend_thickness(paper_runs):
 
 @pytest.fixture(scope="module")
 def wedge_runs():
-    """The ends of the thickness range with the wedge bow (bow_form="wedge"), 3 seeds."""
-    jobs = [({"thickness": h}, s, "wedge") for h in (0.4, 1.0) for s in range(3)]
+    """The ends of the thickness range with the default (wedge) bow, 3 seeds each."""
+    assert sim.Scenario.paper_reference().hull.bow_form == "wedge"
+    jobs = [({"thickness": h}, s) for h in (0.4, 1.0) for s in range(3)]
     with ProcessPoolExecutor(max_workers=2) as ex:
         res = list(ex.map(_case, jobs))
     return {h: res[3 * k : 3 * k + 3] for k, h in enumerate((0.4, 1.0))}
@@ -135,8 +143,8 @@ def wedge_runs():
 @pytest.mark.full
 @full
 def test_paper_trend_thickness_wedge(wedge_runs):
-    # with the plan reading of the 52 deg bow the floes are turned aside, not pushed under,
-    # and the load grows with H (README: +50 % F_max, +64 % F'_max, +62 % mean over 5 seeds)
+    # the default (wedge) bow turns the floes aside instead of pushing them under, and the
+    # load grows with H (docs/paper.md: +50 % F_max, +64 % F'_max, +61 % mean over 5 seeds)
     def mean(h, k, stat=1):
         return np.mean([r[stat][k] for r in wedge_runs[h]])
 
