@@ -1,0 +1,182 @@
+"""The fixed evaluation protocol of ``PackIceShip-v0``: ``iceship benchmark``.
+
+Every agent runs the same episodes: for each condition preset the first ``episodes`` of its
+20 documented test seeds (:func:`iceship_env.seeds.benchmark_seeds`, kept away from any
+seed that training reaches), 600 s each (``duration`` shortens them for tests), for each
+mooring. The score of an episode is its return under the env's default reward weights.
+Episodes run in parallel processes; the results do not depend on their number.
+
+Written to ``DIR/benchmark.json``::
+
+    {mooring: {agent: {preset: {"score_mean", "score_se", "survival_rate",
+        "max_offset_m", "peak_line_tension_kN", "peak_ice_force_kN",
+        "mean_thrust_utilisation", "episodes": [per-episode metrics, seed order]}}}}
+
+(the statistics are means over the episodes of each episode's value; ``score_se`` is the
+sample standard deviation over sqrt(n)), plus ``DIR/benchmark.md`` (the same as tables).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+BENCHMARK_STAT_KEYS = (
+    "max_offset_m",
+    "peak_line_tension_kN",
+    "peak_ice_force_kN",
+    "mean_thrust_utilisation",
+)
+
+
+@dataclass(frozen=True)
+class EpisodeJob:
+    """One benchmark episode.
+
+    Attributes:
+        agent: the agent's name or path (see :func:`agents.evaluate.make_agent`).
+        preset: the condition preset.
+        mooring: the mooring (``"spread"``, ``"turret"``, ``"dp"``, ...).
+        seed: the reset seed.
+        duration: episode length [s].
+    """
+
+    agent: str
+    preset: str
+    mooring: str
+    seed: int
+    duration: float
+
+
+def run_job(job: EpisodeJob) -> dict[str, Any]:
+    """Run one benchmark episode in this process; return its metrics."""
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+    import gymnasium as gym
+
+    import iceship_env  # noqa: F401  (registers the env)
+
+    from .evaluate import make_agent, run_episode
+
+    kw = {"preset": job.preset, "mooring": job.mooring}
+    probe = gym.make("PackIceShip-v0", **kw)  # the control step, before any ice is built
+    steps = max(1, int(round(job.duration / probe.unwrapped.dt)))
+    probe.close()
+    env = gym.make("PackIceShip-v0", max_episode_steps=steps, **kw)
+    policy = make_agent(job.agent, env)
+    m = run_episode(env, policy, job.seed)["metrics"]
+    env.close()
+    m["score"] = m["episode_return"]
+    m["survived"] = not m["terminated"]
+    return m
+
+
+def summarise(episodes: list[dict[str, Any]]) -> dict[str, Any]:
+    """The benchmark statistics of one (mooring, agent, preset) cell."""
+    score = np.array([e["score"] for e in episodes], dtype=float)
+    n = score.size
+    out: dict[str, Any] = {
+        "score_mean": float(score.mean()),
+        "score_se": float(score.std(ddof=1) / math.sqrt(n)) if n > 1 else 0.0,
+        "survival_rate": float(np.mean([e["survived"] for e in episodes])),
+    }
+    for k in BENCHMARK_STAT_KEYS:
+        out[k] = float(np.mean([e[k] for e in episodes]))
+    out["max_thrust_utilisation"] = float(np.mean([e["max_thrust_utilisation"] for e in episodes]))
+    out["n_episodes"] = n
+    out["episodes"] = episodes
+    return out
+
+
+def benchmark(
+    agents: list[str],
+    presets: list[str],
+    moorings: list[str],
+    out: str | Path,
+    *,
+    episodes: int = 20,
+    duration: float = 600.0,
+    jobs: int = 1,
+    quiet: bool = False,
+) -> dict[str, Any]:
+    """Run the protocol and write ``benchmark.json`` and ``benchmark.md`` into ``out``.
+
+    Args:
+        agents: agent names or model paths.
+        presets: condition presets (``iceship_env.presets.PRESETS``).
+        moorings: moorings.
+        out: output directory.
+        episodes: the first ``episodes`` of each preset's 20 test seeds, in [1, 20].
+        duration: episode length [s], > 0 (600: the protocol; shorter for tests).
+        jobs: parallel worker processes, >= 1.
+        quiet: no progress bar.
+
+    Returns:
+        The content of ``benchmark.json``.
+    """
+    from iceship_env.seeds import BENCHMARK_EPISODES, benchmark_seeds
+    from sim.checks import integer, positive
+    from sim.paper import map_process, writable_dir
+
+    episodes = integer("episodes", episodes, 1)
+    if episodes > BENCHMARK_EPISODES:
+        raise ValueError(f"episodes must be in [1, {BENCHMARK_EPISODES}], got {episodes}")
+    duration = positive("duration", duration, numpy_scalars=True)
+    jobs = integer("jobs", jobs, 1)
+    out = writable_dir(out)
+    cases = [
+        EpisodeJob(a, p, m, s, duration)
+        for m in moorings
+        for a in agents
+        for p in presets
+        for s in benchmark_seeds(p, episodes)
+    ]
+    results: list[dict[str, Any] | None] = [None] * len(cases)
+    for i, r in map_process(run_job, cases, jobs, desc="benchmark", quiet=quiet):
+        results[i] = r
+    table: dict[str, Any] = {}
+    for m in moorings:
+        table[m] = {}
+        for a in agents:
+            table[m][a] = {}
+            for p in presets:
+                eps = [
+                    r
+                    for c, r in zip(cases, results, strict=True)
+                    if (c.mooring, c.agent, c.preset) == (m, a, p)
+                ]
+                table[m][a][p] = summarise(eps)  # type: ignore[arg-type]
+    (out / "benchmark.json").write_text(json.dumps(table, indent=1) + "\n")
+    (out / "benchmark.md").write_text(format_markdown(table, episodes, duration) + "\n")
+    return table
+
+
+def format_markdown(table: dict[str, Any], episodes: int, duration: float) -> str:
+    """The benchmark's results as markdown tables, one per mooring."""
+    lines = [
+        f"Benchmark: {episodes} test episodes of {duration:g} s per preset; score = the "
+        "episode return under the default reward weights (mean ± standard error).",
+    ]
+    for m, by_agent in table.items():
+        lines += [
+            "",
+            f"### mooring: {m}",
+            "",
+            "| agent | preset | score | survival | max offset [m] | peak line tension [kN] "
+            "| peak ice force [kN] | mean thrust util. |",
+            "|---|---|---:|---:|---:|---:|---:|---:|",
+        ]
+        for a, by_preset in by_agent.items():
+            for p, s in by_preset.items():
+                lines.append(
+                    f"| {a} | {p} | {s['score_mean']:.1f} ± {s['score_se']:.1f} | "
+                    f"{s['survival_rate']:.2f} | {s['max_offset_m']:.3f} | "
+                    f"{s['peak_line_tension_kN']:.1f} | {s['peak_ice_force_kN']:.1f} | "
+                    f"{s['mean_thrust_utilisation']:.3f} |"
+                )
+    return "\n".join(lines)
