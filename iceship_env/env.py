@@ -16,12 +16,13 @@ from gymnasium import spaces
 
 import sim
 from sim.hull import HullParams
+from sim.rotation import yaw_of_quat
 
 from . import drift as drift_mod
 from . import observation as obs_mod
 from . import reward as reward_mod
 from .termination import termination_reason
-from .vessel_io import ShipIO, has_vessel_support
+from .vessel_io import ShipIO
 
 MOORINGS = ("spread", "turret", "rigid")
 SCENARIOS = ("random", "paper")
@@ -193,9 +194,9 @@ class PackIceShipEnv(gym.Env):
             ``info["load_history"]`` ((substeps, LOAD_COLUMNS), world frame).
         render_mode: None, "rgb_array" or "human".
         render_size: (width, height) of rendered frames [px].
-        hull: optional ``sim.hull.HullParams`` of the ship's hull (default: the paper's, with the
-            wedge bow; e.g. ``HullParams(bow_form="stem")`` for the profile reading). The vessel's mass and inertia
-            follow from the built hull.
+        hull: optional ``sim.hull.HullParams`` of the ship's hull (default: the paper's,
+            with the wedge bow; e.g. ``HullParams(bow_form="stem")`` for the profile
+            reading). The vessel's mass and inertia follow from the built hull.
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}
@@ -332,12 +333,6 @@ class PackIceShipEnv(gym.Env):
     # ------------------------------------------------------------------ set-up
     def _vessel_params(self, mooring: Any, vessel: Any) -> Any:
         """The scenario's VesselParams (None: no vessel model, the hull is held fixed)."""
-        if not has_vessel_support():
-            if vessel is not None or (mooring is not None and mooring != "rigid"):
-                raise NotImplementedError(
-                    "this sim has no vessel model (sim.vessel); only mooring='rigid' works"
-                )
-            return None
         from sim.vessel import MooringParams, VesselParams
 
         if self.scenario_name == "paper" and mooring == "rigid" and vessel is None:
@@ -465,9 +460,7 @@ class PackIceShipEnv(gym.Env):
             c.current_speed, c.current_direction, c.drift_turn_rate, rng_dir
         )
         ref, q = s.hull_pose
-        from .vessel_io import hull_yaw
-
-        psi = hull_yaw(q)
+        psi = yaw_of_quat(q)
         wl = s.hull_waterline_world()
         d = wl - ref[:2]
         wl_ship = obs_mod.world_to_ship(d, psi)

@@ -7,13 +7,13 @@ at its initial pose: zero velocity, zero thrust, no lines.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 import sim
+from sim.rotation import yaw_of_quat
 
 DEFAULT_WATCH_CIRCLE = 5.0  # [m] when the scenario has no vessel
 DEFAULT_BREAKING_LOAD = 600.0e3  # [N] when the scenario has no vessel
@@ -49,18 +49,6 @@ class ShipSnapshot:
     centre: np.ndarray
 
 
-def has_vessel_support() -> bool:
-    """Whether this ``sim`` has the vessel model (``Scenario.vessel``, thrust commands)."""
-    return "vessel" in getattr(sim.Scenario, "__dataclass_fields__", {}) and hasattr(
-        sim.Simulation, "set_thrust_command"
-    )
-
-
-def hull_yaw(quat: np.ndarray) -> float:
-    """Yaw [rad] of a yaw-only quaternion (w, x, y, z)."""
-    return 2.0 * math.atan2(float(quat[3]), float(quat[0]))
-
-
 class ShipIO:
     """Commands and state of the ship of one simulation.
 
@@ -74,7 +62,7 @@ class ShipIO:
         self.vessel_params = vp
         self.has_vessel = vp is not None and hasattr(simulation, "vessel_state")
         ref, q = simulation.hull_pose
-        self._fixed_eta = np.array([ref[0], ref[1], hull_yaw(q)])
+        self._fixed_eta = np.array([ref[0], ref[1], yaw_of_quat(q)])
         self._command = np.zeros(3)
         if self.has_vessel:
             mo, th = vp.mooring, vp.thrusters

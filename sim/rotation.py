@@ -5,6 +5,8 @@ All kernels are ``@njit`` over plain float64 arrays.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -81,9 +83,28 @@ def quat_normalize(q: np.ndarray) -> np.ndarray:
     return q / s
 
 
+@njit(cache=True)
+def yaw_quat_into(yaw: float, out: np.ndarray) -> None:
+    """Write the quaternion (4,) of a rotation by ``yaw`` [rad] about world z into ``out``.
+
+    q = (cos(yaw/2), 0, 0, sin(yaw/2)); the inverse is :func:`yaw_of_quat`.
+    """
+    out[0] = np.cos(0.5 * yaw)
+    out[1] = 0.0
+    out[2] = 0.0
+    out[3] = np.sin(0.5 * yaw)
+
+
 def quat_from_yaw(yaw: float) -> np.ndarray:
-    """Quaternion (4,) of a rotation by ``yaw`` [rad] about the world z axis."""
-    return np.array([np.cos(0.5 * yaw), 0.0, 0.0, np.sin(0.5 * yaw)])
+    """Quaternion (4,) of a rotation by ``yaw`` [rad] about the world z axis (a new array)."""
+    out = np.empty(4)
+    yaw_quat_into(float(yaw), out)
+    return out
+
+
+def yaw_of_quat(quat: np.ndarray) -> float:
+    """Yaw [rad] in (-pi, pi] of a yaw-only quaternion (4,) (w, x, y, z): 2 atan2(z, w)."""
+    return 2.0 * math.atan2(float(quat[3]), float(quat[0]))
 
 
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:

@@ -15,8 +15,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from . import hydro
+from . import floe, hydro
 from .broadphase import build_cells, grid_shape
+from .capacity import check_field_memory, check_hull_fits, planned_floes
 from .checks import nonneg
 from .contact import (
     STATUS_ENERGY,
@@ -26,11 +27,10 @@ from .contact import (
     STATUS_OVERFLOW,
 )
 from .errors import SimulationError
-from .floe import floe_inertia, floe_mass
 from .icefield import generate_ice_field
 from .integrate import kinetic_energy
 from .params import Scenario
-from .rotation import normals_into, quat_from_yaw
+from .rotation import normals_into, quat_from_yaw, yaw_of_quat
 from .vessel import (
     KIND_RIGID,
     VesselState,
@@ -95,8 +95,8 @@ def _cache_dir() -> Path | None:
 def hydro_table(core_radius: float, dil_radius: float) -> Any:
     """The hydrodynamic table of a floe size, built once per process and size.
 
-    Tables are also cached on disk (exact float64 copies), keyed by the size and a hash of
-    ``sim/hydro.py``, so that a new process does not rebuild them (~2 s each).
+    Tables are also cached on disk (exact float64 copies), keyed by the size and
+    :func:`_table_source_key`, so that a new process does not rebuild them (~2 s each).
     """
     key = (float(core_radius), float(dil_radius))
     if key in _TABLES:
@@ -105,8 +105,7 @@ def hydro_table(core_radius: float, dil_radius: float) -> Any:
     cdir = _cache_dir()
     path = None
     if cdir is not None:
-        src = hashlib.sha256(Path(hydro.__file__).read_bytes()).hexdigest()[:16]
-        path = cdir / f"hydro_{key[0]!r}_{key[1]!r}_{src}.npz"
+        path = cdir / f"hydro_{key[0]!r}_{key[1]!r}_{_table_source_key()}.npz"
         if path.exists():
             try:
                 with np.load(path) as z:
@@ -130,6 +129,22 @@ def hydro_table(core_radius: float, dil_radius: float) -> Any:
                 pass
     _TABLES[key] = table
     return table
+
+
+@functools.lru_cache(maxsize=1)
+def _table_source_key() -> str:
+    """Hash of everything that enters a hydrodynamic table besides the floe size.
+
+    The table's code (``sim/hydro.py``), the floe volume it stores (``sim/floe.py``) and
+    the numpy and numba versions whose arithmetic computes it.
+    """
+    import numba
+
+    h = hashlib.sha256()
+    for mod in (hydro, floe):
+        h.update(Path(mod.__file__).read_bytes())
+    h.update(f"numpy {np.__version__} numba {numba.__version__}".encode())
+    return h.hexdigest()[:16]
 
 
 @functools.lru_cache(maxsize=16)
@@ -181,18 +196,32 @@ class Simulation:
                 f"domain.length and domain.width must be >= 2 floe diameters "
                 f"({4 * outer:.3g} m), got {dom.length} x {dom.width} m"
             )
-        self._table = hydro_table(core, dil)
+        if positions is None:
+            check_field_memory(
+                planned_floes(dom.length, dom.width, outer, ice.concentration, scenario.n_floes),
+                "domain",
+            )
         self.hull_geometry = None
         hull_quat = np.array([1.0, 0.0, 0.0, 0.0])
         hull_ref = np.zeros(3)
         if scenario.hull is not None:
             self.hull_geometry = hull_geometry(scenario.hull)
+            vp = scenario.vessel
+            can_turn = vp is not None and vp.mooring.kind != "rigid"
+            check_hull_fits(
+                self.hull_geometry,
+                None if can_turn else scenario.hull_heading,
+                dom.length,
+                dom.width,
+                outer,
+            )
             if scenario.hull_position is None:
                 hull_ref[:2] = (0.5 * dom.length, 0.5 * dom.width)
             else:
                 hull_ref[:2] = scenario.hull_position
             hull_quat = quat_from_yaw(scenario.hull_heading)
         self._hull = self._make_hull(hull_ref, hull_quat)
+        self._table = hydro_table(core, dil)
 
         if positions is None:
             rng = np.random.default_rng(seed)
@@ -243,8 +272,8 @@ class Simulation:
         pos[:, 0] %= dom.length
         pos[:, 1] %= dom.width
         self._floes = Floes(pos, quat, vel, omega)
-        m = floe_mass(core, dil, ice.density)
-        i1, i3 = floe_inertia(core, dil, ice.density)
+        m = floe.floe_mass(core, dil, ice.density)
+        i1, i3 = floe.floe_inertia(core, dil, ice.density)
         inertia = np.empty((n, 2))
         inertia[:, 0] = i1
         inertia[:, 1] = i3
@@ -326,7 +355,7 @@ class Simulation:
         if vp is None:
             self._vessel, self._vprm = dummy_vessel()
             return
-        heading = 2.0 * math.atan2(quat[3], quat[0])
+        heading = yaw_of_quat(quat)
         station = np.array([ref[0], ref[1], heading])
         self._vessel = make_vessel_state(vp, self.hull_geometry, station)
         self._vprm = vessel_kernel_params(vp, self.hull_geometry, self.scenario.water.density)
@@ -612,7 +641,7 @@ class Simulation:
         eta, nu = ves.eta, ves.nu
         c, s = np.cos(eta[2]), np.sin(eta[2])
         h.ref[0], h.ref[1] = eta[0], eta[1]
-        h.quat[:] = (np.cos(0.5 * eta[2]), 0.0, 0.0, np.sin(0.5 * eta[2]))
+        h.quat[:] = quat_from_yaw(eta[2])
         h.vel[:] = (c * nu[0] - s * nu[1], s * nu[0] + c * nu[1], 0.0)
         h.omega[:] = (0.0, 0.0, nu[2])
         place_hull(h)
@@ -818,8 +847,8 @@ class Simulation:
         """(k, 2) hull waterline outline in world x, y [m] (counter-clockwise)."""
         g = self.hull_geometry
         poly = np.asarray(g.waterline, dtype=float)
-        ref, q = self._hull.ref, self._hull.quat
-        yaw = 2.0 * math.atan2(q[3], q[0])
+        ref = self._hull.ref
+        yaw = yaw_of_quat(self._hull.quat)
         c, s = math.cos(yaw), math.sin(yaw)
         out = np.empty_like(poly)
         out[:, 0] = ref[0] + c * poly[:, 0] - s * poly[:, 1]

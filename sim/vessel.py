@@ -719,8 +719,3 @@ def natural_periods(state: VesselState, vprm: VesselKernelParams) -> np.ndarray:
         if w2[j] > 1e-9 * scale:
             out[i] = 2.0 * np.pi / np.sqrt(w2[j])
     return out
-
-
-def yaw_quaternion(psi: float) -> np.ndarray:
-    """Quaternion (4,) (w, x, y, z) of a yaw ``psi`` [rad] about z (as the world kernel)."""
-    return np.array([np.cos(0.5 * psi), 0.0, 0.0, np.sin(0.5 * psi)])

@@ -34,7 +34,7 @@ from .contact import (
 )
 from .hydro import HydroTable, hydro_loads
 from .integrate import integrate_floes, kinetic_energy
-from .rotation import normals_into, quat_axis_angle, quat_mul, quat_rotate
+from .rotation import normals_into, quat_axis_angle, quat_mul, quat_rotate, yaw_quat_into
 from .vessel import KIND_RIGID, VesselKernelParams, VesselState, vessel_substep
 
 # Fx Fy Fz Mx My Mz (hull, world) | drag x y z | contacts | vessel: eta x y psi |
@@ -397,10 +397,7 @@ def world_step(
             s = np.sin(eta[2])
             hull.ref[0] = eta[0]
             hull.ref[1] = eta[1]
-            hull.quat[0] = np.cos(0.5 * eta[2])
-            hull.quat[1] = 0.0
-            hull.quat[2] = 0.0
-            hull.quat[3] = np.sin(0.5 * eta[2])
+            yaw_quat_into(eta[2], hull.quat)
             hull.vel[0] = c * nu[0] - s * nu[1]
             hull.vel[1] = s * nu[0] + c * nu[1]
             hull.vel[2] = 0.0
