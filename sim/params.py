@@ -14,9 +14,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .checks import integer, nonneg, positive, real_in
+from .checks import integer, is_real, nonneg, positive, real_in
 
 GRAVITY = 9.81  # [m/s^2]
+MAX_CHECK_EVERY = 1000  # largest SolverParams.check_every [steps] (5 s at the 5 ms step)
 HEX_PACKING_LIMIT = math.pi / (2.0 * math.sqrt(3.0))  # densest packing of equal circles, 0.9069
 
 
@@ -165,7 +166,8 @@ class SolverParams:
         dt: DEM time step [s]; default 5 ms (an integer divisor of 1 s). Refused above
             T_c,min / 10, see :func:`time_step_limit`.
         contact_capacity: initial capacity of the contact buffer (grown on overflow).
-        check_every: steps between physical sanity checks (NaN, interpenetration, energy).
+        check_every: steps between physical sanity checks (NaN, interpenetration, energy),
+            at most MAX_CHECK_EVERY (a blow-up must not run on unseen for long).
         max_kinetic_energy_per_floe: kinetic energy per floe [J] above which the run is
             declared blown up (a floe of 11 t at 10 m/s has 0.5 MJ).
         sort_interval: simulated time between re-sorts of the floes' internal storage by
@@ -187,6 +189,11 @@ class SolverParams:
     def __post_init__(self) -> None:
         positive("solver.dt", self.dt)
         integer("solver.check_every", self.check_every, 1)
+        if self.check_every > MAX_CHECK_EVERY:
+            raise ValueError(
+                f"solver.check_every must be an integer in [1, {MAX_CHECK_EVERY}], "
+                f"got {self.check_every!r}"
+            )
         integer("solver.contact_capacity", self.contact_capacity, 0)
         positive("solver.max_kinetic_energy_per_floe", self.max_kinetic_energy_per_floe)
         nonneg("solver.sort_interval", self.sort_interval)
@@ -232,6 +239,33 @@ class Scenario:
 
     def __post_init__(self) -> None:
         positive("duration", self.duration)
+        for name, kind in (
+            ("ice", IceParams),
+            ("water", WaterParams),
+            ("hydro", HydroParams),
+            ("contact", ContactParams),
+            ("domain", DomainParams),
+            ("solver", SolverParams),
+        ):
+            if not isinstance(getattr(self, name), kind):
+                raise ValueError(
+                    f"{name} must be a sim.{kind.__name__}, got {getattr(self, name)!r}"
+                )
+        if self.hull is not None:
+            from .hull import HullParams
+
+            if not isinstance(self.hull, HullParams):
+                raise ValueError(f"hull must be a sim.hull.HullParams or None, got {self.hull!r}")
+        real_in("hull_heading", self.hull_heading, numpy_scalars=True)
+        object.__setattr__(self, "hull_heading", float(self.hull_heading))
+        if self.hull_position is not None:
+            p = self.hull_position
+            ok = isinstance(p, (tuple, list, np.ndarray)) and np.shape(p) == (2,)
+            if not ok or not all(is_real(v, numpy_scalars=True) and math.isfinite(v) for v in p):
+                raise ValueError(
+                    f"hull_position must be None or 2 finite numbers x, y [m], got {p!r}"
+                )
+            object.__setattr__(self, "hull_position", (float(p[0]), float(p[1])))
         if self.vessel is not None:
             from .vessel import VesselParams
 
@@ -243,8 +277,8 @@ class Scenario:
                 raise ValueError("vessel needs a hull (hull must not be None)")
         if self.variant not in ("text", "table", "custom"):
             raise ValueError(f"variant must be 'text', 'table' or 'custom', got {self.variant!r}")
-        if self.n_floes is not None and int(self.n_floes) < 0:
-            raise ValueError(f"n_floes must be >= 0, got {self.n_floes!r}")
+        if self.n_floes is not None:
+            object.__setattr__(self, "n_floes", integer("n_floes", self.n_floes, 0))
         dt_max = time_step_limit(self)
         if self.solver.dt > dt_max:
             raise ValueError(
@@ -294,7 +328,7 @@ class Scenario:
             concentration: areal fraction of the open water.
             floe_diameter: floe outer diameter D [m].
             variant: "text" or "table".
-            hull: include the disk-built hull at the domain's centre (when available).
+            hull: include the disk-built hull at the domain's centre.
             dt: DEM time step [s].
         """
         if variant not in ("text", "table"):
@@ -302,12 +336,9 @@ class Scenario:
         nonneg("speed", speed)
         hull_params = None
         if hull:
-            try:
-                from .hull import HullParams
-            except ImportError:  # pragma: no cover - the hull module arrives with issue 3
-                hull_params = None
-            else:
-                hull_params = HullParams()
+            from .hull import HullParams
+
+            hull_params = HullParams()
         if variant == "table":
             domain = DomainParams(length=600.0, width=250.0)
             n_floes: int | None = 1600

@@ -18,7 +18,7 @@ import numpy as np
 from . import floe, hydro
 from .broadphase import build_cells, grid_shape
 from .capacity import check_field_memory, check_hull_fits, planned_floes
-from .checks import nonneg
+from .checks import integer, nonneg, real_in
 from .contact import (
     STATUS_ENERGY,
     STATUS_INTERPENETRATION,
@@ -51,6 +51,12 @@ from .world import (
 
 _TABLES: dict[tuple[float, float], Any] = {}
 _CHUNK = 200  # DEM steps per kernel call
+# keys of Simulation.get_state that from_state needs
+STATE_KEYS = (
+    "step_count", "pos", "quat", "vel", "omega", "contact_i", "contact_j", "contact_ft",
+    "hull_ft", "hull_ref", "hull_quat", "hull_vel", "hull_omega", "current", "current_accel",
+    "stats", "last", "has_hull", "scenario_fingerprint",
+)  # fmt: skip
 _FAILURES = {  # world_step status -> (message, SimulationError.reason)
     STATUS_NONFINITE: ("non-finite floe state", "nonfinite"),
     STATUS_INTERPENETRATION: ("interpenetrating cores (overlap >= r_i + r_j)", "interpenetration"),
@@ -155,13 +161,46 @@ def hull_geometry(params: Any) -> Any:
     return build_hull(params)
 
 
+def _real_array(name: str, value: Any) -> np.ndarray:
+    """A float64 copy of real numbers (complex, boolean, text or object input refused)."""
+    raw = np.asarray(value)
+    if raw.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must be an array of real numbers, got dtype {raw.dtype}")
+    return np.array(raw, dtype=np.float64, copy=True)
+
+
 def _as_array(name: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
-    arr = np.array(value, dtype=np.float64, copy=True)
+    arr = _real_array(name, value)
     if arr.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be finite")
     return arr
+
+
+def scenario_fingerprint(scenario: Scenario) -> dict[str, str]:
+    """Digests of the parts of a scenario a saved state is valid for (see ``from_state``).
+
+    The physics a state's arrays depend on: ice (floe size, mass), water density,
+    hydrodynamic coefficients, contact law, domain, DEM time step, hull and vessel. Not the
+    current (the state carries it), the hull's pose (carried), the run length, the field's
+    recipe (concentration, n_floes, variant: the state holds the floes) or the solver's
+    bookkeeping (check and sort intervals, buffer capacity).
+
+    Returns:
+        {part: first 16 hex digits of the sha256 of its repr}.
+    """
+    parts = {
+        "ice": scenario.ice,
+        "water.density": scenario.water.density,
+        "hydro": scenario.hydro,
+        "contact": scenario.contact,
+        "domain": scenario.domain,
+        "solver.dt": scenario.solver.dt,
+        "hull": scenario.hull,
+        "vessel": scenario.vessel,
+    }
+    return {k: hashlib.sha256(repr(v).encode()).hexdigest()[:16] for k, v in parts.items()}
 
 
 class Simulation:
@@ -186,6 +225,10 @@ class Simulation:
         orientations: np.ndarray | None = None,
         angular_velocities: np.ndarray | None = None,
     ) -> None:
+        if not isinstance(scenario, Scenario):
+            raise ValueError(f"scenario must be a sim.Scenario, got {scenario!r}")
+        if seed is not None:
+            seed = integer("seed", seed, 0)
         self.scenario = scenario
         self.seed = seed
         ice, dom = scenario.ice, scenario.domain
@@ -245,7 +288,7 @@ class Simulation:
             if velocities is not None:
                 vel = _as_array("velocities", velocities, (n, 3))
         else:
-            pos = np.array(positions, dtype=np.float64, copy=True)
+            pos = _real_array("positions", positions)
             if pos.ndim != 2 or pos.shape[1] != 3:
                 raise ValueError(f"positions must have shape (n, 3), got {pos.shape}")
             if not np.all(np.isfinite(pos)):
@@ -313,6 +356,7 @@ class Simulation:
         self._buf = self._make_buffers(n, cap)
         self._current = np.array([*scenario.water.current, 0.0])
         self._current_accel = np.zeros(3)
+        self._failed: SimulationError | None = None  # set by a failed step: no more steps
         self._stats = np.zeros(4)
         self._step_count = 0
         self._last = np.zeros(LOAD_COLUMNS)
@@ -427,11 +471,20 @@ class Simulation:
             realised thrust (3,), largest line tension [N] (zeros without a vessel).
 
         Raises:
-            SimulationError: NaN/Inf, interpenetrating cores or energy blow-up.
+            ValueError: ``n_steps`` not an integer >= 0.
+            SimulationError: NaN/Inf, interpenetrating cores or energy blow-up. The
+                simulation is then failed: every later call raises at once, without
+                advancing (:meth:`from_state` rebuilds one from a saved state).
         """
-        n_steps = int(n_steps)
-        if n_steps < 0:
-            raise ValueError(f"n_steps must be >= 0, got {n_steps}")
+        n_steps = integer("n_steps", n_steps, 0)
+        if self._failed is not None:
+            raise SimulationError(
+                f"the simulation failed earlier ({self._failed}) and cannot advance; rebuild it "
+                "with Simulation.from_state(scenario, state) from a state saved before",
+                self.t,
+                self._failed.floe,
+                self._failed.reason,
+            )
         self._ensure_cells()
         out = np.zeros((n_steps, LOAD_COLUMNS))
         done = 0
@@ -472,7 +525,8 @@ class Simulation:
                 msg, reason = _FAILURES[status]
                 if self._ids is not None and bad >= 0:
                     bad = self._ids[bad]  # the caller's floe index
-                raise SimulationError(msg, self.t, int(bad), reason)
+                self._failed = SimulationError(msg, self.t, int(bad), reason)
+                raise self._failed
         return out
 
     def _sort_by_cell(self) -> None:
@@ -558,10 +612,14 @@ class Simulation:
 
     # ------------------------------------------------------------------ driving
     def set_current(self, current: np.ndarray) -> None:
-        """Set the uniform current (2,) [m/s]; its change enters the added-mass force."""
+        """Set the uniform current (2,) [m/s]; its change enters the added-mass force.
+
+        The change from the current of the last step acts over the next step as the
+        acceleration (new - old) / dt; several changes before a step add up.
+        """
         c = _as_array("current", current, (2,))
         new = np.array([c[0], c[1], 0.0])
-        self._current_accel = (new - self._current) / self._prm.dt
+        self._current_accel = self._current_accel + (new - self._current) / self._prm.dt
         self._current = new
 
     def set_hull_motion(
@@ -584,7 +642,24 @@ class Simulation:
             heading: yaw of the hull's bow axis from +x [rad].
             velocity: (2,) horizontal velocity [m/s].
             yaw_rate: [rad/s].
+
+        Raises:
+            ValueError: a non-finite value or a wrong shape, naming the parameter; a
+                heading in which the hull no longer fits the domain.
         """
+        if position is not None:
+            position = _as_array("position", position, (2,))
+        if velocity is not None:
+            velocity = _as_array("velocity", velocity, (2,))
+        if heading is not None:
+            heading = real_in("heading", heading, numpy_scalars=True)
+            if self.hull_geometry is not None and not self._free_vessel:
+                dom = self.scenario.domain
+                check_hull_fits(
+                    self.hull_geometry, heading, dom.length, dom.width, self._prm.max_outer_radius
+                )
+        if yaw_rate is not None:
+            yaw_rate = real_in("yaw_rate", yaw_rate, numpy_scalars=True)
         h = self._hull
         if self._free_vessel:
             ves = self._vessel
@@ -656,7 +731,7 @@ class Simulation:
             RuntimeError: no vessel.
         """
         ves = self._require_vessel()
-        cmd = np.array(command, dtype=np.float64, copy=True)
+        cmd = _real_array("command", command)
         if cmd.shape != (3,):
             raise ValueError(f"command must have shape (3,), got {cmd.shape}")
         if not np.all(np.isfinite(cmd)):
@@ -911,6 +986,8 @@ class Simulation:
             "stats": self._stats.copy(),
             "last": self._last.copy(),
             "seed": self.seed,
+            "has_hull": self.hull_geometry is not None,
+            "scenario_fingerprint": scenario_fingerprint(self.scenario),
             "vessel": {k: a.copy() for k, a in self._vessel._asdict().items()},
             # internal storage order (see SolverParams.sort_interval); None: the caller's
             "floe_ids": None if self._ids is None else self._ids.copy(),
@@ -918,7 +995,34 @@ class Simulation:
 
     @classmethod
     def from_state(cls, scenario: Scenario, state: dict[str, Any]) -> Simulation:
-        """Rebuild a simulation from :meth:`get_state` output."""
+        """Rebuild a simulation from :meth:`get_state` output.
+
+        Raises:
+            ValueError: ``state`` lacks a key, or was saved from a scenario whose physics
+                (ice, water density, hydrodynamics, contact law, domain, time step, hull or
+                vessel; see :func:`scenario_fingerprint`) differs from ``scenario``; the
+                message names the differing parts.
+        """
+        if not isinstance(state, dict):
+            raise ValueError(f"state must be a dict from Simulation.get_state, got {state!r}")
+        missing = [k for k in STATE_KEYS if k not in state]
+        if missing:
+            raise ValueError(
+                f"state lacks the key(s) {missing}: it must come from Simulation.get_state"
+            )
+        if bool(state["has_hull"]) != (scenario.hull is not None):
+            raise ValueError(
+                f"state was saved {'with' if state['has_hull'] else 'without'} a hull, but "
+                f"scenario.hull is {scenario.hull!r}"
+            )
+        mine = scenario_fingerprint(scenario)
+        theirs = state["scenario_fingerprint"]
+        differ = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
+        if differ:
+            raise ValueError(
+                f"state was saved from another scenario: it differs in {', '.join(differ)} "
+                "(rebuild it with the scenario it was saved from)"
+            )
         s = cls(
             scenario,
             seed=state.get("seed"),

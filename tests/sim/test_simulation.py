@@ -178,3 +178,133 @@ def test_nonfinite_and_energy_raise():
     with pytest.raises(sim.SimulationError, match="energy") as ei:
         s.run(1.0)
     assert ei.value.floe == 0
+
+
+# ---------------------------------------------------------------------------- hardening
+def _still_floe(cm=0.15):
+    return sim.Simulation(scenario(cd=0.0, cm=cm), positions=[[10.0, 10.0, z_float()]])
+
+
+@pytest.mark.parametrize("changes", [[(0.3, 0.0)], [(0.5, 0.0), (0.3, -0.2)]])
+def test_set_current_changes_add_up_in_the_added_mass_impulse(changes):
+    # (m + m_a) dv/dt = m_a dV_w/dt with no drag: one step after a current change dV the
+    # floe at rest moves at dV C_m / (1 + C_m) (m_a = C_m rho_w V_sub, V_sub = m / rho_w at
+    # rest); several changes before the step act as their sum, the last value minus the old
+    cm = 0.15
+    s = _still_floe(cm)
+    for c in changes:
+        s.set_current(c)
+    s.step(1)
+    du = np.array(changes[-1])
+    assert np.allclose(s.velocities[0, :2], du * cm / (1.0 + cm), rtol=1e-3, atol=1e-12)
+    assert np.array_equal(s.current, du)
+    v = s.velocities[0, :2].copy()
+    s.step(1)  # the impulse acts once: no further change without drag
+    assert np.allclose(s.velocities[0, :2], v, rtol=1e-9, atol=1e-12)
+
+
+def test_a_failed_simulation_does_not_advance_until_rebuilt():
+    s = sim.Simulation(scenario(), positions=[[10.0, 10.0, z_float()], [30.0, 20.0, z_float()]])
+    s.step(10)
+    saved = s.get_state()
+    s._floes.vel[0, 0] = np.nan
+    with pytest.raises(sim.SimulationError, match="non-finite"):
+        s.run(1.0)
+    t_fail = s.t
+    for _ in range(2):
+        with pytest.raises(sim.SimulationError, match="failed earlier"):
+            s.step(1)
+        assert s.t == t_fail
+    again = sim.Simulation.from_state(s.scenario, saved)
+    again.step(10)
+    assert again.t == pytest.approx(20 * s.dt)
+
+
+def test_from_state_refuses_another_scenario_and_missing_keys():
+    sc = scenario()
+    s = sim.Simulation(sc, positions=[[10.0, 10.0, z_float()]])
+    st = s.get_state()
+    thick = dataclasses.replace(sc, ice=sim.IceParams(thickness=0.8))
+    with pytest.raises(ValueError, match="differs in ice"):
+        sim.Simulation.from_state(thick, st)
+    with pytest.raises(ValueError, match="differs in domain"):
+        sim.Simulation.from_state(sc.replace(domain=sim.DomainParams(61.0, 40.0)), st)
+    with pytest.raises(ValueError, match="hull"):
+        sim.Simulation.from_state(sc.replace(hull=sim.Scenario.paper_reference().hull), st)
+    # the solver's bookkeeping and the run length may change
+    ok = sc.replace(duration=5.0, solver=dataclasses.replace(sc.solver, check_every=5))
+    sim.Simulation.from_state(ok, st).step(2)
+    del st["hull_ft"]
+    with pytest.raises(ValueError, match="hull_ft"):
+        sim.Simulation.from_state(sc, st)
+
+
+def test_paper_state_into_a_hull_less_scenario_is_refused():
+    ref = sim.Scenario.paper_reference()
+    st = sim.Simulation(ref, seed=0).get_state()
+    with pytest.raises(ValueError, match="with a hull"):
+        sim.Simulation.from_state(ref.replace(hull=None), st)
+
+
+def test_bad_arguments_name_the_parameter():
+    s = sim.Simulation(scenario(), positions=[[10.0, 10.0, z_float()]])
+    for bad in (1.7, "3", -1, None):
+        with pytest.raises(ValueError, match="n_steps"):
+            s.step(bad)
+    assert s.t == 0.0
+    with pytest.raises(ValueError, match="current"):
+        s.set_current(np.array([0.1 + 1j, 0.0]))
+    with pytest.raises(ValueError, match="positions"):
+        sim.Simulation(scenario(), positions=np.array([[10.0 + 1j, 10.0, 0.0]]))
+    for seed in ("abc", 1.5, -1):
+        with pytest.raises(ValueError, match="seed"):
+            sim.Simulation(scenario(), seed=seed)
+    ref = sim.Simulation(sim.Scenario.paper_reference(), seed=0)
+    for kw, name in (
+        ({"heading": np.nan}, "heading"),
+        ({"yaw_rate": np.nan}, "yaw_rate"),
+        ({"yaw_rate": np.inf}, "yaw_rate"),
+        ({"position": (np.nan, 1.0)}, "position"),
+        ({"velocity": (1.0, 2.0, 3.0)}, "velocity"),
+    ):
+        with pytest.raises(ValueError, match=name):
+            ref.set_hull_motion(**kw)
+    narrow = sim.Scenario.paper_reference().replace(domain=sim.DomainParams(200.0, 50.0))
+    turned = sim.Simulation(narrow, seed=0)
+    with pytest.raises(ValueError, match="domain"):  # the 55 m hull across a 50 m width
+        turned.set_hull_motion(heading=0.5 * np.pi)
+
+
+def test_scenario_checks_name_the_parameter():
+    for kw, name in (
+        ({"hull_heading": np.nan}, "hull_heading"),
+        ({"hull_heading": "pi"}, "hull_heading"),
+        ({"hull_position": (np.nan, np.nan)}, "hull_position"),
+        ({"hull_position": (1.0, 2.0, 3.0)}, "hull_position"),
+        ({"hull": "foo"}, "hull"),
+        ({"ice": 0.6}, "ice"),
+        ({"n_floes": 2.5}, "n_floes"),
+    ):
+        with pytest.raises(ValueError, match=name):
+            sim.Scenario(**kw)
+    with pytest.raises(ValueError, match="check_every"):
+        sim.SolverParams(check_every=10**9)
+
+
+def test_table_cache_key_covers_the_floe_volume(monkeypatch, tmp_path):
+    from sim import simulation
+
+    key = simulation._table_source_key()
+    assert len(key) == 16
+    simulation._table_source_key.cache_clear()
+    real = simulation.Path.read_bytes
+
+    def edited(self):
+        data = real(self)
+        return data + b"# edited" if self.name == "floe.py" else data
+
+    monkeypatch.setattr(simulation.Path, "read_bytes", edited)
+    try:
+        assert simulation._table_source_key() != key
+    finally:
+        simulation._table_source_key.cache_clear()
