@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim.checks import is_real, real_in
+
 
 @dataclass
 class Drift:
@@ -62,6 +64,84 @@ class Drift:
             else:
                 break
         self.direction = float(min(max(d, lo), hi))
+
+
+def check_range(
+    name: str, value: object, lo: float, hi: float, lo_open: bool = False
+) -> float | tuple[float, float]:
+    """Check a fixed number or a (lo, hi) range of an episode setting against its bounds.
+
+    Args:
+        name: the parameter's name in the message.
+        value: a number or a pair (lo, hi) with lo <= hi.
+        lo, hi: the bounds every value must lie in.
+        lo_open: exclude ``lo``.
+
+    Returns:
+        the float, or the (lo, hi) pair of floats.
+
+    Raises:
+        ValueError: naming ``name`` and the bounds.
+    """
+    if is_real(value, numpy_scalars=True):
+        return real_in(name, value, lo, hi, lo_open=lo_open, numpy_scalars=True)
+    if isinstance(value, (str, bytes)) or np.shape(value) != (2,):
+        raise ValueError(f"{name} must be a number or a (lo, hi) pair, got {value!r}")
+    a = real_in(f"{name}[0]", value[0], lo, hi, lo_open=lo_open, numpy_scalars=True)  # type: ignore[index]
+    b = real_in(f"{name}[1]", value[1], lo, hi, lo_open=lo_open, numpy_scalars=True)  # type: ignore[index]
+    if b < a:
+        raise ValueError(f"{name} must be (lo, hi) with lo <= hi, got {value!r}")
+    return a, b
+
+
+def check_choices(name: str, value: object, lo: float, hi: float) -> float | tuple[float, ...]:
+    """Check a fixed number > lo or a non-empty tuple of them (each at most ``hi``).
+
+    Raises:
+        ValueError: naming ``name`` and the bounds.
+    """
+    if is_real(value, numpy_scalars=True):
+        return real_in(name, value, lo, hi, lo_open=True, numpy_scalars=True)
+    if isinstance(value, (str, bytes)) or np.ndim(value) != 1 or len(value) == 0:  # type: ignore[arg-type]
+        raise ValueError(f"{name} must be a number or a non-empty tuple of numbers, got {value!r}")
+    return tuple(
+        real_in(f"{name}[{k}]", v, lo, hi, lo_open=True, numpy_scalars=True)
+        for k, v in enumerate(value)  # type: ignore[arg-type]
+    )
+
+
+def max_abs_sin(lo: float, hi: float) -> float:
+    """The largest |sin(a)| over the directions a in [lo, hi] [rad]."""
+    k = math.ceil((lo - 0.5 * math.pi) / math.pi)  # a multiple of pi/2 with sin = +-1 inside?
+    if 0.5 * math.pi + k * math.pi <= hi:
+        return 1.0
+    return max(abs(math.sin(lo)), abs(math.sin(hi)))
+
+
+def check_directions(name: str, lo: float, hi: float, length: float, width: float) -> None:
+    """Refuse drift directions that the periodic domain cannot hold.
+
+    Ice that has passed the ship comes back to it through the periodic boundaries: across
+    the length after L / |cos a| of drift, across the width after W / |sin a|. The domain
+    holds a direction a when the sideways return is no shorter than the lengthwise one of
+    the drift along x, W / |sin a| >= L, i.e. |sin a| <= W / L (the default +-30 deg in
+    200 m x 100 m is the limit).
+
+    Args:
+        name: the parameter named in the message.
+        lo, hi: the directions [rad] from world +x.
+        length, width: the domain [m].
+
+    Raises:
+        ValueError: naming ``name``, the domain and the widest direction it holds.
+    """
+    if max_abs_sin(lo, hi) > width / length + 1e-12:
+        a_max = math.degrees(math.asin(min(1.0, width / length)))
+        raise ValueError(
+            f"{name} ({math.degrees(lo):.4g} to {math.degrees(hi):.4g} deg) is wider than the "
+            f"domain {length:g} m x {width:g} m holds: |direction| <= {a_max:.4g} deg "
+            "(|sin| <= width / length; widen the domain)"
+        )
 
 
 def draw(

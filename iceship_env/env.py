@@ -15,6 +15,8 @@ import numpy as np
 from gymnasium import spaces
 
 import sim
+from sim.capacity import check_field_memory, check_hull_fits, planned_floes
+from sim.checks import integer, is_real, positive, real_in
 from sim.hull import HullParams
 from sim.rotation import yaw_of_quat
 
@@ -22,7 +24,7 @@ from . import drift as drift_mod
 from . import observation as obs_mod
 from . import reward as reward_mod
 from .termination import termination_reason
-from .vessel_io import ShipIO
+from .vessel_io import ShipIO, ship_limits
 
 MOORINGS = ("spread", "turret", "rigid")
 SCENARIOS = ("random", "paper")
@@ -34,6 +36,16 @@ CONDITION_KEYS = (
     "floe_diameter",
     "concentration",
 )
+
+# the values an episode's conditions may take (ranges, choices and reset options): (lo, hi)
+CONDITION_BOUNDS: dict[str, tuple[float, float]] = {
+    "current_speed": (0.0, 5.0),  # [m/s]; sea-ice drift is below ~1 m/s
+    "current_direction": (-math.pi, math.pi),  # [rad] from +x
+    "drift_turn_rate": (-0.01, 0.01),  # [rad/s]: at most a full turn in 10.5 min
+    "thickness": (0.0, math.inf),  # [m], > 0
+    "floe_diameter": (0.0, math.inf),  # [m], > 0
+    "concentration": (0.0, sim.params.HEX_PACKING_LIMIT),  # > 0
+}
 
 
 @dataclass(frozen=True)
@@ -74,17 +86,6 @@ class _StepRecord:
     f_h_peak: float = 0.0
     tension_max: float = 0.0
     n_contacts: int = 0
-
-
-def _load_columns() -> dict[str, Any]:
-    """Column slices of ``Simulation.step`` rows (the vessel's columns when present)."""
-    w = sim.world
-    n = int(w.LOAD_COLUMNS)
-    cols: dict[str, Any] = {"force": slice(0, 3), "moment": slice(3, 6), "contacts": 9}
-    if n >= 20:
-        cols["eta"] = getattr(w, "COL_ETA", slice(10, 13))
-        cols["tension"] = getattr(w, "COL_TENSION", 19)
-    return cols
 
 
 class PackIceShipEnv(gym.Env):
@@ -241,8 +242,10 @@ class PackIceShipEnv(gym.Env):
             # hull's time-step convergence check passes (single- and ten-floe bow impact
             # peaks within 0.03 % of dt/2: benchmarks/hull_dt_check.py)
             dem_dt = 0.005 if scenario == "paper" else 0.01
+        positive("dem_dt", dem_dt, numpy_scalars=True)
+        positive("control_dt", control_dt, numpy_scalars=True)
         substeps = control_dt / dem_dt
-        if not (dem_dt > 0 and control_dt > 0 and abs(substeps - round(substeps)) < 1e-9):
+        if abs(substeps - round(substeps)) >= 1e-9:
             raise ValueError(
                 f"control_dt ({control_dt} s) must be a positive integer multiple of dem_dt "
                 f"({dem_dt} s)"
@@ -255,23 +258,58 @@ class PackIceShipEnv(gym.Env):
             ("drift_scale", drift_scale),
             ("radar_radius", radar_radius),
         ):
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
-        if int(radar_sectors) < 1:
-            raise ValueError(f"radar_sectors must be >= 1, got {radar_sectors!r}")
+            positive(name, v, numpy_scalars=True)
+        integer("radar_sectors", radar_sectors, 1)
+        if isinstance(domain, (str, bytes)) or np.shape(domain) != (2,):
+            raise ValueError(f"domain must be (length, width) [m], got {domain!r}")
+        domain = (
+            positive("domain[0] (length)", domain[0], numpy_scalars=True),
+            positive("domain[1] (width)", domain[1], numpy_scalars=True),
+        )
+        if isinstance(render_size, (str, bytes)) or np.shape(render_size) != (2,):
+            raise ValueError(f"render_size must be (width, height) [px], got {render_size!r}")
+        render_size = (
+            integer("render_size[0] (width)", render_size[0], 1),
+            integer("render_size[1] (height)", render_size[1], 1),
+        )
+        if terminate_radius is not None:
+            if is_real(terminate_radius, numpy_scalars=True) and terminate_radius == math.inf:
+                terminate_radius = math.inf
+            else:
+                terminate_radius = positive(
+                    "terminate_radius (or None, or math.inf)", terminate_radius, True
+                )
+        ranges = {
+            "current_speed": drift_mod.check_range(
+                "current_speed_range", current_speed_range, *CONDITION_BOUNDS["current_speed"]
+            ),
+            "current_direction": drift_mod.check_range(
+                "current_direction_range",
+                current_direction_range,
+                *CONDITION_BOUNDS["current_direction"],
+            ),
+            "drift_turn_rate": drift_mod.check_range(
+                "drift_turn_rate_range", drift_turn_rate_range, *CONDITION_BOUNDS["drift_turn_rate"]
+            ),
+            "thickness": drift_mod.check_choices(
+                "thickness_choices", thickness_choices, *CONDITION_BOUNDS["thickness"]
+            ),
+            "floe_diameter": drift_mod.check_choices(
+                "floe_diameter_choices", floe_diameter_choices, *CONDITION_BOUNDS["floe_diameter"]
+            ),
+            "concentration": drift_mod.check_range(
+                "concentration_range",
+                concentration_range,
+                *CONDITION_BOUNDS["concentration"],
+                lo_open=True,
+            ),
+        }
         self.scenario_name = scenario
         self.substeps = int(round(substeps))
         self.dem_dt = float(dem_dt)
         self.dt = self.substeps * self.dem_dt
         self.domain = (float(domain[0]), float(domain[1]))
-        self.ranges: dict[str, Any] = {
-            "current_speed": current_speed_range,
-            "current_direction": current_direction_range,
-            "drift_turn_rate": drift_turn_rate_range,
-            "thickness": thickness_choices,
-            "floe_diameter": floe_diameter_choices,
-            "concentration": concentration_range,
-        }
+        self.ranges: dict[str, Any] = ranges
         self.radar_radius = float(radar_radius)
         self.radar_sectors = int(radar_sectors)
         self.reward_weights = reward_mod.reward_weights(reward_weights)
@@ -284,20 +322,14 @@ class PackIceShipEnv(gym.Env):
                 f"hull must be a sim.hull.HullParams or None, got {type(hull).__name__}"
             )
         self.hull_params = HullParams() if hull is None else hull
+        self._check_domain()
 
         # scales (known before the first reset, so the spaces are fixed)
-        vp = self.vessel_params
-        if vp is not None:
-            th, mo = vp.thrusters, vp.mooring
-            capacity = np.array([th.max_surge, th.max_sway, th.max_yaw], dtype=float)
-            watch, breaking = float(mo.watch_circle), float(mo.breaking_load)
-        else:
-            capacity = np.array([300.0e3, 150.0e3, 3.0e6])
-            watch, breaking = 5.0, 600.0e3
+        capacity, watch, breaking = ship_limits(self.vessel_params)
         self.watch_circle = watch
         self.breaking_load = breaking
         self.capacity = capacity
-        self.terminate_radius = watch if terminate_radius is None else float(terminate_radius)
+        self.terminate_radius = watch if terminate_radius is None else terminate_radius
         self.scales: dict[str, float] = {
             "watch_circle": watch,
             "pi": math.pi,
@@ -328,9 +360,38 @@ class PackIceShipEnv(gym.Env):
         self._record: _StepRecord | None = None
         self._obs: np.ndarray | None = None
         self._renderer: Any = None
-        self._cols = _load_columns()
+        self._ended_on_error = False  # the episode ended on sim_error: reset() first
 
     # ------------------------------------------------------------------ set-up
+    def _check_domain(self) -> None:
+        """Refuse at construction a domain the hull, the field or the drift do not fit."""
+        if self.scenario_name == "paper":
+            ref = sim.Scenario.paper_reference()
+            length, width = ref.domain.length, ref.domain.width
+            diameters: tuple[float, ...] = (ref.ice.floe_diameter,)
+            conc_max = ref.ice.concentration
+        else:
+            length, width = self.domain
+            d = self.ranges["floe_diameter"]
+            diameters = (d,) if isinstance(d, float) else d
+            c = self.ranges["concentration"]
+            conc_max = c if isinstance(c, float) else c[1]
+            lo_hi = self.ranges["current_direction"]
+            lo, hi = (lo_hi, lo_hi) if isinstance(lo_hi, float) else lo_hi
+            drift_mod.check_directions("current_direction_range", lo, hi, length, width)
+        check_field_memory(
+            planned_floes(length, width, 0.5 * min(diameters), conc_max, None), "domain"
+        )
+        vp = self.vessel_params
+        can_turn = vp is not None and vp.mooring.kind == "turret"  # weathervanes
+        check_hull_fits(
+            sim.simulation.hull_geometry(self.hull_params),
+            None if can_turn else math.pi,
+            length,
+            width,
+            0.5 * max(diameters),
+        )
+
     def _vessel_params(self, mooring: Any, vessel: Any) -> Any:
         """The scenario's VesselParams (None: no vessel model, the hull is held fixed)."""
         from sim.vessel import MooringParams, VesselParams
@@ -380,10 +441,18 @@ class PackIceShipEnv(gym.Env):
                 continue
             if self.scenario_name == "paper" and k in ("current_direction", "drift_turn_rate"):
                 raise ValueError(f"option {k!r} is fixed in scenario='paper'")
-            v = float(v)
-            if not math.isfinite(v):
-                raise ValueError(f"option {k!r} must be finite, got {v!r}")
-            drawn[k] = v
+            lo, hi = CONDITION_BOUNDS[k]
+            drawn[k] = real_in(
+                f"reset option {k!r}",
+                v,
+                lo,
+                hi,
+                lo_open=k in ("thickness", "floe_diameter", "concentration"),
+                numpy_scalars=True,
+            )
+        if self.scenario_name != "paper" and "current_direction" in options:
+            d = drawn["current_direction"]
+            drift_mod.check_directions("reset option 'current_direction'", d, d, *self.domain)
         return Conditions(**drawn)
 
     def _scenario(self, c: Conditions) -> sim.Scenario:
@@ -440,6 +509,7 @@ class PackIceShipEnv(gym.Env):
         if unknown:
             raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: {CONDITION_KEYS}")
         c = self._draw_conditions(options)
+        self._ended_on_error = False
         self.sim_seed = int(seed) if seed is not None else int(self.np_random.integers(2**31 - 1))
         self.conditions = c
         sc = self._scenario(c)
@@ -497,7 +567,15 @@ class PackIceShipEnv(gym.Env):
         """
         if self.sim is None:
             raise RuntimeError("call reset() before step()")
-        a = np.asarray(action, dtype=np.float64)
+        if self._ended_on_error:
+            raise RuntimeError(
+                "the episode ended on a simulation failure (termination_reason 'sim_error'): "
+                "call reset() before step()"
+            )
+        raw = np.asarray(action)
+        if raw.dtype.kind not in "iuf":
+            raise ValueError(f"action must be real numbers, got dtype {raw.dtype}")
+        a = np.asarray(raw, dtype=np.float64)
         if a.shape != (3,):
             a = a.reshape(-1)
             if a.shape != (3,):
@@ -542,6 +620,7 @@ class PackIceShipEnv(gym.Env):
         info = self._info(snap, terms, reason)
         if error is not None:
             info["sim_error"] = error
+            self._ended_on_error = True
         if self.return_load_history:
             info["load_history"] = rows
         if self.render_mode == "human":
@@ -552,10 +631,10 @@ class PackIceShipEnv(gym.Env):
     def _measure(self, rows: np.ndarray, snap: Any) -> None:
         rec = _StepRecord(rows=rows)
         if rows.shape[0]:
-            c = self._cols
+            c = sim.world.LOAD_SLICES
             fw = rows[:, c["force"]]
             mw = rows[:, c["moment"]]
-            if "eta" in c and self.ship.has_vessel:
+            if self.ship.has_vessel:
                 psi = rows[:, c["eta"]][:, 2]
             else:
                 psi = np.full(rows.shape[0], snap.eta[2])
@@ -571,10 +650,10 @@ class PackIceShipEnv(gym.Env):
             rec.m_peak = np.abs(ms).max(axis=0)
             rec.f_world_mean = fw.mean(axis=0)
             rec.f_h_peak = float(np.sqrt(fw[:, 0] ** 2 + fw[:, 1] ** 2).max())
-            rec.n_contacts = int(rows[-1, c["contacts"]])
-            if "tension" in c and self.ship.has_vessel:
-                rec.tension_max = float(rows[:, c["tension"]].max())
-        if "tension" not in self._cols or not rows.shape[0] or not self.ship.has_vessel:
+            rec.n_contacts = int(rows[-1, c["n_contacts"]])
+        if rows.shape[0] and self.ship.has_vessel:
+            rec.tension_max = float(rows[:, sim.world.LOAD_SLICES["max_tension"]].max())
+        else:
             rec.tension_max = float(snap.tension.max()) if snap.tension.size else 0.0
         self._record = rec
 

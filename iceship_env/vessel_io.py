@@ -15,9 +15,6 @@ import numpy as np
 import sim
 from sim.rotation import yaw_of_quat
 
-DEFAULT_WATCH_CIRCLE = 5.0  # [m] when the scenario has no vessel
-DEFAULT_BREAKING_LOAD = 600.0e3  # [N] when the scenario has no vessel
-
 
 @dataclass
 class ShipSnapshot:
@@ -49,6 +46,24 @@ class ShipSnapshot:
     centre: np.ndarray
 
 
+def ship_limits(vessel_params: Any | None) -> tuple[np.ndarray, float, float]:
+    """Thruster capacity, watch circle and breaking load of a ship.
+
+    Args:
+        vessel_params: ``sim.vessel.VesselParams``, or None (no vessel: the defaults of
+            ``VesselParams()``, which also scale the observation of a held hull).
+
+    Returns:
+        (capacity (3,) max surge [N], sway [N], yaw [N m]; watch circle [m]; breaking load [N]).
+    """
+    from sim.vessel import VesselParams
+
+    vp = VesselParams() if vessel_params is None else vessel_params
+    th, mo = vp.thrusters, vp.mooring
+    capacity = np.array([th.max_surge, th.max_sway, th.max_yaw], dtype=float)
+    return capacity, float(mo.watch_circle), float(mo.breaking_load)
+
+
 class ShipIO:
     """Commands and state of the ship of one simulation.
 
@@ -58,23 +73,16 @@ class ShipIO:
 
     def __init__(self, simulation: sim.Simulation) -> None:
         self.sim = simulation
-        vp = getattr(simulation.scenario, "vessel", None)
+        vp = simulation.scenario.vessel
         self.vessel_params = vp
-        self.has_vessel = vp is not None and hasattr(simulation, "vessel_state")
+        self.has_vessel = vp is not None
         ref, q = simulation.hull_pose
         self._fixed_eta = np.array([ref[0], ref[1], yaw_of_quat(q)])
         self._command = np.zeros(3)
-        if self.has_vessel:
-            mo, th = vp.mooring, vp.thrusters
-            self.watch_circle = float(getattr(simulation, "watch_circle", mo.watch_circle))
-            self.breaking_load = float(mo.breaking_load)
-            self.capacity = np.array([th.max_surge, th.max_sway, th.max_yaw], dtype=float)
-            self.kind = str(mo.kind)
-        else:
-            self.watch_circle = DEFAULT_WATCH_CIRCLE
-            self.breaking_load = DEFAULT_BREAKING_LOAD
-            self.capacity = np.array([300.0e3, 150.0e3, 3.0e6])
-            self.kind = "fixed"
+        self.capacity, self.watch_circle, self.breaking_load = ship_limits(
+            vp if self.has_vessel else None
+        )
+        self.kind = str(vp.mooring.kind) if self.has_vessel else "fixed"
 
     def command(self, cmd: np.ndarray) -> None:
         """Set the thrust command (3,) in [-1, 1] (ignored without a vessel)."""

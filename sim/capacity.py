@@ -112,9 +112,9 @@ def check_hull_fits(
     """Refuse a domain the hull does not fit in along x or y.
 
     A floe touching the hull is found through its periodic image nearest the hull's
-    reference point, which is unique only within half the domain: every point of the hull
-    plus a floe radius must lie within L/2 of the reference point along x and W/2 along y
-    (for a hull that can turn, in every heading).
+    reference point, which is unique only within half the domain: a floe touches the hull
+    closer than (the hull's reach + its radius), which must not exceed L/2 along x and W/2
+    along y (for a hull that can turn, in every heading).
 
     Args:
         geometry: the built hull.
@@ -127,11 +127,11 @@ def check_hull_fits(
     """
     rx, ry = hull_reach(geometry, heading)
     need_x, need_y = 2.0 * (rx + floe_outer), 2.0 * (ry + floe_outer)
-    if length <= need_x or width <= need_y:
+    if length < need_x or width < need_y:
         turning = "turning in any heading" if heading is None else f"at heading {heading:.4g} rad"
         raise ValueError(
             f"domain {length:g} m x {width:g} m cannot hold the hull "
             f"({float(geometry.length):.4g} m long, {float(geometry.beam):.4g} m beam, "
-            f"{turning}): with {floe_outer:g} m floes it needs domain.length > {need_x:.4g} m "
-            f"and domain.width > {need_y:.4g} m"
+            f"{turning}): with {floe_outer:g} m floes it needs domain.length >= {need_x:.4g} m "
+            f"and domain.width >= {need_y:.4g} m"
         )

@@ -40,6 +40,7 @@ from .vessel import (
 )
 from .world import (
     LOAD_COLUMNS,
+    LOAD_SLICES,
     Buffers,
     FloeProps,
     Floes,
@@ -249,8 +250,10 @@ class Simulation:
         hull_ref = np.zeros(3)
         if scenario.hull is not None:
             self.hull_geometry = hull_geometry(scenario.hull)
+            # a turret-moored ship weathervanes (any heading); a spread-moored one is held
+            # near its station heading, which step() checks as it yaws
             vp = scenario.vessel
-            can_turn = vp is not None and vp.mooring.kind != "rigid"
+            can_turn = vp is not None and vp.mooring.kind == "turret"
             check_hull_fits(
                 self.hull_geometry,
                 None if can_turn else scenario.hull_heading,
@@ -357,6 +360,8 @@ class Simulation:
         self._current = np.array([*scenario.water.current, 0.0])
         self._current_accel = np.zeros(3)
         self._failed: SimulationError | None = None  # set by a failed step: no more steps
+        # a spread-moored ship may yaw: its fit in the domain is checked after each call
+        self._yaw_checked = scenario.vessel is not None and scenario.vessel.mooring.kind == "spread"
         self._stats = np.zeros(4)
         self._step_count = 0
         self._last = np.zeros(LOAD_COLUMNS)
@@ -521,6 +526,8 @@ class Simulation:
             if status == STATUS_OVERFLOW:
                 self._grow(bad)
                 continue
+            if status == STATUS_OK and self._yaw_checked:
+                self._check_yawed_hull()
             if status != STATUS_OK:
                 msg, reason = _FAILURES[status]
                 if self._ids is not None and bad >= 0:
@@ -528,6 +535,23 @@ class Simulation:
                 self._failed = SimulationError(msg, self.t, int(bad), reason)
                 raise self._failed
         return out
+
+    def _check_yawed_hull(self) -> None:
+        """Fail when a spread-moored ship has yawed to where it no longer fits the domain."""
+        dom = self.scenario.domain
+        try:
+            check_hull_fits(
+                self.hull_geometry,
+                float(self._vessel.eta[2]),
+                dom.length,
+                dom.width,
+                self._prm.max_outer_radius,
+            )
+        except ValueError as e:
+            self._failed = SimulationError(
+                f"the ship yawed out of what the domain holds ({e})", self.t, -1, "domain"
+            )
+            raise self._failed from None
 
     def _sort_by_cell(self) -> None:
         """Re-sort the internal floe storage by grid cell (the order of the broad phase).
@@ -598,17 +622,9 @@ class Simulation:
             bar.close()
         data = np.concatenate(rows) if rows else np.zeros((0, LOAD_COLUMNS))
         t = (t0 + np.arange(1, n + 1)) * dt
-        return LoadHistory(
-            t,
-            data[:, 0:3],
-            data[:, 3:6],
-            data[:, 6:9],
-            data[:, 9].astype(int),
-            data[:, 10:13],
-            data[:, 13:16],
-            data[:, 16:19],
-            data[:, 19],
-        )
+        cols = {name: data[:, LOAD_SLICES[name]] for name in LoadHistory._fields[1:]}
+        cols["n_contacts"] = cols["n_contacts"].astype(int)
+        return LoadHistory(t=t, **cols)
 
     # ------------------------------------------------------------------ driving
     def set_current(self, current: np.ndarray) -> None:
@@ -871,22 +887,22 @@ class Simulation:
     @property
     def hull_force(self) -> np.ndarray:
         """(3,) ice force on the hull in the last step [N], world frame."""
-        return self._last[0:3].copy()
+        return self._last[LOAD_SLICES["force"]].copy()
 
     @property
     def hull_moment(self) -> np.ndarray:
         """(3,) ice moment on the hull about its reference point in the last step [N m]."""
-        return self._last[3:6].copy()
+        return self._last[LOAD_SLICES["moment"]].copy()
 
     @property
     def drag_force(self) -> np.ndarray:
         """(3,) total water drag on the floes in the last step [N]."""
-        return self._last[6:9].copy()
+        return self._last[LOAD_SLICES["drag"]].copy()
 
     @property
     def n_contacts(self) -> int:
         """Contacts in the last step (floe pairs + floes touching the hull)."""
-        return int(self._last[9])
+        return int(self._last[LOAD_SLICES["n_contacts"]])
 
     @property
     def max_overlap(self) -> float:

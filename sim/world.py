@@ -37,9 +37,44 @@ from .integrate import integrate_floes, kinetic_energy
 from .rotation import normals_into, quat_axis_angle, quat_mul, quat_rotate, yaw_quat_into
 from .vessel import KIND_RIGID, VesselKernelParams, VesselState, vessel_substep
 
-# Fx Fy Fz Mx My Mz (hull, world) | drag x y z | contacts | vessel: eta x y psi |
-# nu u v r | realised thrust X Y N | max line tension (columns 10..19 zero without a vessel)
-LOAD_COLUMNS = 20
+# The layout of a load row (one a DEM step), (name, width), the one definition: hull ice
+# force Fx Fy Fz [N] and moment Mx My Mz [N m] (world, about the reference point) | water
+# drag on the floes x y z [N] | contacts | vessel: eta x y [m] psi [rad] | nu u v [m/s]
+# r [rad/s] | realised thrust X Y [N] N [N m] | largest line tension [N] (the vessel's
+# columns are zero without one). The names are the fields of sim.simulation.LoadHistory.
+LOAD_LAYOUT = (
+    ("force", 3),
+    ("moment", 3),
+    ("drag", 3),
+    ("n_contacts", 1),
+    ("eta", 3),
+    ("nu", 3),
+    ("thrust", 3),
+    ("max_tension", 1),
+)
+
+
+def _load_slices() -> dict[str, slice | int]:
+    out: dict[str, slice | int] = {}
+    start = 0
+    for name, width in LOAD_LAYOUT:
+        out[name] = start if width == 1 else slice(start, start + width)
+        start += width
+    return out
+
+
+LOAD_SLICES = _load_slices()
+"""Column of each load-row entry by name: a slice (3 columns) or an index (1 column)."""
+LOAD_COLUMNS = sum(w for _, w in LOAD_LAYOUT)
+# first columns, for the kernel (compile-time integer constants)
+COL_FORCE = LOAD_SLICES["force"].start
+COL_MOMENT = LOAD_SLICES["moment"].start
+COL_DRAG = LOAD_SLICES["drag"].start
+COL_CONTACTS = LOAD_SLICES["n_contacts"]
+COL_ETA = LOAD_SLICES["eta"].start
+COL_NU = LOAD_SLICES["nu"].start
+COL_THRUST = LOAD_SLICES["thrust"].start
+COL_TENSION = LOAD_SLICES["max_tension"]
 
 
 class Floes(NamedTuple):
@@ -419,21 +454,21 @@ def world_step(
                     hull.quat[a] = qn[a] / s
             if moving:
                 place_hull(hull)
-        for a in range(6):
-            loads[step, a] = hull_load[a]
+        for a in range(6):  # force then moment
+            loads[step, COL_FORCE + a] = hull_load[a]
         for a in range(3):
-            loads[step, 6 + a] = drag[a]
-        loads[step, 9] = n_new + n_hull
+            loads[step, COL_DRAG + a] = drag[a]
+        loads[step, COL_CONTACTS] = n_new + n_hull
         if prm.has_vessel:
             tmax = 0.0
             for k in range(vessel.tension.shape[0]):
                 if vessel.tension[k] > tmax:
                     tmax = vessel.tension[k]
             for a in range(3):
-                loads[step, 10 + a] = vessel.eta[a]
-                loads[step, 13 + a] = vessel.nu[a]
-                loads[step, 16 + a] = vessel.thrust[a]
-            loads[step, 19] = tmax
+                loads[step, COL_ETA + a] = vessel.eta[a]
+                loads[step, COL_NU + a] = vessel.nu[a]
+                loads[step, COL_THRUST + a] = vessel.thrust[a]
+            loads[step, COL_TENSION] = tmax
         if (step + 1) % prm.check_every == 0 or step == n_steps - 1:
             for i in range(n):
                 for a in range(3):

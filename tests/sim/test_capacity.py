@@ -25,13 +25,14 @@ def test_reach_is_the_minimum_image_bound():
     turned = max(capacity.hull_reach(g, math.radians(0.1 * k))[0] for k in range(3600))
     assert sweep == sweep_y and turned <= sweep + 1e-12 and turned == pytest.approx(sweep, 1e-4)
     outer = 2.5
-    # just enough along x; refused at the bound itself (the minimum image is half-open)
-    capacity.check_hull_fits(g, math.pi, 2 * (rx + outer) + 1e-6, 200.0, outer)
-    with pytest.raises(ValueError, match="domain.length >"):
-        capacity.check_hull_fits(g, math.pi, 2 * (rx + outer), 200.0, outer)
+    # just enough along x (a touching floe is closer than the reach); refused just below
+    capacity.check_hull_fits(g, math.pi, 2 * (rx + outer), 200.0, outer)
+    with pytest.raises(ValueError, match="domain.length >="):
+        capacity.check_hull_fits(g, math.pi, 2 * (rx + outer) - 1e-6, 200.0, outer)
     # a free (turning) vessel needs the swept circle in both directions
     with pytest.raises(ValueError, match="turning in any heading"):
         capacity.check_hull_fits(g, None, 200.0, 2 * (ry + outer) + 1.0, outer)
+    capacity.check_hull_fits(g, None, 2 * (sweep + outer), 2 * (sweep + outer), outer)
 
 
 def test_field_memory_bound():
