@@ -297,3 +297,74 @@ def test_hull_option(small_kwargs):
     assert PackIceShipEnv(**small_kwargs).hull_params == HullParams()
     with pytest.raises(ValueError, match="hull"):
         PackIceShipEnv(hull="wedge", **small_kwargs)
+
+
+# ---------------------------------------------------------------------------- bad settings
+@pytest.mark.parametrize(
+    "kw, name",
+    [
+        ({"domain": (200.0,)}, "domain"),
+        ({"domain": (50.0, 200.0)}, "domain"),  # shorter than the 55 m hull
+        ({"domain": (300.0, 20.0), "current_direction_range": 0.0}, "beam"),  # 20 m < 25 m
+        ({"domain": (1e6, 1e6)}, "domain"),  # 3.6e10 floes: over the memory bound
+        ({"domain": (200.0, 50.0), "current_direction_range": (-1.0, 1.0)}, "direction"),
+        ({"dem_dt": 0}, "dem_dt"),
+        ({"control_dt": -1.0}, "control_dt"),
+        ({"current_speed_range": (np.nan, np.nan)}, "current_speed_range"),
+        ({"current_speed_range": (-0.5, 0.2)}, "current_speed_range"),
+        ({"current_speed_range": -0.3}, "current_speed_range"),
+        ({"current_direction_range": 10.0}, "current_direction_range"),
+        ({"drift_turn_rate_range": 5.0}, "drift_turn_rate_range"),
+        ({"drift_turn_rate_range": (0.2, 0.1)}, "drift_turn_rate_range"),
+        ({"concentration_range": (0.0, 0.5)}, "concentration_range"),
+        ({"thickness_choices": ()}, "thickness_choices"),
+        ({"terminate_radius": np.nan}, "terminate_radius"),
+        ({"terminate_radius": -1.0}, "terminate_radius"),
+        ({"render_size": (0, 0)}, "render_size"),
+        ({"radar_sectors": 2.5}, "radar_sectors"),
+        ({"radar_radius": "40"}, "radar_radius"),
+    ],
+)
+def test_bad_settings_are_refused_at_make(kw, name):
+    with pytest.raises(ValueError, match=name):
+        PackIceShipEnv(**kw)
+
+
+@pytest.mark.parametrize(
+    "opts, name",
+    [
+        ({"current_speed": None}, "current_speed"),
+        ({"thickness": [0.6]}, "thickness"),
+        ({"concentration": "abc"}, "concentration"),
+        ({"current_speed": -0.2}, "current_speed"),
+        ({"current_direction": 10.0}, "current_direction"),
+        ({"current_direction": 1.2}, "current_direction"),  # the 100 m x 60 m domain: 36.9 deg
+        ({"drift_turn_rate": 5.0}, "drift_turn_rate"),
+    ],
+)
+def test_bad_reset_options_name_the_option(small_kwargs, opts, name):
+    env = PackIceShipEnv(**small_kwargs)
+    with pytest.raises(ValueError, match=f"option '{name}'"):
+        env.reset(seed=0, options=opts)
+
+
+def test_no_step_after_a_simulation_failure_until_reset(small_kwargs):
+    env = PackIceShipEnv(**small_kwargs)
+    env.reset(seed=0)
+    env.sim._floes.vel[0, 0] = np.nan
+    _, _, terminated, _, info = env.step(np.zeros(3))
+    assert terminated and info["termination_reason"] == "sim_error"
+    t = env.sim.t
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(np.zeros(3))
+    assert env.sim.t == t
+    env.reset(seed=0)
+    _, _, terminated, _, _ = env.step(np.zeros(3))
+    assert not terminated
+
+
+def test_complex_action_is_refused(small_kwargs):
+    env = PackIceShipEnv(**small_kwargs)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action"):
+        env.step(np.array([0.1 + 1j, 0.0, 0.0]))
