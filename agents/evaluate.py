@@ -83,6 +83,18 @@ class EvalConfig:
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     gif_every: int = 0
 
+    def __post_init__(self) -> None:
+        from sim.checks import integer, real_in
+
+        integer("episodes", self.episodes, 1)
+        integer("seed", self.seed, 0)
+        integer("max_steps", self.max_steps, 1)
+        integer("gif_every", self.gif_every, 0)
+        if self.mooring not in ("spread", "turret", "rigid"):
+            raise ValueError(f"mooring must be 'spread', 'turret' or 'rigid', got {self.mooring!r}")
+        if self.turning_drift is not None:
+            real_in("turning_drift", self.turning_drift, numpy_scalars=True)
+
     def make_env(self, **extra: Any) -> Any:
         """The env of this evaluation (``gym.make("PackIceShip-v0", ...)``)."""
         import gymnasium as gym
@@ -141,7 +153,9 @@ class SB3Agent:
 
 def load_sb3_model(path: Path) -> Any:
     """Load an SB3 model, the algo from ``config.json`` beside it or by trying SAC/PPO/TD3."""
-    import stable_baselines3 as sb3
+    from .train import require_sb3
+
+    sb3 = require_sb3()
 
     algos = {"sac": sb3.SAC, "ppo": sb3.PPO, "td3": sb3.TD3}
     cfg = path.with_name("config.json")
@@ -177,6 +191,7 @@ def run_episode(
     seed: int,
     options: dict[str, float] | None = None,
     frame_every: int = 0,
+    on_step: Callable[[], None] | None = None,
 ) -> dict[str, Any]:
     """One seeded episode; returns its metrics (:data:`METRIC_KEYS`) and its history.
 
@@ -187,6 +202,7 @@ def run_episode(
         options: reset options.
         frame_every: if > 0, ``env.render()`` every this many steps (an ``rgb_array`` env);
             the frames are returned under ``"frames"``.
+        on_step: called after every control step (progress display).
 
     Returns:
         ``{"metrics": {...}, "history": {...}}``: history arrays per step of t [s], x, y
@@ -227,6 +243,8 @@ def run_episode(
         hist["ice_force_peak"].append(float(math.hypot(fp[0], fp[1])))
         hist["thrust_util"].append(float(np.max(np.abs(np.asarray(info["thrust"])) / cap)))
         hist["reward"].append(float(r))
+        if on_step is not None:
+            on_step()
         if frame_every > 0 and len(hist["t"]) % frame_every == 0:
             frames.append(env.render())
         if term or trunc:
@@ -234,10 +252,35 @@ def run_episode(
             reason = info.get("termination_reason")
             break
     h = {k: np.asarray(v, dtype=float) for k, v in hist.items()}
+    conditions = info.get("conditions") or dict(u.conditions.as_dict())
+    m = episode_metrics(h, ret, watch, dt, terminated, reason)
+    m = {"seed": int(seed), **m, "conditions": conditions}
+    h["watch_circle"] = np.array([watch])
+    return {"metrics": m, "history": h, "frames": frames}
+
+
+def episode_metrics(
+    h: dict[str, np.ndarray],
+    ret: float,
+    watch: float,
+    dt: float,
+    terminated: bool,
+    reason: str | None,
+) -> dict[str, Any]:
+    """The metrics (:data:`METRIC_KEYS`) of one episode's history.
+
+    Args:
+        h: per control step: offset [m], heading_error [rad], tension_max [N], ice_force
+            and ice_force_peak [N] (horizontal magnitudes), thrust_util [-].
+        ret: the episode's return (sum of rewards).
+        watch: watch-circle radius [m].
+        dt: control step [s].
+        terminated: whether it ended by termination (not the time limit).
+        reason: the termination reason, or None.
+    """
     off = h["offset"]
     head = np.degrees(np.abs(h["heading_error"]))
-    m = {
-        "seed": int(seed),
+    return {
         "max_offset_m": float(off.max()),
         "rms_offset_m": float(np.sqrt(np.mean(off**2))),
         "p95_offset_m": float(np.percentile(off, 95)),
@@ -254,10 +297,7 @@ def run_episode(
         "length_s": float(len(off) * dt),
         "terminated": bool(terminated),
         "termination_reason": reason,
-        "conditions": info.get("conditions") or dict(u.conditions.as_dict()),
     }
-    h["watch_circle"] = np.array([watch])
-    return {"metrics": m, "history": h, "frames": frames}
 
 
 def mean_metrics(episodes: Sequence[dict[str, Any]]) -> dict[str, float]:
@@ -291,13 +331,26 @@ def evaluate(
     hists = []
     from tqdm.auto import tqdm
 
-    for k in tqdm(range(cfg.episodes), desc=f"evaluate {agent}", disable=quiet):
+    # one bar in control steps over all episodes, so that a long episode shows progress
+    bar = tqdm(total=cfg.episodes * cfg.max_steps, unit="step", disable=quiet)
+    for k in range(cfg.episodes):
+        bar.set_description(f"evaluate {agent}: episode {k + 1}/{cfg.episodes}")
+        start = bar.n
         every = cfg.gif_every if gif and k == 0 else 0
-        r = run_episode(env, policy, cfg.seed + k, cfg.reset_options(k), frame_every=every)
+        r = run_episode(
+            env,
+            policy,
+            cfg.seed + k,
+            cfg.reset_options(k),
+            frame_every=every,
+            on_step=lambda: bar.update(1),
+        )
+        bar.update(cfg.max_steps - (bar.n - start))  # an episode that ended early
         eps.append(r["metrics"])
         hists.append(r["history"])
         if every:
             write_gif(Path(out) / "episode0.gif", r["frames"], fps=10)
+    bar.close()
     env.close()
     result = {
         "agent": agent,
@@ -359,11 +412,20 @@ def plot_histories(out: Path, hists: Sequence[dict[str, np.ndarray]], title: str
     fig, ax = plt.subplots(figsize=(5, 5))
     for k, h in enumerate(hists):
         ax.plot(h["dx"], h["dy"], lw=0.8, label=f"ep {k}")
-    th = np.linspace(0, 2 * np.pi, 200)
-    rw = float(hists[0]["watch_circle"][0]) if hists else 5.0
-    ax.plot(rw * np.cos(th), rw * np.sin(th), "k--", lw=0.8, label="watch circle")
     ax.plot(0, 0, "k+")
     ax.set_aspect("equal")
+    rw = float(hists[0]["watch_circle"][0]) if hists else 0.0
+    half = trajectory_half_width(hists)
+    ax.set_xlim(-half, half)
+    ax.set_ylim(-half, half)
+    if rw > 0.0 and rw <= math.sqrt(2.0) * half:  # some of the circle is in view
+        th = np.linspace(0, 2 * np.pi, 400)
+        ax.plot(rw * np.cos(th), rw * np.sin(th), "k--", lw=0.8, label="watch circle")
+    elif rw > 0.0:
+        ax.text(
+            0.02, 0.02, f"watch circle r = {rw:g} m, beyond the axes", transform=ax.transAxes,
+            fontsize=7,
+        )  # fmt: skip
     ax.set_xlabel("x offset, world [m]")
     ax.set_ylabel("y offset, world [m]")
     ax.set_title(f"{title}: trajectory (mooring centre)")
@@ -388,6 +450,17 @@ def plot_histories(out: Path, hists: Sequence[dict[str, np.ndarray]], title: str
     fig.tight_layout()
     fig.savefig(out / "loads.png", dpi=110)
     plt.close(fig)
+
+
+def trajectory_half_width(hists: Sequence[dict[str, np.ndarray]]) -> float:
+    """Half the side [m] of the square about the station that shows every path.
+
+    The largest |dx|, |dy| of the paths plus 10 %, at least 1 mm (a path of centimetres
+    stays visible instead of shrinking to a dot at the watch circle's scale).
+    """
+    ext = max((float(np.max(np.abs(np.r_[h["dx"], h["dy"]]), initial=0.0)) for h in hists),
+              default=0.0)  # fmt: skip
+    return max(1.1 * ext, 1e-3)
 
 
 def format_table(results: Sequence[dict[str, Any]], keys: Sequence[str] = TABLE_KEYS) -> str:

@@ -40,19 +40,23 @@ from typing import Any
 
 import numpy as np
 
-# observation indices (docs/env.md)
-I_POS_X, I_POS_Y, I_HEAD = 0, 1, 2
-I_U, I_V, I_R = 3, 4, 5
-I_FX, I_FY, I_MZ = 6, 7, 9
-I_DRIFT_X, I_DRIFT_Y = 18, 19
+from iceship_env import observation as obs_mod
+from iceship_env.vessel_io import ship_limits
 
-#: Default physical scales of the 20 fixed observation entries (``docs/env.md``).
+# observation entries the controllers read, looked up by name in the env's layout
+I_POS_X, I_POS_Y, I_HEAD = (obs_mod.index_of(k) for k in ("pos_err_x", "pos_err_y", "heading_err"))
+I_U, I_V, I_R = (obs_mod.index_of(k) for k in ("u", "v", "r"))
+I_FX, I_FY, I_MZ = (obs_mod.index_of(k) for k in ("ice_fx_mean", "ice_fy_mean", "ice_mz_mean"))
+I_DRIFT_X, I_DRIFT_Y = (obs_mod.index_of(k) for k in ("drift_rel_x", "drift_rel_y"))
+#: Number of fixed (non-radar) observation entries.
+N_FIXED = sum(1 for f in obs_mod.OBS_FIELDS if not f.name.startswith("radar_"))
+
+#: Default thruster capacities [N, N, N m] (``sim.vessel.VesselParams()``).
+DEFAULT_CAPACITY = ship_limits(None)[0]
+#: Default physical scales of the fixed observation entries (``docs/env.md``).
 DEFAULT_SCALES = np.array(
-    [5.0, 5.0, math.pi, 0.5, 0.5, 0.05, 1e5, 1e5, 1e5, 1e6, 1e5, 1e5, 1e5, 1e6]
-    + [3e5, 1.5e5, 3e6, 6e5, 1.0, 1.0]
+    [obs_mod.scale_table(*ship_limits(None))[f.scale] for f in obs_mod.OBS_FIELDS[:N_FIXED]]
 )
-#: Default thruster capacities [N, N, N m].
-DEFAULT_CAPACITY = np.array([300.0e3, 150.0e3, 3.0e6])
 
 
 @dataclass(frozen=True)
@@ -126,6 +130,7 @@ def plant_from_env(env: Any) -> PlantModel:
     vp = getattr(u, "vessel_params", None)
     if vp is None:  # the paper's fixed hull: nothing moves; any sane gains do
         return PlantModel.default()
+    from sim import WaterParams
     from sim.vessel import make_vessel_state, mooring_stiffness, vessel_kernel_params
 
     s = getattr(u, "sim", None)
@@ -134,7 +139,7 @@ def plant_from_env(env: Any) -> PlantModel:
         from sim.hull import HullParams, build_hull
 
         geometry = build_hull(HullParams())
-    rho = float(s.scenario.water.density) if s is not None else 1025.0
+    rho = float(s.scenario.water.density) if s is not None else WaterParams().density
     kp = vessel_kernel_params(vp, geometry, rho)
     cap = np.asarray(u.capacity, dtype=float)
     mass = np.array([kp.m11, kp.m22, kp.m66])
@@ -358,8 +363,8 @@ class BaselineController:
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         """The thrust command (3,) float32 in [-1, 1] for one observation (updates state)."""
-        o = np.nan_to_num(np.asarray(obs, dtype=float).reshape(-1)[:20], nan=0.0)
-        x = o * self.scales[:20]
+        o = np.nan_to_num(np.asarray(obs, dtype=float).reshape(-1)[:N_FIXED], nan=0.0)
+        x = o * self.scales[:N_FIXED]
         dt = self.dt
         e_head = x[I_HEAD]
         # heading set-point: into the filtered relative drift, within the yaw authority

@@ -142,6 +142,26 @@ class _EnvFactory:
         return gym.make("PackIceShip-v0", **kw)
 
 
+class MissingExtraError(ImportError, ValueError):
+    """A package of an optional extra is not installed (a ValueError too: the CLI's exit 2)."""
+
+
+def require_sb3() -> Any:
+    """The ``stable_baselines3`` module, or a message naming the extra that installs it.
+
+    Raises:
+        MissingExtraError: stable-baselines3 (or torch) is missing: ``pip install -e .[train]``.
+    """
+    try:
+        import stable_baselines3 as sb3
+    except ImportError as e:
+        raise MissingExtraError(
+            f"training and SB3 models need the 'train' extra ({e.name or e}): "
+            "pip install -e .[train]  (stable-baselines3, torch, tensorboard, rich)"
+        ) from None
+    return sb3
+
+
 def _has(mod: str) -> bool:
     import importlib.util
 
@@ -162,8 +182,8 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
         raise ValueError(f"algo must be one of {ALGOS}, got {cfg.algo!r}")
     if cfg.timesteps < 1 or cfg.n_envs < 1:
         raise ValueError("timesteps and n_envs must be >= 1")
+    sb3 = require_sb3()
     _worker_init()
-    import stable_baselines3 as sb3
     from stable_baselines3.common.callbacks import (
         CallbackList,
         CheckpointCallback,

@@ -220,11 +220,11 @@ class PackIceShipEnv(gym.Env):
         radar_sectors: int = 8,
         reward_weights: Mapping[str, float] | None = None,
         terminate_radius: float | None = None,
-        ice_force_scale: float = 1.0e5,
-        ice_moment_scale: float = 1.0e6,
-        velocity_scale: float = 0.5,
-        yaw_rate_scale: float = 0.05,
-        drift_scale: float = 1.0,
+        ice_force_scale: float = obs_mod.DEFAULT_SCALES["ice_force_scale"],
+        ice_moment_scale: float = obs_mod.DEFAULT_SCALES["ice_moment_scale"],
+        velocity_scale: float = obs_mod.DEFAULT_SCALES["velocity_scale"],
+        yaw_rate_scale: float = obs_mod.DEFAULT_SCALES["yaw_rate_scale"],
+        drift_scale: float = obs_mod.DEFAULT_SCALES["drift_scale"],
         return_load_history: bool = False,
         render_mode: str | None = None,
         render_size: tuple[int, int] = (800, 400),
@@ -330,20 +330,16 @@ class PackIceShipEnv(gym.Env):
         self.breaking_load = breaking
         self.capacity = capacity
         self.terminate_radius = watch if terminate_radius is None else terminate_radius
-        self.scales: dict[str, float] = {
-            "watch_circle": watch,
-            "pi": math.pi,
-            "velocity_scale": float(velocity_scale),
-            "yaw_rate_scale": float(yaw_rate_scale),
-            "ice_force_scale": float(ice_force_scale),
-            "ice_moment_scale": float(ice_moment_scale),
-            "max_surge": float(capacity[0]),
-            "max_sway": float(capacity[1]),
-            "max_yaw": float(capacity[2]),
-            "breaking_load": breaking,
-            "drift_scale": float(drift_scale),
-            "1": 1.0,
-        }
+        self.scales = obs_mod.scale_table(
+            capacity,
+            watch,
+            breaking,
+            velocity_scale=float(velocity_scale),
+            yaw_rate_scale=float(yaw_rate_scale),
+            ice_force_scale=float(ice_force_scale),
+            ice_moment_scale=float(ice_moment_scale),
+            drift_scale=float(drift_scale),
+        )
         self.obs_fields = obs_mod.obs_fields(self.radar_sectors)
         self._obs_scale = np.array([self.scales[f.scale] for f in self.obs_fields])
         low, high = obs_mod.bounds(self.radar_sectors)

@@ -16,6 +16,14 @@ from dataclasses import dataclass
 import numpy as np
 
 OBS_CLIP = 10.0  # bound of the signed entries (in scales)
+#: Default values of the env's configurable observation scales (its keyword defaults).
+DEFAULT_SCALES = {
+    "ice_force_scale": 1.0e5,  # [N]
+    "ice_moment_scale": 1.0e6,  # [N m]
+    "velocity_scale": 0.5,  # [m/s]
+    "yaw_rate_scale": 0.05,  # [rad/s]
+    "drift_scale": 1.0,  # [m/s]
+}
 
 
 @dataclass(frozen=True)
@@ -104,6 +112,40 @@ OBS_FIELDS: tuple[ObsField, ...] = _fields(8)
 def obs_fields(n_sectors: int = 8) -> tuple[ObsField, ...]:
     """The observation layout for ``n_sectors`` radar sectors."""
     return OBS_FIELDS if n_sectors == 8 else _fields(n_sectors)
+
+
+def scale_table(
+    capacity: np.ndarray, watch_circle: float, breaking_load: float, **scales: float
+) -> dict[str, float]:
+    """The value of every scale key of :class:`ObsField` (``obs = value / scale``).
+
+    Args:
+        capacity: (3,) thruster capacity: max surge [N], sway [N], yaw [N m].
+        watch_circle: [m]; breaking_load: [N].
+        scales: the configurable scales (:data:`DEFAULT_SCALES` for those not given).
+    """
+    unknown = set(scales) - set(DEFAULT_SCALES)
+    if unknown:
+        raise ValueError(f"unknown scale(s) {sorted(unknown)}; known: {sorted(DEFAULT_SCALES)}")
+    table = {k: float(scales.get(k, v)) for k, v in DEFAULT_SCALES.items()}
+    table.update(
+        watch_circle=float(watch_circle),
+        pi=math.pi,
+        max_surge=float(capacity[0]),
+        max_sway=float(capacity[1]),
+        max_yaw=float(capacity[2]),
+        breaking_load=float(breaking_load),
+    )
+    table["1"] = 1.0
+    return table
+
+
+def index_of(name: str, fields: tuple[ObsField, ...] = OBS_FIELDS) -> int:
+    """The index of the observation entry ``name`` (e.g. ``"pos_err_x"``)."""
+    for i, f in enumerate(fields):
+        if f.name == name:
+            return i
+    raise ValueError(f"no observation entry {name!r}; known: {[f.name for f in fields]}")
 
 
 def observation_table(n_sectors: int = 8, scales: dict[str, float] | None = None) -> str:
