@@ -308,3 +308,94 @@ def test_table_cache_key_covers_the_floe_volume(monkeypatch, tmp_path):
         assert simulation._table_source_key() != key
     finally:
         simulation._table_source_key.cache_clear()
+
+
+def _angular_momentum_z(s):
+    """L_z about the origin: sum m (x v_y - y v_x) + (I_1 w + (I_3 - I_1)(w.n) n)_z."""
+    from sim.floe import floe_inertia
+
+    i1, i3 = floe_inertia(R, r, RHO_I)
+    p, v, w, n, m = s.positions, s.velocities, s.angular_velocities, s.normals, s.masses
+    orbital = m * (p[:, 0] * v[:, 1] - p[:, 1] * v[:, 0])
+    spin = i1 * w[:, 2] + (i3 - i1) * np.sum(w * n, axis=1) * n[:, 2]
+    return float(np.sum(orbital + spin))
+
+
+def test_angular_momentum_conserved_with_friction(rng):
+    # a free field (no drag, no added mass, no current) of floes thrown together off-centre:
+    # friction and damping dissipate energy and spin the floes, but the contact forces act
+    # equal and opposite at one point, so L_z about any fixed point is kept (vertical
+    # buoyancy and gravity have no z moment); the cluster stays clear of the periodic seams
+    sc = scenario(length=80.0, width=80.0, cd=0.0, cm=0.0, zeta=0.1, mu=0.35, dt=0.002)
+    z = z_float()
+    xs, ys = np.meshgrid(np.arange(3) * 5.3 + 34.0, np.arange(3) * 5.3 + 34.0)
+    pos = np.column_stack([xs.ravel(), ys.ravel(), np.full(9, z)])
+    c = pos[:, :2].mean(axis=0)
+    vel = np.zeros((9, 3))
+    # towards the centre, plus a swirl, so contacts slide
+    vel[:, :2] = (
+        -0.25 * (pos[:, :2] - c)
+        + 0.15 * np.column_stack([-(pos[:, 1] - c[1]), pos[:, 0] - c[0]]) / 5.3
+        + rng.normal(0, 0.05, (9, 2))
+    )
+    s = sim.Simulation(sc, positions=pos, velocities=vel)
+    l0, e0 = _angular_momentum_z(s), s.kinetic_energy()
+    hist = s.run(6.0)
+    assert hist.n_contacts.max() >= 4
+    assert np.abs(s.angular_velocities[:, 2]).max() > 1e-3  # friction spun the floes
+    assert s.kinetic_energy() < 0.9 * e0  # and dissipated
+    assert np.all((s.positions[:, :2] > 10.0) & (s.positions[:, :2] < 70.0))  # no wrap
+    assert _angular_momentum_z(s) == pytest.approx(l0, rel=1e-9, abs=1e-9 * abs(l0))
+
+
+def test_hull_moment_is_the_sum_of_r_cross_f_over_the_contacts(rng):
+    # floes pressed onto the hull all round its waterline, tilted and moving (normal,
+    # damping and friction forces): the kernel's hull moment about the reference point
+    # against -sum over the contacts of (x_i - ref) x F_i + tau_i, from the floe side's
+    # accumulators (the floe's force F_i and its torque tau_i about its centre)
+    from sim.broadphase import build_cells
+    from sim.contact import STATUS_OK, floe_hull_contacts
+
+    ref_sc = sim.Scenario.paper_reference()
+    sc = ref_sc.replace(water=sim.WaterParams(current=(0.0, 0.0)))
+    probe = sim.Simulation(sc, positions=[[10.0, 10.0, z_float()]])
+    wl = probe.hull_waterline_world()
+    ref = probe.hull_pose[0]
+    picks = wl[np.linspace(0, len(wl) - 1, 12, endpoint=False).astype(int)]
+    out = picks - ref[:2]
+    out /= np.linalg.norm(out, axis=1)[:, None]
+    n = len(picks)
+    pos = np.zeros((n, 3))
+    pos[:, :2] = picks + out * (R + r - 0.15)
+    pos[:, 2] = z_float() + rng.uniform(-0.2, 0.2, n)
+    tilt = rng.uniform(-0.2, 0.2, (n, 2))
+    quat = np.column_stack([np.ones(n), tilt, np.zeros(n)])
+    quat /= np.linalg.norm(quat, axis=1)[:, None]
+    vel = rng.normal(0.0, 0.3, (n, 3))
+    omega = rng.normal(0.0, 0.1, (n, 3))
+    s = sim.Simulation(
+        sc, positions=pos, velocities=vel, orientations=quat, angular_velocities=omega
+    )
+    s._ensure_cells()
+    f, b, p, h, pr = s._floes, s._buf, s._props, s._hull, s._prm
+    build_cells(f.pos, pr.length, pr.width, pr.ncx, pr.ncy, b.cell_of, b.cell_start, b.cell_floes)
+    normals = s._internal_normals()
+    force, torque = np.zeros((n, 3)), np.zeros((n, 3))
+    load, stats = np.zeros(6), np.zeros(4)
+    n_touch, status, _ = floe_hull_contacts(
+        f.pos, normals, f.vel, f.omega, p.core_radius, p.dil_radius, p.outer_radius,
+        p.mass, pr.max_outer_radius, pr.length, pr.width, pr.ncx, pr.ncy, b.cell_start,
+        b.cell_floes, h.world_c, h.world_n, h.core, h.dil, h.ref, h.vel, h.omega,
+        np.zeros((n, 3)), pr.kn, pr.kt, pr.mu_hull, pr.zeta, pr.dt, np.zeros(n),
+        np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(n), np.zeros(n, np.int64),
+        np.zeros(n, np.int64), np.zeros(1, np.int64), force, torque, load, stats,
+    )  # fmt: skip
+    assert status == STATUS_OK and n_touch == n  # every floe touches the hull
+    assert np.abs(force[:, 2]).max() > 0 and np.abs(torque).max() > 0
+    d = f.pos - h.ref
+    d[:, 0] -= pr.length * np.round(d[:, 0] / pr.length)
+    d[:, 1] -= pr.width * np.round(d[:, 1] / pr.width)
+    moment = -(np.cross(d, force) + torque).sum(axis=0)
+    scale = np.abs(moment).max()
+    assert np.allclose(load[:3], -force.sum(axis=0), rtol=1e-12, atol=1e-9 * np.abs(force).max())
+    assert np.allclose(load[3:], moment, rtol=1e-10, atol=1e-10 * scale)
