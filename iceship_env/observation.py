@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim.broadphase import min_image_xy
+
 OBS_CLIP = 10.0  # bound of the signed entries (in scales)
 #: Default values of the env's configurable observation scales (its keyword defaults).
 DEFAULT_SCALES = {
@@ -194,14 +196,6 @@ def wrap_angle(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def min_image(d: np.ndarray, length: float, width: float) -> np.ndarray:
-    """Periodic minimum image of (..., 2) world offsets in a length x width domain [m]."""
-    out = np.array(d, dtype=np.float64, copy=True)
-    out[..., 0] -= length * np.round(out[..., 0] / length)
-    out[..., 1] -= width * np.round(out[..., 1] / width)
-    return out
-
-
 class IceRadar:
     """Ice concentration in sectors of a disk around the hull, in the ship frame.
 
@@ -260,7 +254,7 @@ class IceRadar:
             ref_xy: (2,) hull reference point, world [m].
             psi: heading [rad].
         """
-        d = min_image(floe_xy - ref_xy, self.length, self.width)
+        d = min_image_xy(floe_xy - ref_xy, self.length, self.width)
         near = (d[:, 0] ** 2 + d[:, 1] ** 2) <= self.radius**2
         ship = world_to_ship(d[near], psi)
         counts = np.bincount(self.sector_of(ship), minlength=self.n_sectors)
@@ -270,7 +264,7 @@ class IceRadar:
         self, floe_xy: np.ndarray, floe_vel: np.ndarray, ref_xy: np.ndarray
     ) -> np.ndarray | None:
         """(2,) mean world velocity [m/s] of the floes within the radius, or None if none."""
-        d = min_image(floe_xy - ref_xy, self.length, self.width)
+        d = min_image_xy(floe_xy - ref_xy, self.length, self.width)
         near = (d[:, 0] ** 2 + d[:, 1] ** 2) <= self.radius**2
         if not np.any(near):
             return None

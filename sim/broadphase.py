@@ -188,10 +188,24 @@ def brute_force_pairs(
     Returns:
         (k, 2) int array sorted by (i, j).
     """
-    d = pos[None, :, :] - pos[:, None, :]
-    d[..., 0] -= length * np.floor(d[..., 0] / length + 0.5)
-    d[..., 1] -= width * np.floor(d[..., 1] / width + 0.5)
+    d = min_image_xy(pos[None, :, :] - pos[:, None, :], length, width)
     dist2 = np.einsum("ijk,ijk->ij", d, d)
     rr = outer_radius[:, None] + outer_radius[None, :]
     ii, jj = np.nonzero(np.triu(dist2 < rr * rr, k=1))
     return np.stack([ii, jj], axis=1)
+
+
+def min_image_xy(d: np.ndarray, length: float, width: float) -> np.ndarray:
+    """Periodic minimum image of world offsets, the array form of :func:`min_image`.
+
+    Args:
+        d: (..., k >= 2) offsets [m]; components 0 (x) and 1 (y) are wrapped, the rest kept.
+        length, width: the domain [m].
+
+    Returns:
+        a new array: d - L floor(d / L + 1/2) per horizontal component, in [-L/2, L/2).
+    """
+    out = np.array(d, dtype=np.float64, copy=True)
+    out[..., 0] -= length * np.floor(out[..., 0] / length + 0.5)
+    out[..., 1] -= width * np.floor(out[..., 1] / width + 0.5)
+    return out

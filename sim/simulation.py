@@ -16,7 +16,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from . import floe, hydro
-from .broadphase import build_cells, grid_shape
+from .broadphase import build_cells, grid_shape, min_image_xy
 from .capacity import check_field_memory, check_hull_fits, planned_floes
 from .checks import integer, nonneg, real_in
 from .contact import (
@@ -324,35 +324,35 @@ class Simulation:
         inertia[:, 0] = i1
         inertia[:, 1] = i3
         self._props = FloeProps(
-            np.full(n, m),
-            inertia,
-            np.full(n, core),
-            np.full(n, dil),
-            np.full(n, outer),
-            np.zeros(n, dtype=np.int64),
+            mass=np.full(n, m),
+            inertia=inertia,
+            core_radius=np.full(n, core),
+            dil_radius=np.full(n, dil),
+            outer_radius=np.full(n, outer),
+            kind=np.zeros(n, dtype=np.int64),
         )
         ncx, ncy = grid_shape(dom.length, dom.width, 2.0 * outer)
         sol, con, hyd = scenario.solver, scenario.contact, scenario.hydro
         self._prm = StepParams(
-            float(sol.dt),
-            float(dom.length),
-            float(dom.width),
-            int(ncx),
-            int(ncy),
-            float(con.normal_stiffness),
-            float(con.tangential_stiffness),
-            float(con.friction),
-            float(con.hull_mu),
-            float(con.damping_ratio),
-            float(scenario.water.density),
-            float(hyd.gravity),
-            float(hyd.drag_coefficient),
-            float(hyd.added_mass_coefficient),
-            float(sol.max_kinetic_energy_per_floe * max(n, 1)),
-            int(sol.check_every),
-            float(outer),
-            self.hull_geometry is not None,
-            scenario.vessel is not None,
+            dt=float(sol.dt),
+            length=float(dom.length),
+            width=float(dom.width),
+            ncx=int(ncx),
+            ncy=int(ncy),
+            kn=float(con.normal_stiffness),
+            kt=float(con.tangential_stiffness),
+            mu=float(con.friction),
+            mu_hull=float(con.hull_mu),
+            zeta=float(con.damping_ratio),
+            rho_w=float(scenario.water.density),
+            gravity=float(hyd.gravity),
+            drag_coef=float(hyd.drag_coefficient),
+            added_mass_coef=float(hyd.added_mass_coefficient),
+            ke_max=float(sol.max_kinetic_energy_per_floe * max(n, 1)),
+            check_every=int(sol.check_every),
+            max_outer_radius=float(outer),
+            has_hull=self.hull_geometry is not None,
+            has_vessel=scenario.vessel is not None,
         )
         self._make_vessel(hull_ref, hull_quat)
         cap = int(sol.contact_capacity) or max(64, 4 * n)
@@ -385,16 +385,16 @@ class Simulation:
             dil = np.ascontiguousarray(g.dilation_radius, dtype=np.float64)
         m = body_c.shape[0]
         hull = Hull(
-            body_c,
-            body_n,
-            core,
-            dil,
-            np.array(ref, dtype=np.float64),
-            np.array(quat, dtype=np.float64),
-            np.zeros(3),
-            np.zeros(3),
-            np.zeros((m, 3)),
-            np.zeros((m, 3)),
+            body_c=body_c,
+            body_n=body_n,
+            core=core,
+            dil=dil,
+            ref=np.array(ref, dtype=np.float64),
+            quat=np.array(quat, dtype=np.float64),
+            vel=np.zeros(3),
+            omega=np.zeros(3),
+            world_c=np.zeros((m, 3)),
+            world_n=np.zeros((m, 3)),
         )
         place_hull(hull)
         return hull
@@ -413,30 +413,30 @@ class Simulation:
     def _make_buffers(n: int, cap: int) -> Buffers:
         ncell = 1  # grown lazily by _ensure_cells
         return Buffers(
-            np.zeros(cap, np.int64),
-            np.zeros(cap, np.int64),
-            np.zeros(cap, np.int64),
-            np.zeros(cap, np.int64),
-            np.zeros((cap, 3)),
-            np.zeros(cap, np.int64),
-            np.zeros(cap, np.int64),
-            np.zeros((cap, 3)),
-            np.zeros(1, np.int64),
-            np.zeros((n, 3)),
-            np.zeros(n, np.int64),
-            np.zeros(ncell + 1, np.int64),
-            np.zeros(n, np.int64),
-            np.zeros((n, 3)),
-            np.zeros((n, 3)),
-            np.zeros((n, 3)),
-            np.zeros(n),
-            np.zeros(n),
-            np.zeros((n, 3)),
-            np.zeros((n, 3)),
-            np.zeros(n),
-            np.zeros(n, np.int64),
-            np.zeros(n, np.int64),
-            np.zeros(1, np.int64),
+            pair_i=np.zeros(cap, np.int64),
+            pair_j=np.zeros(cap, np.int64),
+            prev_i=np.zeros(cap, np.int64),
+            prev_j=np.zeros(cap, np.int64),
+            prev_ft=np.zeros((cap, 3)),
+            new_i=np.zeros(cap, np.int64),
+            new_j=np.zeros(cap, np.int64),
+            new_ft=np.zeros((cap, 3)),
+            n_prev=np.zeros(1, np.int64),
+            hull_ft=np.zeros((n, 3)),
+            cell_of=np.zeros(n, np.int64),
+            cell_start=np.zeros(ncell + 1, np.int64),
+            cell_floes=np.zeros(n, np.int64),
+            normals=np.zeros((n, 3)),
+            force=np.zeros((n, 3)),
+            torque=np.zeros((n, 3)),
+            v_sub=np.zeros(n),
+            work_w=np.zeros(n),
+            work_n=np.zeros((n, 3)),
+            work_p=np.zeros((n, 3)),
+            work_d=np.zeros(n),
+            touched=np.zeros(n, np.int64),
+            hull_prev=np.zeros(n, np.int64),
+            n_hull_prev=np.zeros(1, np.int64),
         )
 
     def _ensure_cells(self) -> None:
@@ -815,9 +815,7 @@ class Simulation:
         # all turret fairleads sit on the turret at (x_t, 0)
         d = self._mooring_centre(ves.eta) - self._mooring_centre(ves.station)
         dom = self.scenario.domain
-        d[0] -= dom.length * np.round(d[0] / dom.length)
-        d[1] -= dom.width * np.round(d[1] / dom.width)
-        return d
+        return min_image_xy(d, dom.length, dom.width)
 
     @property
     def watch_circle(self) -> float:

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from sim.broadphase import min_image_xy
 from sim.icefield import (
     HEX_PACKING_LIMIT,
     floe_orientations_level,
@@ -27,8 +28,7 @@ CONCENTRATIONS = (0.3, 0.5, 0.7, 0.8, 0.85)
 def min_image_distances(p: np.ndarray, length: float, width: float) -> np.ndarray:
     """(n, n) brute-force centre distances with the periodic minimum image (inf on diagonal)."""
     d = p[:, None, :] - p[None, :, :]
-    d[..., 0] -= length * np.round(d[..., 0] / length)
-    d[..., 1] -= width * np.round(d[..., 1] / width)
+    d = min_image_xy(d, length, width)
     r = np.hypot(d[..., 0], d[..., 1])
     np.fill_diagonal(r, np.inf)
     return r

@@ -1,7 +1,9 @@
 """The moored-ship reference case: golden load records and the paper's numbers.
 
 Golden files are written only by ``iceship reproduce --write-golden`` (the code itself); the
-tests re-run the case and compare bitwise. The full 600 s record and the paper comparison
+tests re-run the case and compare bitwise under the pinned numpy/numba/llvmlite of
+``.ci/constraints.txt`` (otherwise the 20 s record's load statistics within a measured
+tolerance, see ``STATS_RTOL``). The full 600 s record and the paper comparison
 run only with ICESHIP_FULL=1 (CI sets it).
 """
 
@@ -9,6 +11,7 @@ import dataclasses
 import json
 import os
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,6 +23,39 @@ FULL = os.environ.get("ICESHIP_FULL") == "1"
 PAPER = {"x": (155.1, 87.2), "y": (138.2, 91.6), "z": (31.7, 19.5)}
 
 
+CONSTRAINTS = Path(__file__).resolve().parents[2] / ".ci" / "constraints.txt"
+# Load statistics of the 20 s record away from the pinned versions: relative tolerance,
+# each statistic against the largest of its kind (force, moment). Measured: a 1e-12 m shift
+# of one floe (x of floe 0, 100, 200 or 300 of seed 0) changes them by at most 3.7e-10 of
+# that scale over the 20 s (mean Mz; mean Fy 2.9e-11; three of the floes change nothing);
+# round-off of other numpy/numba/llvmlite versions perturbs every floe at each step, hence
+# a margin of 1e3 on the measured spread.
+STATS_RTOL = 1e3 * 3.7e-10
+
+
+def pinned_versions():
+    """Whether numpy, numba and llvmlite are the versions of .ci/constraints.txt."""
+    import llvmlite
+    import numba
+
+    have = {"numpy": np.__version__, "numba": numba.__version__, "llvmlite": llvmlite.__version__}
+    pins = {}
+    for line in CONSTRAINTS.read_text().splitlines():
+        line = line.split("#")[0].strip()
+        if "==" in line:
+            name, ver = line.split("==")
+            pins[name.strip()] = ver.strip()
+    return all(pins.get(k) == v for k, v in have.items())
+
+
+def load_statistics(force, moment):
+    """(mean, max |.|, std) per component of the decimated force (m, 3) and moment (m, 3)."""
+    f, m = np.asarray(force), np.asarray(moment)
+    fs = np.concatenate([f.mean(0), np.abs(f).max(0), f.std(0)])
+    ms = np.concatenate([m.mean(0), np.abs(m).max(0), m.std(0)])
+    return fs, ms
+
+
 def _check_golden(duration, seed):
     path = golden_path(duration, seed)
     assert path.exists(), f"missing golden file {path}: run iceship reproduce --write-golden"
@@ -29,13 +65,32 @@ def _check_golden(duration, seed):
     rec = golden_record(hist, s.dt)
     assert rec["n_steps"] == gold["n_steps"]
     assert np.array_equal(np.array(rec["t_s"]), np.array(gold["t_s"]))
-    assert np.array_equal(np.array(rec["force_N"]), np.array(gold["force_N"]))
-    assert np.array_equal(np.array(rec["moment_N_m"]), np.array(gold["moment_N_m"]))
-    assert rec["sha256_full_rate"] == gold["sha256_full_rate"]
+    for got, want in zip(
+        load_statistics(rec["force_N"], rec["moment_N_m"]),
+        load_statistics(gold["force_N"], gold["moment_N_m"]),
+        strict=True,
+    ):
+        scale = np.abs(want).max()
+        assert np.all(np.abs(got - want) <= STATS_RTOL * scale), (got, want)
+    if pinned_versions():
+        assert np.array_equal(np.array(rec["force_N"]), np.array(gold["force_N"]))
+        assert np.array_equal(np.array(rec["moment_N_m"]), np.array(gold["moment_N_m"]))
+        assert rec["sha256_full_rate"] == gold["sha256_full_rate"]
 
 
 def test_reference_case_short_golden():
+    # the load statistics always; bitwise under the pinned numpy/numba/llvmlite
     _check_golden(20.0, 0)
+
+
+def test_golden_statistics_tolerance_can_fail():
+    gold = json.loads(golden_path(20.0, 0).read_text())
+    f = np.array(gold["force_N"])
+    m = np.array(gold["moment_N_m"])
+    fs, ms = load_statistics(f, m)
+    # a 0.1 % change of the force record is far outside the tolerance
+    fs2, _ = load_statistics(f * 1.001, m)
+    assert np.any(np.abs(fs2 - fs) > STATS_RTOL * np.abs(fs).max())
 
 
 @pytest.mark.full

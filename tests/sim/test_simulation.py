@@ -353,7 +353,7 @@ def test_hull_moment_is_the_sum_of_r_cross_f_over_the_contacts(rng):
     # damping and friction forces): the kernel's hull moment about the reference point
     # against -sum over the contacts of (x_i - ref) x F_i + tau_i, from the floe side's
     # accumulators (the floe's force F_i and its torque tau_i about its centre)
-    from sim.broadphase import build_cells
+    from sim.broadphase import build_cells, min_image_xy
     from sim.contact import STATUS_OK, floe_hull_contacts
 
     ref_sc = sim.Scenario.paper_reference()
@@ -392,9 +392,7 @@ def test_hull_moment_is_the_sum_of_r_cross_f_over_the_contacts(rng):
     )  # fmt: skip
     assert status == STATUS_OK and n_touch == n  # every floe touches the hull
     assert np.abs(force[:, 2]).max() > 0 and np.abs(torque).max() > 0
-    d = f.pos - h.ref
-    d[:, 0] -= pr.length * np.round(d[:, 0] / pr.length)
-    d[:, 1] -= pr.width * np.round(d[:, 1] / pr.width)
+    d = min_image_xy(f.pos - h.ref, pr.length, pr.width)
     moment = -(np.cross(d, force) + torque).sum(axis=0)
     scale = np.abs(moment).max()
     assert np.allclose(load[:3], -force.sum(axis=0), rtol=1e-12, atol=1e-9 * np.abs(force).max())
