@@ -10,16 +10,18 @@ from sim.hull import (
     PIECE_NAMES,
     HullParams,
     build_hull,
-    designed_signed_distance,
-    designed_surface_samples,
     end_slope,
-    hull_report,
     hull_signed_distance,
     hull_to_world,
-    main_hull_report,
-    surface_deviation,
     union_vertical_extent,
     waterline_entrance,
+)
+from sim.hull_report import (
+    designed_signed_distance,
+    designed_surface_samples,
+    hull_report,
+    main_hull_report,
+    surface_deviation,
 )
 
 TOL_GAP = 0.3  # [m] allowed deviation of the union from the designed surface
