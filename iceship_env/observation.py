@@ -15,7 +15,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim.broadphase import min_image_xy
+
 OBS_CLIP = 10.0  # bound of the signed entries (in scales)
+#: Default values of the env's configurable observation scales (its keyword defaults).
+DEFAULT_SCALES = {
+    "ice_force_scale": 1.0e5,  # [N]
+    "ice_moment_scale": 1.0e6,  # [N m]
+    "velocity_scale": 0.5,  # [m/s]
+    "yaw_rate_scale": 0.05,  # [rad/s]
+    "drift_scale": 1.0,  # [m/s]
+}
 
 
 @dataclass(frozen=True)
@@ -106,6 +116,40 @@ def obs_fields(n_sectors: int = 8) -> tuple[ObsField, ...]:
     return OBS_FIELDS if n_sectors == 8 else _fields(n_sectors)
 
 
+def scale_table(
+    capacity: np.ndarray, watch_circle: float, breaking_load: float, **scales: float
+) -> dict[str, float]:
+    """The value of every scale key of :class:`ObsField` (``obs = value / scale``).
+
+    Args:
+        capacity: (3,) thruster capacity: max surge [N], sway [N], yaw [N m].
+        watch_circle: [m]; breaking_load: [N].
+        scales: the configurable scales (:data:`DEFAULT_SCALES` for those not given).
+    """
+    unknown = set(scales) - set(DEFAULT_SCALES)
+    if unknown:
+        raise ValueError(f"unknown scale(s) {sorted(unknown)}; known: {sorted(DEFAULT_SCALES)}")
+    table = {k: float(scales.get(k, v)) for k, v in DEFAULT_SCALES.items()}
+    table.update(
+        watch_circle=float(watch_circle),
+        pi=math.pi,
+        max_surge=float(capacity[0]),
+        max_sway=float(capacity[1]),
+        max_yaw=float(capacity[2]),
+        breaking_load=float(breaking_load),
+    )
+    table["1"] = 1.0
+    return table
+
+
+def index_of(name: str, fields: tuple[ObsField, ...] = OBS_FIELDS) -> int:
+    """The index of the observation entry ``name`` (e.g. ``"pos_err_x"``)."""
+    for i, f in enumerate(fields):
+        if f.name == name:
+            return i
+    raise ValueError(f"no observation entry {name!r}; known: {[f.name for f in fields]}")
+
+
 def observation_table(n_sectors: int = 8, scales: dict[str, float] | None = None) -> str:
     """The observation layout as a Markdown table (index, name, meaning, unit, scale, bounds).
 
@@ -150,14 +194,6 @@ def world_to_ship(vec_xy: np.ndarray, psi: float | np.ndarray) -> np.ndarray:
 def wrap_angle(a: float) -> float:
     """Wrap an angle to [-pi, pi) [rad]."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
-
-
-def min_image(d: np.ndarray, length: float, width: float) -> np.ndarray:
-    """Periodic minimum image of (..., 2) world offsets in a length x width domain [m]."""
-    out = np.array(d, dtype=np.float64, copy=True)
-    out[..., 0] -= length * np.round(out[..., 0] / length)
-    out[..., 1] -= width * np.round(out[..., 1] / width)
-    return out
 
 
 class IceRadar:
@@ -218,7 +254,7 @@ class IceRadar:
             ref_xy: (2,) hull reference point, world [m].
             psi: heading [rad].
         """
-        d = min_image(floe_xy - ref_xy, self.length, self.width)
+        d = min_image_xy(floe_xy - ref_xy, self.length, self.width)
         near = (d[:, 0] ** 2 + d[:, 1] ** 2) <= self.radius**2
         ship = world_to_ship(d[near], psi)
         counts = np.bincount(self.sector_of(ship), minlength=self.n_sectors)
@@ -228,7 +264,7 @@ class IceRadar:
         self, floe_xy: np.ndarray, floe_vel: np.ndarray, ref_xy: np.ndarray
     ) -> np.ndarray | None:
         """(2,) mean world velocity [m/s] of the floes within the radius, or None if none."""
-        d = min_image(floe_xy - ref_xy, self.length, self.width)
+        d = min_image_xy(floe_xy - ref_xy, self.length, self.width)
         near = (d[:, 0] ** 2 + d[:, 1] ** 2) <= self.radius**2
         if not np.any(near):
             return None

@@ -7,16 +7,13 @@ at its initial pose: zero velocity, zero thrust, no lines.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 import sim
-
-DEFAULT_WATCH_CIRCLE = 5.0  # [m] when the scenario has no vessel
-DEFAULT_BREAKING_LOAD = 600.0e3  # [N] when the scenario has no vessel
+from sim.rotation import yaw_of_quat
 
 
 @dataclass
@@ -49,16 +46,22 @@ class ShipSnapshot:
     centre: np.ndarray
 
 
-def has_vessel_support() -> bool:
-    """Whether this ``sim`` has the vessel model (``Scenario.vessel``, thrust commands)."""
-    return "vessel" in getattr(sim.Scenario, "__dataclass_fields__", {}) and hasattr(
-        sim.Simulation, "set_thrust_command"
-    )
+def ship_limits(vessel_params: Any | None) -> tuple[np.ndarray, float, float]:
+    """Thruster capacity, watch circle and breaking load of a ship.
 
+    Args:
+        vessel_params: ``sim.vessel.VesselParams``, or None (no vessel: the defaults of
+            ``VesselParams()``, which also scale the observation of a held hull).
 
-def hull_yaw(quat: np.ndarray) -> float:
-    """Yaw [rad] of a yaw-only quaternion (w, x, y, z)."""
-    return 2.0 * math.atan2(float(quat[3]), float(quat[0]))
+    Returns:
+        (capacity (3,) max surge [N], sway [N], yaw [N m]; watch circle [m]; breaking load [N]).
+    """
+    from sim.vessel import VesselParams
+
+    vp = VesselParams() if vessel_params is None else vessel_params
+    th, mo = vp.thrusters, vp.mooring
+    capacity = np.array([th.max_surge, th.max_sway, th.max_yaw], dtype=float)
+    return capacity, float(mo.watch_circle), float(mo.breaking_load)
 
 
 class ShipIO:
@@ -70,23 +73,16 @@ class ShipIO:
 
     def __init__(self, simulation: sim.Simulation) -> None:
         self.sim = simulation
-        vp = getattr(simulation.scenario, "vessel", None)
+        vp = simulation.scenario.vessel
         self.vessel_params = vp
-        self.has_vessel = vp is not None and hasattr(simulation, "vessel_state")
+        self.has_vessel = vp is not None
         ref, q = simulation.hull_pose
-        self._fixed_eta = np.array([ref[0], ref[1], hull_yaw(q)])
+        self._fixed_eta = np.array([ref[0], ref[1], yaw_of_quat(q)])
         self._command = np.zeros(3)
-        if self.has_vessel:
-            mo, th = vp.mooring, vp.thrusters
-            self.watch_circle = float(getattr(simulation, "watch_circle", mo.watch_circle))
-            self.breaking_load = float(mo.breaking_load)
-            self.capacity = np.array([th.max_surge, th.max_sway, th.max_yaw], dtype=float)
-            self.kind = str(mo.kind)
-        else:
-            self.watch_circle = DEFAULT_WATCH_CIRCLE
-            self.breaking_load = DEFAULT_BREAKING_LOAD
-            self.capacity = np.array([300.0e3, 150.0e3, 3.0e6])
-            self.kind = "fixed"
+        self.capacity, self.watch_circle, self.breaking_load = ship_limits(
+            vp if self.has_vessel else None
+        )
+        self.kind = str(vp.mooring.kind) if self.has_vessel else "fixed"
 
     def command(self, cmd: np.ndarray) -> None:
         """Set the thrust command (3,) in [-1, 1] (ignored without a vessel)."""

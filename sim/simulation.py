@@ -15,9 +15,10 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from . import hydro
-from .broadphase import build_cells, grid_shape
-from .checks import nonneg
+from . import floe, hydro
+from .broadphase import build_cells, grid_shape, min_image_xy
+from .capacity import check_field_memory, check_hull_fits, planned_floes
+from .checks import integer, nonneg, real_in
 from .contact import (
     STATUS_ENERGY,
     STATUS_INTERPENETRATION,
@@ -26,11 +27,10 @@ from .contact import (
     STATUS_OVERFLOW,
 )
 from .errors import SimulationError
-from .floe import floe_inertia, floe_mass
 from .icefield import generate_ice_field
 from .integrate import kinetic_energy
 from .params import Scenario
-from .rotation import normals_into, quat_from_yaw
+from .rotation import normals_into, quat_from_yaw, yaw_of_quat
 from .vessel import (
     KIND_RIGID,
     VesselState,
@@ -40,6 +40,7 @@ from .vessel import (
 )
 from .world import (
     LOAD_COLUMNS,
+    LOAD_SLICES,
     Buffers,
     FloeProps,
     Floes,
@@ -51,6 +52,12 @@ from .world import (
 
 _TABLES: dict[tuple[float, float], Any] = {}
 _CHUNK = 200  # DEM steps per kernel call
+# keys of Simulation.get_state that from_state needs
+STATE_KEYS = (
+    "step_count", "pos", "quat", "vel", "omega", "contact_i", "contact_j", "contact_ft",
+    "hull_ft", "hull_ref", "hull_quat", "hull_vel", "hull_omega", "current", "current_accel",
+    "stats", "last", "has_hull", "scenario_fingerprint",
+)  # fmt: skip
 _FAILURES = {  # world_step status -> (message, SimulationError.reason)
     STATUS_NONFINITE: ("non-finite floe state", "nonfinite"),
     STATUS_INTERPENETRATION: ("interpenetrating cores (overlap >= r_i + r_j)", "interpenetration"),
@@ -95,8 +102,8 @@ def _cache_dir() -> Path | None:
 def hydro_table(core_radius: float, dil_radius: float) -> Any:
     """The hydrodynamic table of a floe size, built once per process and size.
 
-    Tables are also cached on disk (exact float64 copies), keyed by the size and a hash of
-    ``sim/hydro.py``, so that a new process does not rebuild them (~2 s each).
+    Tables are also cached on disk (exact float64 copies), keyed by the size and
+    :func:`_table_source_key`, so that a new process does not rebuild them (~2 s each).
     """
     key = (float(core_radius), float(dil_radius))
     if key in _TABLES:
@@ -105,8 +112,7 @@ def hydro_table(core_radius: float, dil_radius: float) -> Any:
     cdir = _cache_dir()
     path = None
     if cdir is not None:
-        src = hashlib.sha256(Path(hydro.__file__).read_bytes()).hexdigest()[:16]
-        path = cdir / f"hydro_{key[0]!r}_{key[1]!r}_{src}.npz"
+        path = cdir / f"hydro_{key[0]!r}_{key[1]!r}_{_table_source_key()}.npz"
         if path.exists():
             try:
                 with np.load(path) as z:
@@ -132,6 +138,22 @@ def hydro_table(core_radius: float, dil_radius: float) -> Any:
     return table
 
 
+@functools.lru_cache(maxsize=1)
+def _table_source_key() -> str:
+    """Hash of everything that enters a hydrodynamic table besides the floe size.
+
+    The table's code (``sim/hydro.py``), the floe volume it stores (``sim/floe.py``) and
+    the numpy and numba versions whose arithmetic computes it.
+    """
+    import numba
+
+    h = hashlib.sha256()
+    for mod in (hydro, floe):
+        h.update(Path(mod.__file__).read_bytes())
+    h.update(f"numpy {np.__version__} numba {numba.__version__}".encode())
+    return h.hexdigest()[:16]
+
+
 @functools.lru_cache(maxsize=16)
 def hull_geometry(params: Any) -> Any:
     """The built hull of frozen ``HullParams``, once per process."""
@@ -140,13 +162,46 @@ def hull_geometry(params: Any) -> Any:
     return build_hull(params)
 
 
+def _real_array(name: str, value: Any) -> np.ndarray:
+    """A float64 copy of real numbers (complex, boolean, text or object input refused)."""
+    raw = np.asarray(value)
+    if raw.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must be an array of real numbers, got dtype {raw.dtype}")
+    return np.array(raw, dtype=np.float64, copy=True)
+
+
 def _as_array(name: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
-    arr = np.array(value, dtype=np.float64, copy=True)
+    arr = _real_array(name, value)
     if arr.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be finite")
     return arr
+
+
+def scenario_fingerprint(scenario: Scenario) -> dict[str, str]:
+    """Digests of the parts of a scenario a saved state is valid for (see ``from_state``).
+
+    The physics a state's arrays depend on: ice (floe size, mass), water density,
+    hydrodynamic coefficients, contact law, domain, DEM time step, hull and vessel. Not the
+    current (the state carries it), the hull's pose (carried), the run length, the field's
+    recipe (concentration, n_floes, variant: the state holds the floes) or the solver's
+    bookkeeping (check and sort intervals, buffer capacity).
+
+    Returns:
+        {part: first 16 hex digits of the sha256 of its repr}.
+    """
+    parts = {
+        "ice": scenario.ice,
+        "water.density": scenario.water.density,
+        "hydro": scenario.hydro,
+        "contact": scenario.contact,
+        "domain": scenario.domain,
+        "solver.dt": scenario.solver.dt,
+        "hull": scenario.hull,
+        "vessel": scenario.vessel,
+    }
+    return {k: hashlib.sha256(repr(v).encode()).hexdigest()[:16] for k, v in parts.items()}
 
 
 class Simulation:
@@ -171,6 +226,10 @@ class Simulation:
         orientations: np.ndarray | None = None,
         angular_velocities: np.ndarray | None = None,
     ) -> None:
+        if not isinstance(scenario, Scenario):
+            raise ValueError(f"scenario must be a sim.Scenario, got {scenario!r}")
+        if seed is not None:
+            seed = integer("seed", seed, 0)
         self.scenario = scenario
         self.seed = seed
         ice, dom = scenario.ice, scenario.domain
@@ -181,18 +240,34 @@ class Simulation:
                 f"domain.length and domain.width must be >= 2 floe diameters "
                 f"({4 * outer:.3g} m), got {dom.length} x {dom.width} m"
             )
-        self._table = hydro_table(core, dil)
+        if positions is None:
+            check_field_memory(
+                planned_floes(dom.length, dom.width, outer, ice.concentration, scenario.n_floes),
+                "domain",
+            )
         self.hull_geometry = None
         hull_quat = np.array([1.0, 0.0, 0.0, 0.0])
         hull_ref = np.zeros(3)
         if scenario.hull is not None:
             self.hull_geometry = hull_geometry(scenario.hull)
+            # a turret-moored ship weathervanes (any heading); a spread-moored one is held
+            # near its station heading, which step() checks as it yaws
+            vp = scenario.vessel
+            can_turn = vp is not None and vp.mooring.kind == "turret"
+            check_hull_fits(
+                self.hull_geometry,
+                None if can_turn else scenario.hull_heading,
+                dom.length,
+                dom.width,
+                outer,
+            )
             if scenario.hull_position is None:
                 hull_ref[:2] = (0.5 * dom.length, 0.5 * dom.width)
             else:
                 hull_ref[:2] = scenario.hull_position
             hull_quat = quat_from_yaw(scenario.hull_heading)
         self._hull = self._make_hull(hull_ref, hull_quat)
+        self._table = hydro_table(core, dil)
 
         if positions is None:
             rng = np.random.default_rng(seed)
@@ -216,7 +291,7 @@ class Simulation:
             if velocities is not None:
                 vel = _as_array("velocities", velocities, (n, 3))
         else:
-            pos = np.array(positions, dtype=np.float64, copy=True)
+            pos = _real_array("positions", positions)
             if pos.ndim != 2 or pos.shape[1] != 3:
                 raise ValueError(f"positions must have shape (n, 3), got {pos.shape}")
             if not np.all(np.isfinite(pos)):
@@ -243,47 +318,50 @@ class Simulation:
         pos[:, 0] %= dom.length
         pos[:, 1] %= dom.width
         self._floes = Floes(pos, quat, vel, omega)
-        m = floe_mass(core, dil, ice.density)
-        i1, i3 = floe_inertia(core, dil, ice.density)
+        m = floe.floe_mass(core, dil, ice.density)
+        i1, i3 = floe.floe_inertia(core, dil, ice.density)
         inertia = np.empty((n, 2))
         inertia[:, 0] = i1
         inertia[:, 1] = i3
         self._props = FloeProps(
-            np.full(n, m),
-            inertia,
-            np.full(n, core),
-            np.full(n, dil),
-            np.full(n, outer),
-            np.zeros(n, dtype=np.int64),
+            mass=np.full(n, m),
+            inertia=inertia,
+            core_radius=np.full(n, core),
+            dil_radius=np.full(n, dil),
+            outer_radius=np.full(n, outer),
+            kind=np.zeros(n, dtype=np.int64),
         )
         ncx, ncy = grid_shape(dom.length, dom.width, 2.0 * outer)
         sol, con, hyd = scenario.solver, scenario.contact, scenario.hydro
         self._prm = StepParams(
-            float(sol.dt),
-            float(dom.length),
-            float(dom.width),
-            int(ncx),
-            int(ncy),
-            float(con.normal_stiffness),
-            float(con.tangential_stiffness),
-            float(con.friction),
-            float(con.hull_mu),
-            float(con.damping_ratio),
-            float(scenario.water.density),
-            float(hyd.gravity),
-            float(hyd.drag_coefficient),
-            float(hyd.added_mass_coefficient),
-            float(sol.max_kinetic_energy_per_floe * max(n, 1)),
-            int(sol.check_every),
-            float(outer),
-            self.hull_geometry is not None,
-            scenario.vessel is not None,
+            dt=float(sol.dt),
+            length=float(dom.length),
+            width=float(dom.width),
+            ncx=int(ncx),
+            ncy=int(ncy),
+            kn=float(con.normal_stiffness),
+            kt=float(con.tangential_stiffness),
+            mu=float(con.friction),
+            mu_hull=float(con.hull_mu),
+            zeta=float(con.damping_ratio),
+            rho_w=float(scenario.water.density),
+            gravity=float(hyd.gravity),
+            drag_coef=float(hyd.drag_coefficient),
+            added_mass_coef=float(hyd.added_mass_coefficient),
+            ke_max=float(sol.max_kinetic_energy_per_floe * max(n, 1)),
+            check_every=int(sol.check_every),
+            max_outer_radius=float(outer),
+            has_hull=self.hull_geometry is not None,
+            has_vessel=scenario.vessel is not None,
         )
         self._make_vessel(hull_ref, hull_quat)
         cap = int(sol.contact_capacity) or max(64, 4 * n)
         self._buf = self._make_buffers(n, cap)
         self._current = np.array([*scenario.water.current, 0.0])
         self._current_accel = np.zeros(3)
+        self._failed: SimulationError | None = None  # set by a failed step: no more steps
+        # a spread-moored ship may yaw: its fit in the domain is checked after each call
+        self._yaw_checked = scenario.vessel is not None and scenario.vessel.mooring.kind == "spread"
         self._stats = np.zeros(4)
         self._step_count = 0
         self._last = np.zeros(LOAD_COLUMNS)
@@ -307,16 +385,16 @@ class Simulation:
             dil = np.ascontiguousarray(g.dilation_radius, dtype=np.float64)
         m = body_c.shape[0]
         hull = Hull(
-            body_c,
-            body_n,
-            core,
-            dil,
-            np.array(ref, dtype=np.float64),
-            np.array(quat, dtype=np.float64),
-            np.zeros(3),
-            np.zeros(3),
-            np.zeros((m, 3)),
-            np.zeros((m, 3)),
+            body_c=body_c,
+            body_n=body_n,
+            core=core,
+            dil=dil,
+            ref=np.array(ref, dtype=np.float64),
+            quat=np.array(quat, dtype=np.float64),
+            vel=np.zeros(3),
+            omega=np.zeros(3),
+            world_c=np.zeros((m, 3)),
+            world_n=np.zeros((m, 3)),
         )
         place_hull(hull)
         return hull
@@ -326,7 +404,7 @@ class Simulation:
         if vp is None:
             self._vessel, self._vprm = dummy_vessel()
             return
-        heading = 2.0 * math.atan2(quat[3], quat[0])
+        heading = yaw_of_quat(quat)
         station = np.array([ref[0], ref[1], heading])
         self._vessel = make_vessel_state(vp, self.hull_geometry, station)
         self._vprm = vessel_kernel_params(vp, self.hull_geometry, self.scenario.water.density)
@@ -335,30 +413,30 @@ class Simulation:
     def _make_buffers(n: int, cap: int) -> Buffers:
         ncell = 1  # grown lazily by _ensure_cells
         return Buffers(
-            np.zeros(cap, np.int64),
-            np.zeros(cap, np.int64),
-            np.zeros(cap, np.int64),
-            np.zeros(cap, np.int64),
-            np.zeros((cap, 3)),
-            np.zeros(cap, np.int64),
-            np.zeros(cap, np.int64),
-            np.zeros((cap, 3)),
-            np.zeros(1, np.int64),
-            np.zeros((n, 3)),
-            np.zeros(n, np.int64),
-            np.zeros(ncell + 1, np.int64),
-            np.zeros(n, np.int64),
-            np.zeros((n, 3)),
-            np.zeros((n, 3)),
-            np.zeros((n, 3)),
-            np.zeros(n),
-            np.zeros(n),
-            np.zeros((n, 3)),
-            np.zeros((n, 3)),
-            np.zeros(n),
-            np.zeros(n, np.int64),
-            np.zeros(n, np.int64),
-            np.zeros(1, np.int64),
+            pair_i=np.zeros(cap, np.int64),
+            pair_j=np.zeros(cap, np.int64),
+            prev_i=np.zeros(cap, np.int64),
+            prev_j=np.zeros(cap, np.int64),
+            prev_ft=np.zeros((cap, 3)),
+            new_i=np.zeros(cap, np.int64),
+            new_j=np.zeros(cap, np.int64),
+            new_ft=np.zeros((cap, 3)),
+            n_prev=np.zeros(1, np.int64),
+            hull_ft=np.zeros((n, 3)),
+            cell_of=np.zeros(n, np.int64),
+            cell_start=np.zeros(ncell + 1, np.int64),
+            cell_floes=np.zeros(n, np.int64),
+            normals=np.zeros((n, 3)),
+            force=np.zeros((n, 3)),
+            torque=np.zeros((n, 3)),
+            v_sub=np.zeros(n),
+            work_w=np.zeros(n),
+            work_n=np.zeros((n, 3)),
+            work_p=np.zeros((n, 3)),
+            work_d=np.zeros(n),
+            touched=np.zeros(n, np.int64),
+            hull_prev=np.zeros(n, np.int64),
+            n_hull_prev=np.zeros(1, np.int64),
         )
 
     def _ensure_cells(self) -> None:
@@ -398,11 +476,20 @@ class Simulation:
             realised thrust (3,), largest line tension [N] (zeros without a vessel).
 
         Raises:
-            SimulationError: NaN/Inf, interpenetrating cores or energy blow-up.
+            ValueError: ``n_steps`` not an integer >= 0.
+            SimulationError: NaN/Inf, interpenetrating cores or energy blow-up. The
+                simulation is then failed: every later call raises at once, without
+                advancing (:meth:`from_state` rebuilds one from a saved state).
         """
-        n_steps = int(n_steps)
-        if n_steps < 0:
-            raise ValueError(f"n_steps must be >= 0, got {n_steps}")
+        n_steps = integer("n_steps", n_steps, 0)
+        if self._failed is not None:
+            raise SimulationError(
+                f"the simulation failed earlier ({self._failed}) and cannot advance; rebuild it "
+                "with Simulation.from_state(scenario, state) from a state saved before",
+                self.t,
+                self._failed.floe,
+                self._failed.reason,
+            )
         self._ensure_cells()
         out = np.zeros((n_steps, LOAD_COLUMNS))
         done = 0
@@ -439,12 +526,32 @@ class Simulation:
             if status == STATUS_OVERFLOW:
                 self._grow(bad)
                 continue
+            if status == STATUS_OK and self._yaw_checked:
+                self._check_yawed_hull()
             if status != STATUS_OK:
                 msg, reason = _FAILURES[status]
                 if self._ids is not None and bad >= 0:
                     bad = self._ids[bad]  # the caller's floe index
-                raise SimulationError(msg, self.t, int(bad), reason)
+                self._failed = SimulationError(msg, self.t, int(bad), reason)
+                raise self._failed
         return out
+
+    def _check_yawed_hull(self) -> None:
+        """Fail when a spread-moored ship has yawed to where it no longer fits the domain."""
+        dom = self.scenario.domain
+        try:
+            check_hull_fits(
+                self.hull_geometry,
+                float(self._vessel.eta[2]),
+                dom.length,
+                dom.width,
+                self._prm.max_outer_radius,
+            )
+        except ValueError as e:
+            self._failed = SimulationError(
+                f"the ship yawed out of what the domain holds ({e})", self.t, -1, "domain"
+            )
+            raise self._failed from None
 
     def _sort_by_cell(self) -> None:
         """Re-sort the internal floe storage by grid cell (the order of the broad phase).
@@ -515,24 +622,20 @@ class Simulation:
             bar.close()
         data = np.concatenate(rows) if rows else np.zeros((0, LOAD_COLUMNS))
         t = (t0 + np.arange(1, n + 1)) * dt
-        return LoadHistory(
-            t,
-            data[:, 0:3],
-            data[:, 3:6],
-            data[:, 6:9],
-            data[:, 9].astype(int),
-            data[:, 10:13],
-            data[:, 13:16],
-            data[:, 16:19],
-            data[:, 19],
-        )
+        cols = {name: data[:, LOAD_SLICES[name]] for name in LoadHistory._fields[1:]}
+        cols["n_contacts"] = cols["n_contacts"].astype(int)
+        return LoadHistory(t=t, **cols)
 
     # ------------------------------------------------------------------ driving
     def set_current(self, current: np.ndarray) -> None:
-        """Set the uniform current (2,) [m/s]; its change enters the added-mass force."""
+        """Set the uniform current (2,) [m/s]; its change enters the added-mass force.
+
+        The change from the current of the last step acts over the next step as the
+        acceleration (new - old) / dt; several changes before a step add up.
+        """
         c = _as_array("current", current, (2,))
         new = np.array([c[0], c[1], 0.0])
-        self._current_accel = (new - self._current) / self._prm.dt
+        self._current_accel = self._current_accel + (new - self._current) / self._prm.dt
         self._current = new
 
     def set_hull_motion(
@@ -555,7 +658,24 @@ class Simulation:
             heading: yaw of the hull's bow axis from +x [rad].
             velocity: (2,) horizontal velocity [m/s].
             yaw_rate: [rad/s].
+
+        Raises:
+            ValueError: a non-finite value or a wrong shape, naming the parameter; a
+                heading in which the hull no longer fits the domain.
         """
+        if position is not None:
+            position = _as_array("position", position, (2,))
+        if velocity is not None:
+            velocity = _as_array("velocity", velocity, (2,))
+        if heading is not None:
+            heading = real_in("heading", heading, numpy_scalars=True)
+            if self.hull_geometry is not None and not self._free_vessel:
+                dom = self.scenario.domain
+                check_hull_fits(
+                    self.hull_geometry, heading, dom.length, dom.width, self._prm.max_outer_radius
+                )
+        if yaw_rate is not None:
+            yaw_rate = real_in("yaw_rate", yaw_rate, numpy_scalars=True)
         h = self._hull
         if self._free_vessel:
             ves = self._vessel
@@ -612,7 +732,7 @@ class Simulation:
         eta, nu = ves.eta, ves.nu
         c, s = np.cos(eta[2]), np.sin(eta[2])
         h.ref[0], h.ref[1] = eta[0], eta[1]
-        h.quat[:] = (np.cos(0.5 * eta[2]), 0.0, 0.0, np.sin(0.5 * eta[2]))
+        h.quat[:] = quat_from_yaw(eta[2])
         h.vel[:] = (c * nu[0] - s * nu[1], s * nu[0] + c * nu[1], 0.0)
         h.omega[:] = (0.0, 0.0, nu[2])
         place_hull(h)
@@ -627,7 +747,7 @@ class Simulation:
             RuntimeError: no vessel.
         """
         ves = self._require_vessel()
-        cmd = np.array(command, dtype=np.float64, copy=True)
+        cmd = _real_array("command", command)
         if cmd.shape != (3,):
             raise ValueError(f"command must have shape (3,), got {cmd.shape}")
         if not np.all(np.isfinite(cmd)):
@@ -695,9 +815,7 @@ class Simulation:
         # all turret fairleads sit on the turret at (x_t, 0)
         d = self._mooring_centre(ves.eta) - self._mooring_centre(ves.station)
         dom = self.scenario.domain
-        d[0] -= dom.length * np.round(d[0] / dom.length)
-        d[1] -= dom.width * np.round(d[1] / dom.width)
-        return d
+        return min_image_xy(d, dom.length, dom.width)
 
     @property
     def watch_circle(self) -> float:
@@ -767,22 +885,22 @@ class Simulation:
     @property
     def hull_force(self) -> np.ndarray:
         """(3,) ice force on the hull in the last step [N], world frame."""
-        return self._last[0:3].copy()
+        return self._last[LOAD_SLICES["force"]].copy()
 
     @property
     def hull_moment(self) -> np.ndarray:
         """(3,) ice moment on the hull about its reference point in the last step [N m]."""
-        return self._last[3:6].copy()
+        return self._last[LOAD_SLICES["moment"]].copy()
 
     @property
     def drag_force(self) -> np.ndarray:
         """(3,) total water drag on the floes in the last step [N]."""
-        return self._last[6:9].copy()
+        return self._last[LOAD_SLICES["drag"]].copy()
 
     @property
     def n_contacts(self) -> int:
         """Contacts in the last step (floe pairs + floes touching the hull)."""
-        return int(self._last[9])
+        return int(self._last[LOAD_SLICES["n_contacts"]])
 
     @property
     def max_overlap(self) -> float:
@@ -818,8 +936,8 @@ class Simulation:
         """(k, 2) hull waterline outline in world x, y [m] (counter-clockwise)."""
         g = self.hull_geometry
         poly = np.asarray(g.waterline, dtype=float)
-        ref, q = self._hull.ref, self._hull.quat
-        yaw = 2.0 * math.atan2(q[3], q[0])
+        ref = self._hull.ref
+        yaw = yaw_of_quat(self._hull.quat)
         c, s = math.cos(yaw), math.sin(yaw)
         out = np.empty_like(poly)
         out[:, 0] = ref[0] + c * poly[:, 0] - s * poly[:, 1]
@@ -882,6 +1000,8 @@ class Simulation:
             "stats": self._stats.copy(),
             "last": self._last.copy(),
             "seed": self.seed,
+            "has_hull": self.hull_geometry is not None,
+            "scenario_fingerprint": scenario_fingerprint(self.scenario),
             "vessel": {k: a.copy() for k, a in self._vessel._asdict().items()},
             # internal storage order (see SolverParams.sort_interval); None: the caller's
             "floe_ids": None if self._ids is None else self._ids.copy(),
@@ -889,7 +1009,34 @@ class Simulation:
 
     @classmethod
     def from_state(cls, scenario: Scenario, state: dict[str, Any]) -> Simulation:
-        """Rebuild a simulation from :meth:`get_state` output."""
+        """Rebuild a simulation from :meth:`get_state` output.
+
+        Raises:
+            ValueError: ``state`` lacks a key, or was saved from a scenario whose physics
+                (ice, water density, hydrodynamics, contact law, domain, time step, hull or
+                vessel; see :func:`scenario_fingerprint`) differs from ``scenario``; the
+                message names the differing parts.
+        """
+        if not isinstance(state, dict):
+            raise ValueError(f"state must be a dict from Simulation.get_state, got {state!r}")
+        missing = [k for k in STATE_KEYS if k not in state]
+        if missing:
+            raise ValueError(
+                f"state lacks the key(s) {missing}: it must come from Simulation.get_state"
+            )
+        if bool(state["has_hull"]) != (scenario.hull is not None):
+            raise ValueError(
+                f"state was saved {'with' if state['has_hull'] else 'without'} a hull, but "
+                f"scenario.hull is {scenario.hull!r}"
+            )
+        mine = scenario_fingerprint(scenario)
+        theirs = state["scenario_fingerprint"]
+        differ = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
+        if differ:
+            raise ValueError(
+                f"state was saved from another scenario: it differs in {', '.join(differ)} "
+                "(rebuild it with the scenario it was saved from)"
+            )
         s = cls(
             scenario,
             seed=state.get("seed"),

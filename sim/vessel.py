@@ -518,26 +518,28 @@ def vessel_kernel_params(vp: VesselParams, geometry: Any, rho_w: float) -> Vesse
     rate = cap / ramp if ramp > 0.0 else np.full(3, np.inf)
     mo = vp.mooring
     return VesselKernelParams(
-        _KINDS[mo.kind],
-        float(m),
-        float(a11),
-        float(a22),
-        float(m11),
-        float(m22),
-        float(m66),
-        float(0.5 * rho_w * vp.surge_drag_coef * beam * draft),
-        float(0.5 * rho_w * vp.sway_drag_coef * length * draft),
-        float(0.5 * rho_w * vp.sway_drag_coef * draft * length**4 / 32.0),
-        float(vp.current_moment_arm * length * 0.5 * rho_w * vp.sway_drag_coef * length * draft),
-        float(0.5 * rho_w * length**4 * nr_lift),
-        float(m11 / t_lin),
-        float(m22 / t_lin),
-        float(m66 / t_lin),
-        float(mo.pretension),
-        float(mo.stiffness),
-        float(mo.water_depth),
-        np.ascontiguousarray(cap, dtype=np.float64),
-        np.ascontiguousarray(rate, dtype=np.float64),
+        kind=_KINDS[mo.kind],
+        mass=float(m),
+        a11=float(a11),
+        a22=float(a22),
+        m11=float(m11),
+        m22=float(m22),
+        m66=float(m66),
+        xuu=float(0.5 * rho_w * vp.surge_drag_coef * beam * draft),
+        yvv=float(0.5 * rho_w * vp.sway_drag_coef * length * draft),
+        nrr=float(0.5 * rho_w * vp.sway_drag_coef * draft * length**4 / 32.0),
+        ncp=float(
+            vp.current_moment_arm * length * 0.5 * rho_w * vp.sway_drag_coef * length * draft
+        ),
+        nrv=float(0.5 * rho_w * length**4 * nr_lift),
+        d11=float(m11 / t_lin),
+        d22=float(m22 / t_lin),
+        d66=float(m66 / t_lin),
+        pretension=float(mo.pretension),
+        stiffness=float(mo.stiffness),
+        depth=float(mo.water_depth),
+        capacity=np.ascontiguousarray(cap, dtype=np.float64),
+        rate=np.ascontiguousarray(rate, dtype=np.float64),
     )
 
 
@@ -599,16 +601,16 @@ def make_vessel_state(vp: VesselParams, geometry: Any, station: np.ndarray) -> V
         length0[k] = math.sqrt(dx * dx + dy * dy + mo.water_depth**2)
     tension = np.full(n, float(mo.pretension))
     return VesselState(
-        st.copy(),
-        np.zeros(3),
-        np.zeros(3),
-        np.zeros(3),
-        tension,
-        tension.copy(),
-        st.copy(),
-        anchors,
-        np.ascontiguousarray(fair),
-        length0,
+        eta=st.copy(),
+        nu=np.zeros(3),
+        thrust=np.zeros(3),
+        command=np.zeros(3),
+        tension=tension,
+        peak_tension=tension.copy(),
+        station=st.copy(),
+        anchors=anchors,
+        fairleads=np.ascontiguousarray(fair),
+        length0=length0,
     )
 
 
@@ -616,38 +618,38 @@ def dummy_vessel() -> tuple[VesselState, VesselKernelParams]:
     """Placeholders of the kernel's types for a world without a vessel."""
     z3 = np.zeros(3)
     st = VesselState(
-        z3.copy(),
-        z3.copy(),
-        z3.copy(),
-        z3.copy(),
-        np.zeros(1),
-        np.zeros(1),
-        z3.copy(),
-        np.zeros((1, 2)),
-        np.zeros((1, 2)),
-        np.ones(1),
+        eta=z3.copy(),
+        nu=z3.copy(),
+        thrust=z3.copy(),
+        command=z3.copy(),
+        tension=np.zeros(1),
+        peak_tension=np.zeros(1),
+        station=z3.copy(),
+        anchors=np.zeros((1, 2)),
+        fairleads=np.zeros((1, 2)),
+        length0=np.ones(1),
     )
     kp = VesselKernelParams(
-        KIND_RIGID,
-        1.0,
-        0.0,
-        0.0,
-        1.0,
-        1.0,
-        1.0,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        1.0,
-        np.zeros(3),
-        np.zeros(3),
+        kind=KIND_RIGID,
+        mass=1.0,
+        a11=0.0,
+        a22=0.0,
+        m11=1.0,
+        m22=1.0,
+        m66=1.0,
+        xuu=0.0,
+        yvv=0.0,
+        nrr=0.0,
+        ncp=0.0,
+        nrv=0.0,
+        d11=0.0,
+        d22=0.0,
+        d66=0.0,
+        pretension=0.0,
+        stiffness=0.0,
+        depth=1.0,
+        capacity=np.zeros(3),
+        rate=np.zeros(3),
     )
     return st, kp
 
@@ -719,8 +721,3 @@ def natural_periods(state: VesselState, vprm: VesselKernelParams) -> np.ndarray:
         if w2[j] > 1e-9 * scale:
             out[i] = 2.0 * np.pi / np.sqrt(w2[j])
     return out
-
-
-def yaw_quaternion(psi: float) -> np.ndarray:
-    """Quaternion (4,) (w, x, y, z) of a yaw ``psi`` [rad] about z (as the world kernel)."""
-    return np.array([np.cos(0.5 * psi), 0.0, 0.0, np.sin(0.5 * psi)])

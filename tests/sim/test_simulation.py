@@ -178,3 +178,222 @@ def test_nonfinite_and_energy_raise():
     with pytest.raises(sim.SimulationError, match="energy") as ei:
         s.run(1.0)
     assert ei.value.floe == 0
+
+
+# ---------------------------------------------------------------------------- hardening
+def _still_floe(cm=0.15):
+    return sim.Simulation(scenario(cd=0.0, cm=cm), positions=[[10.0, 10.0, z_float()]])
+
+
+@pytest.mark.parametrize("changes", [[(0.3, 0.0)], [(0.5, 0.0), (0.3, -0.2)]])
+def test_set_current_changes_add_up_in_the_added_mass_impulse(changes):
+    # (m + m_a) dv/dt = m_a dV_w/dt with no drag: one step after a current change dV the
+    # floe at rest moves at dV C_m / (1 + C_m) (m_a = C_m rho_w V_sub, V_sub = m / rho_w at
+    # rest); several changes before the step act as their sum, the last value minus the old
+    cm = 0.15
+    s = _still_floe(cm)
+    for c in changes:
+        s.set_current(c)
+    s.step(1)
+    du = np.array(changes[-1])
+    assert np.allclose(s.velocities[0, :2], du * cm / (1.0 + cm), rtol=1e-3, atol=1e-12)
+    assert np.array_equal(s.current, du)
+    v = s.velocities[0, :2].copy()
+    s.step(1)  # the impulse acts once: no further change without drag
+    assert np.allclose(s.velocities[0, :2], v, rtol=1e-9, atol=1e-12)
+
+
+def test_a_failed_simulation_does_not_advance_until_rebuilt():
+    s = sim.Simulation(scenario(), positions=[[10.0, 10.0, z_float()], [30.0, 20.0, z_float()]])
+    s.step(10)
+    saved = s.get_state()
+    s._floes.vel[0, 0] = np.nan
+    with pytest.raises(sim.SimulationError, match="non-finite"):
+        s.run(1.0)
+    t_fail = s.t
+    for _ in range(2):
+        with pytest.raises(sim.SimulationError, match="failed earlier"):
+            s.step(1)
+        assert s.t == t_fail
+    again = sim.Simulation.from_state(s.scenario, saved)
+    again.step(10)
+    assert again.t == pytest.approx(20 * s.dt)
+
+
+def test_from_state_refuses_another_scenario_and_missing_keys():
+    sc = scenario()
+    s = sim.Simulation(sc, positions=[[10.0, 10.0, z_float()]])
+    st = s.get_state()
+    thick = dataclasses.replace(sc, ice=sim.IceParams(thickness=0.8))
+    with pytest.raises(ValueError, match="differs in ice"):
+        sim.Simulation.from_state(thick, st)
+    with pytest.raises(ValueError, match="differs in domain"):
+        sim.Simulation.from_state(sc.replace(domain=sim.DomainParams(61.0, 40.0)), st)
+    with pytest.raises(ValueError, match="hull"):
+        sim.Simulation.from_state(sc.replace(hull=sim.Scenario.paper_reference().hull), st)
+    # the solver's bookkeeping and the run length may change
+    ok = sc.replace(duration=5.0, solver=dataclasses.replace(sc.solver, check_every=5))
+    sim.Simulation.from_state(ok, st).step(2)
+    del st["hull_ft"]
+    with pytest.raises(ValueError, match="hull_ft"):
+        sim.Simulation.from_state(sc, st)
+
+
+def test_paper_state_into_a_hull_less_scenario_is_refused():
+    ref = sim.Scenario.paper_reference()
+    st = sim.Simulation(ref, seed=0).get_state()
+    with pytest.raises(ValueError, match="with a hull"):
+        sim.Simulation.from_state(ref.replace(hull=None), st)
+
+
+def test_bad_arguments_name_the_parameter():
+    s = sim.Simulation(scenario(), positions=[[10.0, 10.0, z_float()]])
+    for bad in (1.7, "3", -1, None):
+        with pytest.raises(ValueError, match="n_steps"):
+            s.step(bad)
+    assert s.t == 0.0
+    with pytest.raises(ValueError, match="current"):
+        s.set_current(np.array([0.1 + 1j, 0.0]))
+    with pytest.raises(ValueError, match="positions"):
+        sim.Simulation(scenario(), positions=np.array([[10.0 + 1j, 10.0, 0.0]]))
+    for seed in ("abc", 1.5, -1):
+        with pytest.raises(ValueError, match="seed"):
+            sim.Simulation(scenario(), seed=seed)
+    ref = sim.Simulation(sim.Scenario.paper_reference(), seed=0)
+    for kw, name in (
+        ({"heading": np.nan}, "heading"),
+        ({"yaw_rate": np.nan}, "yaw_rate"),
+        ({"yaw_rate": np.inf}, "yaw_rate"),
+        ({"position": (np.nan, 1.0)}, "position"),
+        ({"velocity": (1.0, 2.0, 3.0)}, "velocity"),
+    ):
+        with pytest.raises(ValueError, match=name):
+            ref.set_hull_motion(**kw)
+    narrow = sim.Scenario.paper_reference().replace(domain=sim.DomainParams(200.0, 50.0))
+    turned = sim.Simulation(narrow, seed=0)
+    with pytest.raises(ValueError, match="domain"):  # the 55 m hull across a 50 m width
+        turned.set_hull_motion(heading=0.5 * np.pi)
+
+
+def test_scenario_checks_name_the_parameter():
+    for kw, name in (
+        ({"hull_heading": np.nan}, "hull_heading"),
+        ({"hull_heading": "pi"}, "hull_heading"),
+        ({"hull_position": (np.nan, np.nan)}, "hull_position"),
+        ({"hull_position": (1.0, 2.0, 3.0)}, "hull_position"),
+        ({"hull": "foo"}, "hull"),
+        ({"ice": 0.6}, "ice"),
+        ({"n_floes": 2.5}, "n_floes"),
+    ):
+        with pytest.raises(ValueError, match=name):
+            sim.Scenario(**kw)
+    with pytest.raises(ValueError, match="check_every"):
+        sim.SolverParams(check_every=10**9)
+
+
+def test_table_cache_key_covers_the_floe_volume(monkeypatch, tmp_path):
+    from sim import simulation
+
+    key = simulation._table_source_key()
+    assert len(key) == 16
+    simulation._table_source_key.cache_clear()
+    real = simulation.Path.read_bytes
+
+    def edited(self):
+        data = real(self)
+        return data + b"# edited" if self.name == "floe.py" else data
+
+    monkeypatch.setattr(simulation.Path, "read_bytes", edited)
+    try:
+        assert simulation._table_source_key() != key
+    finally:
+        simulation._table_source_key.cache_clear()
+
+
+def _angular_momentum_z(s):
+    """L_z about the origin: sum m (x v_y - y v_x) + (I_1 w + (I_3 - I_1)(w.n) n)_z."""
+    from sim.floe import floe_inertia
+
+    i1, i3 = floe_inertia(R, r, RHO_I)
+    p, v, w, n, m = s.positions, s.velocities, s.angular_velocities, s.normals, s.masses
+    orbital = m * (p[:, 0] * v[:, 1] - p[:, 1] * v[:, 0])
+    spin = i1 * w[:, 2] + (i3 - i1) * np.sum(w * n, axis=1) * n[:, 2]
+    return float(np.sum(orbital + spin))
+
+
+def test_angular_momentum_conserved_with_friction(rng):
+    # a free field (no drag, no added mass, no current) of floes thrown together off-centre:
+    # friction and damping dissipate energy and spin the floes, but the contact forces act
+    # equal and opposite at one point, so L_z about any fixed point is kept (vertical
+    # buoyancy and gravity have no z moment); the cluster stays clear of the periodic seams
+    sc = scenario(length=80.0, width=80.0, cd=0.0, cm=0.0, zeta=0.1, mu=0.35, dt=0.002)
+    z = z_float()
+    xs, ys = np.meshgrid(np.arange(3) * 5.3 + 34.0, np.arange(3) * 5.3 + 34.0)
+    pos = np.column_stack([xs.ravel(), ys.ravel(), np.full(9, z)])
+    c = pos[:, :2].mean(axis=0)
+    vel = np.zeros((9, 3))
+    # towards the centre, plus a swirl, so contacts slide
+    vel[:, :2] = (
+        -0.25 * (pos[:, :2] - c)
+        + 0.15 * np.column_stack([-(pos[:, 1] - c[1]), pos[:, 0] - c[0]]) / 5.3
+        + rng.normal(0, 0.05, (9, 2))
+    )
+    s = sim.Simulation(sc, positions=pos, velocities=vel)
+    l0, e0 = _angular_momentum_z(s), s.kinetic_energy()
+    hist = s.run(6.0)
+    assert hist.n_contacts.max() >= 4
+    assert np.abs(s.angular_velocities[:, 2]).max() > 1e-3  # friction spun the floes
+    assert s.kinetic_energy() < 0.9 * e0  # and dissipated
+    assert np.all((s.positions[:, :2] > 10.0) & (s.positions[:, :2] < 70.0))  # no wrap
+    assert _angular_momentum_z(s) == pytest.approx(l0, rel=1e-9, abs=1e-9 * abs(l0))
+
+
+def test_hull_moment_is_the_sum_of_r_cross_f_over_the_contacts(rng):
+    # floes pressed onto the hull all round its waterline, tilted and moving (normal,
+    # damping and friction forces): the kernel's hull moment about the reference point
+    # against -sum over the contacts of (x_i - ref) x F_i + tau_i, from the floe side's
+    # accumulators (the floe's force F_i and its torque tau_i about its centre)
+    from sim.broadphase import build_cells, min_image_xy
+    from sim.contact import STATUS_OK, floe_hull_contacts
+
+    ref_sc = sim.Scenario.paper_reference()
+    sc = ref_sc.replace(water=sim.WaterParams(current=(0.0, 0.0)))
+    probe = sim.Simulation(sc, positions=[[10.0, 10.0, z_float()]])
+    wl = probe.hull_waterline_world()
+    ref = probe.hull_pose[0]
+    picks = wl[np.linspace(0, len(wl) - 1, 12, endpoint=False).astype(int)]
+    out = picks - ref[:2]
+    out /= np.linalg.norm(out, axis=1)[:, None]
+    n = len(picks)
+    pos = np.zeros((n, 3))
+    pos[:, :2] = picks + out * (R + r - 0.15)
+    pos[:, 2] = z_float() + rng.uniform(-0.2, 0.2, n)
+    tilt = rng.uniform(-0.2, 0.2, (n, 2))
+    quat = np.column_stack([np.ones(n), tilt, np.zeros(n)])
+    quat /= np.linalg.norm(quat, axis=1)[:, None]
+    vel = rng.normal(0.0, 0.3, (n, 3))
+    omega = rng.normal(0.0, 0.1, (n, 3))
+    s = sim.Simulation(
+        sc, positions=pos, velocities=vel, orientations=quat, angular_velocities=omega
+    )
+    s._ensure_cells()
+    f, b, p, h, pr = s._floes, s._buf, s._props, s._hull, s._prm
+    build_cells(f.pos, pr.length, pr.width, pr.ncx, pr.ncy, b.cell_of, b.cell_start, b.cell_floes)
+    normals = s._internal_normals()
+    force, torque = np.zeros((n, 3)), np.zeros((n, 3))
+    load, stats = np.zeros(6), np.zeros(4)
+    n_touch, status, _ = floe_hull_contacts(
+        f.pos, normals, f.vel, f.omega, p.core_radius, p.dil_radius, p.outer_radius,
+        p.mass, pr.max_outer_radius, pr.length, pr.width, pr.ncx, pr.ncy, b.cell_start,
+        b.cell_floes, h.world_c, h.world_n, h.core, h.dil, h.ref, h.vel, h.omega,
+        np.zeros((n, 3)), pr.kn, pr.kt, pr.mu_hull, pr.zeta, pr.dt, np.zeros(n),
+        np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(n), np.zeros(n, np.int64),
+        np.zeros(n, np.int64), np.zeros(1, np.int64), force, torque, load, stats,
+    )  # fmt: skip
+    assert status == STATUS_OK and n_touch == n  # every floe touches the hull
+    assert np.abs(force[:, 2]).max() > 0 and np.abs(torque).max() > 0
+    d = min_image_xy(f.pos - h.ref, pr.length, pr.width)
+    moment = -(np.cross(d, force) + torque).sum(axis=0)
+    scale = np.abs(moment).max()
+    assert np.allclose(load[:3], -force.sum(axis=0), rtol=1e-12, atol=1e-9 * np.abs(force).max())
+    assert np.allclose(load[3:], moment, rtol=1e-10, atol=1e-10 * scale)
