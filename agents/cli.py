@@ -21,7 +21,7 @@ from typing import Any
 # import (and compile) the DEM; tests/agents/test_cli.py checks that they agree
 BOW_FORMS = ("wedge", "stem")
 SWEEP_PARAMS = ("thickness", "speed", "concentration", "floe_diameter", "normal_stiffness")
-MOORINGS = ("spread", "turret", "rigid")
+MOORINGS = ("spread", "turret", "rigid", "dp")
 
 
 def real(

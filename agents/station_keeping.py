@@ -85,7 +85,7 @@ class PlantModel:
         capacity: (3,) thruster capacities [N, N, N m].
         sway_yaw_coupling: |K_y,psi| of the mooring [N/rad] (turret: the lines pull the
             bow sideways when the ship yaws about midship).
-        kind: mooring kind ("spread", "turret", "rigid").
+        kind: mooring kind ("spread", "turret", "rigid", "dp").
         line_stiffness: axial stiffness of one line [N/m].
         yaw_stretch: largest line stretch per radian of yaw about midship [m/rad] (spread:
             the corner fairleads move along the lines; 0 for turret and rigid).
@@ -143,8 +143,8 @@ def plant_from_env(env: Any) -> PlantModel:
     kp = vessel_kernel_params(vp, geometry, rho)
     cap = np.asarray(u.capacity, dtype=float)
     mass = np.array([kp.m11, kp.m22, kp.m66])
-    if vp.mooring.kind == "rigid":
-        return PlantModel(mass, np.zeros(3), cap, 0.0, "rigid")
+    if vp.mooring.kind in ("rigid", "dp"):  # held fixed, or no lines: no mooring stiffness
+        return PlantModel(mass, np.zeros(3), cap, 0.0, vp.mooring.kind, 0.0, 0.0)
     mo = vp.mooring
     st = make_vessel_state(vp, geometry, np.array([0.0, 0.0, 0.0]))
     K = mooring_stiffness(st, kp)
@@ -207,6 +207,7 @@ def yaw_authority(
     * turret: the controller holds the turret, whose offset the env measures (the ship
       weathervanes about it: no line stretch, no yaw stiffness): pi / 2, i.e. the bow
       may follow the drift.
+    * dp: no lines, no yaw stiffness: pi / 2, the bow may follow the drift.
     * rigid: 0.
 
     Args:
@@ -217,7 +218,7 @@ def yaw_authority(
     if plant.kind == "rigid":
         return 0.0
     lim = math.pi / 2
-    if plant.kind == "turret":
+    if plant.kind in ("turret", "dp"):
         return float(lim)
     if plant.stiffness[2] > 0:
         lim = min(lim, fraction * plant.capacity[2] / plant.stiffness[2])

@@ -26,7 +26,7 @@ from . import reward as reward_mod
 from .termination import termination_reason
 from .vessel_io import ShipIO, ship_limits
 
-MOORINGS = ("spread", "turret", "rigid")
+MOORINGS = ("spread", "turret", "rigid", "dp")
 SCENARIOS = ("random", "paper")
 CONDITION_KEYS = (
     "current_speed",
@@ -160,7 +160,9 @@ class PackIceShipEnv(gym.Env):
             "paper" (the paper's reference case: ``sim.Scenario.paper_reference()``, drift
             0.4 m/s along +x, H = 0.6 m, D = 5 m, C = 0.7, 200 m x 70 m; options may
             change thickness, current_speed, concentration and floe_diameter).
-        mooring: "spread" (default), "turret" or "rigid" (the ship held at its station),
+        mooring: "spread" (default), "turret", "rigid" (the ship held at its station),
+            "dp" (no lines: dynamic positioning by the thrusters alone; the tension
+            observation and the mooring reward term are then 0),
             or a ``sim.vessel.MooringParams``.
         vessel: optional ``sim.vessel.VesselParams`` (its mooring replaced by ``mooring``
             unless ``mooring`` is None).
@@ -379,7 +381,7 @@ class PackIceShipEnv(gym.Env):
             planned_floes(length, width, 0.5 * min(diameters), conc_max, None), "domain"
         )
         vp = self.vessel_params
-        can_turn = vp is not None and vp.mooring.kind == "turret"  # weathervanes
+        can_turn = vp is not None and vp.mooring.free_heading  # turret, dp: any heading
         check_hull_fits(
             sim.simulation.hull_geometry(self.hull_params),
             None if can_turn else math.pi,

@@ -650,7 +650,7 @@ def plot_sweep(path: str | Path, param: str, results: list[dict]) -> None:
 
 def hull(out: str | Path, options: CaseOptions | None = None) -> dict[str, Any]:
     """Write the hull report (``hull.json``) and its top/side picture for these options."""
-    from .hull import main_hull_report
+    from .hull_report import main_hull_report
 
     o = options or CaseOptions()
     kw: dict[str, Any] = {}

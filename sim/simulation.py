@@ -250,10 +250,10 @@ class Simulation:
         hull_ref = np.zeros(3)
         if scenario.hull is not None:
             self.hull_geometry = hull_geometry(scenario.hull)
-            # a turret-moored ship weathervanes (any heading); a spread-moored one is held
-            # near its station heading, which step() checks as it yaws
+            # a turret-moored ship weathervanes and a DP ship has no lines (any heading); a
+            # spread-moored one is held near its station heading, which step() checks
             vp = scenario.vessel
-            can_turn = vp is not None and vp.mooring.kind == "turret"
+            can_turn = vp is not None and vp.mooring.free_heading
             check_hull_fits(
                 self.hull_geometry,
                 None if can_turn else scenario.hull_heading,

@@ -123,7 +123,8 @@ from .checks import integer, real_in
 KIND_SPREAD = 0
 KIND_TURRET = 1
 KIND_RIGID = 2
-_KINDS = {"spread": KIND_SPREAD, "turret": KIND_TURRET, "rigid": KIND_RIGID}
+KIND_DP = 3
+_KINDS = {"spread": KIND_SPREAD, "turret": KIND_TURRET, "rigid": KIND_RIGID, "dp": KIND_DP}
 SPREAD_FAN = math.radians(5.0)  # angle between neighbouring lines of one corner's bundle
 
 
@@ -133,9 +134,11 @@ class MooringParams:
 
     Attributes:
         kind: "spread" (4 corner lines; n_lines a multiple of 4, bundles fanned 5 deg
-            apart), "turret" (all lines on a bow turret, evenly spaced, n_lines >= 3) or
-            "rigid" (ship held fixed).
-        n_lines: number of lines.
+            apart), "turret" (all lines on a bow turret, evenly spaced, n_lines >= 3),
+            "rigid" (ship held fixed) or "dp" (no lines: dynamic positioning by the
+            thrusters alone, as the DP vessel of the DYPIC model tests in managed ice at
+            HSVA; the line parameters are unused, the watch circle holds).
+        n_lines: number of lines (unused for "dp").
         anchor_radius: horizontal distance from each fairlead to its anchor [m] (300).
         water_depth: depth h of the anchors below the fairleads [m] (60).
         pretension: line tension T_0 at the station [N] (200 kN).
@@ -163,7 +166,7 @@ class MooringParams:
     def __post_init__(self) -> None:
         if self.kind not in _KINDS:
             raise ValueError(
-                f"mooring.kind must be 'spread', 'turret' or 'rigid', got {self.kind!r}"
+                f"mooring.kind must be one of {tuple(_KINDS)}, got {self.kind!r}"
             )
         n = integer("mooring.n_lines", self.n_lines, 1)
         if self.kind == "spread" and n % 4 != 0:
@@ -182,6 +185,16 @@ class MooringParams:
                 real_in(f"mooring.{name}", v, -math.inf, lo_open=True)
         if self.fairlead_y is not None:
             real_in("mooring.fairlead_y", self.fairlead_y, 0.0)
+
+    @property
+    def free_heading(self) -> bool:
+        """Whether the ship may take any heading: turret (it weathervanes) or dp (no lines)."""
+        return self.kind in ("turret", "dp")
+
+    @property
+    def line_count(self) -> int:
+        """The number of lines laid (0 for "dp")."""
+        return 0 if self.kind == "dp" else int(self.n_lines)
 
 
 @dataclass(frozen=True)
@@ -281,7 +294,7 @@ class VesselKernelParams(NamedTuple):
     """Constants of :func:`vessel_substep` (SI).
 
     Attributes:
-        kind: KIND_SPREAD, KIND_TURRET or KIND_RIGID.
+        kind: KIND_SPREAD, KIND_TURRET, KIND_RIGID or KIND_DP.
         mass: rigid-body mass m [kg]. a11, a22: surge and sway added mass [kg].
         m11, m22, m66: M_RB + M_A diagonal [kg, kg, kg m^2].
         xuu, yvv: [kg/m]; nrr: [kg m^2]: quadratic damping coefficients.
@@ -551,7 +564,9 @@ def mooring_layout(mo: MooringParams, geometry: Any) -> tuple[np.ndarray, np.nda
     lines are laid as a spread but never move): see :class:`MooringParams`.
     """
     length, beam, _, _ = _dimensions(geometry)
-    n = int(mo.n_lines)
+    n = mo.line_count
+    if n == 0:  # dynamic positioning: no lines
+        return np.zeros((0, 2)), np.zeros(0)
     if mo.kind == "turret":
         xt = 0.4 * length if mo.turret_offset is None else float(mo.turret_offset)
         fair = np.zeros((n, 2))
