@@ -11,6 +11,7 @@ from .errors import SimulationError
 from .params import (
     ContactParams,
     DomainParams,
+    FloeDistribution,
     HydroParams,
     IceParams,
     Scenario,
@@ -23,6 +24,7 @@ from .simulation import LoadHistory, Simulation
 __all__ = [
     "ContactParams",
     "DomainParams",
+    "FloeDistribution",
     "HydroParams",
     "IceParams",
     "LoadHistory",

@@ -18,124 +18,15 @@ Frame: world x, y horizontal [m], the periodic domain ``[0, L) x [0, W)``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
-from .checks import integer, positive, real_in
+from .checks import positive, real_in
 from .icefield import polygon_distance
+from .params import FloeDistribution
 
-
-@dataclass(frozen=True)
-class FloeDistribution:
-    """A heterogeneous ice field's floes: sizes, thicknesses and concentration bands.
-
-    Attributes:
-        d_min: smallest floe diameter D [m], > 0.
-        d_max: largest floe diameter [m], >= d_min.
-        alpha: exponent of the cumulative number distribution, ``N(>D) ∝ D^-alpha``, > 0
-            (observed 1.5-2.5 for floes of tens of metres; Toyota et al. 2006).
-        size_classes: number of diameter classes between ``d_min`` and ``d_max``, >= 1.
-        thicknesses: the thickness classes H [m], each > 0 and < d_min.
-        thickness_weights: fraction of the floes in each thickness class (normalised;
-            None: equal).
-        band_spacing: distance between the centres of two dense bands [m] (0: no bands).
-        band_contrast: relative amplitude ``b`` of the concentration across the bands, in
-            [0, 1): the local concentration is ``C (1 + b sin(2 pi s / band_spacing))``
-            with ``s`` the distance along ``band_direction``.
-        band_direction: direction of the band normal from world +x [rad] (0: bands run
-            along y, crossed by an ice drift along x).
-    """
-
-    d_min: float = 5.0
-    d_max: float = 25.0
-    alpha: float = 2.0
-    size_classes: int = 5
-    thicknesses: tuple[float, ...] = (0.8, 1.0, 1.2)
-    thickness_weights: tuple[float, ...] | None = None
-    band_spacing: float = 0.0
-    band_contrast: float = 0.0
-    band_direction: float = 0.0
-
-    def __post_init__(self) -> None:
-        positive("distribution.d_min", self.d_min)
-        real_in("distribution.d_max", self.d_max, self.d_min)
-        positive("distribution.alpha", self.alpha)
-        integer("distribution.size_classes", self.size_classes, 1)
-        if not isinstance(self.thicknesses, tuple) or not self.thicknesses:
-            raise ValueError(
-                f"distribution.thicknesses must be a non-empty tuple of thicknesses [m], "
-                f"got {self.thicknesses!r}"
-            )
-        for h in self.thicknesses:
-            real_in("distribution.thicknesses", h, 0.0, self.d_min, lo_open=True, hi_open=True)
-        if self.thickness_weights is not None:
-            w = self.thickness_weights
-            if not isinstance(w, tuple) or len(w) != len(self.thicknesses):
-                raise ValueError(
-                    f"distribution.thickness_weights must be a tuple of "
-                    f"{len(self.thicknesses)} weights, got {w!r}"
-                )
-            for x in w:
-                real_in("distribution.thickness_weights", x, 0.0)
-            if sum(w) <= 0.0:
-                raise ValueError("distribution.thickness_weights must not all be 0")
-        real_in("distribution.band_spacing", self.band_spacing, 0.0)
-        real_in("distribution.band_contrast", self.band_contrast, 0.0, 1.0, hi_open=True)
-        real_in("distribution.band_direction", self.band_direction, -math.pi, math.pi)
-
-    def cdf(self, d: np.ndarray | float) -> np.ndarray:
-        """Fraction of the floes with diameter <= d under the truncated power law [-].
-
-        ``F(D) = (d_min^-a - D^-a) / (d_min^-a - d_max^-a)`` on [d_min, d_max], the
-        normalised complement of ``N(>D) ∝ D^-a`` (a = alpha).
-        """
-        a, lo, hi = self.alpha, self.d_min, self.d_max
-        x = np.clip(np.asarray(d, dtype=float), lo, hi)
-        if hi == lo:
-            return np.where(x >= hi, 1.0, 0.0)
-        return (lo**-a - x**-a) / (lo**-a - hi**-a)
-
-    @property
-    def class_edges(self) -> np.ndarray:
-        """(size_classes + 1,) bin edges, equal ratios from d_min to d_max [m]."""
-        return np.geomspace(self.d_min, self.d_max, self.size_classes + 1)
-
-    @property
-    def class_probabilities(self) -> np.ndarray:
-        """(size_classes,) probability of a floe to fall in each diameter class [-]."""
-        return np.diff(self.cdf(self.class_edges))
-
-    @property
-    def class_diameters(self) -> np.ndarray:
-        """(size_classes,) representative diameters ``sqrt(E[D^2 | bin])`` [m].
-
-        With the density ``p(D) ∝ D^-(a+1)``: ``E[D^2 | bin] = int D^(1-a) / int D^-(a+1)``
-        over the bin (``ln`` for a = 2).
-        """
-        a = self.alpha
-        e = self.class_edges
-        lo, hi = e[:-1], e[1:]
-        if self.d_max == self.d_min:
-            return np.full(self.size_classes, self.d_min)
-        den = (lo**-a - hi**-a) / a
-        num = np.log(hi / lo) if abs(a - 2.0) < 1e-12 else (hi ** (2 - a) - lo ** (2 - a)) / (2 - a)
-        return np.sqrt(num / den)
-
-    @property
-    def weights(self) -> np.ndarray:
-        """(n_thicknesses,) normalised thickness-class fractions [-]."""
-        w = (
-            np.ones(len(self.thicknesses))
-            if self.thickness_weights is None
-            else np.array(self.thickness_weights, dtype=float)
-        )
-        return w / w.sum()
-
-    def mean_floe_area(self) -> float:
-        """Expected plan area of one floe, ``pi/4 E[D^2]`` over the classes [m^2]."""
-        return float(np.dot(self.class_probabilities, math.pi / 4.0 * self.class_diameters**2))
+__all__ = ["FloeDistribution", "draw_floes", "pack_floes"]
 
 
 def draw_floes(

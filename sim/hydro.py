@@ -325,6 +325,14 @@ def hydro_point(R: float, r: float, h: float, alpha: float) -> tuple[float, floa
     return v, (m / v if v > 0.0 else 0.0), a
 
 
+def default_n_h(outer_radius: float, dh_max: float = 0.005) -> int:
+    """The h node count of a floe's table: the fewest with a step <= ``dh_max`` [m].
+
+    The nodes span [-(R + r), R + r] with ``outer_radius`` = R + r [m].
+    """
+    return int(math.ceil(2.0 * outer_radius / dh_max - 1e-9)) + 1
+
+
 def build_hydro_table(
     R: float, r: float, n_h: int | None = None, n_alpha: int = 181, dh_max: float = 0.005
 ) -> HydroTable:
@@ -345,7 +353,7 @@ def build_hydro_table(
         raise ValueError(f"R and r must be > 0, got R = {R!r}, r = {r!r}")
     ext = R + r
     if n_h is None:
-        n_h = int(math.ceil(2.0 * ext / dh_max - 1e-9)) + 1
+        n_h = default_n_h(ext, dh_max)
     if n_h < 3 or n_alpha < 2:
         raise ValueError(f"need n_h >= 3 and n_alpha >= 2, got {n_h}, {n_alpha}")
     dh = 2.0 * ext / (n_h - 1)

@@ -22,21 +22,140 @@ HEX_PACKING_LIMIT = math.pi / (2.0 * math.sqrt(3.0))  # densest packing of equal
 
 
 @dataclass(frozen=True)
-class IceParams:
-    """Ice floes: all floes are dilated disks of one size.
+class FloeDistribution:
+    """A heterogeneous ice field's floes: sizes, thicknesses and concentration bands.
 
     Attributes:
-        thickness: floe thickness H = 2 r [m] (paper: 0.6 m).
-        floe_diameter: outer diameter D = 2 (R + r) [m] (paper: 5 m).
+        d_min: smallest floe diameter D [m], > 0.
+        d_max: largest floe diameter [m], >= d_min.
+        alpha: exponent of the cumulative number distribution, ``N(>D) ∝ D^-alpha``, > 0
+            (observed 1.5-2.5 for floes of tens of metres; Toyota et al. 2006).
+        size_classes: number of diameter classes between ``d_min`` and ``d_max``, >= 1.
+        thicknesses: the thickness classes H [m], each > 0 and < d_min.
+        thickness_weights: fraction of the floes in each thickness class (normalised;
+            None: equal).
+        band_spacing: distance between the centres of two dense bands [m] (0: no bands).
+        band_contrast: relative amplitude ``b`` of the concentration across the bands, in
+            [0, 1): the local concentration is ``C (1 + b sin(2 pi s / band_spacing))``
+            with ``s`` the distance along ``band_direction``.
+        band_direction: direction of the band normal from world +x [rad] (0: bands run
+            along y, crossed by an ice drift along x).
+
+    The size law after Rothrock & Thorndike (1984) and Toyota et al. (2006); the field is
+    drawn by :mod:`sim.floe_distribution`.
+    """
+
+    d_min: float = 5.0
+    d_max: float = 25.0
+    alpha: float = 2.0
+    size_classes: int = 5
+    thicknesses: tuple[float, ...] = (0.8, 1.0, 1.2)
+    thickness_weights: tuple[float, ...] | None = None
+    band_spacing: float = 0.0
+    band_contrast: float = 0.0
+    band_direction: float = 0.0
+
+    def __post_init__(self) -> None:
+        positive("distribution.d_min", self.d_min)
+        real_in("distribution.d_max", self.d_max, self.d_min)
+        positive("distribution.alpha", self.alpha)
+        integer("distribution.size_classes", self.size_classes, 1)
+        if not isinstance(self.thicknesses, tuple) or not self.thicknesses:
+            raise ValueError(
+                f"distribution.thicknesses must be a non-empty tuple of thicknesses [m], "
+                f"got {self.thicknesses!r}"
+            )
+        for h in self.thicknesses:
+            real_in("distribution.thicknesses", h, 0.0, self.d_min, lo_open=True, hi_open=True)
+        if self.thickness_weights is not None:
+            w = self.thickness_weights
+            if not isinstance(w, tuple) or len(w) != len(self.thicknesses):
+                raise ValueError(
+                    f"distribution.thickness_weights must be a tuple of "
+                    f"{len(self.thicknesses)} weights, got {w!r}"
+                )
+            for x in w:
+                real_in("distribution.thickness_weights", x, 0.0)
+            if sum(w) <= 0.0:
+                raise ValueError("distribution.thickness_weights must not all be 0")
+        real_in("distribution.band_spacing", self.band_spacing, 0.0)
+        real_in("distribution.band_contrast", self.band_contrast, 0.0, 1.0, hi_open=True)
+        real_in("distribution.band_direction", self.band_direction, -math.pi, math.pi)
+
+    def cdf(self, d: np.ndarray | float) -> np.ndarray:
+        """Fraction of the floes with diameter <= d under the truncated power law [-].
+
+        ``F(D) = (d_min^-a - D^-a) / (d_min^-a - d_max^-a)`` on [d_min, d_max], the
+        normalised complement of ``N(>D) ∝ D^-a`` (a = alpha).
+        """
+        a, lo, hi = self.alpha, self.d_min, self.d_max
+        x = np.clip(np.asarray(d, dtype=float), lo, hi)
+        if hi == lo:
+            return np.where(x >= hi, 1.0, 0.0)
+        return (lo**-a - x**-a) / (lo**-a - hi**-a)
+
+    @property
+    def class_edges(self) -> np.ndarray:
+        """(size_classes + 1,) bin edges, equal ratios from d_min to d_max [m]."""
+        return np.geomspace(self.d_min, self.d_max, self.size_classes + 1)
+
+    @property
+    def class_probabilities(self) -> np.ndarray:
+        """(size_classes,) probability of a floe to fall in each diameter class [-]."""
+        return np.diff(self.cdf(self.class_edges))
+
+    @property
+    def class_diameters(self) -> np.ndarray:
+        """(size_classes,) representative diameters ``sqrt(E[D^2 | bin])`` [m].
+
+        With the density ``p(D) ∝ D^-(a+1)``: ``E[D^2 | bin] = int D^(1-a) / int D^-(a+1)``
+        over the bin (``ln`` for a = 2).
+        """
+        a = self.alpha
+        e = self.class_edges
+        lo, hi = e[:-1], e[1:]
+        if self.d_max == self.d_min:
+            return np.full(self.size_classes, self.d_min)
+        den = (lo**-a - hi**-a) / a
+        num = np.log(hi / lo) if abs(a - 2.0) < 1e-12 else (hi ** (2 - a) - lo ** (2 - a)) / (2 - a)
+        return np.sqrt(num / den)
+
+    @property
+    def weights(self) -> np.ndarray:
+        """(n_thicknesses,) normalised thickness-class fractions [-]."""
+        w = (
+            np.ones(len(self.thicknesses))
+            if self.thickness_weights is None
+            else np.array(self.thickness_weights, dtype=float)
+        )
+        return w / w.sum()
+
+    def mean_floe_area(self) -> float:
+        """Expected plan area of one floe, ``pi/4 E[D^2]`` over the classes [m^2]."""
+        return float(np.dot(self.class_probabilities, math.pi / 4.0 * self.class_diameters**2))
+
+
+@dataclass(frozen=True)
+class IceParams:
+    """Ice floes: dilated disks of one size, or of the classes of a floe distribution.
+
+    Attributes:
+        thickness: floe thickness H = 2 r [m] (paper: 0.6 m); unused with a distribution.
+        floe_diameter: outer diameter D = 2 (R + r) [m] (paper: 5 m); unused with a
+            distribution.
         concentration: areal fraction of the open water covered by floes, in (0, 0.9069]
-            (paper text: 0.70).
+            (paper text: 0.70); a distribution's field packs to about 0.8
+            (:func:`sim.floe_distribution.pack_floes`).
         density: ice density rho_i [kg/m^3] (paper Table 1: 970).
+        distribution: a heterogeneous field (:class:`FloeDistribution`: sizes, thickness
+            classes, bands), or None for floes of one size.
     """
 
     thickness: float = 0.6
     floe_diameter: float = 5.0
     concentration: float = 0.70
     density: float = 970.0
+    distribution: FloeDistribution | None = None
 
     def __post_init__(self) -> None:
         positive("ice.thickness", self.thickness)
@@ -49,16 +168,46 @@ class IceParams:
             )
         # up to the packing limit of equal disks
         real_in("ice.concentration", self.concentration, 0.0, HEX_PACKING_LIMIT, lo_open=True)
+        if self.distribution is not None and not isinstance(self.distribution, FloeDistribution):
+            raise ValueError(
+                f"ice.distribution must be a sim.FloeDistribution or None, got "
+                f"{self.distribution!r}"
+            )
+
+    def _single(self, what: str) -> None:
+        if self.distribution is not None:
+            raise ValueError(
+                f"ice.{what} is one floe's; with ice.distribution the floes differ: use "
+                "ice.class_radii() (or a Simulation's per-floe properties)"
+            )
 
     @property
     def core_radius(self) -> float:
-        """Core disk radius R = D/2 - H/2 [m]."""
+        """Core disk radius R = D/2 - H/2 [m] (floes of one size)."""
+        self._single("core_radius")
         return 0.5 * (self.floe_diameter - self.thickness)
 
     @property
     def dilation_radius(self) -> float:
-        """Dilation radius r = H/2 [m]."""
+        """Dilation radius r = H/2 [m] (floes of one size)."""
+        self._single("dilation_radius")
         return 0.5 * self.thickness
+
+    def class_radii(self) -> tuple[np.ndarray, np.ndarray]:
+        """Core radii R and dilation radii r (k,) [m] of the field's floe classes.
+
+        One class for floes of one size; for a distribution the (size, thickness) pairs,
+        class ``size * n_thicknesses + thickness``: ``D_size / 2 - H / 2`` and ``H / 2``.
+        """
+        d = self.distribution
+        if d is None:
+            return (
+                np.array([0.5 * (self.floe_diameter - self.thickness)]),
+                np.array([0.5 * self.thickness]),
+            )
+        dk = np.repeat(d.class_diameters, len(d.thicknesses))
+        hk = np.tile(np.array(d.thicknesses, dtype=float), d.size_classes)
+        return 0.5 * (dk - hk), 0.5 * hk
 
 
 @dataclass(frozen=True)
@@ -290,6 +439,23 @@ class Scenario:
         """Return a copy with top-level fields replaced (``dataclasses.replace``)."""
         return replace(self, **changes)
 
+    def class_floe_heights(self) -> np.ndarray:
+        """(k,) resting centre height z of a level floe of each class [m] (``class_radii``).
+
+        World frame (water surface z = 0): r minus the draft from Archimedes on the
+        tabulated immersed volume (:func:`sim.hydro.level_draft`).
+        """
+        from .hydro import level_draft
+
+        core, dil = self.ice.class_radii()
+        rho_i, rho_w = self.ice.density, self.water.density
+        return np.array(
+            [
+                r - level_draft(float(R), float(r), rho_i, rho_w)
+                for R, r in zip(core, dil, strict=True)
+            ]
+        )
+
     @property
     def level_floe_height(self) -> float:
         """Height z of a level floe's centre floating at rest [m]: r minus its draft.
@@ -363,9 +529,11 @@ def time_step_limit(scenario: Scenario) -> float:
 
     The contact time of a linear spring is T_c = pi sqrt(m_eff / K_n) (half a period of the
     undamped oscillator), with m_eff the reduced rigid-body mass: m/2 for two equal floes,
-    m for a floe against the (infinitely heavy) hull. The floe-floe pair gives the minimum
-    (0.30 s for the reference floe, 0.43 s against the hull). The heave and roll periods of a
-    floating floe (several seconds) are far longer and do not bind.
+    m_i m_j / (m_i + m_j) >= min(m_i, m_j) / 2 for unequal ones (so two floes of the lightest
+    class give the minimum), m for a floe against the (infinitely heavy) hull. The floe-floe
+    pair gives the minimum (0.30 s for the reference floe, 0.43 s against the hull). The
+    heave and roll periods of a floating floe (several seconds) are far longer and do not
+    bind.
 
     Args:
         scenario: the scenario.
@@ -375,6 +543,10 @@ def time_step_limit(scenario: Scenario) -> float:
     """
     from .floe import floe_mass
 
-    m = floe_mass(scenario.ice.core_radius, scenario.ice.dilation_radius, scenario.ice.density)
+    core, dil = scenario.ice.class_radii()
+    # the lightest pair binds: two floes of the lightest class (unequal pairs are heavier)
+    m = min(
+        floe_mass(float(R), float(r), scenario.ice.density) for R, r in zip(core, dil, strict=True)
+    )
     t_c = math.pi * math.sqrt(0.5 * m / scenario.contact.normal_stiffness)
     return t_c / 10.0

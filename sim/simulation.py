@@ -27,7 +27,8 @@ from .contact import (
     STATUS_OVERFLOW,
 )
 from .errors import SimulationError
-from .icefield import generate_ice_field
+from .floe_distribution import draw_floes, pack_floes
+from .icefield import generate_ice_field, polygon_area
 from .integrate import kinetic_energy
 from .params import Scenario
 from .rotation import normals_into, quat_from_yaw, yaw_of_quat
@@ -99,20 +100,22 @@ def _cache_dir() -> Path | None:
     return Path(d) if d else Path.home() / ".cache" / "iceship"
 
 
-def hydro_table(core_radius: float, dil_radius: float) -> Any:
+def hydro_table(core_radius: float, dil_radius: float, n_h: int | None = None) -> Any:
     """The hydrodynamic table of a floe size, built once per process and size.
 
-    Tables are also cached on disk (exact float64 copies), keyed by the size and
-    :func:`_table_source_key`, so that a new process does not rebuild them (~2 s each).
+    Tables are also cached on disk (exact float64 copies), keyed by the size, the h node
+    count (None: the default, an h step <= 5 mm) and :func:`_table_source_key`, so that a
+    new process does not rebuild them (~2 s each).
     """
-    key = (float(core_radius), float(dil_radius))
+    key = (float(core_radius), float(dil_radius)) + (() if n_h is None else (int(n_h),))
     if key in _TABLES:
         return _TABLES[key]
     table = None
     cdir = _cache_dir()
     path = None
     if cdir is not None:
-        path = cdir / f"hydro_{key[0]!r}_{key[1]!r}_{_table_source_key()}.npz"
+        nh = "" if n_h is None else f"_nh{int(n_h)}"
+        path = cdir / f"hydro_{key[0]!r}_{key[1]!r}{nh}_{_table_source_key()}.npz"
         if path.exists():
             try:
                 with np.load(path) as z:
@@ -125,7 +128,7 @@ def hydro_table(core_radius: float, dil_radius: float) -> Any:
             except (OSError, KeyError, ValueError):
                 table = None
     if table is None:
-        table = hydro.build_hydro_table(core_radius, dil_radius)
+        table = hydro.build_hydro_table(core_radius, dil_radius, n_h=n_h)
         if path is not None:
             try:
                 path.parent.mkdir(parents=True, exist_ok=True)
@@ -179,6 +182,24 @@ def _as_array(name: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
     return arr
 
 
+def _floe_classes(value: Any, n: int, k: int) -> np.ndarray:
+    """Check explicit floe classes: (n,) integers in [0, k) (None: all class 0 when k = 1)."""
+    if value is None:
+        if k != 1:
+            raise ValueError(
+                f"floe_classes must be given with explicit positions and ice.distribution: "
+                f"(n,) integers in [0, {k})"
+            )
+        return np.zeros(n, dtype=np.int64)
+    a = np.asarray(value)
+    if a.shape != (n,) or a.dtype.kind not in "iu" or (n and (a.min() < 0 or a.max() >= k)):
+        raise ValueError(
+            f"floe_classes must be ({n},) integers in [0, {k}) (size * n_thicknesses + "
+            f"thickness of ice.distribution), got {value!r}"
+        )
+    return a.astype(np.int64)
+
+
 def scenario_fingerprint(scenario: Scenario) -> dict[str, str]:
     """Digests of the parts of a scenario a saved state is valid for (see ``from_state``).
 
@@ -215,6 +236,9 @@ class Simulation:
             for explicit positions.
         orientations: optional (n, 4) unit quaternions; default level (1, 0, 0, 0).
         angular_velocities: optional (n, 3) world frame [rad/s]; default zero.
+        floe_classes: optional (n,) class of each explicit floe with ``ice.distribution``
+            (``size * n_thicknesses + thickness``, see ``IceParams.class_radii``); a
+            generated field draws its own.
     """
 
     def __init__(
@@ -225,6 +249,7 @@ class Simulation:
         velocities: np.ndarray | None = None,
         orientations: np.ndarray | None = None,
         angular_velocities: np.ndarray | None = None,
+        floe_classes: np.ndarray | None = None,
     ) -> None:
         if not isinstance(scenario, Scenario):
             raise ValueError(f"scenario must be a sim.Scenario, got {scenario!r}")
@@ -233,8 +258,10 @@ class Simulation:
         self.scenario = scenario
         self.seed = seed
         ice, dom = scenario.ice, scenario.domain
-        core, dil = ice.core_radius, ice.dilation_radius
-        outer = core + dil
+        dist = ice.distribution
+        cls_core, cls_dil = ice.class_radii()  # (k,) per floe class; one without a distribution
+        cls_outer = cls_core + cls_dil
+        outer = float(cls_outer.max())  # the largest floe's reach
         if min(dom.length, dom.width) < 4.0 * outer:
             raise ValueError(
                 f"domain.length and domain.width must be >= 2 floe diameters "
@@ -242,9 +269,12 @@ class Simulation:
             )
         if positions is None:
             check_field_memory(
-                planned_floes(dom.length, dom.width, outer, ice.concentration, scenario.n_floes),
+                planned_floes(
+                    dom.length, dom.width, float(cls_outer.min()), ice.concentration,
+                    scenario.n_floes,
+                ),
                 "domain",
-            )
+            )  # fmt: skip
         self.hull_geometry = None
         hull_quat = np.array([1.0, 0.0, 0.0, 0.0])
         hull_ref = np.zeros(3)
@@ -267,25 +297,40 @@ class Simulation:
                 hull_ref[:2] = scenario.hull_position
             hull_quat = quat_from_yaw(scenario.hull_heading)
         self._hull = self._make_hull(hull_ref, hull_quat)
-        self._table = hydro_table(core, dil)
 
         if positions is None:
+            if floe_classes is not None:
+                raise ValueError("floe_classes needs explicit positions (a field draws its own)")
             rng = np.random.default_rng(seed)
             exclude = self.hull_waterline_world() if self.hull_geometry is not None else None
-            xy = generate_ice_field(
-                rng,
-                dom.length,
-                dom.width,
-                outer,
-                concentration=None if scenario.n_floes is not None else ice.concentration,
-                n_floes=scenario.n_floes,
-                exclude=exclude,
-                exclude_margin=0.5,
-            )
+            if dist is None:
+                xy = generate_ice_field(
+                    rng,
+                    dom.length,
+                    dom.width,
+                    outer,
+                    concentration=None if scenario.n_floes is not None else ice.concentration,
+                    n_floes=scenario.n_floes,
+                    exclude=exclude,
+                    exclude_margin=0.5,
+                )
+                cls = np.zeros(xy.shape[0], dtype=np.int64)
+            else:
+                if scenario.n_floes is not None:
+                    raise ValueError(
+                        "n_floes must be None with ice.distribution (the concentration sets "
+                        "the ice area)"
+                    )
+                excl_area = 0.0 if exclude is None else abs(polygon_area(exclude))
+                area = ice.concentration * (dom.length * dom.width - excl_area)
+                _, _, cls = draw_floes(rng, dist, area)
+                xy = pack_floes(
+                    rng, dom.length, dom.width, cls_outer[cls], dist, exclude, exclude_margin=0.5
+                )
             n = xy.shape[0]
             pos = np.zeros((n, 3))
             pos[:, :2] = xy
-            pos[:, 2] = scenario.level_floe_height
+            pos[:, 2] = scenario.class_floe_heights()[cls]
             vel = np.zeros((n, 3))
             vel[:, :2] = scenario.water.current
             if velocities is not None:
@@ -302,6 +347,7 @@ class Simulation:
                 if velocities is None
                 else _as_array("velocities", velocities, (n, 3))
             )
+            cls = _floe_classes(floe_classes, n, cls_core.size)
         quat = np.zeros((n, 4))
         quat[:, 0] = 1.0
         if orientations is not None:
@@ -318,18 +364,24 @@ class Simulation:
         pos[:, 0] %= dom.length
         pos[:, 1] %= dom.width
         self._floes = Floes(pos, quat, vel, omega)
-        m = floe.floe_mass(core, dil, ice.density)
-        i1, i3 = floe.floe_inertia(core, dil, ice.density)
-        inertia = np.empty((n, 2))
-        inertia[:, 0] = i1
-        inertia[:, 1] = i3
+        # the classes present: one hydrodynamic table each, stacked; a floe's kind indexes it
+        present = np.unique(cls) if n else np.zeros(1, dtype=np.int64)
+        self._class_of_kind = present
+        # several classes share one h node count (the smallest floe's at a <= 5 mm step: the
+        # same relative resolution for the larger ones, and one stack of equal tables)
+        n_h = None if dist is None else hydro.default_n_h(float(cls_outer.min()))
+        tables = [hydro_table(cls_core[k], cls_dil[k], n_h) for k in present]
+        self._table = tables[0] if len(tables) == 1 else hydro.stack_hydro_tables(tables)
+        kind = np.searchsorted(present, cls).astype(np.int64)
+        m = np.array([floe.floe_mass(cls_core[k], cls_dil[k], ice.density) for k in present])
+        ii = np.array([floe.floe_inertia(cls_core[k], cls_dil[k], ice.density) for k in present])
         self._props = FloeProps(
-            mass=np.full(n, m),
-            inertia=inertia,
-            core_radius=np.full(n, core),
-            dil_radius=np.full(n, dil),
-            outer_radius=np.full(n, outer),
-            kind=np.zeros(n, dtype=np.int64),
+            mass=m[kind],
+            inertia=np.ascontiguousarray(ii.reshape(-1, 2)[kind]),
+            core_radius=cls_core[present][kind],
+            dil_radius=cls_dil[present][kind],
+            outer_radius=cls_outer[present][kind],
+            kind=kind,
         )
         ncx, ncy = grid_shape(dom.length, dom.width, 2.0 * outer)
         sol, con, hyd = scenario.solver, scenario.contact, scenario.hydro
@@ -883,6 +935,21 @@ class Simulation:
         return self._public(self._props.mass)
 
     @property
+    def floe_classes(self) -> np.ndarray:
+        """(n,) each floe's class (``IceParams.class_radii`` order; 0 for one size)."""
+        return self._public(self._class_of_kind[self._props.kind])
+
+    @property
+    def floe_diameters(self) -> np.ndarray:
+        """(n,) outer floe diameters D = 2 (R + r) [m]."""
+        return self._public(2.0 * self._props.outer_radius)
+
+    @property
+    def floe_thicknesses(self) -> np.ndarray:
+        """(n,) floe thicknesses H = 2 r [m]."""
+        return self._public(2.0 * self._props.dil_radius)
+
+    @property
     def hull_force(self) -> np.ndarray:
         """(3,) ice force on the hull in the last step [N], world frame."""
         return self._last[LOAD_SLICES["force"]].copy()
@@ -1005,6 +1072,8 @@ class Simulation:
             "vessel": {k: a.copy() for k, a in self._vessel._asdict().items()},
             # internal storage order (see SolverParams.sort_interval); None: the caller's
             "floe_ids": None if self._ids is None else self._ids.copy(),
+            # each floe's class (internal order), for a field of several
+            "floe_class": self._class_of_kind[self._props.kind].copy(),
         }
 
     @classmethod
@@ -1044,6 +1113,7 @@ class Simulation:
             velocities=state["vel"],
             orientations=state["quat"],
             angular_velocities=state["omega"],
+            floe_classes=state.get("floe_class") if scenario.ice.distribution else None,
         )
         s._restore(state)
         return s

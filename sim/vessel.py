@@ -165,9 +165,7 @@ class MooringParams:
 
     def __post_init__(self) -> None:
         if self.kind not in _KINDS:
-            raise ValueError(
-                f"mooring.kind must be one of {tuple(_KINDS)}, got {self.kind!r}"
-            )
+            raise ValueError(f"mooring.kind must be one of {tuple(_KINDS)}, got {self.kind!r}")
         n = integer("mooring.n_lines", self.n_lines, 1)
         if self.kind == "spread" and n % 4 != 0:
             raise ValueError(f"mooring.n_lines must be a multiple of 4 for 'spread', got {n}")
