@@ -22,6 +22,7 @@ from sim.rotation import yaw_of_quat
 
 from . import drift as drift_mod
 from . import observation as obs_mod
+from . import presets as presets_mod
 from . import reward as reward_mod
 from .termination import termination_reason
 from .vessel_io import ShipIO, ship_limits
@@ -56,9 +57,14 @@ class Conditions:
         current_speed: current (ice drift) speed [m/s].
         current_direction: initial direction of the current from world +x [rad].
         drift_turn_rate: rate of turn of the current's direction [rad/s].
-        thickness: ice thickness H [m].
-        floe_diameter: floe diameter D [m].
+        thickness: ice thickness H [m] (a floe distribution: the floes' mean).
+        floe_diameter: floe diameter D [m] (a floe distribution: the floes' mean).
         concentration: ice concentration (areal fraction of the open water) [-].
+        floe_distribution: for a heterogeneous field, what was drawn: ``n_floes``,
+            ``class_counts`` (per ``sim.IceParams.class_radii`` class), ``diameters_m`` and
+            ``thicknesses_m`` of the classes, ``largest_diameter_m``, the size law's
+            ``d_min_m``, ``d_max_m``, ``alpha``, the bands' ``band_spacing_m`` and
+            ``band_contrast``; None for floes of one size.
     """
 
     current_speed: float
@@ -67,10 +73,43 @@ class Conditions:
     thickness: float
     floe_diameter: float
     concentration: float
+    floe_distribution: dict[str, Any] | None = None
 
-    def as_dict(self) -> dict[str, float]:
-        """The conditions as a plain dict (floats)."""
-        return {k: float(getattr(self, k)) for k in CONDITION_KEYS}
+    def as_dict(self) -> dict[str, Any]:
+        """The conditions as a plain dict (floats; ``floe_distribution`` when drawn)."""
+        d: dict[str, Any] = {k: float(getattr(self, k)) for k in CONDITION_KEYS}
+        if self.floe_distribution is not None:
+            d["floe_distribution"] = dict(self.floe_distribution)
+        return d
+
+
+def _with_field(c: Conditions, s: sim.Simulation) -> Conditions:
+    """The conditions with what a heterogeneous field drew (means and class counts)."""
+    from dataclasses import replace
+
+    ice = s.scenario.ice
+    dist = ice.distribution
+    core, dil = ice.class_radii()
+    counts = np.bincount(s.floe_classes, minlength=core.size)
+    diam = s.floe_diameters
+    summary = {
+        "n_floes": int(s.n_floes),
+        "class_counts": [int(v) for v in counts],
+        "diameters_m": [float(v) for v in 2.0 * (core + dil)],
+        "thicknesses_m": [float(v) for v in 2.0 * dil],
+        "largest_diameter_m": float(diam.max()) if diam.size else 0.0,
+        "d_min_m": float(dist.d_min),
+        "d_max_m": float(dist.d_max),
+        "alpha": float(dist.alpha),
+        "band_spacing_m": float(dist.band_spacing),
+        "band_contrast": float(dist.band_contrast),
+    }
+    return replace(
+        c,
+        thickness=float(s.floe_thicknesses.mean()),
+        floe_diameter=float(diam.mean()),
+        floe_distribution=summary,
+    )
 
 
 @dataclass
@@ -169,20 +208,28 @@ class PackIceShipEnv(gym.Env):
         control_dt: control step [s]; an integer multiple of ``dem_dt``.
         dem_dt: DEM time step [s]; None: 5 ms for ``scenario="paper"`` (the paper's
             reference), 10 ms otherwise (the hull impact convergence check passes there).
-        domain: (length, width) of the periodic domain [m] ("random" only).
-        current_speed_range: (lo, hi) current speed [m/s] or a fixed value (default
-            0.2-0.6 m/s).
-        current_direction_range: (lo, hi) direction from +x [rad] (default +-30 deg; the
-            direction stays in it while turning). Wider ranges need a wider domain.
-        drift_turn_rate_range: (lo, hi) rate of turn [rad/s] (default +-1e-3 rad/s, up to
-            34 deg in 10 min) or a fixed value (0: constant direction).
-        thickness_choices: ice thicknesses to draw from [m] (default 0.4, 0.6, 0.8). Each
-            (thickness, diameter) pair builds a hydrodynamic table once per process (about
-            1.5-4 s), hence a few choices rather than a range.
-        floe_diameter_choices: floe diameters to draw from [m] (default 5 and 6 m, the small
-            end of the paper's 5-8 m study: smaller floes mean more of them and a slower
-            step).
-        concentration_range: (lo, hi) concentration or a fixed value (default 0.5-0.8).
+        domain: (length, width) of the periodic domain [m] ("random" only; default: the
+            preset's, 200 x 100 for "moderate").
+        current_speed_range: (lo, hi) current speed [m/s] or a fixed value (default: the
+            preset's, 0.2-0.6 m/s for "moderate").
+        current_direction_range: (lo, hi) direction from +x [rad] (default: the preset's,
+            +-30 deg for "moderate"; the direction stays in it while turning). Wider ranges
+            need a wider domain.
+        drift_turn_rate_range: (lo, hi) rate of turn [rad/s] (default: the preset's, +-1e-3
+            rad/s for "moderate", up to 34 deg in 10 min) or a fixed value (0: constant).
+        thickness_choices: ice thicknesses to draw from [m] (default: the preset's, 0.4,
+            0.6, 0.8 for "moderate"). Each (thickness, diameter) pair builds a hydrodynamic
+            table once per process (about 1.5-4 s), hence a few choices rather than a range.
+            Given explicitly, it (like ``floe_diameter_choices``) replaces a preset's floe
+            distribution by floes of one size.
+        floe_diameter_choices: floe diameters to draw from [m] (default: the preset's, 5
+            and 6 m for "moderate", the small end of the paper's 5-8 m study).
+        concentration_range: (lo, hi) concentration or a fixed value (default: the
+            preset's, 0.5-0.8 for "moderate").
+        drift_direction_limits: (lo, hi) directions from +x [rad] within which the drift
+            turns (reflected at them); must hold ``current_direction_range``. None: the
+            preset's ("severe": +-90 deg, turning from an initial +-30 deg), else the
+            ``current_direction_range`` itself.
         radar_radius: radius of the ice radar [m] (clipped below half the domain width).
         radar_sectors: number of radar sectors.
         reward_weights: overrides of :data:`iceship_env.reward.DEFAULT_REWARD_WEIGHTS`.
@@ -211,13 +258,14 @@ class PackIceShipEnv(gym.Env):
         vessel: Any | None = None,
         control_dt: float = 1.0,
         dem_dt: float | None = None,
-        domain: tuple[float, float] = (200.0, 100.0),
-        current_speed_range: float | tuple[float, float] = (0.2, 0.6),
-        current_direction_range: float | tuple[float, float] = (-math.pi / 6, math.pi / 6),
-        drift_turn_rate_range: float | tuple[float, float] = (-1.0e-3, 1.0e-3),
-        thickness_choices: float | tuple[float, ...] = (0.4, 0.6, 0.8),
-        floe_diameter_choices: float | tuple[float, ...] = (5.0, 6.0),
-        concentration_range: float | tuple[float, float] = (0.5, 0.8),
+        domain: tuple[float, float] | None = None,
+        current_speed_range: float | tuple[float, float] | None = None,
+        current_direction_range: float | tuple[float, float] | None = None,
+        drift_turn_rate_range: float | tuple[float, float] | None = None,
+        thickness_choices: float | tuple[float, ...] | None = None,
+        floe_diameter_choices: float | tuple[float, ...] | None = None,
+        concentration_range: float | tuple[float, float] | None = None,
+        drift_direction_limits: tuple[float, float] | None = None,
         radar_radius: float = 40.0,
         radar_sectors: int = 8,
         reward_weights: Mapping[str, float] | None = None,
@@ -231,9 +279,41 @@ class PackIceShipEnv(gym.Env):
         render_mode: str | None = None,
         render_size: tuple[int, int] = (800, 400),
         hull: HullParams | None = None,
+        preset: str | None = None,
     ) -> None:
         if scenario not in SCENARIOS:
             raise ValueError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
+        if preset is not None and scenario == "paper":
+            raise ValueError(
+                "preset applies to scenario='random': scenario='paper' is the paper's own "
+                f"case (got preset={preset!r}); drop one of them"
+            )
+        self.preset = presets_mod.DEFAULT_PRESET if preset is None else preset
+        pr = presets_mod.preset(self.preset)
+        given = {
+            "domain": domain,
+            "current_speed_range": current_speed_range,
+            "current_direction_range": current_direction_range,
+            "drift_turn_rate_range": drift_turn_rate_range,
+            "thickness_choices": thickness_choices,
+            "floe_diameter_choices": floe_diameter_choices,
+            "concentration_range": concentration_range,
+            "drift_direction_limits": drift_direction_limits,
+        }
+        kw = {**pr.kwargs(), **{k: v for k, v in given.items() if v is not None}}
+        drift_direction_limits = kw["drift_direction_limits"]
+        domain = kw["domain"]
+        current_speed_range = kw["current_speed_range"]
+        current_direction_range = kw["current_direction_range"]
+        drift_turn_rate_range = kw["drift_turn_rate_range"]
+        thickness_choices = kw["thickness_choices"]
+        floe_diameter_choices = kw["floe_diameter_choices"]
+        concentration_range = kw["concentration_range"]
+        # floes of one size asked for explicitly replace the preset's distribution
+        one_size = thickness_choices is given["thickness_choices"] or (
+            floe_diameter_choices is given["floe_diameter_choices"]
+        )
+        self.floe_distribution = None if one_size else pr.floe_distribution
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be None or one of {self.metadata['render_modes']}, "
@@ -306,6 +386,23 @@ class PackIceShipEnv(gym.Env):
                 lo_open=True,
             ),
         }
+        cdr = ranges["current_direction"]
+        c_lo, c_hi = (cdr, cdr) if isinstance(cdr, float) else cdr
+        if drift_direction_limits is None:
+            limits = (c_lo, c_hi)
+        else:
+            lim = drift_mod.check_range(
+                "drift_direction_limits",
+                drift_direction_limits,
+                *CONDITION_BOUNDS["current_direction"],
+            )
+            limits = (lim, lim) if isinstance(lim, float) else lim
+            if not (limits[0] <= c_lo and c_hi <= limits[1]):
+                raise ValueError(
+                    f"drift_direction_limits {limits} must hold current_direction_range "
+                    f"({c_lo}, {c_hi}) [rad]"
+                )
+        self.drift_direction_limits = (float(limits[0]), float(limits[1]))
         self.scenario_name = scenario
         self.substeps = int(round(substeps))
         self.dem_dt = float(dem_dt)
@@ -374,9 +471,10 @@ class PackIceShipEnv(gym.Env):
             diameters = (d,) if isinstance(d, float) else d
             c = self.ranges["concentration"]
             conc_max = c if isinstance(c, float) else c[1]
-            lo_hi = self.ranges["current_direction"]
-            lo, hi = (lo_hi, lo_hi) if isinstance(lo_hi, float) else lo_hi
-            drift_mod.check_directions("current_direction_range", lo, hi, length, width)
+            lo, hi = self.drift_direction_limits  # the widest the drift turns to
+            drift_mod.check_directions(
+                "current_direction_range (or drift_direction_limits)", lo, hi, length, width
+            )
         check_field_memory(
             planned_floes(length, width, 0.5 * min(diameters), conc_max, None), "domain"
         )
@@ -439,6 +537,12 @@ class PackIceShipEnv(gym.Env):
                 continue
             if self.scenario_name == "paper" and k in ("current_direction", "drift_turn_rate"):
                 raise ValueError(f"option {k!r} is fixed in scenario='paper'")
+            if self.floe_distribution is not None and k in ("thickness", "floe_diameter"):
+                raise ValueError(
+                    f"reset option {k!r}: preset {self.preset!r} draws a floe distribution "
+                    "(several sizes and thicknesses); give thickness_choices or "
+                    "floe_diameter_choices at gym.make for floes of one size"
+                )
             lo, hi = CONDITION_BOUNDS[k]
             drawn[k] = real_in(
                 f"reset option {k!r}",
@@ -472,6 +576,7 @@ class PackIceShipEnv(gym.Env):
                     thickness=c.thickness,
                     floe_diameter=c.floe_diameter,
                     concentration=c.concentration,
+                    distribution=self.floe_distribution,
                 ),
                 water=sim.WaterParams(current=u),
                 domain=sim.DomainParams(*self.domain),
@@ -512,14 +617,12 @@ class PackIceShipEnv(gym.Env):
         self.conditions = c
         sc = self._scenario(c)
         s = sim.Simulation(sc, seed=self.sim_seed)
+        if self.floe_distribution is not None:  # the field drawn: its sizes and thicknesses
+            c = _with_field(c, s)
+            self.conditions = c
         self.sim = s
         self.ship = ShipIO(s)
-        lo_hi = self.ranges["current_direction"]
-        rng_dir = (
-            (float(lo_hi), float(lo_hi))
-            if isinstance(lo_hi, (int, float))
-            else (float(lo_hi[0]), float(lo_hi[1]))
-        )
+        rng_dir = self.drift_direction_limits
         if self.scenario_name == "paper" or "current_direction" in options:
             lo = min(rng_dir[0], c.current_direction)
             hi = max(rng_dir[1], c.current_direction)
@@ -532,12 +635,15 @@ class PackIceShipEnv(gym.Env):
         wl = s.hull_waterline_world()
         d = wl - ref[:2]
         wl_ship = obs_mod.world_to_ship(d, psi)
-        outer = 0.5 * sc.ice.floe_diameter
+        if self.floe_distribution is None:
+            floe_area: Any = math.pi * (0.5 * sc.ice.floe_diameter) ** 2
+        else:  # each floe's own plan area, in the order of s.positions
+            floe_area = 0.25 * math.pi * s.floe_diameters**2
         self._radar = obs_mod.IceRadar(
             self.radar_radius,
             self.radar_sectors,
             wl_ship,
-            math.pi * outer**2,
+            floe_area,
             (sc.domain.length, sc.domain.width),
         )
         self._record = _StepRecord(rows=np.zeros((0, int(sim.world.LOAD_COLUMNS))))

@@ -201,8 +201,8 @@ class IceRadar:
 
     The open area of each sector (its share of the disk minus the hull's waterline area) is
     fixed in the ship frame and computed once on a 0.5 m grid. The concentration of a sector
-    is the plan area of the floes whose centres lie in it (pi (R + r)^2 each) divided by its
-    open area, clipped to [0, 1].
+    is the plan area of the floes whose centres lie in it (each floe's own pi (R + r)^2)
+    divided by its open area, clipped to [0, 1].
 
     Args:
         radius: radar radius [m]; clipped to just under half the smaller domain side so that
@@ -210,7 +210,8 @@ class IceRadar:
         n_sectors: number of equal sectors; sector 0 is centred on the bow, the others follow
             counter-clockwise.
         waterline_ship: (k, 2) hull waterline polygon in the ship frame [m] (or None).
-        floe_area: plan area of one floe [m^2].
+        floe_area: plan area of every floe [m^2], or (n,) each floe's (a field of several
+            sizes, in the order of the positions given to :meth:`measure`).
         domain: (length, width) of the periodic domain [m].
     """
 
@@ -219,13 +220,15 @@ class IceRadar:
         radius: float,
         n_sectors: int,
         waterline_ship: np.ndarray | None,
-        floe_area: float,
+        floe_area: float | np.ndarray,
         domain: tuple[float, float],
     ) -> None:
         self.length, self.width = float(domain[0]), float(domain[1])
         self.radius = float(min(radius, 0.5 * min(self.length, self.width) * (1.0 - 1e-9)))
         self.n_sectors = int(n_sectors)
-        self.floe_area = float(floe_area)
+        self.floe_area = (
+            float(floe_area) if np.ndim(floe_area) == 0 else np.asarray(floe_area, dtype=float)
+        )
         h = 0.5
         g = np.arange(-self.radius + 0.5 * h, self.radius, h)
         gx, gy = np.meshgrid(g, g, indexing="ij")
@@ -257,8 +260,12 @@ class IceRadar:
         d = min_image_xy(floe_xy - ref_xy, self.length, self.width)
         near = (d[:, 0] ** 2 + d[:, 1] ** 2) <= self.radius**2
         ship = world_to_ship(d[near], psi)
-        counts = np.bincount(self.sector_of(ship), minlength=self.n_sectors)
-        return np.clip(counts * self.floe_area / self.open_area, 0.0, 1.0)
+        sec = self.sector_of(ship)
+        if isinstance(self.floe_area, float):  # one size: count times the area
+            area = np.bincount(sec, minlength=self.n_sectors) * self.floe_area
+        else:
+            area = np.bincount(sec, weights=self.floe_area[near], minlength=self.n_sectors)
+        return np.clip(area / self.open_area, 0.0, 1.0)
 
     def mean_velocity(
         self, floe_xy: np.ndarray, floe_vel: np.ndarray, ref_xy: np.ndarray
