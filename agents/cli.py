@@ -22,6 +22,7 @@ from typing import Any
 BOW_FORMS = ("wedge", "stem")
 SWEEP_PARAMS = ("thickness", "speed", "concentration", "floe_diameter", "normal_stiffness")
 MOORINGS = ("spread", "turret", "rigid", "dp")
+PRESETS = ("calm", "moderate", "severe")  # iceship_env.presets.PRESETS, checked by a test
 
 
 def real(
@@ -181,6 +182,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         env_kwargs["terminate_radius"] = args.terminate_radius
     if args.domain is not None:
         env_kwargs["domain"] = tuple(args.domain)
+    if args.preset is not None:
+        env_kwargs["preset"] = args.preset
     cfg = EvalConfig(
         episodes=args.episodes,
         seed=args.seed,
@@ -204,6 +207,27 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_benchmark(args: argparse.Namespace) -> int:
+    """The fixed evaluation protocol (:func:`agents.benchmark.benchmark`)."""
+    from .benchmark import benchmark, format_markdown
+
+    presets = list(PRESETS) if args.preset == "all" else [args.preset]
+    moorings = [m for m in MOORINGS if m != "rigid"] if args.mooring == "all" else [args.mooring]
+    table = benchmark(
+        args.agent,
+        presets,
+        moorings,
+        args.out,
+        episodes=args.episodes,
+        duration=args.duration,
+        jobs=args.jobs,
+        quiet=args.quiet,
+    )
+    if not args.quiet:
+        print(format_markdown(table, args.episodes, args.duration))
+    return 0
+
+
 def _agent_dir(agent: str) -> str:
     return agent if "/" not in agent and not agent.endswith(".zip") else Path(agent).stem
 
@@ -224,7 +248,10 @@ def cmd_train(args: argparse.Namespace) -> int:
         max_episode_steps=args.max_episode_steps,
         mooring=args.mooring,
         hyperparams=args.hyperparams or {},
-        env_kwargs={"domain": tuple(args.domain)} if args.domain is not None else {},
+        env_kwargs={
+            **({"domain": tuple(args.domain)} if args.domain is not None else {}),
+            **({"preset": args.preset} if args.preset is not None else {}),
+        },
         eval_freq=args.eval_freq,
         eval_episodes=args.eval_episodes,
         checkpoint_freq=args.checkpoint_freq,
@@ -371,6 +398,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="a reset option (conditions)",
     )
     e.add_argument("--domain", type=POSITIVE, nargs=2, metavar=("L", "W"), help="domain [m]")
+    e.add_argument("--preset", choices=list(PRESETS), default=None, help="condition preset")
     e.add_argument("--out", default=None, help="directory for metrics.json/.csv and plots")
     e.add_argument("--no-plots", action="store_true")
     e.add_argument(
@@ -388,6 +416,7 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--max-episode-steps", type=count(1), default=200)
     t.add_argument("--mooring", choices=list(MOORINGS), default="spread")
     t.add_argument("--domain", type=POSITIVE, nargs=2, metavar=("L", "W"), help="domain [m]")
+    t.add_argument("--preset", choices=list(PRESETS), default=None, help="condition preset")
     t.add_argument(
         "--hyperparams", type=json_dict, default=None, help="JSON dict of algo overrides"
     )
@@ -397,6 +426,17 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--no-progress-bar", action="store_true")
     t.add_argument("--verbose", type=count(0), default=0)
     t.set_defaults(func=cmd_train)
+    b = sub.add_parser("benchmark", help="the fixed evaluation protocol (benchmark.json)")
+    b.add_argument("--agent", nargs="+", default=["baseline"], help="agents, as for evaluate")
+    b.add_argument("--preset", choices=[*PRESETS, "all"], default="all")
+    b.add_argument("--mooring", choices=[m for m in MOORINGS if m != "rigid"] + ["all"],
+                   default="spread")  # fmt: skip
+    b.add_argument("--episodes", type=count(1), default=20, help="the first N of 20 seeds")
+    b.add_argument("--duration", type=POSITIVE, default=600.0, help="episode length [s]")
+    b.add_argument("--jobs", type=count(1), default=max(1, (os.cpu_count() or 1)))
+    b.add_argument("--out", default="runs/benchmark")
+    b.add_argument("--quiet", action="store_true")
+    b.set_defaults(func=cmd_benchmark)
     return p
 
 
