@@ -75,10 +75,11 @@ class WaterParams:
 
     def __post_init__(self) -> None:
         positive("water.density", self.density)
-        cur = tuple(float(v) for v in np.asarray(self.current, dtype=float).ravel())
-        if len(cur) != 2 or not all(math.isfinite(v) for v in cur):
-            raise ValueError(f"water.current must be 2 finite numbers [m/s], got {self.current!r}")
-        object.__setattr__(self, "current", cur)
+        c = self.current
+        ok = not isinstance(c, (str, bytes)) and np.shape(c) == (2,)
+        if not ok or not all(is_real(v, numpy_scalars=True) and math.isfinite(v) for v in c):
+            raise ValueError(f"water.current must be 2 finite numbers [m/s], got {c!r}")
+        object.__setattr__(self, "current", (float(c[0]), float(c[1])))
 
 
 @dataclass(frozen=True)
