@@ -1088,8 +1088,24 @@ class Simulation:
             self._vessel = VesselState(**{k: np.array(a, copy=True) for k, a in ves.items()})
 
     def __getstate__(self) -> dict[str, Any]:
-        return {"scenario": self.scenario, "state": self.get_state()}
+        f = self._failed
+        failed = None if f is None else (str(f), f.time, f.floe, f.reason)
+        return {"scenario": self.scenario, "state": self.get_state(), "failed": failed}
 
     def __setstate__(self, d: dict[str, Any]) -> None:
-        other = Simulation.from_state(d["scenario"], d["state"])
+        state = d["state"]
+        failed = d.get("failed")
+        if failed is None:
+            other = Simulation.from_state(d["scenario"], state)
+        else:  # a failed simulation stays failed, with its (possibly non-finite) state
+            finite = dict(state)
+            for k in ("pos", "vel", "omega"):
+                finite[k] = np.nan_to_num(state[k], nan=0.0, posinf=0.0, neginf=0.0)
+            q = np.array(state["quat"], dtype=np.float64)
+            q[~np.all(np.isfinite(q), axis=1)] = (1.0, 0.0, 0.0, 0.0)
+            finite["quat"] = q
+            other = Simulation.from_state(d["scenario"], finite)
+            other._restore(state)
+            msg, t, floe, reason = failed
+            other._failed = SimulationError(msg.split(" at t = ")[0], t, floe, reason)
         self.__dict__.update(other.__dict__)

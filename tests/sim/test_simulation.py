@@ -215,6 +215,10 @@ def test_a_failed_simulation_does_not_advance_until_rebuilt():
         with pytest.raises(sim.SimulationError, match="failed earlier"):
             s.step(1)
         assert s.t == t_fail
+    copy = pickle.loads(pickle.dumps(s))  # a failed simulation stays failed, state kept
+    assert np.isnan(copy.velocities[0, 0]) and copy.t == t_fail
+    with pytest.raises(sim.SimulationError, match="failed earlier"):
+        copy.step(1)
     again = sim.Simulation.from_state(s.scenario, saved)
     again.step(10)
     assert again.t == pytest.approx(20 * s.dt)
