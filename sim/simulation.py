@@ -669,14 +669,21 @@ class Simulation:
             velocity = _as_array("velocity", velocity, (2,))
         if heading is not None:
             heading = real_in("heading", heading, numpy_scalars=True)
-            if self.hull_geometry is not None and not self._free_vessel:
-                dom = self.scenario.domain
-                check_hull_fits(
-                    self.hull_geometry, heading, dom.length, dom.width, self._prm.max_outer_radius
-                )
         if yaw_rate is not None:
             yaw_rate = real_in("yaw_rate", yaw_rate, numpy_scalars=True)
         h = self._hull
+        if self.hull_geometry is not None and not self._free_vessel:
+            # a prescribed hull that turns must fit in every heading, else in the one set
+            turning = (float(h.omega[2]) if yaw_rate is None else yaw_rate) != 0.0
+            if turning or heading is not None:
+                dom = self.scenario.domain
+                check_hull_fits(
+                    self.hull_geometry,
+                    None if turning else heading,
+                    dom.length,
+                    dom.width,
+                    self._prm.max_outer_radius,
+                )
         if self._free_vessel:
             ves = self._vessel
             c, s = math.cos(ves.eta[2]), math.sin(ves.eta[2])

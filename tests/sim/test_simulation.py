@@ -277,6 +277,9 @@ def test_bad_arguments_name_the_parameter():
     turned = sim.Simulation(narrow, seed=0)
     with pytest.raises(ValueError, match="domain"):  # the 55 m hull across a 50 m width
         turned.set_hull_motion(heading=0.5 * np.pi)
+    with pytest.raises(ValueError, match="turning in any heading"):  # it would turn across
+        turned.set_hull_motion(yaw_rate=0.01)
+    turned.set_hull_motion(heading=np.pi, yaw_rate=0.0)  # held: fits
 
 
 def test_scenario_checks_name_the_parameter():
