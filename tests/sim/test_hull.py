@@ -24,18 +24,19 @@ from sim.hull_report import (
     surface_deviation,
 )
 
+STEM = HullParams(bow_form="stem")  # the profile reading; the default is the wedge
 TOL_GAP = 0.3  # [m] allowed deviation of the union from the designed surface
 FLOE_THICKNESS = 0.6  # [m]
 
 
 @pytest.fixture(scope="module")
 def hull():
-    return build_hull(HullParams())
+    return build_hull(STEM)
 
 
 @pytest.fixture(scope="module")
 def band_samples():
-    return designed_surface_samples(HullParams(), z_range=(-3.0, 2.0), spacing=0.25)
+    return designed_surface_samples(STEM, z_range=(-3.0, 2.0), spacing=0.25)
 
 
 def test_default_counts_and_dimensions(hull):
@@ -64,7 +65,7 @@ def test_no_gap_in_ice_band(hull, band_samples):
     pts, nrm, piece = band_samples
     assert pts.shape[0] > 5000
     assert set(np.unique(piece)) == set(range(len(PIECE_NAMES)))
-    d, _, _ = designed_signed_distance(pts)
+    d, _, _ = designed_signed_distance(pts, STEM)
     assert np.max(np.abs(d)) < 1e-9  # on the designed surface
     dev = surface_deviation(pts, nrm, hull)
     assert np.all(np.isfinite(dev))
@@ -140,7 +141,7 @@ def test_end_slope(hull, end):
 
 
 def test_bow_slope_follows_parameter():
-    g = build_hull(HullParams(bow_angle=math.radians(40.0)), grid_spacing=0.2)
+    g = build_hull(HullParams(bow_form="stem", bow_angle=math.radians(40.0)), grid_spacing=0.2)
     # a 40 deg bow's flat face spans z' = -4.07 .. -0.21 m (it starts on the keel)
     assert abs(math.degrees(end_slope(g, "bow", z_range=(-3.5, -0.5))) - 40.0) <= 1e-6
     assert abs(math.degrees(g.stern_slope) - 52.0) <= 0.5
@@ -164,7 +165,7 @@ def test_displacement_vs_monte_carlo(hull, rng):
 
 
 def test_displacement_quadrature_converges(hull):
-    coarse = build_hull(HullParams(), grid_spacing=0.1)
+    coarse = build_hull(STEM, grid_spacing=0.1)
     assert abs(coarse.displacement_volume - hull.displacement_volume) < 1e-3 * (
         hull.displacement_volume
     )
@@ -233,10 +234,12 @@ def test_hull_to_world_heading_pi(hull):
 
 
 def test_other_counts():
-    g = build_hull(HullParams(n_disks=105), grid_spacing=0.2)
+    g = build_hull(HullParams(bow_form="stem", n_disks=105), grid_spacing=0.2)
     assert g.n_disks == 105
     assert np.bincount(g.group, minlength=5).tolist() == [42, 44, 9, 5, 5]
-    g = build_hull(HullParams(n_disks=93, keel_disks=7, bow_disks=4, stern_disks=4))
+    g = build_hull(
+        HullParams(bow_form="stem", n_disks=93, keel_disks=7, bow_disks=4, stern_disks=4)
+    )
     assert g.n_disks == 93
 
 
@@ -265,7 +268,7 @@ def test_other_counts():
 )
 def test_bad_parameters(changes, name):
     with pytest.raises(ValueError, match=name.replace(".", r"\.")):
-        HullParams(**changes)
+        HullParams(**{"bow_form": "stem", **changes})
 
 
 def test_report_and_files(hull, tmp_path):
@@ -334,7 +337,7 @@ def test_wedge_no_gap_in_ice_band(wedge):
     assert rep["bow_form"] == "wedge" and rep["bow_face_z"] is None
     assert rep["waterline_entrance_deg"]["bow"] == pytest.approx(52.0, abs=0.1)
     # the stem form's bow is flat across the beam in plan
-    stem_rep = hull_report(build_hull(HullParams()))
+    stem_rep = hull_report(build_hull(STEM))
     assert stem_rep["waterline_entrance_deg"]["bow"] == pytest.approx(90.0, abs=0.01)
 
 
@@ -401,7 +404,7 @@ def test_wedge_bad_parameters(changes, name):
 def test_wedge_allows_shallow_angles_and_entrance_of_the_stem(hull):
     # the stem form's 'too shallow to span the layers' limit is not the wedge's
     with pytest.raises(ValueError, match="hull.bow_angle too shallow"):
-        HullParams(bow_angle=math.radians(17.0), stern_angle=math.radians(17.0))
+        HullParams(bow_form="stem", bow_angle=math.radians(17.0), stern_angle=math.radians(17.0))
     HullParams(bow_form="wedge", bow_angle=math.radians(17.0), stern_angle=math.radians(17.0))
     assert waterline_entrance(hull, "bow") == pytest.approx(math.pi / 2, abs=1e-3)
     with pytest.raises(ValueError, match="end"):
