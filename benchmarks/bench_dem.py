@@ -30,6 +30,7 @@ import numpy as np  # noqa: E402
 
 import sim  # noqa: E402
 from sim.icefield import generate_ice_field  # noqa: E402
+from sim.world import LOAD_SLICES  # noqa: E402
 
 
 def _packed_patches(n: int, outer: float, conc: float, rng: np.random.Generator):
@@ -131,7 +132,10 @@ def bench(
         t0 = time.perf_counter()
         loads = s.step(steps)
         wall = time.perf_counter() - t0
-        out += [wall / (steps * s.n_floes) * 1e9, float(loads[:, 9].mean() * 2.0 / s.n_floes)]
+        out += [
+            wall / (steps * s.n_floes) * 1e9,
+            float(loads[:, LOAD_SLICES["n_contacts"]].mean() * 2.0 / s.n_floes),
+        ]
     area = math.pi * (0.5 * s.scenario.ice.floe_diameter) ** 2 * s.n_floes
     conc = area / (s.scenario.domain.length * s.scenario.domain.width)
     return out[0], out[1], out[2], out[3], s.n_floes, conc

@@ -4,6 +4,7 @@ import numpy as np
 
 import sim
 from iceship_env import PackIceShipEnv
+from sim.world import LOAD_SLICES as COLS
 
 
 def test_paper_rigid_reproduces_sim_loads_bitwise():
@@ -22,9 +23,11 @@ def test_paper_rigid_reproduces_sim_loads_bitwise():
     # the same as `iceship reproduce --seed 3` (which runs Simulation.run)
     ref2 = sim.Simulation(sim.Scenario.paper_reference(), seed=seed)
     hist = ref2.run(float(n))
-    np.testing.assert_array_equal(env_rows[:, 0:3], hist.force)
-    np.testing.assert_array_equal(env_rows[:, 3:6], hist.moment)
+    np.testing.assert_array_equal(env_rows[:, COLS["force"]], hist.force)
+    np.testing.assert_array_equal(env_rows[:, COLS["moment"]], hist.moment)
     np.testing.assert_array_equal(env.sim.positions, ref2.positions)
     # ship-frame mean force of the last step: the paper's hull heads pi, x flips
     last = rows[-1]
-    np.testing.assert_allclose(info["ice_force"][:2], -last[:, 0:2].mean(axis=0), atol=1e-6)
+    np.testing.assert_allclose(
+        info["ice_force"][:2], -last[:, COLS["force"]][:, :2].mean(axis=0), atol=1e-6
+    )

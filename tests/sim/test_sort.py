@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import sim
+from sim.world import LOAD_SLICES as COLS
 
 DT = 0.005
 
@@ -62,12 +63,14 @@ def test_sort_reorders_storage_not_the_callers_order(runs):
     span_p = np.median(np.abs(plain._buf.prev_j[:kp] - plain._buf.prev_i[:kp]))
     assert span_s < 0.2 * span_p
     # physics unchanged up to round-off of the reordered force sums (300 steps, 1.5 s)
-    assert np.array_equal(hp[:, 9], hs[:, 9])  # contact counts
+    assert np.array_equal(hp[:, COLS["n_contacts"]], hs[:, COLS["n_contacts"]])  # contact counts
     assert np.allclose(srt.positions, plain.positions, rtol=0, atol=1e-9)
     assert np.allclose(srt.velocities, plain.velocities, rtol=0, atol=1e-9)
     assert np.allclose(srt.orientations, plain.orientations, rtol=0, atol=1e-9)
     assert np.allclose(srt.angular_velocities, plain.angular_velocities, rtol=0, atol=1e-9)
-    assert np.allclose(hs[:, 6:9], hp[:, 6:9], rtol=1e-9, atol=1e-6)  # floe drag [N]
+    assert np.allclose(
+        hs[:, COLS["drag"]], hp[:, COLS["drag"]], rtol=1e-9, atol=1e-6
+    )  # floe drag [N]
 
 
 def test_sort_carries_the_contact_histories(runs):
@@ -153,8 +156,9 @@ def test_sort_with_the_hull_keeps_loads_and_hull_histories():
     hp = plain.step(400)
     hs = srt.step(400)
     assert srt._ids is not None
-    assert np.abs(hp[:, 0]).max() > 1e4  # the floes load the hull
-    assert np.allclose(hs[:, 0:6], hp[:, 0:6], rtol=1e-6, atol=1e-6 * np.abs(hp[:, 0:6]).max())
+    assert np.abs(hp[:, COLS["force"]][:, 0]).max() > 1e4  # the floes load the hull
+    fm = np.r_[COLS["force"], COLS["moment"]]  # the hull's load columns
+    assert np.allclose(hs[:, fm], hp[:, fm], rtol=1e-6, atol=1e-6 * np.abs(hp[:, fm]).max())
     held = np.any(plain._buf.hull_ft != 0.0, axis=1)
     assert held.sum() > 3
     ft_s = srt._buf.hull_ft[srt._rank]  # in the caller's order
