@@ -721,14 +721,21 @@ class Simulation:
             velocity = _as_array("velocity", velocity, (2,))
         if heading is not None:
             heading = real_in("heading", heading, numpy_scalars=True)
-            if self.hull_geometry is not None and not self._free_vessel:
-                dom = self.scenario.domain
-                check_hull_fits(
-                    self.hull_geometry, heading, dom.length, dom.width, self._prm.max_outer_radius
-                )
         if yaw_rate is not None:
             yaw_rate = real_in("yaw_rate", yaw_rate, numpy_scalars=True)
         h = self._hull
+        if self.hull_geometry is not None and not self._free_vessel:
+            # a prescribed hull that turns must fit in every heading, else in the one set
+            turning = (float(h.omega[2]) if yaw_rate is None else yaw_rate) != 0.0
+            if turning or heading is not None:
+                dom = self.scenario.domain
+                check_hull_fits(
+                    self.hull_geometry,
+                    None if turning else heading,
+                    dom.length,
+                    dom.width,
+                    self._prm.max_outer_radius,
+                )
         if self._free_vessel:
             ves = self._vessel
             c, s = math.cos(ves.eta[2]), math.sin(ves.eta[2])
@@ -1158,8 +1165,24 @@ class Simulation:
             self._vessel = VesselState(**{k: np.array(a, copy=True) for k, a in ves.items()})
 
     def __getstate__(self) -> dict[str, Any]:
-        return {"scenario": self.scenario, "state": self.get_state()}
+        f = self._failed
+        failed = None if f is None else (str(f), f.time, f.floe, f.reason)
+        return {"scenario": self.scenario, "state": self.get_state(), "failed": failed}
 
     def __setstate__(self, d: dict[str, Any]) -> None:
-        other = Simulation.from_state(d["scenario"], d["state"])
+        state = d["state"]
+        failed = d.get("failed")
+        if failed is None:
+            other = Simulation.from_state(d["scenario"], state)
+        else:  # a failed simulation stays failed, with its (possibly non-finite) state
+            finite = dict(state)
+            for k in ("pos", "vel", "omega"):
+                finite[k] = np.nan_to_num(state[k], nan=0.0, posinf=0.0, neginf=0.0)
+            q = np.array(state["quat"], dtype=np.float64)
+            q[~np.all(np.isfinite(q), axis=1)] = (1.0, 0.0, 0.0, 0.0)
+            finite["quat"] = q
+            other = Simulation.from_state(d["scenario"], finite)
+            other._restore(state)
+            msg, t, floe, reason = failed
+            other._failed = SimulationError(msg.split(" at t = ")[0], t, floe, reason)
         self.__dict__.update(other.__dict__)

@@ -215,6 +215,10 @@ def test_a_failed_simulation_does_not_advance_until_rebuilt():
         with pytest.raises(sim.SimulationError, match="failed earlier"):
             s.step(1)
         assert s.t == t_fail
+    copy = pickle.loads(pickle.dumps(s))  # a failed simulation stays failed, state kept
+    assert np.isnan(copy.velocities[0, 0]) and copy.t == t_fail
+    with pytest.raises(sim.SimulationError, match="failed earlier"):
+        copy.step(1)
     again = sim.Simulation.from_state(s.scenario, saved)
     again.step(10)
     assert again.t == pytest.approx(20 * s.dt)
@@ -273,6 +277,9 @@ def test_bad_arguments_name_the_parameter():
     turned = sim.Simulation(narrow, seed=0)
     with pytest.raises(ValueError, match="domain"):  # the 55 m hull across a 50 m width
         turned.set_hull_motion(heading=0.5 * np.pi)
+    with pytest.raises(ValueError, match="turning in any heading"):  # it would turn across
+        turned.set_hull_motion(yaw_rate=0.01)
+    turned.set_hull_motion(heading=np.pi, yaw_rate=0.0)  # held: fits
 
 
 def test_scenario_checks_name_the_parameter():
