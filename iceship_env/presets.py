@@ -9,15 +9,20 @@ preset    drift [m/s]   direction   turn [rad/s]   H [m]        D [m]       C [-
 ========  ============  ==========  =============  ===========  ==========  ========  =========
 calm      0.1-0.3       +-30 deg    +-5e-4         0.4, 0.6     5, 6        0.4-0.6   200 x 100
 moderate  0.2-0.6       +-30 deg    +-1e-3         0.4-0.8      5, 6        0.5-0.8   200 x 100
-severe    0.6-1.0       +-90 deg    +-2.6e-3       0.8-1.2 (3)  5-25 (FSD)  0.7-0.8   250 x 250
+severe    0.35-0.65     +-30 deg *  +-2.6e-3       0.8-1.2 (3)  5-25 (FSD)  0.7-0.8   250 x 250
 ========  ============  ==========  =============  ===========  ==========  ========  =========
 
 ``"severe"`` is heterogeneous pack ice (:class:`sim.FloeDistribution`): floe diameters from
 5 to 25 m in 4 classes after ``N(>D) ∝ D^-2`` (Rothrock & Thorndike 1984; Toyota et al.
 2006), three thickness classes (0.8, 1.0, 1.2 m, equally frequent) and dense bands 125 m
-apart (relative amplitude 0.2) across the initial drift; its drift direction turns at up to
-2.6e-3 rad/s, i.e. up to 90 deg in 10 minutes (ice-drift reversals), within +-90 deg of the
-bow, so the square domain is as long across as along the drift.
+apart (relative amplitude 0.2) across the initial drift; its drift starts within +-30 deg
+of the bow and turns at up to 2.6e-3 rad/s, i.e. up to 90 deg in 10 minutes (ice-drift
+reversals), within +-90 deg (* ``drift_direction_limits``), so the square domain is as long
+across as along the drift. Its ranges are set so that, over the benchmark's 20 seeds on the
+spread mooring, passive mooring leaves the watch circle in at least half of the episodes and
+the baseline controller holds in at least 80 % (docs/benchmark.md); the drift speed is the
+setting that moves both (0.3-0.6 m/s: passive lost 3 of 8 test episodes; 0.4-0.7 m/s: the
+baseline lost 2 of 8; 0.5-0.8 m/s: it lost 5 of 6).
 """
 
 from __future__ import annotations
@@ -95,8 +100,8 @@ PRESETS: dict[str, Preset] = {
         domain=(200.0, 100.0),
     ),
     "severe": Preset(
-        current_speed_range=(0.6, 1.0),
-        current_direction_range=(-0.5 * math.pi, 0.5 * math.pi),
+        current_speed_range=(0.35, 0.65),
+        current_direction_range=(-math.pi / 6, math.pi / 6),
         drift_turn_rate_range=(-SEVERE_TURN_RATE, SEVERE_TURN_RATE),
         thickness_choices=(0.8, 1.0, 1.2),
         floe_diameter_choices=(5.0, 25.0),
@@ -111,6 +116,7 @@ PRESETS: dict[str, Preset] = {
             band_spacing=125.0,
             band_contrast=0.2,
         ),
+        drift_direction_limits=(-0.5 * math.pi, 0.5 * math.pi),
     ),
 }
 
