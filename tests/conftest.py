@@ -7,6 +7,12 @@ import pytest
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
+from sim.backends import LOCAL_RAY_ENV  # noqa: E402
+
+# the tests start local Ray only: bound to loopback whatever imports Ray first
+for _k, _v in LOCAL_RAY_ENV.items():
+    os.environ.setdefault(_k, _v)
+
 
 @pytest.fixture(scope="session")
 def rng():
