@@ -461,12 +461,14 @@ def _agent_dir(agent: str) -> str:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    """Train an SB3 agent on PackIceShip-v0; see agents.train."""
+    """Train an agent on PackIceShip-v0: SB3 (agents.train) or RLlib PPO (agents.rllib_train)."""
     from .train import TrainConfig, train
 
+    if args.address is not None and args.backend != "rllib":
+        raise ValueError("--address needs --backend rllib")
     hp = json.loads(args.hyperparams) if args.hyperparams else {}
     cfg = TrainConfig(
-        algo=args.algo,
+        algo=args.algo or ("ppo" if args.backend == "rllib" else "sac"),
         timesteps=args.timesteps,
         n_envs=args.n_envs,
         seed=args.seed,
@@ -481,6 +483,15 @@ def cmd_train(args: argparse.Namespace) -> int:
         progress_bar=not args.no_progress_bar,
         verbose=args.verbose,
     )
+    if args.backend == "rllib":
+        from .rllib_train import train_rllib
+
+        res = train_rllib(cfg, address=args.address)
+        print(
+            f"trained rllib {cfg.algo} for {res['env_steps']} steps in {res['wall_s']:.0f} s; "
+            f"checkpoint {res['checkpoint']}, last episode return mean {res['final_return_mean']}"
+        )
+        return 0
     res = train(cfg)
     print(
         f"trained {cfg.algo} for {cfg.timesteps} steps in {res['wall_s']:.0f} s; "
@@ -580,7 +591,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--agent",
         nargs="+",
         default=["baseline"],
-        help="baseline, pid, passive or an SB3 model .zip (several: one after the other)",
+        help="baseline, pid, passive, an SB3 model .zip or an RLlib checkpoint DIR "
+        "(several: one after the other)",
     )
     e.add_argument("--episodes", type=int, default=10)
     e.add_argument("--seed", type=int, default=0, help="reset seed of the first episode")
@@ -608,10 +620,27 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     e.add_argument("--quiet", action="store_true")
     e.set_defaults(func=cmd_evaluate)
-    t = sub.add_parser("train", help="train an SB3 agent (SAC, PPO, TD3)")
-    t.add_argument("--algo", choices=["sac", "ppo", "td3"], default="sac")
+    t = sub.add_parser("train", help="train an RL agent (SB3 SAC, PPO, TD3; RLlib PPO)")
+    t.add_argument(
+        "--backend",
+        choices=["sb3", "rllib"],
+        default="sb3",
+        help="sb3 (default): Stable-Baselines3 on this machine; rllib: RLlib PPO on Ray "
+        "(pip install -e .[rllib]; docs/scale-out.md)",
+    )
+    t.add_argument(
+        "--address",
+        default=None,
+        help="--backend rllib: a running Ray cluster HOST:PORT (default: local Ray on 127.0.0.1)",
+    )
+    t.add_argument(
+        "--algo",
+        choices=["sac", "ppo", "td3"],
+        default=None,
+        help="default: sac (sb3), ppo (rllib)",
+    )
     t.add_argument("--timesteps", type=int, default=20000)
-    t.add_argument("--n-envs", type=int, default=1)
+    t.add_argument("--n-envs", type=int, default=1, help="parallel envs (sb3), env runners (rllib)")
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--out", default="runs/train")
     t.add_argument("--max-episode-steps", type=int, default=200)

@@ -6,9 +6,11 @@ agents (the conditions are drawn from the seed before any action). Metrics per e
 (:data:`METRIC_KEYS`) and their mean go to ``DIR/metrics.json`` (``{"agent": ..,
 "episodes": [..], "mean": {..}}``) and ``DIR/metrics.csv``; plots to ``DIR/*.png``.
 
-Agents: "baseline", "pid", "passive" (:mod:`agents.station_keeping`) or the path of an
+Agents: "baseline", "pid", "passive" (:mod:`agents.station_keeping`), the path of an
 SB3 model ``.zip`` (its ``vecnormalize.pkl`` beside it, if any, normalises the
-observation; the model acts deterministically).
+observation; the model acts deterministically) or an RLlib checkpoint directory (one
+with ``rllib_checkpoint.json``, :mod:`agents.rllib_train`; its policy acts
+deterministically, without Ray running).
 """
 
 from __future__ import annotations
@@ -139,6 +141,62 @@ class SB3Agent:
         return np.clip(np.asarray(a, dtype=np.float32).reshape(3), -1.0, 1.0)
 
 
+#: The file that marks a directory as an RLlib checkpoint.
+RLLIB_CHECKPOINT_FILE = "rllib_checkpoint.json"
+
+
+def is_rllib_checkpoint(path: str | Path) -> bool:
+    """Whether ``path`` is an RLlib checkpoint directory (it holds ``rllib_checkpoint.json``)."""
+    return (Path(path) / RLLIB_CHECKPOINT_FILE).is_file()
+
+
+class RLlibAgent:
+    """The policy of an RLlib (new API stack) checkpoint, acting deterministically.
+
+    Only the trained RLModule is loaded (``learner_group/learner/rl_module/<module>``), in
+    this process, with torch: no Ray instance is started. The action is the mode of the
+    policy's distribution (the Gaussian's mean for a Box), clipped to [-1, 1].
+
+    Args:
+        path: the checkpoint directory (``rllib_checkpoint.json`` in it).
+        module_id: the RLModule of a multi-module checkpoint (default: RLlib's
+            ``"default_policy"`` of single-agent training).
+    """
+
+    def __init__(self, path: str | Path, module_id: str = "default_policy") -> None:
+        self.path = Path(path)
+        if not is_rllib_checkpoint(self.path):
+            raise ValueError(f"{self.path} is not an RLlib checkpoint (no {RLLIB_CHECKPOINT_FILE})")
+        from ray.rllib.core import COMPONENT_LEARNER, COMPONENT_LEARNER_GROUP, COMPONENT_RL_MODULE
+        from ray.rllib.core.rl_module.rl_module import RLModule
+
+        mod = self.path / COMPONENT_LEARNER_GROUP / COMPONENT_LEARNER / COMPONENT_RL_MODULE
+        if not (mod / module_id).is_dir():
+            raise ValueError(f"no RLModule {module_id!r} in {mod}")
+        self.name = self.path.name
+        self.module = RLModule.from_checkpoint(mod / module_id)
+        self.module.eval()
+        self.dist_cls = self.module.get_inference_action_dist_cls()
+
+    def reset(self) -> None:
+        """Nothing to reset (the default PPO module is a feed-forward MLP)."""
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        """The deterministic action (3,) float32 for one observation."""
+        import torch
+        from ray.rllib.core.columns import Columns
+
+        with torch.no_grad():
+            o = torch.as_tensor(np.asarray(obs, dtype=np.float32)[None])
+            out = self.module.forward_inference({Columns.OBS: o})
+            if Columns.ACTIONS in out:
+                a = out[Columns.ACTIONS]
+            else:
+                dist = self.dist_cls.from_logits(out[Columns.ACTION_DIST_INPUTS])
+                a = dist.to_deterministic().sample()
+        return np.clip(np.asarray(a, dtype=np.float32).reshape(3), -1.0, 1.0)
+
+
 def load_sb3_model(path: Path) -> Any:
     """Load an SB3 model, the algo from ``config.json`` beside it or by trying SAC/PPO/TD3."""
     import stable_baselines3 as sb3
@@ -161,14 +219,19 @@ def load_sb3_model(path: Path) -> Any:
 
 
 def make_agent(agent: str, env: Any) -> Any:
-    """A policy by name ("baseline", "pid", "passive") or an SB3 ``.zip`` path."""
+    """A policy by name ("baseline", "pid", "passive"), an SB3 ``.zip`` or an RLlib checkpoint."""
     from .station_keeping import make_policy
 
     if agent in CLASSICAL:
         return make_policy(agent, env)
-    if agent.endswith(".zip") or Path(agent).exists():
+    if is_rllib_checkpoint(agent):
+        return RLlibAgent(agent)
+    if agent.endswith(".zip") or Path(agent).is_file():
         return SB3Agent(agent)
-    raise ValueError(f"unknown agent {agent!r}: baseline, pid, passive or a model .zip")
+    raise ValueError(
+        f"unknown agent {agent!r}: baseline, pid, passive, a model .zip or an RLlib checkpoint"
+        f" directory (with {RLLIB_CHECKPOINT_FILE})"
+    )
 
 
 def run_episode(
@@ -275,7 +338,8 @@ def evaluate(
     """Evaluate one agent on ``cfg.episodes`` seeded episodes.
 
     Args:
-        agent: "baseline", "pid", "passive" or a model ``.zip`` path.
+        agent: "baseline", "pid", "passive", a model ``.zip`` path or an RLlib checkpoint
+            directory.
         cfg: the evaluation's configuration.
         out: directory for metrics.json, metrics.csv and the plots (None: nothing written).
         plots: write the plots.
