@@ -1,28 +1,36 @@
-"""RLlib PPO smoke test: a few hundred steps on local Ray, checkpoint, reload, evaluate."""
+"""RLlib PPO smoke test: a few hundred steps on local Ray, checkpoint, reload, evaluate.
+
+The argument checks run without Ray (they fail before Ray is imported).
+"""
 
 import importlib.util
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-# not imported here: Ray must be imported after sim.backends has set up a loopback-only node
-HAS_RLLIB = importlib.util.find_spec("ray") is not None and (
-    importlib.util.find_spec("ray.rllib") is not None
+# found, not imported (find_spec("ray.rllib") would import ray): Ray is imported by
+# train_rllib, after sim.backends has set up a loopback-only node
+_RAY = importlib.util.find_spec("ray")
+HAS_RLLIB = (
+    _RAY is not None
+    and any((Path(p) / "rllib").is_dir() for p in _RAY.submodule_search_locations or ())
+    and importlib.util.find_spec("tree") is not None  # dm_tree: of the rllib extra only
 )
-pytestmark = pytest.mark.skipif(
+needs_rllib = pytest.mark.skipif(
     not HAS_RLLIB, reason="ray[rllib] is not installed (pip install -e .[rllib]); .ci/run has it"
 )
 
 from agents.evaluate import EvalConfig, RLlibAgent, evaluate, is_rllib_checkpoint  # noqa: E402
+from agents.rllib_train import train_rllib  # noqa: E402  (imports Ray lazily)
 from agents.train import TrainConfig  # noqa: E402
 
 SMALL = {"domain": (100.0, 60.0)}
 
 
+@needs_rllib
 def test_rllib_ppo_train_checkpoint_reload_evaluate(tmp_path):
-    from agents.rllib_train import train_rllib
-
     out = tmp_path / "rllib"
     cfg = TrainConfig(
         algo="ppo",
@@ -70,15 +78,11 @@ def test_rllib_ppo_train_checkpoint_reload_evaluate(tmp_path):
 
 
 def test_rllib_rejects_other_algos(tmp_path):
-    from agents.rllib_train import train_rllib
-
     with pytest.raises(ValueError, match="rllib trains"):
         train_rllib(TrainConfig(algo="sac", out=str(tmp_path)))
 
 
 def test_rllib_rejects_unknown_hyperparams(tmp_path):
-    from agents.rllib_train import train_rllib
-
     with pytest.raises(ValueError, match="not RLlib PPO keys"):
         train_rllib(TrainConfig(algo="ppo", out=str(tmp_path), hyperparams={"n_steps": 64}))
 
