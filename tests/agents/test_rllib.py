@@ -22,7 +22,8 @@ needs_rllib = pytest.mark.skipif(
     not HAS_RLLIB, reason="ray[rllib] is not installed (pip install -e .[rllib]); .ci/run has it"
 )
 
-from agents.evaluate import EvalConfig, RLlibAgent, evaluate, is_rllib_checkpoint  # noqa: E402
+from agents.cli import main  # noqa: E402
+from agents.evaluate import RLlibAgent, is_rllib_checkpoint  # noqa: E402
 from agents.rllib_train import train_rllib  # noqa: E402  (imports Ray lazily)
 from agents.train import TrainConfig  # noqa: E402
 
@@ -66,15 +67,13 @@ def test_rllib_ppo_train_checkpoint_reload_evaluate(tmp_path):
     a = agent(obs)
     assert a.shape == (3,) and a.dtype == np.float32 and np.all(np.abs(a) <= 1.0)
     np.testing.assert_array_equal(agent(obs), a)  # deterministic
-    r = evaluate(
-        str(out),
-        EvalConfig(episodes=1, seed=1, max_steps=5, env_kwargs=SMALL),
-        out=tmp_path / "ev",
-        plots=False,
-        quiet=True,
-    )
-    assert r["episodes"][0]["length_s"] == 5.0
-    assert (tmp_path / "ev" / "metrics.json").exists()
+    # `iceship evaluate --agent DIR` recognises the checkpoint and runs it
+    ev = tmp_path / "ev"
+    rc = main(["evaluate", "--agent", str(out), "--episodes", "1", "--max-steps", "5",
+               "--domain", "100", "60", "--out", str(ev), "--no-plots", "--quiet"])  # fmt: skip
+    assert rc == 0
+    m = json.loads((ev / "metrics.json").read_text())
+    assert m["agent"] == str(out) and m["episodes"][0]["length_s"] == 5.0
 
 
 def test_rllib_rejects_other_algos(tmp_path):
