@@ -53,6 +53,10 @@ def map_cases(
 ) -> Iterator[tuple[int, Any]]:
     """Run ``fn`` on every case in parallel; yield ``(index, result)`` as each finishes.
 
+    A generator: the checks, the warm-up and the cases start at the first ``next()``; a
+    caller that stops early (``break``, an error) cancels the cases not yet run (Ray: not yet
+    finished), and a local Ray instance started here is stopped.
+
     Args:
         fn: a top-level function of one case (pickled to the workers; Ray pickles it by
             value when its module is registered with ``cloudpickle.register_pickle_by_value``).
@@ -76,6 +80,9 @@ def map_cases(
         ValueError: an unknown backend, ``workers < 1``, or ``address`` with the process
             backend.
         ImportError: ``backend="ray"`` and Ray is not installed.
+        RuntimeError: a local Ray instance came up on another address than 127.0.0.1
+            (see :func:`ray_init`).
+        Exception: the first error raised by ``fn`` in a case (Ray: as its task error).
     """
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
