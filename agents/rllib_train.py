@@ -144,9 +144,9 @@ def train_rllib(cfg: TrainConfig, address: str | None = None) -> dict[str, Any]:
     if cfg.timesteps < 1 or cfg.n_envs < 1:
         raise ValueError("timesteps and n_envs must be >= 1")
     hp = rllib_hyperparams(cfg)
-    from sim.backends import import_ray, ray_init
+    from sim.backends import import_ray, on_loopback, ray_init
 
-    ray = import_ray(local=address is None)  # before RLlib imports Ray
+    ray = import_ray(local=on_loopback(address))  # before RLlib imports Ray
     from ray.rllib.utils.metrics import (
         ENV_RUNNER_RESULTS,
         EPISODE_RETURN_MEAN,

@@ -91,8 +91,8 @@ def map_cases(
         raise ValueError(f"address={address!r} needs backend='ray' (--backend ray)")
     cases = list(cases)
     run = _ray_map if backend == "ray" else _process_map
-    if backend == "ray":
-        import_ray(local=address is None)  # the clear error before the warm-up spends time
+    if backend == "ray":  # the clear error before the warm-up spends time
+        import_ray(local=on_loopback(address))
     if warm is not None and cases:
         warm()
     from tqdm.auto import tqdm
@@ -126,6 +126,18 @@ def _process_map(
 LOCAL_RAY_ENV = {"RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0", "RAY_USAGE_STATS_ENABLED": "0"}
 
 
+def on_loopback(address: str | None) -> bool:
+    """Whether Ray runs on this machine's loopback interface (127.0.0.1).
+
+    True for no address (a local instance) and for a head started on 127.0.0.1 (``ray start
+    --head --node-ip-address=127.0.0.1`` with :data:`LOCAL_RAY_ENV` set), whose address the
+    driver must not replace by the machine's own.
+    """
+    if address is None:
+        return True
+    return address.rsplit(":", 1)[0].strip("[]") in ("127.0.0.1", "localhost", "::1")
+
+
 def import_ray(local: bool = False) -> Any:
     """Import Ray (a clear error naming the extra when it is missing).
 
@@ -153,6 +165,7 @@ def local_ray_init_kwargs(workers: int) -> dict[str, Any]:
     listen there only; no dashboard is started.
     """
     return {
+        "address": "local",  # a new instance, never one found running on this machine
         "num_cpus": int(workers),
         "include_dashboard": False,
         "_node_ip_address": LOCAL_RAY_HOST,
@@ -176,7 +189,7 @@ def ray_init(address: str | None, workers: int) -> bool:
         RuntimeError: a local instance that is not bound to 127.0.0.1 (Ray was imported
             before :data:`LOCAL_RAY_ENV` could be set); it is shut down first.
     """
-    ray = import_ray(local=address is None)
+    ray = import_ray(local=on_loopback(address))
     if ray.is_initialized():
         return False
     if address is not None:
