@@ -120,8 +120,9 @@ def benchmark(
         The content of ``benchmark.json``.
     """
     from iceship_env.seeds import BENCHMARK_EPISODES, benchmark_seeds
+    from sim.backends import map_cases
     from sim.checks import integer, positive
-    from sim.paper import map_process, writable_dir
+    from sim.paper import writable_dir
 
     episodes = integer("episodes", episodes, 1)
     if episodes > BENCHMARK_EPISODES:
@@ -137,7 +138,7 @@ def benchmark(
         for s in benchmark_seeds(p, episodes)
     ]
     results: list[dict[str, Any] | None] = [None] * len(cases)
-    for i, r in map_process(run_job, cases, jobs, desc="benchmark", quiet=quiet):
+    for i, r in map_cases(run_job, cases, workers=jobs, desc="benchmark", quiet=quiet):
         results[i] = r
     table: dict[str, Any] = {}
     for m in moorings:

@@ -19,7 +19,7 @@ import json
 import math
 import os
 import time
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -520,20 +520,6 @@ def sample_sd(x: list[float]) -> float:
     return float(np.std(x, ddof=1)) if len(x) > 1 else 0.0
 
 
-def map_process(
-    fn: Callable[[Any], Any], cases: list, workers: int, desc: str = "", quiet: bool = False
-) -> Iterator[tuple[int, Any]]:
-    """Run ``fn`` over ``cases`` in ``workers`` processes, yielding (index, result) as each ends."""
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    from tqdm.auto import tqdm
-
-    with ProcessPoolExecutor(max_workers=workers) as ex:
-        futs = {ex.submit(fn, c): i for i, c in enumerate(cases)}
-        for f in tqdm(as_completed(futs), total=len(futs), desc=desc, disable=quiet):
-            yield futs[f], f.result()
-
-
 def sweep(
     param: str,
     out: str | Path,
@@ -547,6 +533,8 @@ def sweep(
     append: bool = False,
     jobs: int = 1,
     quiet: bool = False,
+    backend: str = "process",
+    address: str | None = None,
 ) -> list[dict[str, Any]]:
     """The paper's parameter study (Fig. 8): cases in parallel, merged into ``out/sweep.csv``.
 
@@ -563,8 +551,11 @@ def sweep(
         dt: DEM time step [s].
         options: hull and domain options.
         append: merge into an earlier ``sweep.csv`` of the same setup (more seeds or values).
-        jobs: worker processes, >= 1.
+        jobs: worker processes (or local Ray CPUs), >= 1.
         quiet: no progress bar.
+        backend: ``"process"`` (a process pool here) or ``"ray"`` (one Ray task of one CPU
+            a case: :func:`sim.backends.map_cases`); the same table either way.
+        address: a running Ray cluster (``backend="ray"``); None: local Ray on 127.0.0.1.
 
     Returns:
         The table's rows.
@@ -599,7 +590,22 @@ def sweep(
                     f"{ {k: want[k] for k in bad} }: use another --out"
                 )
     new: list[dict] = []
-    for _, row in map_process(run_sweep_case, cases, jobs, desc="sweep", quiet=quiet):
+    from .backends import BACKENDS, map_cases
+
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    if address is not None and backend != "ray":
+        raise ValueError("--address needs --backend ray")
+    runs = map_cases(
+        run_sweep_case,
+        cases,
+        backend=backend,
+        workers=jobs,
+        address=address,
+        desc="sweep",
+        quiet=quiet,
+    )
+    for _, row in runs:
         new.append(row)
         write_sweep_csv(csv_path, merge_sweep(earlier, new))
     results = merge_sweep(earlier, new)
