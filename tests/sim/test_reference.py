@@ -86,7 +86,7 @@ def test_reference_case_short_golden():
 
 
 def test_golden_statistics_tolerance_can_fail():
-    gold = json.loads(golden_path(20.0, 0).read_text())
+    gold = json.loads(golden_path(20.0, 0, GOLDEN_DIR).read_text())
     f = np.array(gold["force_N"])
     m = np.array(gold["moment_N_m"])
     fs, ms = load_statistics(f, m)
