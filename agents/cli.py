@@ -105,11 +105,11 @@ def _case_options(args: argparse.Namespace) -> Any:
     )
 
 
-def cmd_reproduce(args: argparse.Namespace) -> int:
-    """Run the moored-ship reference case and write its outputs (:func:`sim.paper.reproduce`)."""
+def _case_scenario(args: argparse.Namespace) -> Any:
+    """The scenario of the reproduce flags (:func:`sim.paper.case_scenario`)."""
     from sim import paper
 
-    sc = paper.case_scenario(
+    return paper.case_scenario(
         _case_options(args),
         thickness=args.thickness,
         speed=args.speed,
@@ -118,6 +118,13 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
         dt=args.dt,
         variant=args.variant,
     )
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    """Run the moored-ship reference case and write its outputs (:func:`sim.paper.reproduce`)."""
+    from sim import paper
+
+    sc = _case_scenario(args)
     golden = None
     if args.write_golden is not None:
         golden = Path(args.write_golden) if args.write_golden else paper.project_golden_dir()

@@ -245,8 +245,7 @@ NUMBER_TEXT = st.one_of(
 @given(flag=st.sampled_from(CASE_FLAGS), text=NUMBER_TEXT)
 def test_property_case_flags(flag, text, capsys):
     # every value either exits 2 naming the flag or gives a scenario that builds
-    from agents.cli import _case_options, build_parser
-    from sim import paper
+    from agents.cli import _case_scenario, build_parser
 
     try:
         args = build_parser().parse_args(["reproduce", flag, text])
@@ -255,14 +254,7 @@ def test_property_case_flags(flag, text, capsys):
         assert flag in capsys.readouterr().err
         return
     try:
-        paper.case_scenario(
-            _case_options(args),
-            thickness=args.thickness,
-            speed=args.speed,
-            concentration=args.concentration,
-            floe_diameter=args.floe_diameter,
-            dt=args.dt,
-        )
+        _case_scenario(args)
     except ValueError as e:  # a value the scenario refuses: named there
         name = flag.lstrip("-").replace("-", "_").replace("_deg", "")
         # or the time step whose stability limit the value moves (thin ice: light floes)
