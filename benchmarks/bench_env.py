@@ -7,7 +7,10 @@
 * warm start: ``gym.make`` + ``reset`` in a fresh interpreter with the numba cache filled
   (a first run fills it), including the imports, median of ``--warm-runs`` runs.
 
-Run: python benchmarks/bench_env.py [--steps 100] [--warm-runs 3]
+``--preset calm|moderate|severe`` times that condition preset instead, at the conditions
+drawn for ``--seed`` (the severe preset's heterogeneous field included).
+
+Run: python benchmarks/bench_env.py [--steps 100] [--warm-runs 3] [--preset NAME]
 """
 
 from __future__ import annotations
@@ -64,15 +67,19 @@ def main() -> None:
         action="store_false",
         help="time the conditions drawn for --seed instead of the paper's (nominal) ones",
     )
+    p.add_argument("--preset", default=None, help="a condition preset, at drawn conditions")
     a = p.parse_args()
 
     import gymnasium as gym
 
     import iceship_env  # noqa: F401
 
-    env = gym.make("PackIceShip-v0")
+    if a.preset is not None:
+        a.nominal = False
+    env = gym.make("PackIceShip-v0", **({} if a.preset is None else {"preset": a.preset}))
+    opts = NOMINAL if a.nominal else None
     t0 = time.perf_counter()
-    env.reset(seed=a.seed, options=NOMINAL if a.nominal else None)
+    env.reset(seed=a.seed, options=opts)
     t_reset_first = time.perf_counter() - t0
     u = env.unwrapped
     s = u.sim
@@ -104,7 +111,7 @@ def main() -> None:
           f"({1.0 / raw:.1f} /s)")  # fmt: skip
     t0 = time.perf_counter()
     for k in range(3):
-        env.reset(seed=a.seed + 1 + k, options=NOMINAL)
+        env.reset(seed=a.seed + 1 + k, options=opts)
     print(f"reset (same process, hydro tables warm): {(time.perf_counter() - t0) / 3:.2f} s; "
           f"first reset in this process {t_reset_first:.2f} s")  # fmt: skip
     ws = warm_start(a.warm_runs)
