@@ -109,6 +109,7 @@ def _neighbour(c0: int, a: int, nc: int, small: bool) -> int:
 def floe_pairs(
     pos: np.ndarray,
     outer_radius: np.ndarray,
+    margin: float,
     length: float,
     width: float,
     ncx: int,
@@ -119,12 +120,18 @@ def floe_pairs(
     pair_i: np.ndarray,
     pair_j: np.ndarray,
 ) -> int:
-    """Candidate pairs whose bounding spheres overlap (minimum image), sorted by (i, j).
+    """Candidate pairs whose bounding spheres, grown by ``margin``, overlap, sorted by (i, j).
+
+    A pair is listed when |c_i - c_j| < R_o,i + R_o,j + margin (minimum image). With a
+    margin (the neighbour-list skin) the list stays a superset of the overlapping pairs
+    while every floe has moved less than margin / 2 relative to a common drift, see
+    :func:`displacement_bound`.
 
     Args:
         pos: (n, 3) floe centres [m] in the domain.
         outer_radius: (n,) bounding-sphere radii R + r [m]; the cell size must be at least
-            twice the largest.
+            twice the largest plus ``margin``.
+        margin: skin added to the sum of the radii [m] (>= 0; 0: exactly the overlapping).
         length, width: domain size [m].
         ncx, ncy, cell_of, cell_start, cell_floes: the grid from :func:`build_cells`.
         pair_i, pair_j: (capacity,) int64 outputs.
@@ -161,7 +168,7 @@ def floe_pairs(
                     dx = min_image(pos[j, 0] - xi, length)
                     dy = min_image(pos[j, 1] - yi, width)
                     dz = pos[j, 2] - zi
-                    rr = ri + outer_radius[j]
+                    rr = ri + outer_radius[j] + margin
                     if dx * dx + dy * dy + dz * dz < rr * rr:
                         # insertion keeps the local list sorted by j
                         p = nloc
@@ -178,6 +185,47 @@ def floe_pairs(
     if count > cap:
         return -count
     return count
+
+
+@njit(cache=True)
+def displacement_bound(
+    pos: np.ndarray, ref: np.ndarray, length: float, width: float, out: np.ndarray
+) -> float:
+    """Bound on every floe's displacement since ``ref`` relative to a common drift [m].
+
+    With d_i the minimum-image displacement of floe i since the list was built and u the
+    centre of the box spanned by all d_i (per axis), |d_i - u| <= b = |half ranges| for
+    every i, so any pair's distance changed by at most |d_i - d_j| <= 2 b: a list built
+    with skin s still holds every pair within reach while 2 b < s. The common drift (u)
+    does not count, so a pack drifting with the current keeps its list.
+
+    Args:
+        pos: (n, 3) floe centres now [m]; ref: (n, 3) centres at the last build [m].
+        length, width: domain size [m].
+        out: (3,) scratch (the half ranges [m]).
+
+    Returns:
+        b [m].
+    """
+    n = pos.shape[0]
+    if n == 0:
+        return 0.0
+    lo0 = lo1 = lo2 = np.inf
+    hi0 = hi1 = hi2 = -np.inf
+    for i in range(n):
+        d0 = min_image(pos[i, 0] - ref[i, 0], length)
+        d1 = min_image(pos[i, 1] - ref[i, 1], width)
+        d2 = pos[i, 2] - ref[i, 2]
+        lo0 = min(lo0, d0)
+        hi0 = max(hi0, d0)
+        lo1 = min(lo1, d1)
+        hi1 = max(hi1, d1)
+        lo2 = min(lo2, d2)
+        hi2 = max(hi2, d2)
+    out[0] = 0.5 * (hi0 - lo0)
+    out[1] = 0.5 * (hi1 - lo1)
+    out[2] = 0.5 * (hi2 - lo2)
+    return np.sqrt(out[0] ** 2 + out[1] ** 2 + out[2] ** 2)
 
 
 def brute_force_pairs(

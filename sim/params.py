@@ -175,6 +175,10 @@ class SolverParams:
             so results do not depend on how the run is split into calls.
         sort_min_floes: fields with fewer floes are never re-sorted (they fit the cache:
             sorting would only reorder the force sums; the reference case has 454 floes).
+        neighbour_skin: skin of the floe-pair neighbour list [m] (0: rebuilt every step);
+            the list is rebuilt when some floe has moved half of it relative to the
+            common drift. Results do not depend on it (the list holds a superset of the
+            overlapping pairs, visited in the same order); only the cost does.
     """
 
     dt: float = 0.005
@@ -183,6 +187,7 @@ class SolverParams:
     max_kinetic_energy_per_floe: float = 5.0e6
     sort_interval: float = 10.0
     sort_min_floes: int = 10_000
+    neighbour_skin: float = 0.5
 
     def __post_init__(self) -> None:
         positive("solver.dt", self.dt)
@@ -191,6 +196,7 @@ class SolverParams:
         positive("solver.max_kinetic_energy_per_floe", self.max_kinetic_energy_per_floe)
         nonneg("solver.sort_interval", self.sort_interval)
         integer("solver.sort_min_floes", self.sort_min_floes, 0)
+        nonneg("solver.neighbour_skin", self.neighbour_skin)
 
 
 @dataclass(frozen=True)

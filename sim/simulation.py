@@ -258,6 +258,8 @@ class Simulation:
         )
         ncx, ncy = grid_shape(dom.length, dom.width, 2.0 * outer)
         sol, con, hyd = scenario.solver, scenario.contact, scenario.hydro
+        skin = float(sol.neighbour_skin)
+        nlx, nly = grid_shape(dom.length, dom.width, 2.0 * outer + skin)
         self._prm = StepParams(
             float(sol.dt),
             float(dom.length),
@@ -278,6 +280,9 @@ class Simulation:
             float(outer),
             self.hull_geometry is not None,
             scenario.vessel is not None,
+            skin,
+            int(nlx),
+            int(nly),
         )
         self._make_vessel(hull_ref, hull_quat)
         cap = int(sol.contact_capacity) or max(64, 4 * n)
@@ -359,12 +364,18 @@ class Simulation:
             np.zeros(n, np.int64),
             np.zeros(n, np.int64),
             np.zeros(1, np.int64),
+            np.zeros((n, 3)),
+            np.zeros(ncell + 1, np.int64),
+            np.zeros(3, np.int64),  # neighbour list invalid: built at the first step
         )
 
     def _ensure_cells(self) -> None:
         nc = self._prm.ncx * self._prm.ncy
         if self._buf.cell_start.shape[0] != nc + 1:
             self._buf = self._buf._replace(cell_start=np.zeros(nc + 1, np.int64))
+        nc = self._prm.nlx * self._prm.nly
+        if self._buf.nl_cell_start.shape[0] != nc + 1:
+            self._buf = self._buf._replace(nl_cell_start=np.zeros(nc + 1, np.int64))
 
     def _grow(self, needed: int) -> None:
         """Grow the contact buffers to hold ``needed`` pairs, keeping the history."""
@@ -387,6 +398,7 @@ class Simulation:
             new_j=np.zeros(cap, np.int64),
             new_ft=np.zeros((cap, 3)),
         )
+        self._buf.nl_info[0] = 0  # the pair buffers are new: rebuild the list
 
     # ------------------------------------------------------------------ stepping
     def step(self, n_steps: int = 1) -> np.ndarray:
@@ -463,6 +475,7 @@ class Simulation:
         perm = b.cell_floes.copy()
         if np.array_equal(perm, np.arange(n)):
             return
+        b.nl_info[0] = 0  # rows move: rebuild the neighbour list
         inv = np.empty(n, np.int64)
         inv[perm] = np.arange(n)
         self._floes = Floes(*(np.ascontiguousarray(a[perm]) for a in f))
@@ -914,6 +927,7 @@ class Simulation:
         self._buf.prev_j[:k] = state["contact_j"]
         self._buf.prev_ft[:k] = state["contact_ft"]
         self._buf.n_prev[0] = k
+        self._buf.nl_info[0] = 0
         self._buf.hull_ft[:] = state["hull_ft"]
         # the floes that may hold a hull history (the kernel resets only these)
         held = np.flatnonzero(np.any(self._buf.hull_ft != 0.0, axis=1))

@@ -2,8 +2,13 @@
 
 Per DEM step:
   1. core normals from the quaternions;
-  2. broad phase (cell list, candidate pairs; on buffer overflow return before any state
-     changes, so that the caller can grow the buffers and repeat the step bitwise);
+  2. broad phase: a Verlet neighbour list (pairs within R_o,i + R_o,j + skin), rebuilt
+     only when some floe has moved half the skin relative to the common drift since the
+     last build (:func:`sim.broadphase.displacement_bound`); it holds a superset of the
+     overlapping pairs in the same (i, j) order, so the contact sums are those of a list
+     rebuilt every step, bitwise. On buffer overflow return before any state changes, so
+     that the caller can grow the buffers and repeat the step bitwise. With a hull, the
+     cell list of the hull search is rebuilt every step;
   3. hydrodynamics (buoyancy, drag force and moment, immersed volume for added mass);
   4. floe-floe contacts (narrow phase, forces, history merge);
   5. floe-hull contacts (one combined contact per floe) and the hull's ice load;
@@ -23,7 +28,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .broadphase import build_cells, floe_pairs, wrap_periodic
+from .broadphase import build_cells, displacement_bound, floe_pairs, wrap_periodic
 from .contact import (
     STATUS_ENERGY,
     STATUS_NONFINITE,
@@ -77,7 +82,11 @@ class Buffers(NamedTuple):
     ``n_prev`` (1,) holds the length of the previous contact list (prev_i, prev_j, prev_ft);
     ``hull_ft`` (n, 3) the floe-hull tangential histories [N]; ``hull_prev`` (n,) the floes
     touching the hull after the last step (``n_hull_prev`` (1,) of them, sorted), a superset
-    of the floes with a non-zero ``hull_ft`` row.
+    of the floes with a non-zero ``hull_ft`` row. Neighbour list: ``pair_i``, ``pair_j``
+    hold it, ``nl_ref`` (n, 3) the centres at its build [m], ``nl_cell_start`` the cell
+    starts of its (coarser) build grid, ``nl_info`` (3,) int64 [valid (0: rebuild at the
+    next step), builds so far, pairs in the list]; whoever moves, reorders or replaces
+    floes or pair buffers outside the step sets ``nl_info[0] = 0``.
     """
 
     pair_i: np.ndarray
@@ -104,6 +113,9 @@ class Buffers(NamedTuple):
     touched: np.ndarray
     hull_prev: np.ndarray
     n_hull_prev: np.ndarray
+    nl_ref: np.ndarray
+    nl_cell_start: np.ndarray
+    nl_info: np.ndarray
 
 
 class Hull(NamedTuple):
@@ -137,6 +149,8 @@ class StepParams(NamedTuple):
     ``max_outer_radius``: the largest floe bounding radius R + r [m] (hull search reach).
     ``has_vessel``: the hull is a ship of :mod:`sim.vessel` (thrusters and mooring step
     with the world; with a "spread" or "turret" mooring it moves under the ice load).
+    ``skin``: neighbour-list skin [m]; ``nlx``, ``nly``: cells of its build grid (cells no
+    smaller than 2 max R_o + skin).
     """
 
     dt: float
@@ -158,6 +172,9 @@ class StepParams(NamedTuple):
     max_outer_radius: float
     has_hull: bool
     has_vessel: bool
+    skin: float
+    nlx: int
+    nly: int
 
 
 @njit(cache=True)
@@ -187,6 +204,44 @@ def _settle_history(
             for a in range(3):
                 buf.prev_ft[k, a] = buf.new_ft[k, a]
     return status, steps, bad
+
+
+@njit(cache=True)
+def _neighbour_list(
+    floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams, scratch: np.ndarray
+) -> int:
+    """The step's candidate floe pairs: the neighbour list, rebuilt when due.
+
+    Rebuilt when invalid or when the displacement bound b since the last build reaches
+    0.49 skin (2 b < skin keeps every overlapping pair listed; the 2 % spares round-off).
+
+    Returns:
+        The number of pairs in ``buf.pair_i``, ``buf.pair_j``, or -(needed) on overflow
+        (the list is then marked invalid).
+    """
+    pos = floes.pos
+    if buf.nl_info[0] == 1:
+        b = displacement_bound(pos, buf.nl_ref, prm.length, prm.width, scratch)
+        if b < 0.49 * prm.skin:
+            return buf.nl_info[2]
+    build_cells(
+        pos, prm.length, prm.width, prm.nlx, prm.nly, buf.cell_of, buf.nl_cell_start,
+        buf.cell_floes,
+    )  # fmt: skip
+    n_pairs = floe_pairs(
+        pos, props.outer_radius, prm.skin, prm.length, prm.width, prm.nlx, prm.nly,
+        buf.cell_of, buf.nl_cell_start, buf.cell_floes, buf.pair_i, buf.pair_j,
+    )  # fmt: skip
+    if n_pairs < 0:
+        buf.nl_info[0] = 0
+        return n_pairs
+    for i in range(pos.shape[0]):
+        for a in range(3):
+            buf.nl_ref[i, a] = pos[i, a]
+    buf.nl_info[0] = 1
+    buf.nl_info[1] += 1
+    buf.nl_info[2] = n_pairs
+    return n_pairs
 
 
 @njit(cache=True)
@@ -236,33 +291,23 @@ def world_step(
     prev_i, prev_j, prev_ft = buf.prev_i, buf.prev_j, buf.prev_ft
     new_i, new_j, new_ft = buf.new_i, buf.new_j, buf.new_ft
     flip = False
+    disp = np.empty(3)
     for step in range(n_steps):
         normals_into(floes.quat, buf.normals)
-        build_cells(
-            pos,
-            prm.length,
-            prm.width,
-            prm.ncx,
-            prm.ncy,
-            buf.cell_of,
-            buf.cell_start,
-            buf.cell_floes,
-        )
-        n_pairs = floe_pairs(
-            pos,
-            props.outer_radius,
-            prm.length,
-            prm.width,
-            prm.ncx,
-            prm.ncy,
-            buf.cell_of,
-            buf.cell_start,
-            buf.cell_floes,
-            buf.pair_i,
-            buf.pair_j,
-        )
+        n_pairs = _neighbour_list(floes, props, buf, prm, disp)
         if n_pairs < 0:
             return _settle_history(buf, flip, STATUS_OVERFLOW, step, -n_pairs)
+        if prm.has_hull:
+            build_cells(
+                pos,
+                prm.length,
+                prm.width,
+                prm.ncx,
+                prm.ncy,
+                buf.cell_of,
+                buf.cell_start,
+                buf.cell_floes,
+            )
         # hydrodynamics first: it overwrites the force/torque accumulators
         drag = hydro_loads(
             pos,

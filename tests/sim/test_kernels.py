@@ -206,7 +206,9 @@ def test_broad_phase_equals_brute_force(rng, n, length, width):
     while True:
         pi = np.zeros(cap, np.int64)
         pj = np.zeros(cap, np.int64)
-        k = floe_pairs(pos, outer, length, width, ncx, ncy, cell_of, cell_start, cell_floes, pi, pj)
+        k = floe_pairs(
+            pos, outer, 0.0, length, width, ncx, ncy, cell_of, cell_start, cell_floes, pi, pj
+        )
         if k >= 0:
             break
         cap = -k  # overflow reports the size needed

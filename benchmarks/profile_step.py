@@ -1,0 +1,198 @@
+"""Where a DEM step's time goes: each kernel of the world's step timed on a saved state.
+
+For each field the simulation is advanced to a representative state, then every kernel of
+:func:`sim.world.world_step` is called ``--reps`` times on that state from one jitted loop
+(no Python dispatch per call) and its cost printed in ns per floe-step:
+
+  * broad phase: per step, the neighbour-list check (and with a hull the cell list of
+    the hull search); "broad rebuild" the cost of one rebuild of the list (cells and
+    pairs), counted in the step at the measured rebuilds per step of the run;
+  * floe-floe: narrow phase, contact forces and the history merge;
+  * floe-hull: candidate floes near the hull disks, combined contacts, the hull load;
+  * hydro: buoyancy, drag and rotational drag from the table;
+  * integration: the 6-DOF update of the floes;
+  * vessel: the ship's substep and the placement of the hull disks;
+  * bookkeeping: the whole step (timed over a run of ``world_step``) minus the above:
+    normals, periodic wrap, load record, sanity checks, history swap.
+
+Fields: the generated 70 % field and the compacted 85 % field (tilted <= 3 deg, first
+0.5 s) of ``bench_dem.py`` at ``--sizes``, and the reference case
+(``sim.Scenario.paper_reference()``, the moored ship, state at 20 s). Every figure is the
+best of ``--repeat`` timings. Run: python benchmarks/profile_step.py
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+from numba import njit  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import bench_dem  # noqa: E402
+
+import sim  # noqa: E402
+from sim import world  # noqa: E402
+
+
+@njit(cache=True)
+def _repeat(f, reps, args):
+    """Call the jitted kernel ``f(*args)`` ``reps`` times (timing loop without dispatch)."""
+    for _ in range(reps):
+        f(*args)
+
+
+def _best(fn, repeat: int) -> float:
+    best = math.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def _copy_sim(s: sim.Simulation) -> sim.Simulation:
+    c = sim.Simulation.from_state(s.scenario, s.get_state())
+    c._sort_steps = 0  # timing copies never re-sort
+    return c
+
+
+def profile(s: sim.Simulation, reps: int, repeat: int, steps: int) -> dict[str, float]:
+    """ns per floe-step of each kernel of the step at the state of ``s`` (not advanced)."""
+    n = s.n_floes
+    out: dict[str, float] = {}
+    for name, f, args in step_kernels(_copy_sim(s)):
+        _repeat(f, 1, args)  # compile
+        t = _best(lambda f=f, args=args: _repeat(f, reps, args), repeat)
+        out[name] = out.get(name, 0.0) + t / (reps * n) * 1e9
+
+    def whole() -> None:
+        c = _copy_sim(s)
+        c.step(1)  # the first step builds the neighbour list
+        k0 = int(c._buf.nl_info[1])
+        t0 = time.perf_counter()
+        c.step(steps)
+        whole.t = time.perf_counter() - t0
+        whole.rate = (int(c._buf.nl_info[1]) - k0) / steps
+
+    best = math.inf
+    for _ in range(repeat):
+        whole()
+        best = min(best, whole.t)
+    out["step (whole)"] = best / (steps * n) * 1e9
+    out["rebuilds/step"] = whole.rate
+    return out
+
+
+def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
+    """(part, kernel, arguments) of one step of :func:`sim.world.world_step` on ``c``.
+
+    The arguments are those the step passes (same arrays); kernels that move the state
+    (integration, vessel) get copies so that repeated calls stay near the saved state.
+    """
+    c._ensure_cells()
+    f, p, b, h, prm, t = c._floes, c._props, c._buf, c._hull, c._prm, c._table
+    world.normals_into(f.quat, b.normals)
+    cells = (f.pos, prm.length, prm.width, prm.nlx, prm.nly, b.cell_of, b.nl_cell_start)
+    cells += (b.cell_floes,)
+    pairs = (f.pos, p.outer_radius, prm.skin, prm.length, prm.width, prm.nlx, prm.nly)
+    pairs += (b.cell_of, b.nl_cell_start, b.cell_floes, b.pair_i, b.pair_j)
+    world.build_cells(*cells)
+    n_pairs = world.floe_pairs(*pairs)
+    check = (f.pos, f.pos.copy(), prm.length, prm.width, np.zeros(3))
+    hcells = (f.pos, prm.length, prm.width, prm.ncx, prm.ncy, b.cell_of, b.cell_start)
+    hcells += (b.cell_floes,)
+    hydro = (f.pos, b.normals, f.vel, f.omega, p.kind, c._current, t.h0, t.dh, t.dalpha)
+    hydro += (t.vol, t.moment, t.area, t.rot_len, prm.rho_w, prm.gravity, prm.drag_coef)
+    hydro += (b.force, b.torque, b.v_sub)
+    ff = (f.pos, b.normals, f.vel, f.omega, p.core_radius, p.dil_radius, p.mass)
+    ff += (prm.length, prm.width, b.pair_i, b.pair_j, n_pairs, b.prev_i, b.prev_j, b.prev_ft)
+    ff += (int(b.n_prev[0]), prm.kn, prm.kt, prm.mu, prm.zeta, prm.dt, b.new_i, b.new_j)
+    ff += (b.new_ft, b.force, b.torque, c._stats)
+    out = [
+        ("broad rebuild", world.build_cells, cells),
+        ("broad rebuild", world.floe_pairs, pairs),
+        ("broad phase", world.displacement_bound, check),
+        ("hydro", world.hydro_loads, hydro),
+        ("floe-floe", world.floe_floe_contacts, ff),
+    ]
+    if prm.has_hull:
+        out.append(("broad phase", world.build_cells, hcells))
+        world.build_cells(*hcells)
+        fh = (f.pos, b.normals, f.vel, f.omega, p.core_radius, p.dil_radius, p.outer_radius)
+        fh += (p.mass, prm.max_outer_radius, prm.length, prm.width, prm.ncx, prm.ncy)
+        fh += (b.cell_start, b.cell_floes, h.world_c, h.world_n, h.core, h.dil, h.ref, h.vel)
+        fh += (h.omega, b.hull_ft, prm.kn, prm.kt, prm.mu_hull, prm.zeta, prm.dt, b.work_w)
+        fh += (b.work_n, b.work_p, b.work_d, b.touched, b.hull_prev, b.n_hull_prev)
+        fh += (b.force, b.torque, np.zeros(6), c._stats)
+        out.append(("floe-hull", world.floe_hull_contacts, fh))
+    integ = (f.pos.copy(), f.quat.copy(), f.vel.copy(), f.omega.copy(), b.normals, p.mass)
+    integ += (p.inertia, b.force, b.torque, b.v_sub, prm.added_mass_coef, prm.rho_w)
+    integ += (np.zeros(3), prm.gravity, prm.dt)
+    out.append(("integration", world.integrate_floes, integ))
+    if prm.has_vessel:
+        ves = type(c._vessel)(*(a.copy() for a in c._vessel))
+        out.append(
+            ("vessel", world.vessel_substep, (ves, c._vprm, np.zeros(6), c._current, prm.dt))
+        )
+        out.append(("vessel", world.place_hull, (h,)))
+    return out
+
+
+def fields(sizes: list[int]):
+    """(name, simulation at its representative state) of the profiled fields."""
+    for n in sizes:
+        s = bench_dem.make(n, 0.70, False)
+        s.step(20)
+        yield f"generated N={s.n_floes}", s
+    for n in sizes:
+        s = bench_dem.make(n, 0.85, True, tilt=math.radians(3.0))
+        s.step(20)
+        yield f"compacted tilt3 N={s.n_floes}", s
+    s = sim.Simulation(sim.Scenario.paper_reference(), seed=0)
+    s.run(20.0)
+    yield f"reference N={s.n_floes}", s
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--sizes", type=int, nargs="+", default=[500, 5000, 50000])
+    p.add_argument("--reps", type=int, default=0, help="kernel calls per timing (0: auto)")
+    p.add_argument("--repeat", type=int, default=3)
+    p.add_argument("--steps", type=int, default=100, help="steps of the whole-step timing")
+    a = p.parse_args()
+    order = [
+        "broad phase",
+        "broad rebuild",
+        "floe-floe",
+        "floe-hull",
+        "hydro",
+        "integration",
+        "vessel",
+        "bookkeeping",
+        "step (whole)",
+        "rebuilds/step",
+    ]
+    print(f"{'field':>26} | " + " ".join(f"{k:>12}" for k in order) + "   [ns per floe-step]")
+    for name, s in fields(a.sizes):
+        reps = a.reps or max(5, int(2e6 / s.n_floes))
+        steps = a.steps
+        r = profile(s, reps, a.repeat, steps)
+        skip = ("step (whole)", "broad rebuild", "rebuilds/step")
+        parts = sum(v for k, v in r.items() if k not in skip)
+        parts += r["rebuilds/step"] * r["broad rebuild"]
+        r["bookkeeping"] = r["step (whole)"] - parts
+        cells = " ".join(f"{r[k]:12.1f}" if k in r else f"{'-':>12}" for k in order)
+        print(f"{name:>26} | {cells}", flush=True)
+    print(f"load average: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+
+
+if __name__ == "__main__":
+    main()
