@@ -425,14 +425,8 @@ def _col(tab, k, i, j, w0, w1, w2, w3):
 
 
 @njit(cache=True)
-def _interp(k, h, alpha, h0, dh, dalpha, vol, moment, area):
-    """Bicubic Catmull-Rom (V, M, A) of kind k at (h, alpha), alpha in [0, pi/2].
-
-    h is clamped into the padded grid (constant values beyond it); the alpha stencil is
-    completed by the symmetries V, A even and M odd about alpha = 0 and alpha = pi/2.
-    """
-    n_h = vol.shape[1]
-    n_a = vol.shape[2]
+def _h_stencil(k, h, h0, dh, n_h):
+    """First node i and Catmull-Rom weights of the h stencil i-1 .. i+2 (h clamped)."""
     th = (h - h0[k]) / dh[k]
     if th < 1.0:
         th = 1.0
@@ -441,6 +435,36 @@ def _interp(k, h, alpha, h0, dh, dalpha, vol, moment, area):
     i = int(th)
     if i > n_h - 3:
         i = n_h - 3
+    wh0, wh1, wh2, wh3 = _cr_weights(th - i)
+    return i, wh0, wh1, wh2, wh3
+
+
+@njit(cache=True)
+def _interp_level(k, h, h0, dh, dalpha, vol, moment, area):
+    """(V, M, A) of :func:`_interp` at alpha = 0 (a level floe), bitwise, in 1-D.
+
+    At alpha = 0 the alpha weights are exactly (0, 1, 0, 0), so V and A are the alpha = 0
+    column's h interpolation: the other terms are signed zeros, which leave a non-zero sum
+    unchanged (a zero V or A takes the full form, whose zero sign may differ). M is not
+    computed (returned as 0): the buoyancy moment vanishes for a level floe.
+    """
+    i, wh0, wh1, wh2, wh3 = _h_stencil(k, h, h0, dh, vol.shape[1])
+    v = _col(vol, k, i, 0, wh0, wh1, wh2, wh3)
+    ar = _col(area, k, i, 0, wh0, wh1, wh2, wh3)
+    if v == 0.0 or ar == 0.0:
+        return _interp(k, h, 0.0, h0, dh, dalpha, vol, moment, area)
+    return v, 0.0, ar
+
+
+@njit(cache=True)
+def _interp(k, h, alpha, h0, dh, dalpha, vol, moment, area):
+    """Bicubic Catmull-Rom (V, M, A) of kind k at (h, alpha), alpha in [0, pi/2].
+
+    h is clamped into the padded grid (constant values beyond it); the alpha stencil is
+    completed by the symmetries V, A even and M odd about alpha = 0 and alpha = pi/2.
+    """
+    n_a = vol.shape[2]
+    i, wh0, wh1, wh2, wh3 = _h_stencil(k, h, h0, dh, vol.shape[1])
     ta = alpha / dalpha
     if ta < 0.0:
         ta = 0.0
@@ -449,7 +473,6 @@ def _interp(k, h, alpha, h0, dh, dalpha, vol, moment, area):
     j = int(ta)
     if j > n_a - 2:
         j = n_a - 2
-    wh0, wh1, wh2, wh3 = _cr_weights(th - i)
     wa0, wa1, wa2, wa3 = _cr_weights(ta - j)
     # alpha stencil j-1 .. j+2 completed by symmetry (sign -1 for the odd M)
     j0, s0 = j - 1, 1.0
@@ -582,13 +605,14 @@ def hydro_loads(
             ny = -ny
             nz = -nz
         sa = math.sqrt(nx * nx + ny * ny)  # sin(alpha) for a unit normal
-        if sa == 0.0:
-            alpha = 0.0  # level floe: atan(0) without the call
-        elif sa <= nz:
-            alpha = math.atan(sa / nz)
+        if sa == 0.0:  # level floe: the 1-D form (bitwise the same V and A; M unused)
+            v, m, a = _interp_level(k, pos[p, 2], h0, dh, dalpha, vol, moment, area)
         else:
-            alpha = 0.5 * math.pi - math.atan(nz / sa)
-        v, m, a = _interp(k, pos[p, 2], alpha, h0, dh, dalpha, vol, moment, area)
+            if sa <= nz:
+                alpha = math.atan(sa / nz)
+            else:
+                alpha = 0.5 * math.pi - math.atan(nz / sa)
+            v, m, a = _interp(k, pos[p, 2], alpha, h0, dh, dalpha, vol, moment, area)
         if v < 0.0:
             v = 0.0
         if a < 0.0:
