@@ -405,7 +405,7 @@ def stack_hydro_tables(tables: list[HydroTable]) -> HydroTable:
 # ---------------------------------------------------------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _cr_weights(t):
     """Catmull-Rom weights of the nodes -1, 0, 1, 2 at 0 <= t <= 1."""
     t2 = t * t
@@ -424,7 +424,7 @@ def _col(tab, k, i, j, w0, w1, w2, w3):
     return w0 * tab[k, i - 1, j] + w1 * tab[k, i, j] + w2 * tab[k, i + 1, j] + w3 * tab[k, i + 2, j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _h_stencil(k, h, h0, dh, n_h):
     """First node i and Catmull-Rom weights of the h stencil i-1 .. i+2 (h clamped)."""
     th = (h - h0[k]) / dh[k]
@@ -439,24 +439,7 @@ def _h_stencil(k, h, h0, dh, n_h):
     return i, wh0, wh1, wh2, wh3
 
 
-@njit(cache=True)
-def _interp_level(k, h, h0, dh, dalpha, vol, moment, area):
-    """(V, M, A) of :func:`_interp` at alpha = 0 (a level floe), bitwise, in 1-D.
-
-    At alpha = 0 the alpha weights are exactly (0, 1, 0, 0), so V and A are the alpha = 0
-    column's h interpolation: the other terms are signed zeros, which leave a non-zero sum
-    unchanged (a zero V or A takes the full form, whose zero sign may differ). M is not
-    computed (returned as 0): the buoyancy moment vanishes for a level floe.
-    """
-    i, wh0, wh1, wh2, wh3 = _h_stencil(k, h, h0, dh, vol.shape[1])
-    v = _col(vol, k, i, 0, wh0, wh1, wh2, wh3)
-    ar = _col(area, k, i, 0, wh0, wh1, wh2, wh3)
-    if v == 0.0 or ar == 0.0:
-        return _interp(k, h, 0.0, h0, dh, dalpha, vol, moment, area)
-    return v, 0.0, ar
-
-
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _interp(k, h, alpha, h0, dh, dalpha, vol, moment, area):
     """Bicubic Catmull-Rom (V, M, A) of kind k at (h, alpha), alpha in [0, pi/2].
 
@@ -605,8 +588,17 @@ def hydro_loads(
             ny = -ny
             nz = -nz
         sa = math.sqrt(nx * nx + ny * ny)  # sin(alpha) for a unit normal
-        if sa == 0.0:  # level floe: the 1-D form (bitwise the same V and A; M unused)
-            v, m, a = _interp_level(k, pos[p, 2], h0, dh, dalpha, vol, moment, area)
+        if sa == 0.0:
+            # level floe: the alpha weights are exactly (0, 1, 0, 0), so V and A are the
+            # alpha = 0 column's h interpolation bitwise (the other terms are signed
+            # zeros, which leave a non-zero sum unchanged; a zero takes the full form).
+            # M is not needed: the buoyancy moment of a level floe vanishes.
+            i, wh0, wh1, wh2, wh3 = _h_stencil(k, pos[p, 2], h0, dh, vol.shape[1])
+            v = _col(vol, k, i, 0, wh0, wh1, wh2, wh3)
+            a = _col(area, k, i, 0, wh0, wh1, wh2, wh3)
+            m = 0.0
+            if v == 0.0 or a == 0.0:
+                v, m, a = _interp(k, pos[p, 2], 0.0, h0, dh, dalpha, vol, moment, area)
         else:
             if sa <= nz:
                 alpha = math.atan(sa / nz)
