@@ -26,9 +26,7 @@ from numba import njit
 
 from .broadphase import min_image
 from .geometry import (
-    contact_geometry_into,
     contact_geometry_scalar,
-    core_distance_lower_bound,
     core_distance_lower_bound_scalar,
 )
 
@@ -155,7 +153,7 @@ def contact_force(
     return f, ft
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _relative_velocity(
     v1: np.ndarray,
     w1: np.ndarray,
@@ -187,7 +185,7 @@ def _relative_velocity(
     return rx, ry, rz
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _add_cross(
     out: np.ndarray, k: int, ax: float, ay: float, az: float, fx: float, fy: float, fz: float,
     sign: float,
@@ -397,16 +395,19 @@ def floe_hull_contacts(
     csx = length / ncx
     csy = width / ncy
     n_touch = 0
-    cf = np.empty(3)
-    nrm_k = np.empty(3)
-    pt = np.empty(3)
+    # scalars in the candidate loop: a row view costs a reference-count round trip
     for h in range(hull_c.shape[0]):
-        ch = hull_c[h]
+        chx = hull_c[h, 0]
+        chy = hull_c[h, 1]
+        chz = hull_c[h, 2]
+        hnx = hull_n[h, 0]
+        hny = hull_n[h, 1]
+        hnz = hull_n[h, 2]
         reach = hull_core[h] + hull_dil[h] + r_floe_max
-        x_lo = int(np.floor((ch[0] - reach) / csx))
-        x_hi = int(np.floor((ch[0] + reach) / csx))
-        y_lo = int(np.floor((ch[1] - reach) / csy))
-        y_hi = int(np.floor((ch[1] + reach) / csy))
+        x_lo = int(np.floor((chx - reach) / csx))
+        x_hi = int(np.floor((chx + reach) / csx))
+        y_lo = int(np.floor((chy - reach) / csy))
+        y_hi = int(np.floor((chy + reach) / csy))
         if x_hi - x_lo + 1 >= ncx:
             x_lo, x_hi = 0, ncx - 1
         if y_hi - y_lo + 1 >= ncy:
@@ -418,23 +419,27 @@ def floe_hull_contacts(
                 for k in range(cell_start[cc], cell_start[cc + 1]):
                     i = cell_floes[k]
                     # the floe's image nearest the hull's reference point
-                    cf[0] = hull_ref[0] + min_image(pos[i, 0] - hull_ref[0], length)
-                    cf[1] = hull_ref[1] + min_image(pos[i, 1] - hull_ref[1], width)
-                    cf[2] = pos[i, 2]
-                    dx = cf[0] - ch[0]
-                    dy = cf[1] - ch[1]
-                    dz = cf[2] - ch[2]
+                    cfx = hull_ref[0] + min_image(pos[i, 0] - hull_ref[0], length)
+                    cfy = hull_ref[1] + min_image(pos[i, 1] - hull_ref[1], width)
+                    cfz = pos[i, 2]
+                    dx = cfx - chx
+                    dy = cfy - chy
+                    dz = cfz - chz
                     rr = outer_radius[i] + hull_core[h] + hull_dil[h]
                     if dx * dx + dy * dy + dz * dz >= rr * rr:
                         continue
-                    lb = core_distance_lower_bound(
-                        cf, normals[i], core_radius[i], ch, hull_n[h], hull_core[h]
-                    )
+                    n1x = normals[i, 0]
+                    n1y = normals[i, 1]
+                    n1z = normals[i, 2]
+                    lb = core_distance_lower_bound_scalar(
+                        cfx, cfy, cfz, n1x, n1y, n1z, core_radius[i],
+                        chx, chy, chz, hnx, hny, hnz, hull_core[h],
+                    )  # fmt: skip
                     if lb >= dil_radius[i] + hull_dil[h]:
                         continue
-                    delta, kind = contact_geometry_into(
-                        cf, normals[i], core_radius[i], dil_radius[i], ch, hull_n[h],
-                        hull_core[h], hull_dil[h], nrm_k, pt,
+                    delta, nx, ny, nz, px, py, pz, kind, _ = contact_geometry_scalar(
+                        cfx, cfy, cfz, n1x, n1y, n1z, core_radius[i], dil_radius[i],
+                        chx, chy, chz, hnx, hny, hnz, hull_core[h], hull_dil[h],
                     )  # fmt: skip
                     rsum = dil_radius[i] + hull_dil[h]
                     if kind == 2 or delta >= rsum:
@@ -447,11 +452,15 @@ def floe_hull_contacts(
                     work_w[i] += delta
                     if delta > work_d[i]:
                         work_d[i] = delta
-                    for a in range(3):
-                        work_n[i, a] += delta * nrm_k[a]
-                        work_p[i, a] += delta * (pt[a] - cf[a])
+                    work_n[i, 0] += delta * nx
+                    work_n[i, 1] += delta * ny
+                    work_n[i, 2] += delta * nz
+                    work_p[i, 0] += delta * (px - cfx)
+                    work_p[i, 1] += delta * (py - cfy)
+                    work_p[i, 2] += delta * (pz - cfz)
     # canonical order: by floe index
     tl = np.sort(touched[:n_touch])
+    cf = np.empty(3)
     arm_f = np.empty(3)
     arm_h = np.empty(3)
     nrm = np.empty(3)

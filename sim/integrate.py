@@ -44,7 +44,7 @@ def angular_momentum(omega: np.ndarray, normal: np.ndarray, i1: float, i3: float
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _rotate_free(
     quat: np.ndarray, i: int, lx: float, ly: float, lz: float, i1: float, i3: float, dt: float
 ) -> None:
