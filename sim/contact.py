@@ -196,6 +196,76 @@ def _add_cross(
     out[k, 2] += sign * (ax * fy - ay * fx)
 
 
+PAIR_APART = 0
+PAIR_CONTACT = 1
+PAIR_INTERPENETRATING = 2
+
+
+@njit(cache=True, inline="always")
+def pair_contact(
+    i, j, touching, prev_ft, p, pos, normals, vel, omega, core_radius, dil_radius, mass,
+    length, width, kn, kt, mu, zeta, dt,
+):  # fmt: skip
+    """Geometry and contact force of the candidate floe pair (i, j), i < j.
+
+    ``touching``: the pair is in last step's list at row ``p`` of ``prev_ft`` (its
+    tangential history). Scalars throughout: a row view (pos[i], ...) costs a
+    reference-count round trip.
+
+    Returns:
+        (code, delta [m], r_i + r_j [m], force on i (3) [N], arm of i (3) [m], arm of j
+        (3) [m], new tangential force (3) [N]); code PAIR_APART (the rest is
+        undefined), PAIR_CONTACT or PAIR_INTERPENETRATING.
+    """
+    c1x = pos[i, 0]
+    c1y = pos[i, 1]
+    c1z = pos[i, 2]
+    c2x = c1x + min_image(pos[j, 0] - c1x, length)
+    c2y = c1y + min_image(pos[j, 1] - c1y, width)
+    c2z = pos[j, 2]
+    n1x = normals[i, 0]
+    n1y = normals[i, 1]
+    n1z = normals[i, 2]
+    n2x = normals[j, 0]
+    n2y = normals[j, 1]
+    n2z = normals[j, 2]
+    rsum = dil_radius[i] + dil_radius[j]
+    z = 0.0
+    # the cheap bound rejects pairs that cannot touch; pairs in contact last step
+    # almost always still are, so they go straight to the exact geometry
+    if not touching and core_distance_lower_bound_scalar(
+        c1x, c1y, c1z, n1x, n1y, n1z, core_radius[i],
+        c2x, c2y, c2z, n2x, n2y, n2z, core_radius[j],
+    ) >= rsum:  # fmt: skip
+        return PAIR_APART, z, rsum, z, z, z, z, z, z, z, z, z, z, z, z
+    delta, nx, ny, nz, px, py, pz, kind, _ = contact_geometry_scalar(
+        c1x, c1y, c1z, n1x, n1y, n1z, core_radius[i], dil_radius[i],
+        c2x, c2y, c2z, n2x, n2y, n2z, core_radius[j], dil_radius[j],
+    )  # fmt: skip
+    if kind == 2 or delta >= rsum:
+        return PAIR_INTERPENETRATING, delta, rsum, z, z, z, z, z, z, z, z, z, z, z, z
+    if delta <= 0.0:
+        return PAIR_APART, delta, rsum, z, z, z, z, z, z, z, z, z, z, z, z
+    ox = oy = oz = 0.0
+    if touching:
+        ox = prev_ft[p, 0]
+        oy = prev_ft[p, 1]
+        oz = prev_ft[p, 2]
+    a1x = px - c1x
+    a1y = py - c1y
+    a1z = pz - c1z
+    a2x = px - c2x
+    a2y = py - c2y
+    a2z = pz - c2z
+    vx, vy, vz = _relative_velocity(vel, omega, i, a1x, a1y, a1z, vel, omega, j, a2x, a2y, a2z)
+    m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
+    c_n = 2.0 * zeta * np.sqrt(m_eff * kn)
+    fx, fy, fz, tx, ty, tz = contact_force_scalar(
+        delta, nx, ny, nz, vx, vy, vz, ox, oy, oz, kn, kt, mu, c_n, dt
+    )
+    return PAIR_CONTACT, delta, rsum, fx, fy, fz, a1x, a1y, a1z, a2x, a2y, a2z, tx, ty, tz
+
+
 @njit(cache=True)
 def floe_floe_contacts(
     pos: np.ndarray,
@@ -245,63 +315,25 @@ def floe_floe_contacts(
     """
     n_new = 0
     p = 0
-    # scalars throughout: a row view (pos[i], ...) costs a reference-count round trip
     for k in range(n_pairs):
         i = pair_i[k]
         j = pair_j[k]
-        c1x = pos[i, 0]
-        c1y = pos[i, 1]
-        c1z = pos[i, 2]
-        c2x = c1x + min_image(pos[j, 0] - c1x, length)
-        c2y = c1y + min_image(pos[j, 1] - c1y, width)
-        c2z = pos[j, 2]
-        n1x = normals[i, 0]
-        n1y = normals[i, 1]
-        n1z = normals[i, 2]
-        n2x = normals[j, 0]
-        n2y = normals[j, 1]
-        n2z = normals[j, 2]
-        rsum = dil_radius[i] + dil_radius[j]
         # advance the merge pointer over the previous (sorted) contact list
         while p < n_prev and (prev_i[p] < i or (prev_i[p] == i and prev_j[p] < j)):
             p += 1
         touching = p < n_prev and prev_i[p] == i and prev_j[p] == j
-        # the cheap bound rejects pairs that cannot touch; pairs in contact last step
-        # almost always still are, so they go straight to the exact geometry
-        if not touching and core_distance_lower_bound_scalar(
-            c1x, c1y, c1z, n1x, n1y, n1z, core_radius[i],
-            c2x, c2y, c2z, n2x, n2y, n2z, core_radius[j],
-        ) >= rsum:  # fmt: skip
-            continue
-        delta, nx, ny, nz, px, py, pz, kind, _ = contact_geometry_scalar(
-            c1x, c1y, c1z, n1x, n1y, n1z, core_radius[i], dil_radius[i],
-            c2x, c2y, c2z, n2x, n2y, n2z, core_radius[j], dil_radius[j],
+        code, delta, rsum, fx, fy, fz, a1x, a1y, a1z, a2x, a2y, a2z, tx, ty, tz = pair_contact(
+            i, j, touching, prev_ft, p, pos, normals, vel, omega, core_radius, dil_radius,
+            mass, length, width, kn, kt, mu, zeta, dt,
         )  # fmt: skip
-        if kind == 2 or delta >= rsum:
-            return n_new, STATUS_INTERPENETRATION, i
-        if delta <= 0.0:
+        if code == PAIR_APART:
             continue
+        if code == PAIR_INTERPENETRATING:
+            return n_new, STATUS_INTERPENETRATION, i
         if delta > stats[0]:
             stats[0] = delta
         if delta / rsum > stats[1]:
             stats[1] = delta / rsum
-        ox = oy = oz = 0.0
-        if touching:
-            ox = prev_ft[p, 0]
-            oy = prev_ft[p, 1]
-            oz = prev_ft[p, 2]
-        a1x = px - c1x
-        a1y = py - c1y
-        a1z = pz - c1z
-        a2x = px - c2x
-        a2y = py - c2y
-        a2z = pz - c2z
-        vx, vy, vz = _relative_velocity(vel, omega, i, a1x, a1y, a1z, vel, omega, j, a2x, a2y, a2z)
-        m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
-        c_n = 2.0 * zeta * np.sqrt(m_eff * kn)
-        fx, fy, fz, tx, ty, tz = contact_force_scalar(
-            delta, nx, ny, nz, vx, vy, vz, ox, oy, oz, kn, kt, mu, c_n, dt
-        )
         new_ft[n_new, 0] = tx
         new_ft[n_new, 1] = ty
         new_ft[n_new, 2] = tz

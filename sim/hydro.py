@@ -510,6 +510,77 @@ def hydro_lookup(
     return v, (m / v if v > 0.0 else 0.0), a
 
 
+@njit(cache=True, inline="always")
+def _hydro_floe(
+    p, pos, normal, vel, omega, kind, current, h0, dh, dalpha, vol, moment, area, rot_len,
+    rho_w, g, c_d, force, torque, v_sub,
+):  # fmt: skip
+    """Loads of floe p (see :func:`hydro_loads`), written into its rows; returns its drag."""
+    k = kind[p]
+    nx = normal[p, 0]
+    ny = normal[p, 1]
+    nz = normal[p, 2]
+    if nz < 0.0:
+        nx = -nx
+        ny = -ny
+        nz = -nz
+    sa = math.sqrt(nx * nx + ny * ny)  # sin(alpha) for a unit normal
+    if sa == 0.0:
+        # level floe: the alpha weights are exactly (0, 1, 0, 0), so V and A are the
+        # alpha = 0 column's h interpolation bitwise (the other terms are signed
+        # zeros, which leave a non-zero sum unchanged; a zero takes the full form).
+        # M is not needed: the buoyancy moment of a level floe vanishes.
+        i, wh0, wh1, wh2, wh3 = _h_stencil(k, pos[p, 2], h0, dh, vol.shape[1])
+        v = _col(vol, k, i, 0, wh0, wh1, wh2, wh3)
+        a = _col(area, k, i, 0, wh0, wh1, wh2, wh3)
+        m = 0.0
+        if v == 0.0 or a == 0.0:
+            v, m, a = _interp(k, pos[p, 2], 0.0, h0, dh, dalpha, vol, moment, area)
+    else:
+        if sa <= nz:
+            alpha = math.atan(sa / nz)
+        else:
+            alpha = 0.5 * math.pi - math.atan(nz / sa)
+        v, m, a = _interp(k, pos[p, 2], alpha, h0, dh, dalpha, vol, moment, area)
+    if v < 0.0:
+        v = 0.0
+    if a < 0.0:
+        a = 0.0
+    v_sub[p] = v
+    fb = rho_w * g * v
+    # drag
+    ux = current[0] - vel[p, 0]
+    uy = current[1] - vel[p, 1]
+    uz = current[2] - vel[p, 2]
+    un = math.sqrt(ux * ux + uy * uy + uz * uz)
+    kd = 0.5 * c_d * rho_w * a * un
+    fx = kd * ux
+    fy = kd * uy
+    fz = kd * uz
+    force[p, 0] = fx
+    force[p, 1] = fy
+    force[p, 2] = fz + fb
+    # buoyancy moment
+    if sa > 1e-300:
+        mb = rho_w * g * m / sa
+        tx = mb * ny
+        ty = -mb * nx
+    else:
+        tx = 0.0
+        ty = 0.0
+    # rotational drag
+    wx = omega[p, 0]
+    wy = omega[p, 1]
+    wz = omega[p, 2]
+    wn = math.sqrt(wx * wx + wy * wy + wz * wz)
+    ro = rot_len[k]
+    kr = 0.2 * c_d * rho_w * a * ro * ro * ro * wn
+    torque[p, 0] = tx - kr * wx
+    torque[p, 1] = ty - kr * wy
+    torque[p, 2] = -kr * wz
+    return fx, fy, fz
+
+
 @njit(cache=True)
 def hydro_loads(
     pos,
@@ -579,71 +650,13 @@ def hydro_loads(
     """
     total = np.zeros(3)
     for p in range(pos.shape[0]):
-        k = kind[p]
-        nx = normal[p, 0]
-        ny = normal[p, 1]
-        nz = normal[p, 2]
-        if nz < 0.0:
-            nx = -nx
-            ny = -ny
-            nz = -nz
-        sa = math.sqrt(nx * nx + ny * ny)  # sin(alpha) for a unit normal
-        if sa == 0.0:
-            # level floe: the alpha weights are exactly (0, 1, 0, 0), so V and A are the
-            # alpha = 0 column's h interpolation bitwise (the other terms are signed
-            # zeros, which leave a non-zero sum unchanged; a zero takes the full form).
-            # M is not needed: the buoyancy moment of a level floe vanishes.
-            i, wh0, wh1, wh2, wh3 = _h_stencil(k, pos[p, 2], h0, dh, vol.shape[1])
-            v = _col(vol, k, i, 0, wh0, wh1, wh2, wh3)
-            a = _col(area, k, i, 0, wh0, wh1, wh2, wh3)
-            m = 0.0
-            if v == 0.0 or a == 0.0:
-                v, m, a = _interp(k, pos[p, 2], 0.0, h0, dh, dalpha, vol, moment, area)
-        else:
-            if sa <= nz:
-                alpha = math.atan(sa / nz)
-            else:
-                alpha = 0.5 * math.pi - math.atan(nz / sa)
-            v, m, a = _interp(k, pos[p, 2], alpha, h0, dh, dalpha, vol, moment, area)
-        if v < 0.0:
-            v = 0.0
-        if a < 0.0:
-            a = 0.0
-        v_sub[p] = v
-        fb = rho_w * g * v
-        # drag
-        ux = current[0] - vel[p, 0]
-        uy = current[1] - vel[p, 1]
-        uz = current[2] - vel[p, 2]
-        un = math.sqrt(ux * ux + uy * uy + uz * uz)
-        kd = 0.5 * c_d * rho_w * a * un
-        fx = kd * ux
-        fy = kd * uy
-        fz = kd * uz
+        fx, fy, fz = _hydro_floe(
+            p, pos, normal, vel, omega, kind, current, h0, dh, dalpha, vol, moment, area,
+            rot_len, rho_w, g, c_d, force, torque, v_sub,
+        )  # fmt: skip
         total[0] += fx
         total[1] += fy
         total[2] += fz
-        force[p, 0] = fx
-        force[p, 1] = fy
-        force[p, 2] = fz + fb
-        # buoyancy moment
-        if sa > 1e-300:
-            mb = rho_w * g * m / sa
-            tx = mb * ny
-            ty = -mb * nx
-        else:
-            tx = 0.0
-            ty = 0.0
-        # rotational drag
-        wx = omega[p, 0]
-        wy = omega[p, 1]
-        wz = omega[p, 2]
-        wn = math.sqrt(wx * wx + wy * wy + wz * wz)
-        ro = rot_len[k]
-        kr = 0.2 * c_d * rho_w * a * ro * ro * ro * wn
-        torque[p, 0] = tx - kr * wx
-        torque[p, 1] = ty - kr * wy
-        torque[p, 2] = -kr * wz
     return total
 
 
