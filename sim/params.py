@@ -179,6 +179,10 @@ class SolverParams:
             the list is rebuilt when some floe has moved half of it relative to the
             common drift. Results do not depend on it (the list holds a superset of the
             overlapping pairs, visited in the same order); only the cost does.
+        parallel: run the step's per-floe and per-pair kernels on numba's threads
+            (``NUMBA_NUM_THREADS``, :mod:`sim.parallel`) for large fields; results are
+            bitwise those of the serial step for any thread count. Off by default (the
+            env and sweep workers run one simulation per core).
     """
 
     dt: float = 0.005
@@ -188,6 +192,7 @@ class SolverParams:
     sort_interval: float = 10.0
     sort_min_floes: int = 10_000
     neighbour_skin: float = 0.5
+    parallel: bool = False
 
     def __post_init__(self) -> None:
         positive("solver.dt", self.dt)
@@ -197,6 +202,8 @@ class SolverParams:
         nonneg("solver.sort_interval", self.sort_interval)
         integer("solver.sort_min_floes", self.sort_min_floes, 0)
         nonneg("solver.neighbour_skin", self.neighbour_skin)
+        if not isinstance(self.parallel, bool):
+            raise ValueError(f"solver.parallel must be a bool, got {self.parallel!r}")
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,7 @@ from .errors import SimulationError
 from .floe import floe_inertia, floe_mass
 from .icefield import generate_ice_field
 from .integrate import kinetic_energy
+from .parallel import PAIR_RECORD
 from .params import Scenario
 from .rotation import normals_into, quat_from_yaw
 from .vessel import (
@@ -283,10 +284,11 @@ class Simulation:
             skin,
             int(nlx),
             int(nly),
+            bool(sol.parallel),
         )
         self._make_vessel(hull_ref, hull_quat)
         cap = int(sol.contact_capacity) or max(64, 4 * n)
-        self._buf = self._make_buffers(n, cap)
+        self._buf = self._make_buffers(n, cap, bool(sol.parallel))
         self._current = np.array([*scenario.water.current, 0.0])
         self._current_accel = np.zeros(3)
         self._stats = np.zeros(4)
@@ -337,8 +339,9 @@ class Simulation:
         self._vprm = vessel_kernel_params(vp, self.hull_geometry, self.scenario.water.density)
 
     @staticmethod
-    def _make_buffers(n: int, cap: int) -> Buffers:
+    def _make_buffers(n: int, cap: int, parallel: bool) -> Buffers:
         ncell = 1  # grown lazily by _ensure_cells
+        pn, pc = (n, cap) if parallel else (0, 1)  # threaded-step arrays (else length 1)
         return Buffers(
             np.zeros(cap, np.int64),
             np.zeros(cap, np.int64),
@@ -367,6 +370,13 @@ class Simulation:
             np.zeros((n, 3)),
             np.zeros(ncell + 1, np.int64),
             np.zeros(3, np.int64),  # neighbour list invalid: built at the first step
+            np.zeros(pn + 1, np.int64),
+            np.zeros(pn + 1, np.int64),
+            np.zeros(pc, np.int64),
+            np.zeros(pc, np.int64),
+            np.zeros(pc),
+            np.zeros((pc, PAIR_RECORD)),
+            np.zeros((max(pn, 1), 3)),
         )
 
     def _ensure_cells(self) -> None:
@@ -398,6 +408,13 @@ class Simulation:
             new_j=np.zeros(cap, np.int64),
             new_ft=np.zeros((cap, 3)),
         )
+        if self._prm.parallel:
+            self._buf = self._buf._replace(
+                par_j_pairs=np.zeros(cap, np.int64),
+                par_code=np.zeros(cap, np.int64),
+                par_delta=np.zeros(cap),
+                par_record=np.zeros((cap, PAIR_RECORD)),
+            )
         self._buf.nl_info[0] = 0  # the pair buffers are new: rebuild the list
 
     # ------------------------------------------------------------------ stepping

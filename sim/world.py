@@ -39,6 +39,15 @@ from .contact import (
 )
 from .hydro import HydroTable, hydro_loads
 from .integrate import integrate_floes, kinetic_energy
+from .parallel import (
+    compact_pairs,
+    gather_pair_forces_par,
+    hydro_loads_par,
+    index_pairs,
+    integrate_floes_par,
+    normals_into_par,
+    pair_forces_par,
+)
 from .rotation import normals_into, quat_axis_angle, quat_mul, quat_rotate
 from .vessel import KIND_RIGID, VesselKernelParams, VesselState, vessel_substep
 
@@ -86,7 +95,11 @@ class Buffers(NamedTuple):
     hold it, ``nl_ref`` (n, 3) the centres at its build [m], ``nl_cell_start`` the cell
     starts of its (coarser) build grid, ``nl_info`` (3,) int64 [valid (0: rebuild at the
     next step), builds so far, pairs in the list]; whoever moves, reorders or replaces
-    floes or pair buffers outside the step sets ``nl_info[0] = 0``.
+    floes or pair buffers outside the step sets ``nl_info[0] = 0``. Threaded step
+    (``StepParams.parallel``) only, else length 1: ``par_i_start``, ``par_j_start`` (n + 1,)
+    and ``par_j_pairs`` (capacity,) the pair index by floe, ``par_code``, ``par_delta``
+    (capacity,) and ``par_record`` (capacity, 12) the per-pair results of pass 1,
+    ``par_drag`` (n, 3) the floes' drag (see :mod:`sim.parallel`).
     """
 
     pair_i: np.ndarray
@@ -116,6 +129,13 @@ class Buffers(NamedTuple):
     nl_ref: np.ndarray
     nl_cell_start: np.ndarray
     nl_info: np.ndarray
+    par_i_start: np.ndarray
+    par_j_start: np.ndarray
+    par_j_pairs: np.ndarray
+    par_code: np.ndarray
+    par_delta: np.ndarray
+    par_record: np.ndarray
+    par_drag: np.ndarray
 
 
 class Hull(NamedTuple):
@@ -150,7 +170,8 @@ class StepParams(NamedTuple):
     ``has_vessel``: the hull is a ship of :mod:`sim.vessel` (thrusters and mooring step
     with the world; with a "spread" or "turret" mooring it moves under the ice load).
     ``skin``: neighbour-list skin [m]; ``nlx``, ``nly``: cells of its build grid (cells no
-    smaller than 2 max R_o + skin).
+    smaller than 2 max R_o + skin). ``parallel``: the per-floe and per-pair kernels run on
+    numba's threads (:mod:`sim.parallel`; bitwise the serial results).
     """
 
     dt: float
@@ -175,6 +196,7 @@ class StepParams(NamedTuple):
     skin: float
     nlx: int
     nly: int
+    parallel: bool
 
 
 @njit(cache=True)
@@ -238,6 +260,11 @@ def _neighbour_list(
     for i in range(pos.shape[0]):
         for a in range(3):
             buf.nl_ref[i, a] = pos[i, a]
+    if prm.parallel:
+        index_pairs(
+            buf.pair_i, buf.pair_j, n_pairs, pos.shape[0], buf.par_i_start, buf.par_j_start,
+            buf.par_j_pairs,
+        )  # fmt: skip
     buf.nl_info[0] = 1
     buf.nl_info[1] += 1
     buf.nl_info[2] = n_pairs
@@ -293,7 +320,10 @@ def world_step(
     flip = False
     disp = np.empty(3)
     for step in range(n_steps):
-        normals_into(floes.quat, buf.normals)
+        if prm.parallel:
+            normals_into_par(floes.quat, buf.normals)
+        else:
+            normals_into(floes.quat, buf.normals)
         n_pairs = _neighbour_list(floes, props, buf, prm, disp)
         if n_pairs < 0:
             return _settle_history(buf, flip, STATUS_OVERFLOW, step, -n_pairs)
@@ -309,56 +339,97 @@ def world_step(
                 buf.cell_floes,
             )
         # hydrodynamics first: it overwrites the force/torque accumulators
-        drag = hydro_loads(
-            pos,
-            buf.normals,
-            floes.vel,
-            floes.omega,
-            props.kind,
-            current,
-            table.h0,
-            table.dh,
-            table.dalpha,
-            table.vol,
-            table.moment,
-            table.area,
-            table.rot_len,
-            prm.rho_w,
-            prm.gravity,
-            prm.drag_coef,
-            buf.force,
-            buf.torque,
-            buf.v_sub,
-        )
-        n_new, status, bad = floe_floe_contacts(
-            pos,
-            buf.normals,
-            floes.vel,
-            floes.omega,
-            props.core_radius,
-            props.dil_radius,
-            props.mass,
-            prm.length,
-            prm.width,
-            buf.pair_i,
-            buf.pair_j,
-            n_pairs,
-            prev_i,
-            prev_j,
-            prev_ft,
-            buf.n_prev[0],
-            prm.kn,
-            prm.kt,
-            prm.mu,
-            prm.zeta,
-            prm.dt,
-            new_i,
-            new_j,
-            new_ft,
-            buf.force,
-            buf.torque,
-            stats,
-        )
+        if prm.parallel:
+            drag = hydro_loads_par(
+                pos,
+                buf.normals,
+                floes.vel,
+                floes.omega,
+                props.kind,
+                current,
+                table.h0,
+                table.dh,
+                table.dalpha,
+                table.vol,
+                table.moment,
+                table.area,
+                table.rot_len,
+                prm.rho_w,
+                prm.gravity,
+                prm.drag_coef,
+                buf.force,
+                buf.torque,
+                buf.v_sub,
+                buf.par_drag,
+            )
+        else:
+            drag = hydro_loads(
+                pos,
+                buf.normals,
+                floes.vel,
+                floes.omega,
+                props.kind,
+                current,
+                table.h0,
+                table.dh,
+                table.dalpha,
+                table.vol,
+                table.moment,
+                table.area,
+                table.rot_len,
+                prm.rho_w,
+                prm.gravity,
+                prm.drag_coef,
+                buf.force,
+                buf.torque,
+                buf.v_sub,
+            )
+        if prm.parallel:
+            pair_forces_par(
+                pos, buf.normals, floes.vel, floes.omega, props.core_radius, props.dil_radius,
+                props.mass, prm.length, prm.width, buf.pair_i, buf.pair_j, n_pairs, prev_i,
+                prev_j, prev_ft, buf.n_prev[0], prm.kn, prm.kt, prm.mu, prm.zeta, prm.dt,
+                buf.par_code, buf.par_delta, buf.par_record,
+            )  # fmt: skip
+            n_new, status, bad = compact_pairs(
+                buf.pair_i, buf.pair_j, n_pairs, buf.par_code, buf.par_delta, buf.par_record,
+                props.dil_radius, new_i, new_j, new_ft, stats,
+            )  # fmt: skip
+            if status == STATUS_OK:
+                gather_pair_forces_par(
+                    buf.par_code, buf.par_record, buf.par_i_start, buf.par_j_start,
+                    buf.par_j_pairs, buf.force, buf.torque,
+                )  # fmt: skip
+        else:
+            n_new, status, bad = floe_floe_contacts(
+                pos,
+                buf.normals,
+                floes.vel,
+                floes.omega,
+                props.core_radius,
+                props.dil_radius,
+                props.mass,
+                prm.length,
+                prm.width,
+                buf.pair_i,
+                buf.pair_j,
+                n_pairs,
+                prev_i,
+                prev_j,
+                prev_ft,
+                buf.n_prev[0],
+                prm.kn,
+                prm.kt,
+                prm.mu,
+                prm.zeta,
+                prm.dt,
+                new_i,
+                new_j,
+                new_ft,
+                buf.force,
+                buf.torque,
+                stats,
+            )
         if status != STATUS_OK:
             return _settle_history(buf, flip, status, step, bad)
         hull_load[:] = 0.0
@@ -408,23 +479,42 @@ def world_step(
             if status != STATUS_OK:
                 return _settle_history(buf, flip, status, step, bad)
         acc = current_accel if step == 0 else zero3
-        integrate_floes(
-            pos,
-            floes.quat,
-            floes.vel,
-            floes.omega,
-            buf.normals,
-            props.mass,
-            props.inertia,
-            buf.force,
-            buf.torque,
-            buf.v_sub,
-            prm.added_mass_coef,
-            prm.rho_w,
-            acc,
-            prm.gravity,
-            prm.dt,
-        )
+        if prm.parallel:
+            integrate_floes_par(
+                pos,
+                floes.quat,
+                floes.vel,
+                floes.omega,
+                buf.normals,
+                props.mass,
+                props.inertia,
+                buf.force,
+                buf.torque,
+                buf.v_sub,
+                prm.added_mass_coef,
+                prm.rho_w,
+                acc,
+                prm.gravity,
+                prm.dt,
+            )
+        else:
+            integrate_floes(
+                pos,
+                floes.quat,
+                floes.vel,
+                floes.omega,
+                buf.normals,
+                props.mass,
+                props.inertia,
+                buf.force,
+                buf.torque,
+                buf.v_sub,
+                prm.added_mass_coef,
+                prm.rho_w,
+                acc,
+                prm.gravity,
+                prm.dt,
+            )
         wrap_periodic(pos, prm.length, prm.width)
         # this step's contacts become the history of the next (swap, no copy)
         prev_i, new_i = new_i, prev_i
