@@ -496,3 +496,26 @@ def test_rotational_drag_opposes_omega(table):
         k = 0.2 * C_D * RHO_W * a * (R + r) ** 3
         np.testing.assert_allclose(tq, -k * np.linalg.norm(om) * om, rtol=1e-12)
         assert np.dot(tq, om) < 0.0
+
+
+def test_level_floe_path_is_bitwise_the_bicubic_form(table):
+    """Level floes take the 1-D h interpolation: the same V and A bits as the 2-D form."""
+    h = np.concatenate([np.linspace(-1.2, 1.2, 4001), [-50.0, 50.0]])  # incl. dry, sunk
+    n = h.size
+    pos = np.column_stack([np.zeros(n), np.zeros(n), h])
+    nrm = np.zeros((n, 3))
+    nrm[:, 2] = 1.0
+    f, t, v = np.empty((n, 3)), np.empty((n, 3)), np.empty(n)
+    z3 = np.zeros((n, 3))
+    hydro_loads(
+        pos, nrm, z3 + [0.1, 0.0, 0.0], z3, np.zeros(n, np.int64), np.array([0.4, 0.0, 0.0]),
+        table.h0, table.dh, table.dalpha, table.vol, table.moment, table.area, table.rot_len,
+        RHO_W, G, C_D, f, t, v,
+    )  # fmt: skip
+    for k in range(n):
+        vk, _, ak = hydro_lookup(table, h[k], 0.0)
+        assert v[k] == max(vk, 0.0)
+        u = 0.3
+        assert f[k, 0] == 0.5 * C_D * RHO_W * max(ak, 0.0) * u * u
+    assert np.all(t == 0.0)
+    assert v[-2] == 0.0 and v[-1] > 0.0  # the dry end takes the fallback to the full form

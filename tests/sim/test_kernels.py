@@ -3,7 +3,14 @@
 import numpy as np
 import pytest
 
-from sim.broadphase import brute_force_pairs, build_cells, floe_pairs, grid_shape, min_image
+from sim.broadphase import (
+    brute_force_pairs,
+    build_cells,
+    displacement_bound,
+    floe_pairs,
+    grid_shape,
+    min_image,
+)
 from sim.contact import contact_force
 from sim.floe import floe_inertia, floe_mass, floe_volume
 from sim.integrate import angular_momentum, free_rotation, integrate_floes, kinetic_energy
@@ -216,6 +223,47 @@ def test_broad_phase_equals_brute_force(rng, n, length, width):
     ref = brute_force_pairs(pos, outer, length, width)
     assert got.shape == ref.shape
     assert np.array_equal(got, ref)
+
+
+@pytest.mark.parametrize("margin", [0.3, 1.0])
+def test_broad_phase_margin_equals_brute_force(rng, margin):
+    """With a skin, the pairs within R_o,i + R_o,j + margin (brute force on R_o + margin/2)."""
+    n, length, width = 300, 60.0, 40.0
+    pos = np.column_stack(
+        [rng.uniform(0, length, n), rng.uniform(0, width, n), rng.normal(0, 0.3, n)]
+    )
+    outer = rng.uniform(1.0, 2.5, n)
+    ncx, ncy = grid_shape(length, width, 2 * outer.max() + margin)
+    cell_of, cell_floes = np.zeros(n, np.int64), np.zeros(n, np.int64)
+    cell_start = np.zeros(ncx * ncy + 1, np.int64)
+    build_cells(pos, length, width, ncx, ncy, cell_of, cell_start, cell_floes)
+    pi, pj = np.zeros(20000, np.int64), np.zeros(20000, np.int64)
+    k = floe_pairs(
+        pos, outer, margin, length, width, ncx, ncy, cell_of, cell_start, cell_floes, pi, pj
+    )
+    got = np.stack([pi[:k], pj[:k]], axis=1)
+    ref = brute_force_pairs(pos, outer + 0.5 * margin, length, width)
+    assert k > len(brute_force_pairs(pos, outer, length, width))
+    assert np.array_equal(got, ref)
+
+
+def test_displacement_bound_bounds_every_pair_change(rng):
+    """2 b >= |d_i - d_j| for all pairs; a common drift (even across the period) is free."""
+    n, length, width = 200, 50.0, 30.0
+    ref = np.column_stack(
+        [rng.uniform(0, length, n), rng.uniform(0, width, n), rng.normal(0, 0.3, n)]
+    )
+    d = rng.normal(0, 0.2, (n, 3))
+    drift = np.array([49.0, -7.0, 0.0])  # wraps most floes
+    pos = ref + d + drift
+    pos[:, 0] %= length
+    pos[:, 1] %= width
+    b = displacement_bound(pos, ref, length, width, np.empty(3))
+    dd = np.linalg.norm(d[:, None, :] - d[None, :, :], axis=2)
+    assert 2 * b >= dd.max()
+    assert 2 * b <= 2 * np.sqrt(3) * np.abs(d - d.mean(0)).max() + 1e-12
+    same = displacement_bound(ref + [3.0, 0.0, 0.0], ref, length, width, np.empty(3))
+    assert same < 1e-12
 
 
 def test_min_image():
