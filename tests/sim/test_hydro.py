@@ -518,4 +518,4 @@ def test_level_floe_path_is_bitwise_the_bicubic_form(table):
         u = 0.4 - 0.1  # the kernel's own operations, in its order
         assert f[k, 0] == 0.5 * C_D * RHO_W * max(ak, 0.0) * math.sqrt(u * u) * u
     assert np.all(t == 0.0)
-    assert v[-2] == 0.0 and v[-1] > 0.0  # the dry end takes the fallback to the full form
+    assert v[-2] > 0.0 and v[-1] == 0.0  # sunk; dry (a zero V takes the full form)
