@@ -14,7 +14,8 @@ first 0.5 s, while the compacted field is still dense (~5.2 contacts per floe), 
 of ``--sim-seconds`` (default 2 s), after the 1 cm overlaps have pushed floes into the leads
 (~3.5 contacts per floe). Prints ns per floe-step and mean contacts per floe for both parts,
 each the best of ``--repeat`` runs of the same (seeded) field: other tenants of a shared
-machine slow single runs by up to ~1.5x. Run: python benchmarks/bench_dem.py
+machine slow single runs by up to ~1.5x. ``--parallel`` times the threaded step on
+NUMBA_NUM_THREADS threads. Run: python benchmarks/bench_dem.py
 """
 
 from __future__ import annotations
@@ -79,6 +80,7 @@ def make(
     tilt: float = 0.0,
     shuffle: bool = False,
     sort_interval: float | None = None,
+    parallel: bool = False,
 ) -> sim.Simulation:
     ice = sim.IceParams(concentration=conc)
     outer = 0.5 * ice.floe_diameter
@@ -92,9 +94,9 @@ def make(
         xy = generate_ice_field(rng, length, width, outer, n_floes=n)
     if shuffle:  # floes handed over in random order (e.g. from another tool)
         xy = xy[rng.permutation(len(xy))]
-    solver = sim.SolverParams()
+    solver = sim.SolverParams(parallel=parallel)
     if sort_interval is not None:
-        solver = sim.SolverParams(sort_interval=sort_interval)
+        solver = sim.SolverParams(sort_interval=sort_interval, parallel=parallel)
     sc = sim.Scenario(
         ice=ice,
         domain=sim.DomainParams(length, width),
@@ -117,13 +119,17 @@ def bench(
     first: float = 0.5,
     shuffle: bool = False,
     sort_interval: float | None = None,
+    parallel: bool = False,
 ) -> tuple[float, float, float, float, int, float]:
     """Time one field: ns per floe-step and contacts per floe over [0, first] and the rest.
 
     Returns:
         (ns first, contacts first, ns rest, contacts rest, floes, realised concentration).
     """
-    s = make(n, conc, compact, tilt=tilt, shuffle=shuffle, sort_interval=sort_interval)
+    s = make(
+        n, conc, compact, tilt=tilt, shuffle=shuffle, sort_interval=sort_interval,
+        parallel=parallel,
+    )  # fmt: skip
     s.step(20)  # compile / warm caches
     out = []
     for window in (first, seconds - first):
@@ -158,7 +164,16 @@ def main() -> None:
     p.add_argument(
         "--no-sort", action="store_true", help="never re-sort the floes by cell (sort_interval 0)"
     )
+    p.add_argument(
+        "--parallel",
+        action="store_true",
+        help="the threaded step (SolverParams.parallel) on NUMBA_NUM_THREADS threads "
+        "(default 1: set it, e.g. NUMBA_NUM_THREADS=2)",
+    )
     a = p.parse_args()
+    import numba
+
+    print(f"step: {'threaded' if a.parallel else 'serial'}, {numba.get_num_threads()} thread(s)")
     hdr = (
         f"{'field':>10} {'tilt':>5} {'N':>7} {'C':>6} | first 0.5 s: {'ns/floe-step':>12} "
         f"{'contacts':>8} | rest: {'ns/floe-step':>12} {'contacts':>8}"
@@ -176,6 +191,7 @@ def main() -> None:
                         math.radians(tilt),
                         shuffle=a.shuffle,
                         sort_interval=0.0 if a.no_sort else None,
+                        parallel=a.parallel,
                     )  # fmt: skip
                     for _ in range(max(1, a.repeat))
                 ]
