@@ -49,12 +49,15 @@ def _repeat(f, reps, args):
         f(*args)
 
 
+CLOCK = time.perf_counter  # --clock cpu: time.process_time (robust to other tenants)
+
+
 def _best(fn, repeat: int) -> float:
     best = math.inf
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = CLOCK()
         fn()
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, CLOCK() - t0)
     return best
 
 
@@ -77,9 +80,9 @@ def profile(s: sim.Simulation, reps: int, repeat: int, steps: int) -> dict[str, 
         c = _copy_sim(s)
         c.step(1)  # the first step builds the neighbour list
         k0 = int(c._buf.nl_info[1])
-        t0 = time.perf_counter()
+        t0 = CLOCK()
         c.step(steps)
-        whole.t = time.perf_counter() - t0
+        whole.t = CLOCK() - t0
         whole.rate = (int(c._buf.nl_info[1]) - k0) / steps
 
     best = math.inf
@@ -112,7 +115,7 @@ def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
     hydro = (f.pos, b.normals, f.vel, f.omega, p.kind, c._current, t.h0, t.dh, t.dalpha)
     hydro += (t.vol, t.moment, t.area, t.rot_len, prm.rho_w, prm.gravity, prm.drag_coef)
     hydro += (b.force, b.torque, b.v_sub)
-    ff = (f.pos, b.normals, f.vel, f.omega, p.core_radius, p.dil_radius, p.mass)
+    ff = (f.pos, b.normals, f.vel, f.omega, p.core_radius, p.dil_radius, p.outer_radius, p.mass)
     ff += (prm.length, prm.width, b.pair_i, b.pair_j, n_pairs, b.prev_i, b.prev_j, b.prev_ft)
     ff += (int(b.n_prev[0]), prm.kn, prm.kt, prm.mu, prm.zeta, prm.dt, b.new_i, b.new_j)
     ff += (b.new_ft, b.force, b.torque, c._stats)
@@ -167,7 +170,16 @@ def main() -> None:
     p.add_argument("--reps", type=int, default=0, help="kernel calls per timing (0: auto)")
     p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--steps", type=int, default=100, help="steps of the whole-step timing")
+    p.add_argument(
+        "--clock",
+        choices=("wall", "cpu"),
+        default="wall",
+        help="wall: perf_counter; cpu: process CPU time (one thread; less sensitive to "
+        "other processes on a shared machine)",
+    )
     a = p.parse_args()
+    global CLOCK
+    CLOCK = time.process_time if a.clock == "cpu" else time.perf_counter
     order = [
         "broad phase",
         "broad rebuild",

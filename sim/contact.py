@@ -203,26 +203,35 @@ PAIR_INTERPENETRATING = 2
 
 @njit(cache=True, inline="always")
 def pair_contact(
-    i, j, touching, prev_ft, p, pos, normals, vel, omega, core_radius, dil_radius, mass,
-    length, width, kn, kt, mu, zeta, dt,
+    i, j, touching, prev_ft, p, pos, normals, vel, omega, core_radius, dil_radius,
+    outer_radius, mass, length, width, kn, kt, mu, zeta, dt,
 ):  # fmt: skip
     """Geometry and contact force of the candidate floe pair (i, j), i < j.
 
     ``touching``: the pair is in last step's list at row ``p`` of ``prev_ft`` (its
-    tangential history). Scalars throughout: a row view (pos[i], ...) costs a
-    reference-count round trip.
+    tangential history). Pairs whose bounding spheres (``outer_radius``) do not overlap
+    are apart at once: the pairs the neighbour list holds within its skin cost only this
+    test, and the rest see exactly the arithmetic of a per-step list. Scalars throughout:
+    a row view (pos[i], ...) costs a reference-count round trip.
 
     Returns:
         (code, delta [m], r_i + r_j [m], force on i (3) [N], arm of i (3) [m], arm of j
         (3) [m], new tangential force (3) [N]); code PAIR_APART (the rest is
         undefined), PAIR_CONTACT or PAIR_INTERPENETRATING.
     """
+    z = 0.0
     c1x = pos[i, 0]
     c1y = pos[i, 1]
     c1z = pos[i, 2]
-    c2x = c1x + min_image(pos[j, 0] - c1x, length)
-    c2y = c1y + min_image(pos[j, 1] - c1y, width)
+    dx = min_image(pos[j, 0] - c1x, length)
+    dy = min_image(pos[j, 1] - c1y, width)
     c2z = pos[j, 2]
+    dz = c2z - c1z
+    rr = outer_radius[i] + outer_radius[j]
+    if dx * dx + dy * dy + dz * dz >= rr * rr:  # the broad phase's own test
+        return PAIR_APART, z, z, z, z, z, z, z, z, z, z, z, z, z, z
+    c2x = c1x + dx
+    c2y = c1y + dy
     n1x = normals[i, 0]
     n1y = normals[i, 1]
     n1z = normals[i, 2]
@@ -230,7 +239,6 @@ def pair_contact(
     n2y = normals[j, 1]
     n2z = normals[j, 2]
     rsum = dil_radius[i] + dil_radius[j]
-    z = 0.0
     # the cheap bound rejects pairs that cannot touch; pairs in contact last step
     # almost always still are, so they go straight to the exact geometry
     if not touching and core_distance_lower_bound_scalar(
@@ -274,6 +282,7 @@ def floe_floe_contacts(
     omega: np.ndarray,
     core_radius: np.ndarray,
     dil_radius: np.ndarray,
+    outer_radius: np.ndarray,
     mass: np.ndarray,
     length: float,
     width: float,
@@ -301,9 +310,10 @@ def floe_floe_contacts(
     Args:
         pos, normals, vel, omega: (n, 3) centres [m], core normals, velocities [m/s] and
             world angular velocities [rad/s].
-        core_radius, dil_radius, mass: (n,) R [m], r [m], m [kg].
+        core_radius, dil_radius, outer_radius, mass: (n,) R [m], r [m], R + r [m], m [kg].
         length, width: periodic domain [m].
-        pair_i, pair_j, n_pairs: candidate pairs from the broad phase, sorted by (i, j).
+        pair_i, pair_j, n_pairs: candidate pairs from the broad phase (a superset of the
+            pairs whose bounding spheres overlap), sorted by (i, j).
         prev_i, prev_j, prev_ft, n_prev: last step's contacts and tangential forces [N].
         kn, kt, mu, zeta, dt: contact law and time step.
         new_i, new_j, new_ft: outputs, this step's contacts (capacity >= n_pairs).
@@ -324,7 +334,7 @@ def floe_floe_contacts(
         touching = p < n_prev and prev_i[p] == i and prev_j[p] == j
         code, delta, rsum, fx, fy, fz, a1x, a1y, a1z, a2x, a2y, a2z, tx, ty, tz = pair_contact(
             i, j, touching, prev_ft, p, pos, normals, vel, omega, core_radius, dil_radius,
-            mass, length, width, kn, kt, mu, zeta, dt,
+            outer_radius, mass, length, width, kn, kt, mu, zeta, dt,
         )  # fmt: skip
         if code == PAIR_APART:
             continue

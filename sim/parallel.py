@@ -141,8 +141,9 @@ def _find_prev(prev_i: np.ndarray, prev_j: np.ndarray, n_prev: int, i: int, j: i
 
 @njit(cache=True, parallel=True)
 def pair_forces_par(
-    pos, normals, vel, omega, core_radius, dil_radius, mass, length, width, pair_i, pair_j,
-    n_pairs, prev_i, prev_j, prev_ft, n_prev, kn, kt, mu, zeta, dt, code, delta, record,
+    pos, normals, vel, omega, core_radius, dil_radius, outer_radius, mass, length, width,
+    pair_i, pair_j, n_pairs, prev_i, prev_j, prev_ft, n_prev, kn, kt, mu, zeta, dt, code,
+    delta, record,
 ):  # fmt: skip
     """Pass 1 of the threaded floe-floe contacts: every candidate pair on its own.
 
@@ -158,7 +159,7 @@ def pair_forces_par(
         p = _find_prev(prev_i, prev_j, n_prev, i, j)
         c, d, _, fx, fy, fz, a1x, a1y, a1z, a2x, a2y, a2z, tx, ty, tz = pair_contact(
             i, j, p >= 0, prev_ft, p, pos, normals, vel, omega, core_radius, dil_radius,
-            mass, length, width, kn, kt, mu, zeta, dt,
+            outer_radius, mass, length, width, kn, kt, mu, zeta, dt,
         )  # fmt: skip
         code[k] = c
         delta[k] = d

@@ -387,9 +387,9 @@ def world_step(
         if prm.parallel:
             pair_forces_par(
                 pos, buf.normals, floes.vel, floes.omega, props.core_radius, props.dil_radius,
-                props.mass, prm.length, prm.width, buf.pair_i, buf.pair_j, n_pairs, prev_i,
-                prev_j, prev_ft, buf.n_prev[0], prm.kn, prm.kt, prm.mu, prm.zeta, prm.dt,
-                buf.par_code, buf.par_delta, buf.par_record,
+                props.outer_radius, props.mass, prm.length, prm.width, buf.pair_i, buf.pair_j,
+                n_pairs, prev_i, prev_j, prev_ft, buf.n_prev[0], prm.kn, prm.kt, prm.mu,
+                prm.zeta, prm.dt, buf.par_code, buf.par_delta, buf.par_record,
             )  # fmt: skip
             n_new, status, bad = compact_pairs(
                 buf.pair_i, buf.pair_j, n_pairs, buf.par_code, buf.par_delta, buf.par_record,
@@ -408,6 +408,7 @@ def world_step(
                 floes.omega,
                 props.core_radius,
                 props.dil_radius,
+                props.outer_radius,
                 props.mass,
                 prm.length,
                 prm.width,
