@@ -109,21 +109,27 @@ def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
     pairs += (b.cell_of, b.nl_cell_start, b.cell_floes, b.pair_i, b.pair_j)
     world.build_cells(*cells)
     n_pairs = world.floe_pairs(*pairs)
+    world.index_pairs(
+        b.pair_i, b.pair_j, n_pairs, f.pos.shape[0], b.par_i_start, b.par_j_start, b.par_j_pairs
+    )
     check = (f.pos, f.pos.copy(), prm.length, prm.width, np.zeros(3))
     hcells = (f.pos, prm.length, prm.width, prm.ncx, prm.ncy, b.cell_of, b.cell_start)
     hcells += (b.cell_floes,)
-    hydro = (f.pos, b.normals, f.vel, f.omega, p.kind, c._current, t.h0, t.dh, t.dalpha)
-    hydro += (t.vol, t.moment, t.area, t.rot_len, prm.rho_w, prm.gravity, prm.drag_coef)
-    hydro += (b.force, b.torque, b.v_sub)
-    ff = (f.pos, b.normals, f.vel, f.omega, p.core_radius, p.dil_radius, p.outer_radius, p.mass)
-    ff += (prm.length, prm.width, b.pair_i, b.pair_j, n_pairs, b.prev_i, b.prev_j, b.prev_ft)
-    ff += (int(b.n_prev[0]), prm.kn, prm.kt, prm.mu, prm.zeta, prm.dt, b.new_i, b.new_j)
-    ff += (b.new_ft, b.force, b.torque, c._stats)
+    n = f.pos.shape[0]
+    hydro = (0, n, f.pos, b.normals, f.vel, f.omega, p.kind, c._current, t.h0, t.dh)
+    hydro += (t.dalpha, t.vol, t.moment, t.area, t.rot_len, prm.rho_w, prm.gravity)
+    hydro += (prm.drag_coef, b.force, b.torque, b.v_sub, b.par_drag)
+    ff = (f.pos, b.normals, f.vel, f.omega, p.core_radius, p.dil_radius, p.outer_radius)
+    ff += (p.mass, prm.length, prm.width, b.pair_i, b.pair_j, n_pairs, b.par_i_start)
+    ff += (b.par_j_start, b.par_j_pairs, b.prev_i, b.prev_j, b.prev_ft, int(b.n_prev[0]))
+    ff += (prm.kn, prm.kt, prm.mu, prm.zeta, prm.dt, b.par_code, b.par_delta, b.par_record)
+    ff += (b.new_i, b.new_j, b.new_ft, b.force, b.torque, c._stats)
     out = [
         ("broad rebuild", world.build_cells, cells),
         ("broad rebuild", world.floe_pairs, pairs),
         ("broad phase", world.displacement_bound, check),
-        ("hydro", world.hydro_loads, hydro),
+        ("hydro", world.hydro_span, hydro),
+        ("hydro", world.drag_total, (b.par_drag, n)),
         ("floe-floe", world.floe_floe_contacts, ff),
     ]
     if prm.has_hull:
@@ -136,10 +142,10 @@ def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
         fh += (b.work_n, b.work_p, b.work_d, b.touched, b.hull_prev, b.n_hull_prev)
         fh += (b.force, b.torque, np.zeros(6), c._stats)
         out.append(("floe-hull", world.floe_hull_contacts, fh))
-    integ = (f.pos.copy(), f.quat.copy(), f.vel.copy(), f.omega.copy(), b.normals, p.mass)
+    integ = (0, n, f.pos.copy(), f.quat.copy(), f.vel.copy(), f.omega.copy(), b.normals, p.mass)
     integ += (p.inertia, b.force, b.torque, b.v_sub, prm.added_mass_coef, prm.rho_w)
     integ += (np.zeros(3), prm.gravity, prm.dt)
-    out.append(("integration", world.integrate_floes, integ))
+    out.append(("integration", world.integrate_span, integ))
     if prm.has_vessel:
         ves = type(c._vessel)(*(a.copy() for a in c._vessel))
         out.append(

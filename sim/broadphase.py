@@ -228,6 +228,42 @@ def displacement_bound(
     return np.sqrt(out[0] ** 2 + out[1] ** 2 + out[2] ** 2)
 
 
+@njit(cache=True)
+def index_pairs(
+    pair_i: np.ndarray,
+    pair_j: np.ndarray,
+    n_pairs: int,
+    n: int,
+    i_start: np.ndarray,
+    j_start: np.ndarray,
+    j_pairs: np.ndarray,
+) -> None:
+    """Index an (i, j)-sorted pair list by floe (counting sort, serial).
+
+    Args:
+        pair_i, pair_j, n_pairs: the list.
+        n: number of floes.
+        i_start: (n + 1,) int64 output; pairs i_start[x] .. i_start[x + 1] - 1 have i = x.
+        j_start: (n + 1,) int64 output; j_pairs[j_start[x] .. j_start[x + 1] - 1] are the
+            pairs with j = x, in increasing list order (hence increasing i).
+        j_pairs: (capacity,) int64 output.
+    """
+    for x in range(n + 1):
+        i_start[x] = 0
+        j_start[x] = 0
+    for k in range(n_pairs):
+        i_start[pair_i[k] + 1] += 1
+        j_start[pair_j[k] + 1] += 1
+    for x in range(n):
+        i_start[x + 1] += i_start[x]
+        j_start[x + 1] += j_start[x]
+    fill = j_start[:n].copy()
+    for k in range(n_pairs):
+        x = pair_j[k]
+        j_pairs[fill[x]] = k
+        fill[x] += 1
+
+
 def brute_force_pairs(
     pos: np.ndarray, outer_radius: np.ndarray, length: float, width: float
 ) -> np.ndarray:

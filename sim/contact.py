@@ -199,79 +199,211 @@ def _add_cross(
 PAIR_APART = 0
 PAIR_CONTACT = 1
 PAIR_INTERPENETRATING = 2
+# per-pair record of pass 1: force on i (3) [N], torque on i (3), torque on j (3) [N m]
+# (signs applied), new tangential force (3) [N]
+PAIR_RECORD = 12
 
 
-@njit(cache=True, inline="always")
-def pair_contact(
-    i, j, touching, prev_ft, p, pos, normals, vel, omega, core_radius, dil_radius,
-    outer_radius, mass, length, width, kn, kt, mu, zeta, dt,
+@njit(cache=True)
+def pair_span(
+    k0, k1, pos, normals, vel, omega, core_radius, dil_radius, outer_radius, mass, length,
+    width, pair_i, pair_j, prev_i, prev_j, prev_ft, n_prev, kn, kt, mu, zeta, dt, code,
+    delta_out, record,
 ):  # fmt: skip
-    """Geometry and contact force of the candidate floe pair (i, j), i < j.
+    """Pass 1 of the floe-floe contacts: geometry and force of candidate pairs k0 .. k1 - 1.
 
-    ``touching``: the pair is in last step's list at row ``p`` of ``prev_ft`` (its
-    tangential history). Pairs whose bounding spheres (``outer_radius``) do not overlap
-    are apart at once: the pairs the neighbour list holds within its skin cost only this
-    test, and the rest see exactly the arithmetic of a per-step list. Scalars throughout:
-    a row view (pos[i], ...) costs a reference-count round trip.
+    Each pair on its own (no accumulation): ``code[k]`` PAIR_APART, PAIR_CONTACT or
+    PAIR_INTERPENETRATING, ``delta_out[k]`` its overlap [m], ``record[k]`` (PAIR_RECORD)
+    its force and torques (contacts only). Pairs whose bounding spheres (R + r) do not
+    overlap are apart at once: the pairs the neighbour list holds within its skin cost only
+    this test, the others see exactly the arithmetic of a list rebuilt every step.
+    Scalars throughout: a row view (pos[i], ...) costs a reference-count round trip.
+    Arguments as :func:`floe_floe_contacts`.
+    """
+    # the merge pointer into the previous (sorted) contact list, found for k0
+    p = 0
+    if k0 < k1:
+        i0 = pair_i[k0]
+        j0 = pair_j[k0]
+        lo = 0
+        hi = n_prev
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if prev_i[mid] < i0 or (prev_i[mid] == i0 and prev_j[mid] < j0):
+                lo = mid + 1
+            else:
+                hi = mid
+        p = lo
+    for k in range(k0, k1):
+        i = pair_i[k]
+        j = pair_j[k]
+        code[k] = PAIR_APART
+        c1x = pos[i, 0]
+        c1y = pos[i, 1]
+        c1z = pos[i, 2]
+        dx = min_image(pos[j, 0] - c1x, length)
+        dy = min_image(pos[j, 1] - c1y, width)
+        c2z = pos[j, 2]
+        dz = c2z - c1z
+        rr = outer_radius[i] + outer_radius[j]
+        # advance the merge pointer over the previous (sorted) contact list
+        while p < n_prev and (prev_i[p] < i or (prev_i[p] == i and prev_j[p] < j)):
+            p += 1
+        if dx * dx + dy * dy + dz * dz >= rr * rr:  # the broad phase's own test
+            continue
+        touching = p < n_prev and prev_i[p] == i and prev_j[p] == j
+        c2x = c1x + dx
+        c2y = c1y + dy
+        n1x = normals[i, 0]
+        n1y = normals[i, 1]
+        n1z = normals[i, 2]
+        n2x = normals[j, 0]
+        n2y = normals[j, 1]
+        n2z = normals[j, 2]
+        rsum = dil_radius[i] + dil_radius[j]
+        # the cheap bound rejects pairs that cannot touch; pairs in contact last step
+        # almost always still are, so they go straight to the exact geometry
+        if not touching and core_distance_lower_bound_scalar(
+            c1x, c1y, c1z, n1x, n1y, n1z, core_radius[i],
+            c2x, c2y, c2z, n2x, n2y, n2z, core_radius[j],
+        ) >= rsum:  # fmt: skip
+            continue
+        delta, nx, ny, nz, px, py, pz, kind, _ = contact_geometry_scalar(
+            c1x, c1y, c1z, n1x, n1y, n1z, core_radius[i], dil_radius[i],
+            c2x, c2y, c2z, n2x, n2y, n2z, core_radius[j], dil_radius[j],
+        )  # fmt: skip
+        delta_out[k] = delta
+        if kind == 2 or delta >= rsum:
+            code[k] = PAIR_INTERPENETRATING
+            continue
+        if delta <= 0.0:
+            continue
+        ox = oy = oz = 0.0
+        if touching:
+            ox = prev_ft[p, 0]
+            oy = prev_ft[p, 1]
+            oz = prev_ft[p, 2]
+        a1x = px - c1x
+        a1y = py - c1y
+        a1z = pz - c1z
+        a2x = px - c2x
+        a2y = py - c2y
+        a2z = pz - c2z
+        vx, vy, vz = _relative_velocity(vel, omega, i, a1x, a1y, a1z, vel, omega, j, a2x, a2y, a2z)
+        m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
+        c_n = 2.0 * zeta * np.sqrt(m_eff * kn)
+        fx, fy, fz, tx, ty, tz = contact_force_scalar(
+            delta, nx, ny, nz, vx, vy, vz, ox, oy, oz, kn, kt, mu, c_n, dt
+        )
+        code[k] = PAIR_CONTACT
+        record[k, 0] = fx
+        record[k, 1] = fy
+        record[k, 2] = fz
+        # arm x f with the sign of the body (+ on i, - on j), as summed into the torques
+        record[k, 3] = 1.0 * (a1y * fz - a1z * fy)
+        record[k, 4] = 1.0 * (a1z * fx - a1x * fz)
+        record[k, 5] = 1.0 * (a1x * fy - a1y * fx)
+        record[k, 6] = -1.0 * (a2y * fz - a2z * fy)
+        record[k, 7] = -1.0 * (a2z * fx - a2x * fz)
+        record[k, 8] = -1.0 * (a2x * fy - a2y * fx)
+        record[k, 9] = tx
+        record[k, 10] = ty
+        record[k, 11] = tz
+
+
+@njit(cache=True)
+def compact_pairs(
+    pair_i: np.ndarray,
+    pair_j: np.ndarray,
+    n_pairs: int,
+    code: np.ndarray,
+    delta: np.ndarray,
+    record: np.ndarray,
+    dil_radius: np.ndarray,
+    new_i: np.ndarray,
+    new_j: np.ndarray,
+    new_ft: np.ndarray,
+    stats: np.ndarray,
+) -> tuple[int, int, int]:
+    """The contact list and the overlap maxima of pass 1, in list order.
 
     Returns:
-        (code, delta [m], r_i + r_j [m], force on i (3) [N], arm of i (3) [m], arm of j
-        (3) [m], new tangential force (3) [N]); code PAIR_APART (the rest is
-        undefined), PAIR_CONTACT or PAIR_INTERPENETRATING.
+        (number of contacts, status, offending floe or -1), as :func:`floe_floe_contacts`.
     """
-    z = 0.0
-    c1x = pos[i, 0]
-    c1y = pos[i, 1]
-    c1z = pos[i, 2]
-    dx = min_image(pos[j, 0] - c1x, length)
-    dy = min_image(pos[j, 1] - c1y, width)
-    c2z = pos[j, 2]
-    dz = c2z - c1z
-    rr = outer_radius[i] + outer_radius[j]
-    if dx * dx + dy * dy + dz * dz >= rr * rr:  # the broad phase's own test
-        return PAIR_APART, z, z, z, z, z, z, z, z, z, z, z, z, z, z
-    c2x = c1x + dx
-    c2y = c1y + dy
-    n1x = normals[i, 0]
-    n1y = normals[i, 1]
-    n1z = normals[i, 2]
-    n2x = normals[j, 0]
-    n2y = normals[j, 1]
-    n2z = normals[j, 2]
-    rsum = dil_radius[i] + dil_radius[j]
-    # the cheap bound rejects pairs that cannot touch; pairs in contact last step
-    # almost always still are, so they go straight to the exact geometry
-    if not touching and core_distance_lower_bound_scalar(
-        c1x, c1y, c1z, n1x, n1y, n1z, core_radius[i],
-        c2x, c2y, c2z, n2x, n2y, n2z, core_radius[j],
-    ) >= rsum:  # fmt: skip
-        return PAIR_APART, z, rsum, z, z, z, z, z, z, z, z, z, z, z, z
-    delta, nx, ny, nz, px, py, pz, kind, _ = contact_geometry_scalar(
-        c1x, c1y, c1z, n1x, n1y, n1z, core_radius[i], dil_radius[i],
-        c2x, c2y, c2z, n2x, n2y, n2z, core_radius[j], dil_radius[j],
-    )  # fmt: skip
-    if kind == 2 or delta >= rsum:
-        return PAIR_INTERPENETRATING, delta, rsum, z, z, z, z, z, z, z, z, z, z, z, z
-    if delta <= 0.0:
-        return PAIR_APART, delta, rsum, z, z, z, z, z, z, z, z, z, z, z, z
-    ox = oy = oz = 0.0
-    if touching:
-        ox = prev_ft[p, 0]
-        oy = prev_ft[p, 1]
-        oz = prev_ft[p, 2]
-    a1x = px - c1x
-    a1y = py - c1y
-    a1z = pz - c1z
-    a2x = px - c2x
-    a2y = py - c2y
-    a2z = pz - c2z
-    vx, vy, vz = _relative_velocity(vel, omega, i, a1x, a1y, a1z, vel, omega, j, a2x, a2y, a2z)
-    m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
-    c_n = 2.0 * zeta * np.sqrt(m_eff * kn)
-    fx, fy, fz, tx, ty, tz = contact_force_scalar(
-        delta, nx, ny, nz, vx, vy, vz, ox, oy, oz, kn, kt, mu, c_n, dt
-    )
-    return PAIR_CONTACT, delta, rsum, fx, fy, fz, a1x, a1y, a1z, a2x, a2y, a2z, tx, ty, tz
+    n_new = 0
+    for k in range(n_pairs):
+        c = code[k]
+        if c == PAIR_APART:
+            continue
+        i = pair_i[k]
+        if c == PAIR_INTERPENETRATING:
+            return n_new, STATUS_INTERPENETRATION, i
+        j = pair_j[k]
+        d = delta[k]
+        rsum = dil_radius[i] + dil_radius[j]
+        if d > stats[0]:
+            stats[0] = d
+        if d / rsum > stats[1]:
+            stats[1] = d / rsum
+        new_ft[n_new, 0] = record[k, 9]
+        new_ft[n_new, 1] = record[k, 10]
+        new_ft[n_new, 2] = record[k, 11]
+        new_i[n_new] = i
+        new_j[n_new] = j
+        n_new += 1
+    return n_new, STATUS_OK, -1
+
+
+@njit(cache=True)
+def gather_span(
+    x0: int,
+    x1: int,
+    code: np.ndarray,
+    record: np.ndarray,
+    i_start: np.ndarray,
+    j_start: np.ndarray,
+    j_pairs: np.ndarray,
+    force: np.ndarray,
+    torque: np.ndarray,
+) -> None:
+    """Pass 2: add the pair forces and torques of floes x0 .. x1 - 1, each in list order.
+
+    Floe x gets first the pairs (i, x), i < x, by increasing i, then the pairs (x, j) by
+    increasing j: the order in which a loop over the (i, j)-sorted list adds them, so the
+    sums are bitwise those of that loop, however the floes are shared out.
+    ``i_start``, ``j_start``, ``j_pairs``: the list's index by floe
+    (:func:`sim.broadphase.index_pairs`).
+    """
+    for x in range(x0, x1):
+        f0 = force[x, 0]
+        f1 = force[x, 1]
+        f2 = force[x, 2]
+        t0 = torque[x, 0]
+        t1 = torque[x, 1]
+        t2 = torque[x, 2]
+        for q in range(j_start[x], j_start[x + 1]):  # pairs (i, x), increasing i
+            k = j_pairs[q]
+            if code[k] == PAIR_CONTACT:
+                f0 -= record[k, 0]
+                f1 -= record[k, 1]
+                f2 -= record[k, 2]
+                t0 += record[k, 6]
+                t1 += record[k, 7]
+                t2 += record[k, 8]
+        for k in range(i_start[x], i_start[x + 1]):  # pairs (x, j), increasing j
+            if code[k] == PAIR_CONTACT:
+                f0 += record[k, 0]
+                f1 += record[k, 1]
+                f2 += record[k, 2]
+                t0 += record[k, 3]
+                t1 += record[k, 4]
+                t2 += record[k, 5]
+        force[x, 0] = f0
+        force[x, 1] = f1
+        force[x, 2] = f2
+        torque[x, 0] = t0
+        torque[x, 1] = t1
+        torque[x, 2] = t2
 
 
 @njit(cache=True)
@@ -289,6 +421,9 @@ def floe_floe_contacts(
     pair_i: np.ndarray,
     pair_j: np.ndarray,
     n_pairs: int,
+    i_start: np.ndarray,
+    j_start: np.ndarray,
+    j_pairs: np.ndarray,
     prev_i: np.ndarray,
     prev_j: np.ndarray,
     prev_ft: np.ndarray,
@@ -298,6 +433,9 @@ def floe_floe_contacts(
     mu: float,
     zeta: float,
     dt: float,
+    code: np.ndarray,
+    delta: np.ndarray,
+    record: np.ndarray,
     new_i: np.ndarray,
     new_j: np.ndarray,
     new_ft: np.ndarray,
@@ -307,6 +445,9 @@ def floe_floe_contacts(
 ) -> tuple[int, int, int]:
     """Narrow phase and forces of all candidate floe pairs; accumulates into force/torque.
 
+    Three passes (:func:`pair_span`, :func:`compact_pairs`, :func:`gather_span`); the sums
+    are those of one loop over the sorted list adding each pair's force to both floes.
+
     Args:
         pos, normals, vel, omega: (n, 3) centres [m], core normals, velocities [m/s] and
             world angular velocities [rad/s].
@@ -314,8 +455,10 @@ def floe_floe_contacts(
         length, width: periodic domain [m].
         pair_i, pair_j, n_pairs: candidate pairs from the broad phase (a superset of the
             pairs whose bounding spheres overlap), sorted by (i, j).
+        i_start, j_start, j_pairs: their index by floe (:func:`sim.broadphase.index_pairs`).
         prev_i, prev_j, prev_ft, n_prev: last step's contacts and tangential forces [N].
         kn, kt, mu, zeta, dt: contact law and time step.
+        code, delta, record: (capacity,), (capacity,), (capacity, PAIR_RECORD) scratch.
         new_i, new_j, new_ft: outputs, this step's contacts (capacity >= n_pairs).
         force, torque: (n, 3) accumulators [N], [N m].
         stats: (4,) running [max overlap [m], max overlap / (r_i + r_j), -, -].
@@ -323,42 +466,17 @@ def floe_floe_contacts(
     Returns:
         (number of contacts, status, index of the offending floe or -1).
     """
-    n_new = 0
-    p = 0
-    for k in range(n_pairs):
-        i = pair_i[k]
-        j = pair_j[k]
-        # advance the merge pointer over the previous (sorted) contact list
-        while p < n_prev and (prev_i[p] < i or (prev_i[p] == i and prev_j[p] < j)):
-            p += 1
-        touching = p < n_prev and prev_i[p] == i and prev_j[p] == j
-        code, delta, rsum, fx, fy, fz, a1x, a1y, a1z, a2x, a2y, a2z, tx, ty, tz = pair_contact(
-            i, j, touching, prev_ft, p, pos, normals, vel, omega, core_radius, dil_radius,
-            outer_radius, mass, length, width, kn, kt, mu, zeta, dt,
-        )  # fmt: skip
-        if code == PAIR_APART:
-            continue
-        if code == PAIR_INTERPENETRATING:
-            return n_new, STATUS_INTERPENETRATION, i
-        if delta > stats[0]:
-            stats[0] = delta
-        if delta / rsum > stats[1]:
-            stats[1] = delta / rsum
-        new_ft[n_new, 0] = tx
-        new_ft[n_new, 1] = ty
-        new_ft[n_new, 2] = tz
-        force[i, 0] += fx
-        force[i, 1] += fy
-        force[i, 2] += fz
-        force[j, 0] -= fx
-        force[j, 1] -= fy
-        force[j, 2] -= fz
-        _add_cross(torque, i, a1x, a1y, a1z, fx, fy, fz, 1.0)
-        _add_cross(torque, j, a2x, a2y, a2z, fx, fy, fz, -1.0)
-        new_i[n_new] = i
-        new_j[n_new] = j
-        n_new += 1
-    return n_new, STATUS_OK, -1
+    pair_span(
+        0, n_pairs, pos, normals, vel, omega, core_radius, dil_radius, outer_radius, mass,
+        length, width, pair_i, pair_j, prev_i, prev_j, prev_ft, n_prev, kn, kt, mu, zeta, dt,
+        code, delta, record,
+    )  # fmt: skip
+    n_new, status, bad = compact_pairs(
+        pair_i, pair_j, n_pairs, code, delta, record, dil_radius, new_i, new_j, new_ft, stats
+    )
+    if status == STATUS_OK:
+        gather_span(0, pos.shape[0], code, record, i_start, j_start, j_pairs, force, torque)
+    return n_new, status, bad
 
 
 @njit(cache=True)

@@ -510,75 +510,93 @@ def hydro_lookup(
     return v, (m / v if v > 0.0 else 0.0), a
 
 
-@njit(cache=True, inline="always")
-def _hydro_floe(
-    p, pos, normal, vel, omega, kind, current, h0, dh, dalpha, vol, moment, area, rot_len,
-    rho_w, g, c_d, force, torque, v_sub,
+@njit(cache=True)
+def hydro_span(
+    lo, hi, pos, normal, vel, omega, kind, current, h0, dh, dalpha, vol, moment, area,
+    rot_len, rho_w, g, c_d, force, torque, v_sub, drag,
 ):  # fmt: skip
-    """Loads of floe p (see :func:`hydro_loads`), written into its rows; returns its drag."""
-    k = kind[p]
-    nx = normal[p, 0]
-    ny = normal[p, 1]
-    nz = normal[p, 2]
-    if nz < 0.0:
-        nx = -nx
-        ny = -ny
-        nz = -nz
-    sa = math.sqrt(nx * nx + ny * ny)  # sin(alpha) for a unit normal
-    if sa == 0.0:
-        # level floe: the alpha weights are exactly (0, 1, 0, 0), so V and A are the
-        # alpha = 0 column's h interpolation bitwise (the other terms are signed
-        # zeros, which leave a non-zero sum unchanged; a zero takes the full form).
-        # M is not needed: the buoyancy moment of a level floe vanishes.
-        i, wh0, wh1, wh2, wh3 = _h_stencil(k, pos[p, 2], h0, dh, vol.shape[1])
-        v = _col(vol, k, i, 0, wh0, wh1, wh2, wh3)
-        a = _col(area, k, i, 0, wh0, wh1, wh2, wh3)
-        m = 0.0
-        if v == 0.0 or a == 0.0:
-            v, m, a = _interp(k, pos[p, 2], 0.0, h0, dh, dalpha, vol, moment, area)
-    else:
-        if sa <= nz:
-            alpha = math.atan(sa / nz)
+    """Loads of floes lo .. hi - 1 (see :func:`hydro_loads`); ``drag`` (n, 3) their drag [N].
+
+    The loop lives here (not in a per-floe helper) so that the arrays cross one call,
+    not one per floe; the threaded step calls it on blocks of floes.
+    """
+    for p in range(lo, hi):
+        k = kind[p]
+        nx = normal[p, 0]
+        ny = normal[p, 1]
+        nz = normal[p, 2]
+        if nz < 0.0:
+            nx = -nx
+            ny = -ny
+            nz = -nz
+        sa = math.sqrt(nx * nx + ny * ny)  # sin(alpha) for a unit normal
+        if sa == 0.0:
+            # level floe: the alpha weights are exactly (0, 1, 0, 0), so V and A are the
+            # alpha = 0 column's h interpolation bitwise (the other terms are signed
+            # zeros, which leave a non-zero sum unchanged; a zero takes the full form).
+            # M is not needed: the buoyancy moment of a level floe vanishes.
+            i, wh0, wh1, wh2, wh3 = _h_stencil(k, pos[p, 2], h0, dh, vol.shape[1])
+            v = _col(vol, k, i, 0, wh0, wh1, wh2, wh3)
+            a = _col(area, k, i, 0, wh0, wh1, wh2, wh3)
+            m = 0.0
+            if v == 0.0 or a == 0.0:
+                v, m, a = _interp(k, pos[p, 2], 0.0, h0, dh, dalpha, vol, moment, area)
         else:
-            alpha = 0.5 * math.pi - math.atan(nz / sa)
-        v, m, a = _interp(k, pos[p, 2], alpha, h0, dh, dalpha, vol, moment, area)
-    if v < 0.0:
-        v = 0.0
-    if a < 0.0:
-        a = 0.0
-    v_sub[p] = v
-    fb = rho_w * g * v
-    # drag
-    ux = current[0] - vel[p, 0]
-    uy = current[1] - vel[p, 1]
-    uz = current[2] - vel[p, 2]
-    un = math.sqrt(ux * ux + uy * uy + uz * uz)
-    kd = 0.5 * c_d * rho_w * a * un
-    fx = kd * ux
-    fy = kd * uy
-    fz = kd * uz
-    force[p, 0] = fx
-    force[p, 1] = fy
-    force[p, 2] = fz + fb
-    # buoyancy moment
-    if sa > 1e-300:
-        mb = rho_w * g * m / sa
-        tx = mb * ny
-        ty = -mb * nx
-    else:
-        tx = 0.0
-        ty = 0.0
-    # rotational drag
-    wx = omega[p, 0]
-    wy = omega[p, 1]
-    wz = omega[p, 2]
-    wn = math.sqrt(wx * wx + wy * wy + wz * wz)
-    ro = rot_len[k]
-    kr = 0.2 * c_d * rho_w * a * ro * ro * ro * wn
-    torque[p, 0] = tx - kr * wx
-    torque[p, 1] = ty - kr * wy
-    torque[p, 2] = -kr * wz
-    return fx, fy, fz
+            if sa <= nz:
+                alpha = math.atan(sa / nz)
+            else:
+                alpha = 0.5 * math.pi - math.atan(nz / sa)
+            v, m, a = _interp(k, pos[p, 2], alpha, h0, dh, dalpha, vol, moment, area)
+        if v < 0.0:
+            v = 0.0
+        if a < 0.0:
+            a = 0.0
+        v_sub[p] = v
+        fb = rho_w * g * v
+        # drag
+        ux = current[0] - vel[p, 0]
+        uy = current[1] - vel[p, 1]
+        uz = current[2] - vel[p, 2]
+        un = math.sqrt(ux * ux + uy * uy + uz * uz)
+        kd = 0.5 * c_d * rho_w * a * un
+        fx = kd * ux
+        fy = kd * uy
+        fz = kd * uz
+        force[p, 0] = fx
+        force[p, 1] = fy
+        force[p, 2] = fz + fb
+        # buoyancy moment
+        if sa > 1e-300:
+            mb = rho_w * g * m / sa
+            tx = mb * ny
+            ty = -mb * nx
+        else:
+            tx = 0.0
+            ty = 0.0
+        # rotational drag
+        wx = omega[p, 0]
+        wy = omega[p, 1]
+        wz = omega[p, 2]
+        wn = math.sqrt(wx * wx + wy * wy + wz * wz)
+        ro = rot_len[k]
+        kr = 0.2 * c_d * rho_w * a * ro * ro * ro * wn
+        torque[p, 0] = tx - kr * wx
+        torque[p, 1] = ty - kr * wy
+        torque[p, 2] = -kr * wz
+        drag[p, 0] = fx
+        drag[p, 1] = fy
+        drag[p, 2] = fz
+
+
+@njit(cache=True)
+def drag_total(drag: np.ndarray, n: int) -> np.ndarray:
+    """Sum (3,) [N] of the first n rows of ``drag`` (n, 3), in index order."""
+    total = np.zeros(3)
+    for p in range(n):
+        total[0] += drag[p, 0]
+        total[1] += drag[p, 1]
+        total[2] += drag[p, 2]
+    return total
 
 
 @njit(cache=True)
@@ -648,16 +666,12 @@ def hydro_loads(
     Returns:
         (3,) total drag force over all floes [N] (summed in index order).
     """
-    total = np.zeros(3)
-    for p in range(pos.shape[0]):
-        fx, fy, fz = _hydro_floe(
-            p, pos, normal, vel, omega, kind, current, h0, dh, dalpha, vol, moment, area,
-            rot_len, rho_w, g, c_d, force, torque, v_sub,
-        )  # fmt: skip
-        total[0] += fx
-        total[1] += fy
-        total[2] += fz
-    return total
+    drag = np.empty((pos.shape[0], 3))
+    hydro_span(
+        0, pos.shape[0], pos, normal, vel, omega, kind, current, h0, dh, dalpha, vol,
+        moment, area, rot_len, rho_w, g, c_d, force, torque, v_sub, drag,
+    )  # fmt: skip
+    return drag_total(drag, pos.shape[0])
 
 
 def hydro_loads_table(

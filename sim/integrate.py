@@ -99,36 +99,41 @@ def free_rotation(q: np.ndarray, ang: np.ndarray, i1: float, i3: float, dt: floa
     return out[0]
 
 
-@njit(cache=True, inline="always")
-def _integrate_floe(
-    i, pos, quat, vel, omega, normals, mass, inertia, force, torque, v_sub, added_mass_coef,
-    rho_w, current_accel, gravity, dt,
+@njit(cache=True)
+def integrate_span(
+    lo, hi, pos, quat, vel, omega, normals, mass, inertia, force, torque, v_sub,
+    added_mass_coef, rho_w, current_accel, gravity, dt,
 ):  # fmt: skip
-    """Advance floe i by one step in place (see :func:`integrate_floes`)."""
-    m = mass[i]
-    ma = added_mass_coef * rho_w * v_sub[i]
-    inv = 1.0 / (m + ma)
-    for a in range(3):
-        fa = force[i, a] + ma * current_accel[a]
-        if a == 2:
-            fa -= m * gravity
-        vel[i, a] += dt * fa * inv
-        pos[i, a] += dt * vel[i, a]
-    i1 = inertia[i, 0]
-    i3 = inertia[i, 1]
-    # L = I_1 w + (I_3 - I_1)(w.n) n, then the torque kick
-    nx, ny, nz = normals[i, 0], normals[i, 1], normals[i, 2]
-    wx, wy, wz = omega[i, 0], omega[i, 1], omega[i, 2]
-    w3 = (i3 - i1) * (wx * nx + wy * ny + wz * nz)
-    lx = i1 * wx + w3 * nx + dt * torque[i, 0]
-    ly = i1 * wy + w3 * ny + dt * torque[i, 1]
-    lz = i1 * wz + w3 * nz + dt * torque[i, 2]
-    _rotate_free(quat, i, lx, ly, lz, i1, i3, dt)
-    nx, ny, nz = normal_of(quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3])
-    c = (1.0 / i3 - 1.0 / i1) * (lx * nx + ly * ny + lz * nz)
-    omega[i, 0] = lx / i1 + c * nx
-    omega[i, 1] = ly / i1 + c * ny
-    omega[i, 2] = lz / i1 + c * nz
+    """Advance floes lo .. hi - 1 by one step in place (see :func:`integrate_floes`).
+
+    The loop lives here (not in a per-floe helper) so that the arrays cross one call,
+    not one per floe; the threaded step calls it on blocks of floes.
+    """
+    for i in range(lo, hi):
+        m = mass[i]
+        ma = added_mass_coef * rho_w * v_sub[i]
+        inv = 1.0 / (m + ma)
+        for a in range(3):
+            fa = force[i, a] + ma * current_accel[a]
+            if a == 2:
+                fa -= m * gravity
+            vel[i, a] += dt * fa * inv
+            pos[i, a] += dt * vel[i, a]
+        i1 = inertia[i, 0]
+        i3 = inertia[i, 1]
+        # L = I_1 w + (I_3 - I_1)(w.n) n, then the torque kick
+        nx, ny, nz = normals[i, 0], normals[i, 1], normals[i, 2]
+        wx, wy, wz = omega[i, 0], omega[i, 1], omega[i, 2]
+        w3 = (i3 - i1) * (wx * nx + wy * ny + wz * nz)
+        lx = i1 * wx + w3 * nx + dt * torque[i, 0]
+        ly = i1 * wy + w3 * ny + dt * torque[i, 1]
+        lz = i1 * wz + w3 * nz + dt * torque[i, 2]
+        _rotate_free(quat, i, lx, ly, lz, i1, i3, dt)
+        nx, ny, nz = normal_of(quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3])
+        c = (1.0 / i3 - 1.0 / i1) * (lx * nx + ly * ny + lz * nz)
+        omega[i, 0] = lx / i1 + c * nx
+        omega[i, 1] = ly / i1 + c * ny
+        omega[i, 2] = lz / i1 + c * nz
 
 
 @njit(cache=True)
@@ -163,11 +168,10 @@ def integrate_floes(
         current_accel: (3,) dV_w/dt of the current over this step [m/s^2].
         gravity: g [m/s^2]; dt: time step [s].
     """
-    for i in range(pos.shape[0]):
-        _integrate_floe(
-            i, pos, quat, vel, omega, normals, mass, inertia, force, torque, v_sub,
-            added_mass_coef, rho_w, current_accel, gravity, dt,
-        )  # fmt: skip
+    integrate_span(
+        0, pos.shape[0], pos, quat, vel, omega, normals, mass, inertia, force, torque, v_sub,
+        added_mass_coef, rho_w, current_accel, gravity, dt,
+    )  # fmt: skip
 
 
 @njit(cache=True)

@@ -19,6 +19,7 @@ from . import hydro
 from .broadphase import build_cells, grid_shape
 from .checks import nonneg
 from .contact import (
+    PAIR_RECORD,
     STATUS_ENERGY,
     STATUS_INTERPENETRATION,
     STATUS_NONFINITE,
@@ -29,7 +30,6 @@ from .errors import SimulationError
 from .floe import floe_inertia, floe_mass
 from .icefield import generate_ice_field
 from .integrate import kinetic_energy
-from .parallel import PAIR_RECORD
 from .params import Scenario
 from .rotation import normals_into, quat_from_yaw
 from .vessel import (
@@ -288,7 +288,7 @@ class Simulation:
         )
         self._make_vessel(hull_ref, hull_quat)
         cap = int(sol.contact_capacity) or max(64, 4 * n)
-        self._buf = self._make_buffers(n, cap, bool(sol.parallel))
+        self._buf = self._make_buffers(n, cap)
         self._current = np.array([*scenario.water.current, 0.0])
         self._current_accel = np.zeros(3)
         self._stats = np.zeros(4)
@@ -339,9 +339,8 @@ class Simulation:
         self._vprm = vessel_kernel_params(vp, self.hull_geometry, self.scenario.water.density)
 
     @staticmethod
-    def _make_buffers(n: int, cap: int, parallel: bool) -> Buffers:
+    def _make_buffers(n: int, cap: int) -> Buffers:
         ncell = 1  # grown lazily by _ensure_cells
-        pn, pc = (n, cap) if parallel else (0, 1)  # threaded-step arrays (else length 1)
         return Buffers(
             np.zeros(cap, np.int64),
             np.zeros(cap, np.int64),
@@ -370,13 +369,13 @@ class Simulation:
             np.zeros((n, 3)),
             np.zeros(ncell + 1, np.int64),
             np.zeros(3, np.int64),  # neighbour list invalid: built at the first step
-            np.zeros(pn + 1, np.int64),
-            np.zeros(pn + 1, np.int64),
-            np.zeros(pc, np.int64),
-            np.zeros(pc, np.int64),
-            np.zeros(pc),
-            np.zeros((pc, PAIR_RECORD)),
-            np.zeros((max(pn, 1), 3)),
+            np.zeros(n + 1, np.int64),
+            np.zeros(n + 1, np.int64),
+            np.zeros(cap, np.int64),
+            np.zeros(cap, np.int64),
+            np.zeros(cap),
+            np.zeros((cap, PAIR_RECORD)),
+            np.zeros((n, 3)),
         )
 
     def _ensure_cells(self) -> None:
@@ -408,13 +407,12 @@ class Simulation:
             new_j=np.zeros(cap, np.int64),
             new_ft=np.zeros((cap, 3)),
         )
-        if self._prm.parallel:
-            self._buf = self._buf._replace(
-                par_j_pairs=np.zeros(cap, np.int64),
-                par_code=np.zeros(cap, np.int64),
-                par_delta=np.zeros(cap),
-                par_record=np.zeros((cap, PAIR_RECORD)),
-            )
+        self._buf = self._buf._replace(
+            par_j_pairs=np.zeros(cap, np.int64),
+            par_code=np.zeros(cap, np.int64),
+            par_delta=np.zeros(cap),
+            par_record=np.zeros((cap, PAIR_RECORD)),
+        )
         self._buf.nl_info[0] = 0  # the pair buffers are new: rebuild the list
 
     # ------------------------------------------------------------------ stepping

@@ -28,22 +28,21 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .broadphase import build_cells, displacement_bound, floe_pairs, wrap_periodic
+from .broadphase import build_cells, displacement_bound, floe_pairs, index_pairs, wrap_periodic
 from .contact import (
     STATUS_ENERGY,
     STATUS_NONFINITE,
     STATUS_OK,
     STATUS_OVERFLOW,
+    compact_pairs,
     floe_floe_contacts,
     floe_hull_contacts,
 )
-from .hydro import HydroTable, hydro_loads
-from .integrate import integrate_floes, kinetic_energy
+from .hydro import HydroTable, drag_total, hydro_span
+from .integrate import integrate_span, kinetic_energy
 from .parallel import (
-    compact_pairs,
     gather_pair_forces_par,
     hydro_loads_par,
-    index_pairs,
     integrate_floes_par,
     normals_into_par,
     pair_forces_par,
@@ -95,11 +94,11 @@ class Buffers(NamedTuple):
     hold it, ``nl_ref`` (n, 3) the centres at its build [m], ``nl_cell_start`` the cell
     starts of its (coarser) build grid, ``nl_info`` (3,) int64 [valid (0: rebuild at the
     next step), builds so far, pairs in the list]; whoever moves, reorders or replaces
-    floes or pair buffers outside the step sets ``nl_info[0] = 0``. Threaded step
-    (``StepParams.parallel``) only, else length 1: ``par_i_start``, ``par_j_start`` (n + 1,)
-    and ``par_j_pairs`` (capacity,) the pair index by floe, ``par_code``, ``par_delta``
-    (capacity,) and ``par_record`` (capacity, 12) the per-pair results of pass 1,
-    ``par_drag`` (n, 3) the floes' drag (see :mod:`sim.parallel`).
+    floes or pair buffers outside the step sets ``nl_info[0] = 0``. ``par_i_start``,
+    ``par_j_start`` (n + 1,) and ``par_j_pairs`` (capacity,): the list's index by floe;
+    ``par_code``, ``par_delta`` (capacity,) and ``par_record`` (capacity, PAIR_RECORD) the
+    per-pair results of the floe-floe pass 1; ``par_drag`` (n, 3) the floes' drag
+    (:func:`sim.contact.floe_floe_contacts`, :mod:`sim.parallel`).
     """
 
     pair_i: np.ndarray
@@ -260,11 +259,10 @@ def _neighbour_list(
     for i in range(pos.shape[0]):
         for a in range(3):
             buf.nl_ref[i, a] = pos[i, a]
-    if prm.parallel:
-        index_pairs(
-            buf.pair_i, buf.pair_j, n_pairs, pos.shape[0], buf.par_i_start, buf.par_j_start,
-            buf.par_j_pairs,
-        )  # fmt: skip
+    index_pairs(
+        buf.pair_i, buf.pair_j, n_pairs, pos.shape[0], buf.par_i_start, buf.par_j_start,
+        buf.par_j_pairs,
+    )  # fmt: skip
     buf.nl_info[0] = 1
     buf.nl_info[1] += 1
     buf.nl_info[2] = n_pairs
@@ -339,51 +337,20 @@ def world_step(
                 buf.cell_floes,
             )
         # hydrodynamics first: it overwrites the force/torque accumulators
+        tb = table
         if prm.parallel:
-            drag = hydro_loads_par(
-                pos,
-                buf.normals,
-                floes.vel,
-                floes.omega,
-                props.kind,
-                current,
-                table.h0,
-                table.dh,
-                table.dalpha,
-                table.vol,
-                table.moment,
-                table.area,
-                table.rot_len,
-                prm.rho_w,
-                prm.gravity,
-                prm.drag_coef,
-                buf.force,
-                buf.torque,
-                buf.v_sub,
-                buf.par_drag,
-            )
+            hydro_loads_par(
+                pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0, tb.dh,
+                tb.dalpha, tb.vol, tb.moment, tb.area, tb.rot_len, prm.rho_w, prm.gravity,
+                prm.drag_coef, buf.force, buf.torque, buf.v_sub, buf.par_drag,
+            )  # fmt: skip
         else:
-            drag = hydro_loads(
-                pos,
-                buf.normals,
-                floes.vel,
-                floes.omega,
-                props.kind,
-                current,
-                table.h0,
-                table.dh,
-                table.dalpha,
-                table.vol,
-                table.moment,
-                table.area,
-                table.rot_len,
-                prm.rho_w,
-                prm.gravity,
-                prm.drag_coef,
-                buf.force,
-                buf.torque,
-                buf.v_sub,
-            )
+            hydro_span(
+                0, n, pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0,
+                tb.dh, tb.dalpha, tb.vol, tb.moment, tb.area, tb.rot_len, prm.rho_w,
+                prm.gravity, prm.drag_coef, buf.force, buf.torque, buf.v_sub, buf.par_drag,
+            )  # fmt: skip
+        drag = drag_total(buf.par_drag, n)
         if prm.parallel:
             pair_forces_par(
                 pos, buf.normals, floes.vel, floes.omega, props.core_radius, props.dil_radius,
@@ -402,35 +369,13 @@ def world_step(
                 )  # fmt: skip
         else:
             n_new, status, bad = floe_floe_contacts(
-                pos,
-                buf.normals,
-                floes.vel,
-                floes.omega,
-                props.core_radius,
-                props.dil_radius,
-                props.outer_radius,
-                props.mass,
-                prm.length,
-                prm.width,
-                buf.pair_i,
-                buf.pair_j,
-                n_pairs,
-                prev_i,
-                prev_j,
-                prev_ft,
-                buf.n_prev[0],
-                prm.kn,
-                prm.kt,
-                prm.mu,
-                prm.zeta,
-                prm.dt,
-                new_i,
-                new_j,
-                new_ft,
-                buf.force,
-                buf.torque,
-                stats,
-            )
+                pos, buf.normals, floes.vel, floes.omega, props.core_radius, props.dil_radius,
+                props.outer_radius, props.mass, prm.length, prm.width, buf.pair_i, buf.pair_j,
+                n_pairs, buf.par_i_start, buf.par_j_start, buf.par_j_pairs, prev_i, prev_j,
+                prev_ft, buf.n_prev[0], prm.kn, prm.kt, prm.mu, prm.zeta, prm.dt,
+                buf.par_code, buf.par_delta, buf.par_record, new_i, new_j, new_ft, buf.force,
+                buf.torque, stats,
+            )  # fmt: skip
         if status != STATUS_OK:
             return _settle_history(buf, flip, status, step, bad)
         hull_load[:] = 0.0
@@ -482,40 +427,16 @@ def world_step(
         acc = current_accel if step == 0 else zero3
         if prm.parallel:
             integrate_floes_par(
-                pos,
-                floes.quat,
-                floes.vel,
-                floes.omega,
-                buf.normals,
-                props.mass,
-                props.inertia,
-                buf.force,
-                buf.torque,
-                buf.v_sub,
-                prm.added_mass_coef,
-                prm.rho_w,
-                acc,
-                prm.gravity,
-                prm.dt,
-            )
+                pos, floes.quat, floes.vel, floes.omega, buf.normals, props.mass,
+                props.inertia, buf.force, buf.torque, buf.v_sub, prm.added_mass_coef,
+                prm.rho_w, acc, prm.gravity, prm.dt,
+            )  # fmt: skip
         else:
-            integrate_floes(
-                pos,
-                floes.quat,
-                floes.vel,
-                floes.omega,
-                buf.normals,
-                props.mass,
-                props.inertia,
-                buf.force,
-                buf.torque,
-                buf.v_sub,
-                prm.added_mass_coef,
-                prm.rho_w,
-                acc,
-                prm.gravity,
-                prm.dt,
-            )
+            integrate_span(
+                0, n, pos, floes.quat, floes.vel, floes.omega, buf.normals, props.mass,
+                props.inertia, buf.force, buf.torque, buf.v_sub, prm.added_mass_coef,
+                prm.rho_w, acc, prm.gravity, prm.dt,
+            )  # fmt: skip
         wrap_periodic(pos, prm.length, prm.width)
         # this step's contacts become the history of the next (swap, no copy)
         prev_i, new_i = new_i, prev_i
