@@ -17,8 +17,8 @@ For each field the simulation is advanced to a representative state, then every 
 
 Fields: the generated 70 % field and the compacted 85 % field (tilted <= 3 deg, first
 0.5 s) of ``bench_dem.py`` at ``--sizes``, and the reference case
-(``sim.Scenario.paper_reference()``, the moored ship, state at 20 s). Every figure is the
-best of ``--repeat`` timings. Run: python benchmarks/profile_step.py
+(``sim.Scenario.paper_reference()``, the moored ship, states at ``--ref-times``). Every
+figure is the best of ``--repeat`` timings. Run: python benchmarks/profile_step.py
 """
 
 from __future__ import annotations
@@ -155,7 +155,7 @@ def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
     return out
 
 
-def fields(sizes: list[int]):
+def fields(sizes: list[int], ref_times: list[float]):
     """(name, simulation at its representative state) of the profiled fields."""
     for n in sizes:
         s = bench_dem.make(n, 0.70, False)
@@ -166,8 +166,9 @@ def fields(sizes: list[int]):
         s.step(20)
         yield f"compacted tilt3 N={s.n_floes}", s
     s = sim.Simulation(sim.Scenario.paper_reference(), seed=0)
-    s.run(20.0)
-    yield f"reference N={s.n_floes}", s
+    for t in sorted(ref_times):
+        s.run(t - s.t)
+        yield f"reference t={t:g}s N={s.n_floes}", s
 
 
 def main() -> None:
@@ -176,6 +177,14 @@ def main() -> None:
     p.add_argument("--reps", type=int, default=0, help="kernel calls per timing (0: auto)")
     p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--steps", type=int, default=100, help="steps of the whole-step timing")
+    p.add_argument(
+        "--ref-times",
+        type=float,
+        nargs="+",
+        default=[20.0, 300.0],
+        help="times [s] of the reference case's profiled states (the ice piles up at the "
+        "hull as the run goes on: later states cost more)",
+    )
     p.add_argument(
         "--clock",
         choices=("wall", "cpu"),
@@ -198,8 +207,8 @@ def main() -> None:
         "step (whole)",
         "rebuilds/step",
     ]
-    print(f"{'field':>26} | " + " ".join(f"{k:>12}" for k in order) + "   [ns per floe-step]")
-    for name, s in fields(a.sizes):
+    print(f"{'field':>30} | " + " ".join(f"{k:>12}" for k in order) + "   [ns per floe-step]")
+    for name, s in fields(a.sizes, a.ref_times):
         reps = a.reps or max(5, int(2e6 / s.n_floes))
         steps = a.steps
         r = profile(s, reps, a.repeat, steps)
@@ -208,7 +217,7 @@ def main() -> None:
         parts += r["rebuilds/step"] * r["broad rebuild"]
         r["bookkeeping"] = r["step (whole)"] - parts
         cells = " ".join(f"{r[k]:12.1f}" if k in r else f"{'-':>12}" for k in order)
-        print(f"{name:>26} | {cells}", flush=True)
+        print(f"{name:>30} | {cells}", flush=True)
     print(f"load average: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
 
 
