@@ -94,6 +94,17 @@ def profile(s: sim.Simulation, reps: int, repeat: int, steps: int) -> dict[str, 
     return out
 
 
+# the paper's conditions (as benchmarks/bench_env.py)
+ENV_NOMINAL = {
+    "current_speed": 0.4,
+    "current_direction": 0.0,
+    "drift_turn_rate": 0.0,
+    "thickness": 0.6,
+    "floe_diameter": 5.0,
+    "concentration": 0.7,
+}
+
+
 def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
     """(part, kernel, arguments) of one step of :func:`sim.world.world_step` on ``c``.
 
@@ -155,8 +166,20 @@ def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
     return out
 
 
-def fields(sizes: list[int], ref_times: list[float]):
+def fields(sizes: list[int], ref_times: list[float], env_steps: int):
     """(name, simulation at its representative state) of the profiled fields."""
+    if env_steps > 0:
+        import gymnasium as gym
+
+        import iceship_env  # noqa: F401
+
+        env = gym.make("PackIceShip-v0")
+        env.reset(seed=0, options=ENV_NOMINAL)
+        env.action_space.seed(0)
+        for _ in range(env_steps):
+            env.step(env.action_space.sample())
+        s = env.unwrapped.sim
+        yield f"env t={s.t:g}s N={s.n_floes}", s
     for n in sizes:
         s = bench_dem.make(n, 0.70, False)
         s.step(20)
@@ -177,6 +200,12 @@ def main() -> None:
     p.add_argument("--reps", type=int, default=0, help="kernel calls per timing (0: auto)")
     p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--steps", type=int, default=100, help="steps of the whole-step timing")
+    p.add_argument(
+        "--env-steps",
+        type=int,
+        default=0,
+        help="also profile PackIceShip-v0 (paper conditions) after this many random steps",
+    )
     p.add_argument(
         "--ref-times",
         type=float,
@@ -208,7 +237,7 @@ def main() -> None:
         "rebuilds/step",
     ]
     print(f"{'field':>30} | " + " ".join(f"{k:>12}" for k in order) + "   [ns per floe-step]")
-    for name, s in fields(a.sizes, a.ref_times):
+    for name, s in fields(a.sizes, a.ref_times, a.env_steps):
         reps = a.reps or max(5, int(2e6 / s.n_floes))
         steps = a.steps
         r = profile(s, reps, a.repeat, steps)
