@@ -10,7 +10,9 @@ Per DEM step:
      that the caller can grow the buffers and repeat the step bitwise. With a hull, the
      cell list of the hull search is rebuilt every step;
   3. hydrodynamics (buoyancy, drag force and moment, immersed volume for added mass);
-  4. floe-floe contacts (narrow phase, forces, history merge);
+  4. floe-floe contacts (narrow phase, forces, history merge), in three passes: each
+     pair's force to a record, the contact list compacted, each floe's sum gathered in
+     the order of the sorted list (:func:`sim.contact.floe_floe_contacts`);
   5. floe-hull contacts (one combined contact per floe) and the hull's ice load;
   6. integration (gravity, added mass, exact free rotation after the torque kick);
   7. periodic wrap, history swap (the two contact lists trade roles, no copy); the hull:
@@ -19,6 +21,9 @@ Per DEM step:
      the hull disks follow its pose; otherwise the prescribed motion (a rigid mooring
      only ramps the thrusters); the load record;
   8. every ``check_every`` steps: NaN/Inf and kinetic-energy blow-up checks.
+
+With ``StepParams.parallel`` the per-floe and per-pair kernels of 1, 3, 4 and 6 run on
+numba's threads (:mod:`sim.parallel`), bitwise the same results for any thread count.
 """
 
 from __future__ import annotations
