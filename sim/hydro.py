@@ -413,7 +413,7 @@ def stack_hydro_tables(tables: list[HydroTable]) -> HydroTable:
 # ---------------------------------------------------------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _cr_weights(t):
     """Catmull-Rom weights of the nodes -1, 0, 1, 2 at 0 <= t <= 1."""
     t2 = t * t
@@ -432,15 +432,9 @@ def _col(tab, k, i, j, w0, w1, w2, w3):
     return w0 * tab[k, i - 1, j] + w1 * tab[k, i, j] + w2 * tab[k, i + 1, j] + w3 * tab[k, i + 2, j]
 
 
-@njit(cache=True)
-def _interp(k, h, alpha, h0, dh, dalpha, vol, moment, area):
-    """Bicubic Catmull-Rom (V, M, A) of kind k at (h, alpha), alpha in [0, pi/2].
-
-    h is clamped into the padded grid (constant values beyond it); the alpha stencil is
-    completed by the symmetries V, A even and M odd about alpha = 0 and alpha = pi/2.
-    """
-    n_h = vol.shape[1]
-    n_a = vol.shape[2]
+@njit(cache=True, inline="always")
+def _h_stencil(k, h, h0, dh, n_h):
+    """First node i and Catmull-Rom weights of the h stencil i-1 .. i+2 (h clamped)."""
     th = (h - h0[k]) / dh[k]
     if th < 1.0:
         th = 1.0
@@ -449,6 +443,19 @@ def _interp(k, h, alpha, h0, dh, dalpha, vol, moment, area):
     i = int(th)
     if i > n_h - 3:
         i = n_h - 3
+    wh0, wh1, wh2, wh3 = _cr_weights(th - i)
+    return i, wh0, wh1, wh2, wh3
+
+
+@njit(cache=True, inline="always")
+def _interp(k, h, alpha, h0, dh, dalpha, vol, moment, area):
+    """Bicubic Catmull-Rom (V, M, A) of kind k at (h, alpha), alpha in [0, pi/2].
+
+    h is clamped into the padded grid (constant values beyond it); the alpha stencil is
+    completed by the symmetries V, A even and M odd about alpha = 0 and alpha = pi/2.
+    """
+    n_a = vol.shape[2]
+    i, wh0, wh1, wh2, wh3 = _h_stencil(k, h, h0, dh, vol.shape[1])
     ta = alpha / dalpha
     if ta < 0.0:
         ta = 0.0
@@ -457,7 +464,6 @@ def _interp(k, h, alpha, h0, dh, dalpha, vol, moment, area):
     j = int(ta)
     if j > n_a - 2:
         j = n_a - 2
-    wh0, wh1, wh2, wh3 = _cr_weights(th - i)
     wa0, wa1, wa2, wa3 = _cr_weights(ta - j)
     # alpha stencil j-1 .. j+2 completed by symmetry (sign -1 for the odd M)
     j0, s0 = j - 1, 1.0
@@ -510,6 +516,95 @@ def hydro_lookup(
         table.area,
     )
     return v, (m / v if v > 0.0 else 0.0), a
+
+
+@njit(cache=True)
+def hydro_span(
+    lo, hi, pos, normal, vel, omega, kind, current, h0, dh, dalpha, vol, moment, area,
+    rot_len, rho_w, g, c_d, force, torque, v_sub, drag,
+):  # fmt: skip
+    """Loads of floes lo .. hi - 1 (see :func:`hydro_loads`); ``drag`` (n, 3) their drag [N].
+
+    The loop lives here (not in a per-floe helper) so that the arrays cross one call,
+    not one per floe; the threaded step calls it on blocks of floes.
+    """
+    for p in range(lo, hi):
+        k = kind[p]
+        nx = normal[p, 0]
+        ny = normal[p, 1]
+        nz = normal[p, 2]
+        if nz < 0.0:
+            nx = -nx
+            ny = -ny
+            nz = -nz
+        sa = math.sqrt(nx * nx + ny * ny)  # sin(alpha) for a unit normal
+        if sa == 0.0:
+            # level floe: the alpha weights are exactly (0, 1, 0, 0), so V and A are the
+            # alpha = 0 column's h interpolation bitwise (the other terms are signed
+            # zeros, which leave a non-zero sum unchanged; a zero takes the full form).
+            # M is not needed: the buoyancy moment of a level floe vanishes.
+            i, wh0, wh1, wh2, wh3 = _h_stencil(k, pos[p, 2], h0, dh, vol.shape[1])
+            v = _col(vol, k, i, 0, wh0, wh1, wh2, wh3)
+            a = _col(area, k, i, 0, wh0, wh1, wh2, wh3)
+            m = 0.0
+            if v == 0.0 or a == 0.0:
+                v, m, a = _interp(k, pos[p, 2], 0.0, h0, dh, dalpha, vol, moment, area)
+        else:
+            if sa <= nz:
+                alpha = math.atan(sa / nz)
+            else:
+                alpha = 0.5 * math.pi - math.atan(nz / sa)
+            v, m, a = _interp(k, pos[p, 2], alpha, h0, dh, dalpha, vol, moment, area)
+        if v < 0.0:
+            v = 0.0
+        if a < 0.0:
+            a = 0.0
+        v_sub[p] = v
+        fb = rho_w * g * v
+        # drag
+        ux = current[0] - vel[p, 0]
+        uy = current[1] - vel[p, 1]
+        uz = current[2] - vel[p, 2]
+        un = math.sqrt(ux * ux + uy * uy + uz * uz)
+        kd = 0.5 * c_d * rho_w * a * un
+        fx = kd * ux
+        fy = kd * uy
+        fz = kd * uz
+        force[p, 0] = fx
+        force[p, 1] = fy
+        force[p, 2] = fz + fb
+        # buoyancy moment
+        if sa > 1e-300:
+            mb = rho_w * g * m / sa
+            tx = mb * ny
+            ty = -mb * nx
+        else:
+            tx = 0.0
+            ty = 0.0
+        # rotational drag
+        wx = omega[p, 0]
+        wy = omega[p, 1]
+        wz = omega[p, 2]
+        wn = math.sqrt(wx * wx + wy * wy + wz * wz)
+        ro = rot_len[k]
+        kr = 0.2 * c_d * rho_w * a * ro * ro * ro * wn
+        torque[p, 0] = tx - kr * wx
+        torque[p, 1] = ty - kr * wy
+        torque[p, 2] = -kr * wz
+        drag[p, 0] = fx
+        drag[p, 1] = fy
+        drag[p, 2] = fz
+
+
+@njit(cache=True)
+def drag_total(drag: np.ndarray, n: int) -> np.ndarray:
+    """Sum (3,) [N] of the first n rows of ``drag`` (n, 3), in index order."""
+    total = np.zeros(3)
+    for p in range(n):
+        total[0] += drag[p, 0]
+        total[1] += drag[p, 1]
+        total[2] += drag[p, 2]
+    return total
 
 
 @njit(cache=True)
@@ -579,64 +674,12 @@ def hydro_loads(
     Returns:
         (3,) total drag force over all floes [N] (summed in index order).
     """
-    total = np.zeros(3)
-    for p in range(pos.shape[0]):
-        k = kind[p]
-        nx = normal[p, 0]
-        ny = normal[p, 1]
-        nz = normal[p, 2]
-        if nz < 0.0:
-            nx = -nx
-            ny = -ny
-            nz = -nz
-        sa = math.sqrt(nx * nx + ny * ny)  # sin(alpha) for a unit normal
-        if sa == 0.0:
-            alpha = 0.0  # level floe: atan(0) without the call
-        elif sa <= nz:
-            alpha = math.atan(sa / nz)
-        else:
-            alpha = 0.5 * math.pi - math.atan(nz / sa)
-        v, m, a = _interp(k, pos[p, 2], alpha, h0, dh, dalpha, vol, moment, area)
-        if v < 0.0:
-            v = 0.0
-        if a < 0.0:
-            a = 0.0
-        v_sub[p] = v
-        fb = rho_w * g * v
-        # drag
-        ux = current[0] - vel[p, 0]
-        uy = current[1] - vel[p, 1]
-        uz = current[2] - vel[p, 2]
-        un = math.sqrt(ux * ux + uy * uy + uz * uz)
-        kd = 0.5 * c_d * rho_w * a * un
-        fx = kd * ux
-        fy = kd * uy
-        fz = kd * uz
-        total[0] += fx
-        total[1] += fy
-        total[2] += fz
-        force[p, 0] = fx
-        force[p, 1] = fy
-        force[p, 2] = fz + fb
-        # buoyancy moment
-        if sa > 1e-300:
-            mb = rho_w * g * m / sa
-            tx = mb * ny
-            ty = -mb * nx
-        else:
-            tx = 0.0
-            ty = 0.0
-        # rotational drag
-        wx = omega[p, 0]
-        wy = omega[p, 1]
-        wz = omega[p, 2]
-        wn = math.sqrt(wx * wx + wy * wy + wz * wz)
-        ro = rot_len[k]
-        kr = 0.2 * c_d * rho_w * a * ro * ro * ro * wn
-        torque[p, 0] = tx - kr * wx
-        torque[p, 1] = ty - kr * wy
-        torque[p, 2] = -kr * wz
-    return total
+    drag = np.empty((pos.shape[0], 3))
+    hydro_span(
+        0, pos.shape[0], pos, normal, vel, omega, kind, current, h0, dh, dalpha, vol,
+        moment, area, rot_len, rho_w, g, c_d, force, torque, v_sub, drag,
+    )  # fmt: skip
+    return drag_total(drag, pos.shape[0])
 
 
 def hydro_loads_table(

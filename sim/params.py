@@ -327,6 +327,14 @@ class SolverParams:
             so results do not depend on how the run is split into calls.
         sort_min_floes: fields with fewer floes are never re-sorted (they fit the cache:
             sorting would only reorder the force sums; the reference case has 454 floes).
+        neighbour_skin: skin of the floe-pair neighbour list [m] (0: rebuilt every step);
+            the list is rebuilt when some floe has moved half of it relative to the
+            common drift. Results do not depend on it (the list holds a superset of the
+            overlapping pairs, visited in the same order); only the cost does.
+        parallel: run the step's per-floe and per-pair kernels on numba's threads
+            (``NUMBA_NUM_THREADS``, :mod:`sim.parallel`) for large fields; results are
+            bitwise those of the serial step for any thread count. Off by default (the
+            env and sweep workers run one simulation per core).
     """
 
     dt: float = 0.005
@@ -335,6 +343,8 @@ class SolverParams:
     max_kinetic_energy_per_floe: float = 5.0e6
     sort_interval: float = 10.0
     sort_min_floes: int = 10_000
+    neighbour_skin: float = 0.5
+    parallel: bool = False
 
     def __post_init__(self) -> None:
         positive("solver.dt", self.dt)
@@ -348,6 +358,9 @@ class SolverParams:
         positive("solver.max_kinetic_energy_per_floe", self.max_kinetic_energy_per_floe)
         nonneg("solver.sort_interval", self.sort_interval)
         integer("solver.sort_min_floes", self.sort_min_floes, 0)
+        nonneg("solver.neighbour_skin", self.neighbour_skin)
+        if not isinstance(self.parallel, bool):
+            raise ValueError(f"solver.parallel must be a bool, got {self.parallel!r}")
 
 
 @dataclass(frozen=True)

@@ -20,6 +20,7 @@ from .broadphase import build_cells, grid_shape, min_image_xy
 from .capacity import check_field_memory, check_hull_fits, planned_floes
 from .checks import integer, nonneg, real_in
 from .contact import (
+    PAIR_RECORD,
     STATUS_ENERGY,
     STATUS_INTERPENETRATION,
     STATUS_NONFINITE,
@@ -385,6 +386,8 @@ class Simulation:
         )
         ncx, ncy = grid_shape(dom.length, dom.width, 2.0 * outer)
         sol, con, hyd = scenario.solver, scenario.contact, scenario.hydro
+        skin = float(sol.neighbour_skin)
+        nlx, nly = grid_shape(dom.length, dom.width, 2.0 * outer + skin)
         self._prm = StepParams(
             dt=float(sol.dt),
             length=float(dom.length),
@@ -405,6 +408,10 @@ class Simulation:
             max_outer_radius=float(outer),
             has_hull=self.hull_geometry is not None,
             has_vessel=scenario.vessel is not None,
+            skin=skin,
+            nlx=int(nlx),
+            nly=int(nly),
+            parallel=bool(sol.parallel),
         )
         self._make_vessel(hull_ref, hull_quat)
         cap = int(sol.contact_capacity) or max(64, 4 * n)
@@ -489,12 +496,25 @@ class Simulation:
             touched=np.zeros(n, np.int64),
             hull_prev=np.zeros(n, np.int64),
             n_hull_prev=np.zeros(1, np.int64),
+            nl_ref=np.zeros((n, 3)),
+            nl_cell_start=np.zeros(ncell + 1, np.int64),
+            nl_info=np.zeros(3, np.int64),  # neighbour list invalid: built at the first step
+            par_i_start=np.zeros(n + 1, np.int64),
+            par_j_start=np.zeros(n + 1, np.int64),
+            par_j_pairs=np.zeros(cap, np.int64),
+            par_code=np.zeros(cap, np.int64),
+            par_delta=np.zeros(cap),
+            par_record=np.zeros((cap, PAIR_RECORD)),
+            par_drag=np.zeros((n, 3)),
         )
 
     def _ensure_cells(self) -> None:
         nc = self._prm.ncx * self._prm.ncy
         if self._buf.cell_start.shape[0] != nc + 1:
             self._buf = self._buf._replace(cell_start=np.zeros(nc + 1, np.int64))
+        nc = self._prm.nlx * self._prm.nly
+        if self._buf.nl_cell_start.shape[0] != nc + 1:
+            self._buf = self._buf._replace(nl_cell_start=np.zeros(nc + 1, np.int64))
 
     def _grow(self, needed: int) -> None:
         """Grow the contact buffers to hold ``needed`` pairs, keeping the history."""
@@ -517,6 +537,13 @@ class Simulation:
             new_j=np.zeros(cap, np.int64),
             new_ft=np.zeros((cap, 3)),
         )
+        self._buf = self._buf._replace(
+            par_j_pairs=np.zeros(cap, np.int64),
+            par_code=np.zeros(cap, np.int64),
+            par_delta=np.zeros(cap),
+            par_record=np.zeros((cap, PAIR_RECORD)),
+        )
+        self._buf.nl_info[0] = 0  # the pair buffers are new: rebuild the list
 
     # ------------------------------------------------------------------ stepping
     def step(self, n_steps: int = 1) -> np.ndarray:
@@ -622,6 +649,7 @@ class Simulation:
         perm = b.cell_floes.copy()
         if np.array_equal(perm, np.arange(n)):
             return
+        b.nl_info[0] = 0  # rows move: rebuild the neighbour list
         inv = np.empty(n, np.int64)
         inv[perm] = np.arange(n)
         self._floes = Floes(*(np.ascontiguousarray(a[perm]) for a in f))
@@ -1138,6 +1166,7 @@ class Simulation:
         self._buf.prev_j[:k] = state["contact_j"]
         self._buf.prev_ft[:k] = state["contact_ft"]
         self._buf.n_prev[0] = k
+        self._buf.nl_info[0] = 0
         self._buf.hull_ft[:] = state["hull_ft"]
         # the floes that may hold a hull history (the kernel resets only these)
         held = np.flatnonzero(np.any(self._buf.hull_ft != 0.0, axis=1))

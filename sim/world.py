@@ -2,10 +2,17 @@
 
 Per DEM step:
   1. core normals from the quaternions;
-  2. broad phase (cell list, candidate pairs; on buffer overflow return before any state
-     changes, so that the caller can grow the buffers and repeat the step bitwise);
+  2. broad phase: a Verlet neighbour list (pairs within R_o,i + R_o,j + skin), rebuilt
+     only when some floe has moved half the skin relative to the common drift since the
+     last build (:func:`sim.broadphase.displacement_bound`); it holds a superset of the
+     overlapping pairs in the same (i, j) order, so the contact sums are those of a list
+     rebuilt every step, bitwise. On buffer overflow return before any state changes, so
+     that the caller can grow the buffers and repeat the step bitwise. With a hull, the
+     cell list of the hull search is rebuilt every step;
   3. hydrodynamics (buoyancy, drag force and moment, immersed volume for added mass);
-  4. floe-floe contacts (narrow phase, forces, history merge);
+  4. floe-floe contacts (narrow phase, forces, history merge), in three passes: each
+     pair's force to a record, the contact list compacted, each floe's sum gathered in
+     the order of the sorted list (:func:`sim.contact.floe_floe_contacts`);
   5. floe-hull contacts (one combined contact per floe) and the hull's ice load;
   6. integration (gravity, added mass, exact free rotation after the torque kick);
   7. periodic wrap, history swap (the two contact lists trade roles, no copy); the hull:
@@ -14,6 +21,9 @@ Per DEM step:
      the hull disks follow its pose; otherwise the prescribed motion (a rigid mooring
      only ramps the thrusters); the load record;
   8. every ``check_every`` steps: NaN/Inf and kinetic-energy blow-up checks.
+
+With ``StepParams.parallel`` the per-floe and per-pair kernels of 1, 3, 4 and 6 run on
+numba's threads (:mod:`sim.parallel`), bitwise the same results for any thread count.
 """
 
 from __future__ import annotations
@@ -23,17 +33,25 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .broadphase import build_cells, floe_pairs, wrap_periodic
+from .broadphase import build_cells, displacement_bound, floe_pairs, index_pairs, wrap_periodic
 from .contact import (
     STATUS_ENERGY,
     STATUS_NONFINITE,
     STATUS_OK,
     STATUS_OVERFLOW,
+    compact_pairs,
     floe_floe_contacts,
     floe_hull_contacts,
 )
-from .hydro import HydroTable, hydro_loads
-from .integrate import integrate_floes, kinetic_energy
+from .hydro import HydroTable, drag_total, hydro_span
+from .integrate import integrate_span, kinetic_energy
+from .parallel import (
+    gather_pair_forces_par,
+    hydro_loads_par,
+    integrate_floes_par,
+    normals_into_par,
+    pair_forces_par,
+)
 from .rotation import normals_into, quat_axis_angle, quat_mul, quat_rotate, yaw_quat_into
 from .vessel import KIND_RIGID, VesselKernelParams, VesselState, vessel_substep
 
@@ -112,7 +130,15 @@ class Buffers(NamedTuple):
     ``n_prev`` (1,) holds the length of the previous contact list (prev_i, prev_j, prev_ft);
     ``hull_ft`` (n, 3) the floe-hull tangential histories [N]; ``hull_prev`` (n,) the floes
     touching the hull after the last step (``n_hull_prev`` (1,) of them, sorted), a superset
-    of the floes with a non-zero ``hull_ft`` row.
+    of the floes with a non-zero ``hull_ft`` row. Neighbour list: ``pair_i``, ``pair_j``
+    hold it, ``nl_ref`` (n, 3) the centres at its build [m], ``nl_cell_start`` the cell
+    starts of its (coarser) build grid, ``nl_info`` (3,) int64 [valid (0: rebuild at the
+    next step), builds so far, pairs in the list]; whoever moves, reorders or replaces
+    floes or pair buffers outside the step sets ``nl_info[0] = 0``. ``par_i_start``,
+    ``par_j_start`` (n + 1,) and ``par_j_pairs`` (capacity,): the list's index by floe;
+    ``par_code``, ``par_delta`` (capacity,) and ``par_record`` (capacity, PAIR_RECORD) the
+    per-pair results of the floe-floe pass 1; ``par_drag`` (n, 3) the floes' drag
+    (:func:`sim.contact.floe_floe_contacts`, :mod:`sim.parallel`).
     """
 
     pair_i: np.ndarray
@@ -139,6 +165,16 @@ class Buffers(NamedTuple):
     touched: np.ndarray
     hull_prev: np.ndarray
     n_hull_prev: np.ndarray
+    nl_ref: np.ndarray
+    nl_cell_start: np.ndarray
+    nl_info: np.ndarray
+    par_i_start: np.ndarray
+    par_j_start: np.ndarray
+    par_j_pairs: np.ndarray
+    par_code: np.ndarray
+    par_delta: np.ndarray
+    par_record: np.ndarray
+    par_drag: np.ndarray
 
 
 class Hull(NamedTuple):
@@ -172,6 +208,9 @@ class StepParams(NamedTuple):
     ``max_outer_radius``: the largest floe bounding radius R + r [m] (hull search reach).
     ``has_vessel``: the hull is a ship of :mod:`sim.vessel` (thrusters and mooring step
     with the world; with a "spread" or "turret" mooring it moves under the ice load).
+    ``skin``: neighbour-list skin [m]; ``nlx``, ``nly``: cells of its build grid (cells no
+    smaller than 2 max R_o + skin). ``parallel``: the per-floe and per-pair kernels run on
+    numba's threads (:mod:`sim.parallel`; bitwise the serial results).
     """
 
     dt: float
@@ -193,6 +232,10 @@ class StepParams(NamedTuple):
     max_outer_radius: float
     has_hull: bool
     has_vessel: bool
+    skin: float
+    nlx: int
+    nly: int
+    parallel: bool
 
 
 @njit(cache=True)
@@ -222,6 +265,48 @@ def _settle_history(
             for a in range(3):
                 buf.prev_ft[k, a] = buf.new_ft[k, a]
     return status, steps, bad
+
+
+@njit(cache=True)
+def _neighbour_list(
+    floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams, scratch: np.ndarray
+) -> int:
+    """The step's candidate floe pairs: the neighbour list, rebuilt when due.
+
+    Rebuilt when invalid or when the displacement bound b since the last build reaches
+    0.49 skin (2 b < skin keeps every overlapping pair listed; the 2 % spares round-off).
+
+    Returns:
+        The number of pairs in ``buf.pair_i``, ``buf.pair_j``, or -(needed) on overflow
+        (the list is then marked invalid).
+    """
+    pos = floes.pos
+    if buf.nl_info[0] == 1:
+        b = displacement_bound(pos, buf.nl_ref, prm.length, prm.width, scratch)
+        if b < 0.49 * prm.skin:
+            return buf.nl_info[2]
+    build_cells(
+        pos, prm.length, prm.width, prm.nlx, prm.nly, buf.cell_of, buf.nl_cell_start,
+        buf.cell_floes,
+    )  # fmt: skip
+    n_pairs = floe_pairs(
+        pos, props.outer_radius, prm.skin, prm.length, prm.width, prm.nlx, prm.nly,
+        buf.cell_of, buf.nl_cell_start, buf.cell_floes, buf.pair_i, buf.pair_j,
+    )  # fmt: skip
+    if n_pairs < 0:
+        buf.nl_info[0] = 0
+        return n_pairs
+    for i in range(pos.shape[0]):
+        for a in range(3):
+            buf.nl_ref[i, a] = pos[i, a]
+    index_pairs(
+        buf.pair_i, buf.pair_j, n_pairs, pos.shape[0], buf.par_i_start, buf.par_j_start,
+        buf.par_j_pairs,
+    )  # fmt: skip
+    buf.nl_info[0] = 1
+    buf.nl_info[1] += 1
+    buf.nl_info[2] = n_pairs
+    return n_pairs
 
 
 @njit(cache=True)
@@ -271,84 +356,66 @@ def world_step(
     prev_i, prev_j, prev_ft = buf.prev_i, buf.prev_j, buf.prev_ft
     new_i, new_j, new_ft = buf.new_i, buf.new_j, buf.new_ft
     flip = False
+    disp = np.empty(3)
     for step in range(n_steps):
-        normals_into(floes.quat, buf.normals)
-        build_cells(
-            pos,
-            prm.length,
-            prm.width,
-            prm.ncx,
-            prm.ncy,
-            buf.cell_of,
-            buf.cell_start,
-            buf.cell_floes,
-        )
-        n_pairs = floe_pairs(
-            pos,
-            props.outer_radius,
-            prm.length,
-            prm.width,
-            prm.ncx,
-            prm.ncy,
-            buf.cell_of,
-            buf.cell_start,
-            buf.cell_floes,
-            buf.pair_i,
-            buf.pair_j,
-        )
+        if prm.parallel:
+            normals_into_par(floes.quat, buf.normals)
+        else:
+            normals_into(floes.quat, buf.normals)
+        n_pairs = _neighbour_list(floes, props, buf, prm, disp)
         if n_pairs < 0:
             return _settle_history(buf, flip, STATUS_OVERFLOW, step, -n_pairs)
+        if prm.has_hull:
+            build_cells(
+                pos,
+                prm.length,
+                prm.width,
+                prm.ncx,
+                prm.ncy,
+                buf.cell_of,
+                buf.cell_start,
+                buf.cell_floes,
+            )
         # hydrodynamics first: it overwrites the force/torque accumulators
-        drag = hydro_loads(
-            pos,
-            buf.normals,
-            floes.vel,
-            floes.omega,
-            props.kind,
-            current,
-            table.h0,
-            table.dh,
-            table.dalpha,
-            table.vol,
-            table.moment,
-            table.area,
-            table.rot_len,
-            prm.rho_w,
-            prm.gravity,
-            prm.drag_coef,
-            buf.force,
-            buf.torque,
-            buf.v_sub,
-        )
-        n_new, status, bad = floe_floe_contacts(
-            pos,
-            buf.normals,
-            floes.vel,
-            floes.omega,
-            props.core_radius,
-            props.dil_radius,
-            props.mass,
-            prm.length,
-            prm.width,
-            buf.pair_i,
-            buf.pair_j,
-            n_pairs,
-            prev_i,
-            prev_j,
-            prev_ft,
-            buf.n_prev[0],
-            prm.kn,
-            prm.kt,
-            prm.mu,
-            prm.zeta,
-            prm.dt,
-            new_i,
-            new_j,
-            new_ft,
-            buf.force,
-            buf.torque,
-            stats,
-        )
+        tb = table
+        if prm.parallel:
+            hydro_loads_par(
+                pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0, tb.dh,
+                tb.dalpha, tb.vol, tb.moment, tb.area, tb.rot_len, prm.rho_w, prm.gravity,
+                prm.drag_coef, buf.force, buf.torque, buf.v_sub, buf.par_drag,
+            )  # fmt: skip
+        else:
+            hydro_span(
+                0, n, pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0,
+                tb.dh, tb.dalpha, tb.vol, tb.moment, tb.area, tb.rot_len, prm.rho_w,
+                prm.gravity, prm.drag_coef, buf.force, buf.torque, buf.v_sub, buf.par_drag,
+            )  # fmt: skip
+        drag = drag_total(buf.par_drag, n)
+        if prm.parallel:
+            pair_forces_par(
+                pos, buf.normals, floes.vel, floes.omega, props.core_radius, props.dil_radius,
+                props.outer_radius, props.mass, prm.length, prm.width, buf.pair_i, buf.pair_j,
+                n_pairs, prev_i, prev_j, prev_ft, buf.n_prev[0], prm.kn, prm.kt, prm.mu,
+                prm.zeta, prm.dt, buf.par_code, buf.par_delta, buf.par_record,
+            )  # fmt: skip
+            n_new, status, bad = compact_pairs(
+                buf.pair_i, buf.pair_j, n_pairs, buf.par_code, buf.par_delta, buf.par_record,
+                props.dil_radius, new_i, new_j, new_ft, stats,
+            )  # fmt: skip
+            if status == STATUS_OK:
+                gather_pair_forces_par(
+                    buf.par_code, buf.par_record, buf.par_i_start, buf.par_j_start,
+                    buf.par_j_pairs, buf.force, buf.torque,
+                )  # fmt: skip
+        else:
+            n_new, status, bad = floe_floe_contacts(
+                pos, buf.normals, floes.vel, floes.omega, props.core_radius, props.dil_radius,
+                props.outer_radius, props.mass, prm.length, prm.width, buf.pair_i, buf.pair_j,
+                n_pairs, buf.par_i_start, buf.par_j_start, buf.par_j_pairs, prev_i, prev_j,
+                prev_ft, buf.n_prev[0], prm.kn, prm.kt, prm.mu, prm.zeta, prm.dt,
+                buf.par_code, buf.par_delta, buf.par_record, new_i, new_j, new_ft, buf.force,
+                buf.torque, stats,
+            )  # fmt: skip
         if status != STATUS_OK:
             return _settle_history(buf, flip, status, step, bad)
         hull_load[:] = 0.0
@@ -398,23 +465,18 @@ def world_step(
             if status != STATUS_OK:
                 return _settle_history(buf, flip, status, step, bad)
         acc = current_accel if step == 0 else zero3
-        integrate_floes(
-            pos,
-            floes.quat,
-            floes.vel,
-            floes.omega,
-            buf.normals,
-            props.mass,
-            props.inertia,
-            buf.force,
-            buf.torque,
-            buf.v_sub,
-            prm.added_mass_coef,
-            prm.rho_w,
-            acc,
-            prm.gravity,
-            prm.dt,
-        )
+        if prm.parallel:
+            integrate_floes_par(
+                pos, floes.quat, floes.vel, floes.omega, buf.normals, props.mass,
+                props.inertia, buf.force, buf.torque, buf.v_sub, prm.added_mass_coef,
+                prm.rho_w, acc, prm.gravity, prm.dt,
+            )  # fmt: skip
+        else:
+            integrate_span(
+                0, n, pos, floes.quat, floes.vel, floes.omega, buf.normals, props.mass,
+                props.inertia, buf.force, buf.torque, buf.v_sub, prm.added_mass_coef,
+                prm.rho_w, acc, prm.gravity, prm.dt,
+            )  # fmt: skip
         wrap_periodic(pos, prm.length, prm.width)
         # this step's contacts become the history of the next (swap, no copy)
         prev_i, new_i = new_i, prev_i

@@ -1,0 +1,92 @@
+"""Threaded variants of the world step's per-floe and per-pair kernels (numba ``prange``).
+
+Results are bitwise those of the serial step, for any thread count: the threaded loops run
+the serial kernels' own span functions (:func:`sim.hydro.hydro_span`,
+:func:`sim.integrate.integrate_span`, :func:`sim.contact.pair_span`,
+:func:`sim.contact.gather_span`) on blocks of floes or pairs, each floe's and pair's
+arithmetic on its own, and nothing is summed across threads: the floe-floe forces are
+written per pair, then gathered per floe in the order of the sorted pair list; sums over
+all floes (the total drag) and the contact-list compaction stay serial, in index order.
+
+Separate functions from the serial kernels (numba's cache can load a stale variant when
+the decorator options of one function differ). The thread count is numba's
+(``NUMBA_NUM_THREADS``, ``numba.set_num_threads``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from .contact import gather_span, pair_span
+from .hydro import hydro_span
+from .integrate import integrate_span
+from .rotation import normal_of
+
+# floes (or pairs) per block of a threaded loop: one kernel call, whose array arguments
+# cost a reference-count round trip each, per block instead of per floe
+BLOCK = 256
+
+
+@njit(cache=True, parallel=True)
+def normals_into_par(quat: np.ndarray, out: np.ndarray) -> None:
+    """Threaded :func:`sim.rotation.normals_into`."""
+    for i in prange(quat.shape[0]):
+        nx, ny, nz = normal_of(quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3])
+        out[i, 0] = nx
+        out[i, 1] = ny
+        out[i, 2] = nz
+
+
+@njit(cache=True, parallel=True)
+def hydro_loads_par(
+    pos, normal, vel, omega, kind, current, h0, dh, dalpha, vol, moment, area, rot_len,
+    rho_w, g, c_d, force, torque, v_sub, drag,
+):  # fmt: skip
+    """Threaded :func:`sim.hydro.hydro_span` over all floes, in blocks of ``BLOCK``."""
+    n = pos.shape[0]
+    for b in prange((n + BLOCK - 1) // BLOCK):
+        hydro_span(
+            b * BLOCK, min(n, (b + 1) * BLOCK), pos, normal, vel, omega, kind, current, h0,
+            dh, dalpha, vol, moment, area, rot_len, rho_w, g, c_d, force, torque, v_sub, drag,
+        )  # fmt: skip
+
+
+@njit(cache=True, parallel=True)
+def integrate_floes_par(
+    pos, quat, vel, omega, normals, mass, inertia, force, torque, v_sub, added_mass_coef,
+    rho_w, current_accel, gravity, dt,
+):  # fmt: skip
+    """Threaded :func:`sim.integrate.integrate_span` over all floes, in blocks."""
+    n = pos.shape[0]
+    for b in prange((n + BLOCK - 1) // BLOCK):
+        integrate_span(
+            b * BLOCK, min(n, (b + 1) * BLOCK), pos, quat, vel, omega, normals, mass, inertia,
+            force, torque, v_sub, added_mass_coef, rho_w, current_accel, gravity, dt,
+        )  # fmt: skip
+
+
+@njit(cache=True, parallel=True)
+def pair_forces_par(
+    pos, normals, vel, omega, core_radius, dil_radius, outer_radius, mass, length, width,
+    pair_i, pair_j, n_pairs, prev_i, prev_j, prev_ft, n_prev, kn, kt, mu, zeta, dt, code,
+    delta, record,
+):  # fmt: skip
+    """Threaded :func:`sim.contact.pair_span` over all candidate pairs, in blocks."""
+    for b in prange((n_pairs + BLOCK - 1) // BLOCK):
+        pair_span(
+            b * BLOCK, min(n_pairs, (b + 1) * BLOCK), pos, normals, vel, omega, core_radius,
+            dil_radius, outer_radius, mass, length, width, pair_i, pair_j, prev_i, prev_j,
+            prev_ft, n_prev, kn, kt, mu, zeta, dt, code, delta, record,
+        )  # fmt: skip
+
+
+@njit(cache=True, parallel=True)
+def gather_pair_forces_par(code, record, i_start, j_start, j_pairs, force, torque):
+    """Threaded :func:`sim.contact.gather_span` over all floes, in blocks."""
+    n = force.shape[0]
+    for b in prange((n + BLOCK - 1) // BLOCK):
+        gather_span(
+            b * BLOCK, min(n, (b + 1) * BLOCK), code, record, i_start, j_start, j_pairs,
+            force, torque,
+        )  # fmt: skip
