@@ -94,15 +94,7 @@ def profile(s: sim.Simulation, reps: int, repeat: int, steps: int) -> dict[str, 
     return out
 
 
-# the paper's conditions (as benchmarks/bench_env.py)
-ENV_NOMINAL = {
-    "current_speed": 0.4,
-    "current_direction": 0.0,
-    "drift_turn_rate": 0.0,
-    "thickness": 0.6,
-    "floe_diameter": 5.0,
-    "concentration": 0.7,
-}
+from bench_env import NOMINAL as ENV_NOMINAL  # noqa: E402  (the paper's conditions)
 
 
 def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
