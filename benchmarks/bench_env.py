@@ -68,6 +68,13 @@ def main() -> None:
         help="time the conditions drawn for --seed instead of the paper's (nominal) ones",
     )
     p.add_argument("--preset", default=None, help="a condition preset, at drawn conditions")
+    p.add_argument(
+        "--policy",
+        choices=["random", "baseline"],
+        default="random",
+        help="the actions: random (default) or the baseline controller (keeps the ship in "
+        "the watch circle, so a severe episode is timed over all --steps)",
+    )
     a = p.parse_args()
 
     import gymnasium as gym
@@ -79,7 +86,7 @@ def main() -> None:
     env = gym.make("PackIceShip-v0", **({} if a.preset is None else {"preset": a.preset}))
     opts = NOMINAL if a.nominal else None
     t0 = time.perf_counter()
-    env.reset(seed=a.seed, options=opts)
+    first_obs, _ = env.reset(seed=a.seed, options=opts)
     t_reset_first = time.perf_counter() - t0
     u = env.unwrapped
     s = u.sim
@@ -92,12 +99,28 @@ def main() -> None:
         f"{s.scenario.vessel.mooring.kind if s.scenario.vessel else 'fixed'}"
     )
     env.action_space.seed(a.seed)
+    if a.policy == "baseline":
+        from agents.station_keeping import BaselineController
+
+        ctrl = BaselineController.from_env(env)
+        ctrl.reset()
+        obs = [first_obs]
+
+        def act():
+            return ctrl(obs[0])
+    else:
+        obs = [None]
+
+        def act():
+            return env.action_space.sample()
+
     for _ in range(5):
-        env.step(env.action_space.sample())
+        obs[0] = env.step(act())[0]
     t0 = time.perf_counter()
     n = 0
     for _ in range(a.steps):
-        _, _, term, trunc, _ = env.step(env.action_space.sample())
+        ob, _, term, trunc, _ = env.step(act())
+        obs[0] = ob
         n += 1
         if term or trunc:
             break
