@@ -56,11 +56,9 @@ def draw_floes(
     size = rng.choice(dist.size_classes, size=n_draw, p=p)
     thick = rng.choice(nt, size=n_draw, p=dist.weights)
     area = np.cumsum(math.pi / 4.0 * dk[size] ** 2)
-    n = int(np.searchsorted(area, ice_area))
-    if n < n_draw and n > 0 and abs(area[n - 1] - ice_area) <= abs(area[n] - ice_area):
-        pass  # n floes come nearer than n + 1
-    elif n < n_draw:
-        n += 1
+    n = int(np.searchsorted(area, ice_area))  # area[n - 1] < ice_area <= area[n]
+    if n < n_draw and (n == 0 or area[n] - ice_area < ice_area - area[n - 1]):
+        n += 1  # n + 1 floes come nearer the target than n
     size, thick = size[:n], thick[:n]
     order = np.lexsort((np.arange(n), -dk[size]))  # largest first, stable
     size, thick = size[order], thick[order]
