@@ -23,6 +23,7 @@ BOW_FORMS = ("wedge", "stem")
 SWEEP_PARAMS = ("thickness", "speed", "concentration", "floe_diameter", "normal_stiffness")
 MOORINGS = ("spread", "turret", "rigid", "dp")
 PRESETS = ("calm", "moderate", "severe")  # iceship_env.presets.PRESETS, checked by a test
+RESIDUAL_BASES = ("baseline", "pid")  # agents.residual.RESIDUAL_BASES, checked by a test
 
 
 def real(
@@ -76,6 +77,11 @@ def reset_option(text: str) -> tuple[str, float]:
             f"{key}: the value must be a finite number, got {value!r} (KEY=VALUE)"
         )
     return key, v
+
+
+def reference_line(text: str) -> tuple[str, float]:
+    """An argparse type: ``LABEL=VALUE`` with a finite number VALUE (a reference line)."""
+    return reset_option(text)
 
 
 def json_dict(text: str) -> dict[str, Any]:
@@ -249,10 +255,14 @@ def cmd_train(args: argparse.Namespace) -> int:
 
     if args.address is not None and args.backend != "rllib":
         raise ValueError("--address needs --backend rllib")
+    if args.resume is not None:
+        return _resume(args)
     writable_dir(args.out)
+    if args.backend == "rllib" and (args.residual is not None or args.frame_stack != 1):
+        raise ValueError("--residual and --frame-stack need --backend sb3")
     cfg = TrainConfig(
         algo=args.algo or ("ppo" if args.backend == "rllib" else "sac"),
-        timesteps=args.timesteps,
+        timesteps=args.timesteps if args.timesteps is not None else 20000,
         n_envs=args.n_envs,
         seed=args.seed,
         out=args.out,
@@ -263,6 +273,9 @@ def cmd_train(args: argparse.Namespace) -> int:
             **({"domain": tuple(args.domain)} if args.domain is not None else {}),
             **({"preset": args.preset} if args.preset is not None else {}),
         },
+        residual=args.residual,
+        residual_scale=args.residual_scale,
+        frame_stack=args.frame_stack,
         eval_freq=args.eval_freq,
         eval_episodes=args.eval_episodes,
         checkpoint_freq=args.checkpoint_freq,
@@ -283,6 +296,48 @@ def cmd_train(args: argparse.Namespace) -> int:
         f"trained {cfg.algo} for {cfg.timesteps} steps in {res['wall_s']:.0f} s; "
         f"model {res['model_path']}, last eval return {res['final_eval']}"
     )
+    return 0
+
+
+def _resume(args: argparse.Namespace) -> int:
+    """``iceship train --resume DIR [--timesteps N]``: continue a run from its checkpoint."""
+    from .train import resume
+
+    if args.backend != "sb3":
+        raise ValueError("--resume needs --backend sb3")
+    res = resume(
+        args.resume,
+        timesteps=args.timesteps,
+        progress_bar=not args.no_progress_bar,
+        verbose=args.verbose,
+    )
+    print(
+        f"resumed {res['algo']} to {res['steps_done']} steps ({res['wall_s']:.0f} s now, "
+        f"{res['wall_s_total']:.0f} s in all); model {res['model_path']}, "
+        f"last validation return {res['final_eval']}"
+    )
+    return 0
+
+
+def cmd_curves(args: argparse.Namespace) -> int:
+    """Learning curves (validation return, mean ± sd over training seeds) of run groups."""
+    from .train import learning_curves, plot_learning_curves
+
+    groups: dict[str, list[str]] = {}
+    for spec in args.group:
+        label, _, dirs = spec.partition("=")
+        if not label or not dirs:
+            raise ValueError(f"--group must be LABEL=DIR[,DIR...], got {spec!r}")
+        groups[label] = dirs.split(",")
+    ref = dict(args.reference or [])
+    path = plot_learning_curves(groups, args.out, reference=ref)
+    for label, dirs in groups.items():
+        c = learning_curves(dirs)
+        print(
+            f"{label}: {len(dirs)} run(s), last validation at {int(c['timesteps'][-1])} steps: "
+            f"{c['mean'][-1]:.1f} ± {c['sd'][-1]:.1f} (survival {c['survival'][-1]:.2f})"
+        )
+    print(f"wrote {path}")
     return 0
 
 
@@ -459,7 +514,12 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="default: sac (sb3), ppo (rllib)",
     )
-    t.add_argument("--timesteps", type=count(1), default=20000)
+    t.add_argument(
+        "--timesteps",
+        type=count(1),
+        default=None,
+        help="total env steps (default 20000; with --resume: the run's own)",
+    )
     t.add_argument(
         "--n-envs", type=count(1), default=1, help="parallel envs (sb3), env runners (rllib)"
     )
@@ -473,11 +533,59 @@ def build_parser() -> argparse.ArgumentParser:
         "--hyperparams", type=json_dict, default=None, help="JSON dict of algo overrides"
     )
     t.add_argument("--eval-freq", type=count(1), default=2000, help="env steps between evaluations")
-    t.add_argument("--eval-episodes", type=count(1), default=2)
+    t.add_argument(
+        "--eval-episodes",
+        type=count(1),
+        default=5,
+        help="fixed validation episodes per evaluation (iceship_env.seeds.validation_seeds)",
+    )
+    t.add_argument(
+        "--residual",
+        choices=list(RESIDUAL_BASES),
+        default=None,
+        help="learn a residual on this controller: clip(base(obs) + beta pi(obs), -1, 1)",
+    )
+    t.add_argument(
+        "--residual-scale",
+        type=real(0.0, 2.0, lo_open=True),
+        default=0.5,
+        metavar="BETA",
+        help="the residual's scale beta (0, 2]",
+    )
+    t.add_argument(
+        "--frame-stack",
+        type=count(1),
+        default=1,
+        metavar="K",
+        help="stack the last K observations into the policy's input",
+    )
+    t.add_argument(
+        "--resume",
+        default=None,
+        metavar="DIR",
+        help="continue the run in DIR from its newest checkpoint (its own config)",
+    )
     t.add_argument("--checkpoint-freq", type=count(1), default=5000)
     t.add_argument("--no-progress-bar", action="store_true")
     t.add_argument("--verbose", type=count(0), default=0)
     t.set_defaults(func=cmd_train)
+    c = sub.add_parser("curves", help="learning curves over training seeds (PNG)")
+    c.add_argument(
+        "--group",
+        action="append",
+        required=True,
+        metavar="LABEL=DIR[,DIR...]",
+        help="a configuration and the run directories of its training seeds",
+    )
+    c.add_argument(
+        "--reference",
+        action="append",
+        type=reference_line,
+        metavar="LABEL=VALUE",
+        help="a horizontal reference line (e.g. the baseline's validation return)",
+    )
+    c.add_argument("--out", default="learning_curves.png", help="the PNG to write")
+    c.set_defaults(func=cmd_curves)
     b = sub.add_parser("benchmark", help="the fixed evaluation protocol (benchmark.json)")
     b.add_argument("--agent", nargs="+", default=["baseline"], help="agents, as for evaluate")
     b.add_argument("--preset", choices=[*PRESETS, "all"], default="all")

@@ -117,40 +117,90 @@ class EvalConfig:
 
 
 class SB3Agent:
-    """An SB3 model acting deterministically (observation normalised as in training).
+    """An SB3 model acting deterministically, on the input it was trained on.
+
+    ``config.json`` beside the model (written by :func:`agents.train.train`) may name the
+    algo and how the policy's input and command were composed: ``residual`` (a residual on
+    that controller, scale ``residual_scale``) and ``frame_stack``
+    (:class:`agents.residual.PolicyInput`); the observation is normalised with the
+    training statistics (``vecnormalize.pkl`` beside the model, or the checkpoint's own).
 
     Args:
-        path: the model ``.zip``; ``vecnormalize.pkl`` beside it (or ``<stem>_vecnormalize.pkl``)
-            holds the observation statistics; ``config.json`` beside it may name the algo.
+        path: the model ``.zip``.
+        env: the env the agent acts in (needed by a residual's base controller).
     """
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, env: Any = None) -> None:
+        from .residual import DEFAULT_RESIDUAL_SCALE, PolicyInput
+
         self.path = Path(path)
         if not self.path.exists():
             raise ValueError(f"no model at {self.path}")
         self.name = self.path.stem
         self.model = load_sb3_model(self.path)
         self.vecnorm = None
-        for cand in (
-            self.path.with_name(self.path.stem + "_vecnormalize.pkl"),
-            self.path.with_name("vecnormalize.pkl"),
-        ):
+        for cand in vecnormalize_candidates(self.path):
             if cand.exists():
                 with open(cand, "rb") as f:
                     self.vecnorm = pickle.load(f)
                 self.vecnorm.training = False
                 break
+        cfg_path = self.path.with_name("config.json")
+        cfg = json.loads(cfg_path.read_text()) if cfg_path.exists() else {}
+        self.residual = cfg.get("residual")
+        self.residual_scale = float(cfg.get("residual_scale") or DEFAULT_RESIDUAL_SCALE)
+        self.frame_stack = int(cfg.get("frame_stack") or 1)
+        if self.residual is not None and env is None:
+            raise ValueError(f"{self.path} is a residual on {self.residual!r}: it needs the env")
+        self.input = PolicyInput(env, self.residual, self.residual_scale, self.frame_stack)
+        n = self.model.observation_space.shape[0]
+        if env is not None and self.input_size(env) != n:
+            raise ValueError(
+                f"{self.path} expects observations of {n} entries, the env and its config give "
+                f"{self.input_size(env)}"
+            )
+
+    def input_size(self, env: Any) -> int:
+        """The policy's input length for the env's observation."""
+        n = int(np.prod(env.observation_space.shape))
+        return (n + (3 if self.residual is not None else 0)) * self.frame_stack
 
     def reset(self) -> None:
-        """Nothing to reset (the policies are feed-forward MLPs)."""
+        """At an episode's start: the base controller's state and the frame history."""
+        self.input.reset()
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
-        """The deterministic action (3,) float32 for one observation."""
-        o = np.asarray(obs, dtype=np.float32)[None]
+        """The deterministic thrust command (3,) float32 in [-1, 1] for one observation."""
+        o = self.input.observe(obs)[None]
         if self.vecnorm is not None:
             o = self.vecnorm.normalize_obs(o)
         a, _ = self.model.predict(o, deterministic=True)
-        return np.clip(np.asarray(a, dtype=np.float32).reshape(3), -1.0, 1.0)
+        return self.input.command(np.asarray(a, dtype=np.float32).reshape(3))
+
+    def describe(self) -> dict[str, Any]:
+        """What the agent is (JSON-able)."""
+        return {
+            "name": self.name,
+            "model": str(self.path),
+            "residual": self.residual,
+            "residual_scale": self.residual_scale,
+            "frame_stack": self.frame_stack,
+        }
+
+
+def vecnormalize_candidates(model: Path) -> list[Path]:
+    """Where a model's VecNormalize statistics may be, in the order they are tried.
+
+    ``<stem>_vecnormalize.pkl``; a checkpoint ``<prefix>_<n>_steps.zip``'s own
+    ``<prefix>_vecnormalize_<n>_steps.pkl`` (SB3's ``CheckpointCallback``); ``vecnormalize.pkl``.
+    """
+    c = [model.with_name(model.stem + "_vecnormalize.pkl")]
+    parts = model.stem.split("_")
+    if len(parts) >= 3 and parts[-1] == "steps" and parts[-2].isdigit():
+        prefix = "_".join(parts[:-2])
+        c.append(model.with_name(f"{prefix}_vecnormalize_{parts[-2]}_steps.pkl"))
+    c.append(model.with_name("vecnormalize.pkl"))
+    return c
 
 
 #: The file that marks a directory as an RLlib checkpoint.
@@ -232,19 +282,44 @@ def load_sb3_model(path: Path) -> Any:
     raise ValueError(f"cannot load {path} as SAC, PPO or TD3: {last}")
 
 
+#: The reserved name of the policy shipped with the package (:data:`PRETRAINED_DIR`).
+PRETRAINED = "pretrained"
+#: Where the shipped policy lives: ``model.zip``, ``vecnormalize.pkl``, ``config.json``.
+PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
+
+
+def pretrained_model() -> Path:
+    """The shipped policy's model file (``agents/pretrained/model.zip``).
+
+    Raises:
+        ValueError: the package holds no shipped policy.
+    """
+    p = PRETRAINED_DIR / "model.zip"
+    if not p.is_file():
+        raise ValueError(f"agent 'pretrained': no shipped policy at {p}")
+    return p
+
+
 def make_agent(agent: str, env: Any) -> Any:
-    """A policy by name ("baseline", "pid", "passive"), an SB3 ``.zip`` or an RLlib checkpoint."""
+    """A policy by name, an SB3 ``.zip`` or an RLlib checkpoint directory.
+
+    Names ("baseline", "pid", "passive", and "pretrained", the policy shipped in
+    ``agents/pretrained/``) are resolved before paths: a file called ``pretrained`` is not
+    looked at.
+    """
     from .station_keeping import make_policy
 
     if agent in CLASSICAL:
         return make_policy(agent, env)
+    if agent == PRETRAINED:
+        return SB3Agent(pretrained_model(), env)
     if is_rllib_checkpoint(agent):
         return RLlibAgent(agent)
     if agent.endswith(".zip") or Path(agent).is_file():
-        return SB3Agent(agent)
+        return SB3Agent(agent, env)
     raise ValueError(
-        f"unknown agent {agent!r}: baseline, pid, passive, a model .zip or an RLlib checkpoint"
-        f" directory (with {RLLIB_CHECKPOINT_FILE})"
+        f"unknown agent {agent!r}: baseline, pid, passive, pretrained, a model .zip or an RLlib"
+        f" checkpoint directory (with {RLLIB_CHECKPOINT_FILE})"
     )
 
 

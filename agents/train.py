@@ -15,7 +15,6 @@ from __future__ import annotations
 import json
 import os
 import platform
-import shutil
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -68,17 +67,22 @@ class TrainConfig:
 
     Attributes:
         algo: "sac", "ppo" or "td3".
-        timesteps: total env steps (all envs) [steps].
+        timesteps: total env steps (all envs) [steps]; a resumed run continues to it.
         n_envs: parallel envs (``SubprocVecEnv`` when > 1).
-        seed: seed of the algo and the envs (env k is seeded ``seed + k``).
+        seed: seed of the algo and the envs (env k is seeded ``seed + k``); with ``n_envs``
+            it must keep the env seeds below :data:`iceship_env.seeds.TRAINING_SEED_BOUND`.
         out: output directory.
-        max_episode_steps: control steps per training episode.
-        mooring: "spread", "turret" or "rigid".
-        env_kwargs: other ``gym.make`` keyword arguments.
+        max_episode_steps: control steps per training (and validation) episode.
+        mooring: "spread", "turret", "dp" or "rigid".
+        env_kwargs: other ``gym.make`` keyword arguments (``preset``, ``domain``, ...).
         hyperparams: overrides of :data:`DEFAULT_HYPERPARAMS` of the algo.
-        eval_freq: evaluate every this many env steps (total) [steps]; 0: no EvalCallback.
-        eval_episodes: episodes per evaluation.
-        eval_seed: seed of the evaluation env (its episodes are seeded from it).
+        residual: train a residual on this controller (:data:`agents.residual.RESIDUAL_BASES`),
+            or None (the policy commands the thrusters itself).
+        residual_scale: the residual scale beta [-] (:mod:`agents.residual`).
+        frame_stack: observations stacked into the policy's input [-] (1: none).
+        eval_freq: evaluate every this many env steps (total) [steps]; 0: no evaluation.
+        eval_episodes: fixed validation episodes per evaluation, the first of
+            :func:`iceship_env.seeds.validation_seeds` of the preset (the same every time).
         checkpoint_freq: checkpoint every this many env steps (total) [steps]; 0: none.
         progress_bar: show SB3's progress bar (needs tqdm and rich).
         tensorboard: write TensorBoard logs (needs tensorboard).
@@ -94,13 +98,20 @@ class TrainConfig:
     mooring: str = "spread"
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     hyperparams: dict[str, Any] = field(default_factory=dict)
+    residual: str | None = None
+    residual_scale: float = 0.5
+    frame_stack: int = 1
     eval_freq: int = 2000
-    eval_episodes: int = 2
-    eval_seed: int = 10_000
+    eval_episodes: int = 5
     checkpoint_freq: int = 5000
     progress_bar: bool = True
     tensorboard: bool = True
     verbose: int = 0
+
+    @property
+    def preset(self) -> str:
+        """The condition preset of the training env (the env's default: "moderate")."""
+        return str(self.env_kwargs.get("preset") or "moderate")
 
 
 def _env_kwargs(cfg: TrainConfig) -> dict[str, Any]:
@@ -120,16 +131,22 @@ def _worker_init() -> None:
         pass
 
 
-def make_env_fn(env_kwargs: dict[str, Any]) -> Any:
-    """A picklable env constructor for ``make_vec_env`` (sets one thread per process)."""
-    return _EnvFactory(dict(env_kwargs))
+def make_env_fn(env_kwargs: dict[str, Any], wrap: dict[str, Any] | None = None) -> Any:
+    """A picklable env constructor for ``make_vec_env`` (sets one thread per process).
+
+    Args:
+        env_kwargs: ``gym.make`` keyword arguments.
+        wrap: :func:`agents.residual.wrap_env` keyword arguments (residual, frame stack).
+    """
+    return _EnvFactory(dict(env_kwargs), dict(wrap or {}))
 
 
 class _EnvFactory:
-    """Picklable ``gym.make("PackIceShip-v0", **kwargs)`` for subprocess workers."""
+    """Picklable ``gym.make("PackIceShip-v0", **kwargs)`` (+ wrappers) for subprocess workers."""
 
-    def __init__(self, kwargs: dict[str, Any]) -> None:
+    def __init__(self, kwargs: dict[str, Any], wrap: dict[str, Any] | None = None) -> None:
         self.kwargs = kwargs
+        self.wrap = dict(wrap or {})
 
     def __call__(self, **extra: Any) -> Any:
         _worker_init()
@@ -137,9 +154,19 @@ class _EnvFactory:
 
         import iceship_env  # noqa: F401
 
+        from .residual import wrap_env
+
         kw = dict(self.kwargs)
         kw.update(extra)
-        return gym.make("PackIceShip-v0", **kw)
+        return wrap_env(gym.make("PackIceShip-v0", **kw), **self.wrap)
+
+
+def _wrap_kwargs(cfg: TrainConfig) -> dict[str, Any]:
+    return {
+        "residual": cfg.residual,
+        "residual_scale": float(cfg.residual_scale),
+        "frame_stack": int(cfg.frame_stack),
+    }
 
 
 class MissingExtraError(ImportError, ValueError):
@@ -168,123 +195,238 @@ def _has(mod: str) -> bool:
     return importlib.util.find_spec(mod) is not None
 
 
-def train(cfg: TrainConfig) -> dict[str, Any]:
+def check_config(cfg: TrainConfig) -> None:
+    """Check a run's configuration before anything is built.
+
+    Raises:
+        ValueError: naming the setting and its valid range.
+    """
+    from iceship_env.seeds import PRESET_ORDER, check_training_seed
+
+    from .residual import check_residual
+
+    if cfg.algo not in ALGOS:
+        raise ValueError(f"algo must be one of {ALGOS}, got {cfg.algo!r}")
+    for name in ("timesteps", "n_envs", "max_episode_steps", "eval_episodes"):
+        v = getattr(cfg, name)
+        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+            raise ValueError(f"{name} must be an integer >= 1, got {v!r}")
+    for name in ("eval_freq", "checkpoint_freq"):
+        v = getattr(cfg, name)
+        if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+            raise ValueError(f"{name} must be an integer >= 0, got {v!r}")
+    check_training_seed(cfg.seed, cfg.n_envs)
+    check_residual(cfg.residual, cfg.residual_scale, cfg.frame_stack)
+    if cfg.preset not in PRESET_ORDER:
+        raise ValueError(f"preset must be one of {PRESET_ORDER}, got {cfg.preset!r}")
+
+
+def _config_fields() -> tuple[str, ...]:
+    """The fields of a saved ``config.json`` that make up the :class:`TrainConfig` of a run."""
+    from dataclasses import fields
+
+    return tuple(f.name for f in fields(TrainConfig))
+
+
+def load_config(run_dir: str | Path) -> TrainConfig:
+    """The :class:`TrainConfig` a run was started with (its ``config.json``)."""
+    p = Path(run_dir) / "config.json"
+    if not p.is_file():
+        raise ValueError(f"resume: no config.json in {run_dir}")
+    saved = json.loads(p.read_text())
+    kw = {k: saved[k] for k in _config_fields() if k in saved}
+    if isinstance(kw.get("env_kwargs", {}).get("domain"), list):
+        kw["env_kwargs"]["domain"] = tuple(kw["env_kwargs"]["domain"])
+    kw["out"] = str(run_dir)
+    return TrainConfig(**kw)
+
+
+def latest_checkpoint(run_dir: str | Path) -> dict[str, Any] | None:
+    """The newest checkpoint of a run: ``{"steps", "model", "vecnormalize", "replay_buffer"}``.
+
+    ``CheckpointCallback`` names them ``<algo>_<steps>_steps.zip``,
+    ``<algo>_vecnormalize_<steps>_steps.pkl`` and ``<algo>_replay_buffer_<steps>_steps.pkl``.
+    """
+    ck = Path(run_dir) / "checkpoints"
+    best = None
+    for z in ck.glob("*_steps.zip"):
+        parts = z.stem.split("_")
+        if len(parts) >= 3 and parts[-1] == "steps" and parts[-2].isdigit():
+            n = int(parts[-2])
+            if best is None or n > best[0]:
+                best = (n, z, "_".join(parts[:-2]))
+    if best is None:
+        return None
+    n, z, prefix = best
+    vn = ck / f"{prefix}_vecnormalize_{n}_steps.pkl"
+    rb = ck / f"{prefix}_replay_buffer_{n}_steps.pkl"
+    return {
+        "steps": n,
+        "model": z,
+        "vecnormalize": vn if vn.exists() else None,
+        "replay_buffer": rb if rb.exists() else None,
+    }
+
+
+def resume(run_dir: str | Path, timesteps: int | None = None, **overrides: Any) -> dict[str, Any]:
+    """Continue a run from its newest checkpoint up to ``timesteps`` (default: its own).
+
+    Args:
+        run_dir: the run's directory (``config.json`` and ``checkpoints/`` in it).
+        timesteps: the new total [steps] (at least the checkpoint's).
+        **overrides: other :class:`TrainConfig` fields to change (progress_bar, verbose, ...).
+
+    Returns:
+        The run summary, as :func:`train`.
+    """
+    cfg = load_config(run_dir)
+    if timesteps is not None:
+        cfg.timesteps = int(timesteps)
+    for k, v in overrides.items():
+        setattr(cfg, k, v)
+    ck = latest_checkpoint(run_dir)
+    if ck is None:
+        raise ValueError(f"resume: no checkpoint in {Path(run_dir) / 'checkpoints'}")
+    if ck["steps"] >= cfg.timesteps:
+        raise ValueError(
+            f"timesteps must exceed the checkpoint's {ck['steps']} steps to resume, "
+            f"got {cfg.timesteps}"
+        )
+    return train(cfg, resume_from=ck)
+
+
+def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[str, Any]:
     """Train an agent; returns the run summary (also in ``out/config.json``).
 
     Args:
         cfg: the run's configuration.
+        resume_from: a checkpoint (:func:`latest_checkpoint`) to continue from (see
+            :func:`resume`): the model, its VecNormalize statistics and (off-policy) its
+            replay buffer are loaded, and training goes on to ``cfg.timesteps`` in total.
 
     Returns:
-        The saved config with ``model_path``, ``vecnormalize_path``, ``wall_s`` and
-        ``final_eval`` (mean reward of the last evaluation, if any).
+        The saved config with ``model_path``, ``vecnormalize_path``, ``wall_s`` (this
+        process), ``wall_s_total`` (all segments) and ``final_eval`` (mean return of the
+        last validation).
     """
-    if cfg.algo not in ALGOS:
-        raise ValueError(f"algo must be one of {ALGOS}, got {cfg.algo!r}")
-    if cfg.timesteps < 1 or cfg.n_envs < 1:
-        raise ValueError("timesteps and n_envs must be >= 1")
+    check_config(cfg)
     sb3 = require_sb3()
     _worker_init()
-    from stable_baselines3.common.callbacks import (
-        CallbackList,
-        CheckpointCallback,
-    )
+    from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+
+    from iceship_env.seeds import check_training_seed
 
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     for sub in ("monitor", "eval", "checkpoints", "best"):
         (out / sub).mkdir(exist_ok=True)
-    env_fn = make_env_fn(_env_kwargs(cfg))
+    done = int(resume_from["steps"]) if resume_from else 0
+    progress = _read_progress(out) if resume_from else []
+    wall0 = _wall_at(progress, done)
+    # a resumed run seeds its envs past the steps done, not replaying its first episodes
+    env_seed = check_training_seed(cfg.seed + done, cfg.n_envs)
+    monitor = out / "monitor" if not done else out / "monitor" / f"from_{done}"
+    monitor.mkdir(parents=True, exist_ok=True)
+    env_fn = make_env_fn(_env_kwargs(cfg), _wrap_kwargs(cfg))
     vec_cls = SubprocVecEnv if cfg.n_envs > 1 else DummyVecEnv
     vec_kw = {"start_method": "spawn"} if cfg.n_envs > 1 else None
-    venv = make_vec_env(
+    raw = make_vec_env(
         env_fn,
         n_envs=cfg.n_envs,
-        seed=cfg.seed,
-        monitor_dir=str(out / "monitor"),
+        seed=env_seed,
+        monitor_dir=str(monitor),
         vec_env_cls=vec_cls,
         vec_env_kwargs=vec_kw,
     )
-    gamma = float({**DEFAULT_HYPERPARAMS[cfg.algo], **cfg.hyperparams}.get("gamma", 0.99))
-    venv = VecNormalize(venv, norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=gamma)
-    callbacks = []
-    if cfg.eval_freq > 0:
-        eval_env = make_vec_env(env_fn, n_envs=1, seed=cfg.eval_seed)
-        eval_env = VecNormalize(eval_env, norm_obs=True, norm_reward=False, training=False)
-        callbacks.append(_SyncNormEval(
-            venv,
-            eval_env,
-            n_eval_episodes=cfg.eval_episodes,
-            eval_freq=max(cfg.eval_freq // cfg.n_envs, 1),
-            best_model_save_path=str(out / "best"),
-            log_path=str(out / "eval"),
-            deterministic=True,
-            verbose=cfg.verbose,
-        ))  # fmt: skip
-    if cfg.checkpoint_freq > 0:
-        callbacks.append(
-            CheckpointCallback(
-                save_freq=max(cfg.checkpoint_freq // cfg.n_envs, 1),
-                save_path=str(out / "checkpoints"),
-                name_prefix=cfg.algo,
-                save_vecnormalize=True,
-            )
-        )
     hp = dict(DEFAULT_HYPERPARAMS[cfg.algo])
     hp.update(cfg.hyperparams)
+    gamma = float(hp.get("gamma", 0.99))
+    if resume_from and resume_from["vecnormalize"] is not None:
+        venv = VecNormalize.load(str(resume_from["vecnormalize"]), raw)
+        venv.training = True
+    else:
+        venv = VecNormalize(raw, norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=gamma)
     algo_cls = {"sac": sb3.SAC, "ppo": sb3.PPO, "td3": sb3.TD3}[cfg.algo]
     if cfg.algo == "td3" and "action_noise" not in hp:
         from stable_baselines3.common.noise import NormalActionNoise
 
         hp["action_noise"] = NormalActionNoise(np.zeros(3), 0.1 * np.ones(3))
     tb = str(out / "tb") if cfg.tensorboard and _has("tensorboard") else None
-    model = algo_cls(
-        "MlpPolicy",
-        venv,
-        seed=cfg.seed,
-        tensorboard_log=tb,
-        verbose=cfg.verbose,
-        device="cpu",
-        **hp,
-    )
+    if resume_from:
+        model = algo_cls.load(str(resume_from["model"]), env=venv, device="cpu", tensorboard_log=tb)
+        if resume_from["replay_buffer"] is not None and hasattr(model, "load_replay_buffer"):
+            model.load_replay_buffer(str(resume_from["replay_buffer"]))
+    else:
+        model = algo_cls(
+            "MlpPolicy",
+            venv,
+            seed=cfg.seed,
+            tensorboard_log=tb,
+            verbose=cfg.verbose,
+            device="cpu",
+            **hp,
+        )
     config = asdict(cfg)
-    config.update({
-        "env_id": "PackIceShip-v0",
-        "env_kwargs_full": {k: repr(v) for k, v in _env_kwargs(cfg).items()},
-        "hyperparams_full": {k: repr(v) for k, v in hp.items()},
-        "vec_env": vec_cls.__name__,
-        "sb3_version": sb3.__version__,
-        "python": platform.python_version(),
-        "tensorboard_log": tb,
-    })  # fmt: skip
-    (out / "config.json").write_text(json.dumps(config, indent=2, default=repr) + "\n")
+    config.update(
+        {
+            "env_id": "PackIceShip-v0",
+            "env_kwargs_full": {k: repr(v) for k, v in _env_kwargs(cfg).items()},
+            "hyperparams_full": {k: repr(v) for k, v in hp.items()},
+            "validation_seeds": _validation_seeds(cfg),
+            "vec_env": vec_cls.__name__,
+            "sb3_version": sb3.__version__,
+            "python": platform.python_version(),
+            "tensorboard_log": tb,
+            "segments": _segments(out, done, cfg.timesteps),
+        }
+    )
+    _write_config(out, config)
     t0 = time.perf_counter()
+    every = max((cfg.checkpoint_freq or cfg.eval_freq or 1000) // cfg.n_envs, 1)
+    callbacks = []
+    if cfg.eval_freq > 0:
+        callbacks.append(
+            validation_callback(
+                cfg,
+                venv,
+                out,
+                eval_freq=max(cfg.eval_freq // cfg.n_envs, 1),
+                t0=t0,
+                wall0=wall0,
+                resumed=bool(resume_from),
+            )
+        )
+    if cfg.checkpoint_freq > 0:
+        callbacks.append(_checkpoint_callback(cfg, out))
+    callbacks.append(_progress_callback(out, t0, wall0, progress, every))  # after the checkpoint
     bar = cfg.progress_bar and _has("tqdm") and _has("rich")
     model.learn(
-        total_timesteps=int(cfg.timesteps),
-        callback=CallbackList(callbacks) if callbacks else None,
+        total_timesteps=int(cfg.timesteps - done),
+        callback=CallbackList(callbacks),
         progress_bar=bar,
         tb_log_name=cfg.algo,
+        reset_num_timesteps=not resume_from,
     )
     wall = time.perf_counter() - t0
     model_path = out / "model.zip"
     model.save(str(model_path))
     venv.save(str(out / "vecnormalize.pkl"))
-    best = out / "best" / "best_model.zip"
-    if best.exists() and not (out / "best" / "vecnormalize.pkl").exists():
-        shutil.copy(out / "vecnormalize.pkl", out / "best" / "vecnormalize.pkl")
-    if best.exists():
-        shutil.copy(out / "config.json", out / "best" / "config.json")
     venv.close()
-    config.update({
-        "model_path": str(model_path),
-        "vecnormalize_path": str(out / "vecnormalize.pkl"),
-        "wall_s": wall,
-        "steps_per_s": cfg.timesteps / wall if wall > 0 else None,
-        "final_eval": _last_eval(out / "eval" / "evaluations.npz"),
-    })  # fmt: skip
-    (out / "config.json").write_text(json.dumps(config, indent=2, default=repr) + "\n")
+    _record_progress(out, progress, int(model.num_timesteps), wall0 + wall)
+    config.update(
+        {
+            "model_path": str(model_path),
+            "vecnormalize_path": str(out / "vecnormalize.pkl"),
+            "steps_done": int(model.num_timesteps),
+            "wall_s": wall,
+            "wall_s_total": wall0 + wall,
+            "steps_per_s": (cfg.timesteps - done) / wall if wall > 0 else None,
+            "final_eval": _last_eval(out / "eval" / "evaluations.npz"),
+        }
+    )
+    _write_config(out, config)
     try:
         plot_learning_curve(out)
     except Exception as e:  # noqa: BLE001 - a missing plot must not lose the model
@@ -292,24 +434,185 @@ def train(cfg: TrainConfig) -> dict[str, Any]:
     return config
 
 
-class _SyncNormEval:
-    """EvalCallback whose eval env uses the training env's current VecNormalize statistics.
+def _validation_seeds(cfg: TrainConfig) -> list[int]:
+    from iceship_env.seeds import validation_seeds
 
-    (SB3's EvalCallback syncs them too; this also saves them beside the best model.)
+    return validation_seeds(cfg.preset, cfg.eval_episodes)
+
+
+def _write_config(out: Path, config: dict[str, Any]) -> None:
+    """config.json in the run, and beside every model a policy is loaded from."""
+    text = json.dumps(config, indent=2, default=repr) + "\n"
+    for d in (out, out / "best", out / "checkpoints"):
+        d.mkdir(exist_ok=True)
+        (d / "config.json").write_text(text)
+
+
+def _segments(out: Path, done: int, total: int) -> list[dict[str, int]]:
+    prev = []
+    p = out / "config.json"
+    if done and p.exists():
+        prev = list(json.loads(p.read_text()).get("segments", []))
+    return [*prev, {"from_steps": done, "to_steps": int(total)}]
+
+
+def _read_progress(out: Path) -> list[list[float]]:
+    p = out / "progress.json"
+    return json.loads(p.read_text()) if p.exists() else []
+
+
+def _wall_at(progress: list[list[float]], steps: int) -> float:
+    """The training wall time [s] recorded at ``steps`` (the latest entry not after it)."""
+    w = [wall for s, wall in progress if s <= steps]
+    return float(w[-1]) if w else 0.0
+
+
+def _record_progress(out: Path, progress: list[list[float]], steps: int, wall: float) -> None:
+    progress.append([int(steps), float(wall)])
+    (out / "progress.json").write_text(json.dumps(progress) + "\n")
+
+
+def _prune_replay_buffers(ck: Path) -> None:
+    """Keep the newest replay buffer of the checkpoints only (each is tens of MB)."""
+    bufs = sorted(ck.glob("*_replay_buffer_*_steps.pkl"), key=lambda p: int(p.stem.split("_")[-2]))
+    for p in bufs[:-1]:
+        p.unlink(missing_ok=True)
+
+
+def _checkpoint_callback(cfg: TrainConfig, out: Path) -> Any:
+    from stable_baselines3.common.callbacks import CheckpointCallback
+
+    return CheckpointCallback(
+        save_freq=max(cfg.checkpoint_freq // cfg.n_envs, 1),
+        save_path=str(out / "checkpoints"),
+        name_prefix=cfg.algo,
+        save_vecnormalize=True,
+        save_replay_buffer=cfg.algo in ("sac", "td3"),
+    )
+
+
+def _progress_callback(out: Path, t0: float, wall0: float, progress: list, every: int) -> Any:
+    """A callback recording (env steps, cumulative training wall time [s]) every ``every`` calls."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class _Progress(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+
+        def _on_step(self) -> bool:
+            if self.n_calls % every == 0:
+                wall = wall0 + time.perf_counter() - t0
+                _record_progress(out, progress, int(self.num_timesteps), wall)
+                _prune_replay_buffers(out / "checkpoints")
+            return True
+
+    return _Progress()
+
+
+def validation_callback(
+    cfg: TrainConfig,
+    train_env: Any,
+    out: Path,
+    eval_freq: int,
+    t0: float,
+    wall0: float = 0.0,
+    resumed: bool = False,
+) -> Any:
+    """The :class:`ValidationCallback` (an SB3 callback; SB3 is imported only here)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    cls = type("ValidationCallback", (ValidationCallback, BaseCallback), {})
+    return cls(cfg, train_env, out, eval_freq, t0, wall0, resumed)
+
+
+class ValidationCallback:
+    """Evaluation on the same fixed validation episodes every time.
+
+    Every ``eval_freq`` calls (``eval_freq * n_envs`` env steps) the current policy acts
+    deterministically, its observation normalised with the training env's current
+    statistics, on the episodes ``env.reset(seed=s)`` for ``s`` in
+    :func:`iceship_env.seeds.validation_seeds` (disjoint from every training and benchmark
+    seed), each ``max_episode_steps`` long. Written to ``out/eval/evaluations.npz``:
+    ``timesteps`` (E,), ``wall_s`` (E,) [s] (cumulative training wall time), ``results``
+    (E, n) returns, ``ep_lengths`` (E, n) [steps], ``survived`` (E, n), ``max_offset_m``
+    (E, n) [m]; the best mean return's model goes to ``out/best/`` with its statistics.
     """
 
-    def __new__(cls, train_env: Any, eval_env: Any, **kwargs: Any) -> Any:  # noqa: D102
-        from stable_baselines3.common.callbacks import EvalCallback
+    def __init__(
+        self,
+        cfg: TrainConfig,
+        train_env: Any,
+        out: Path,
+        eval_freq: int,
+        t0: float,
+        wall0: float = 0.0,
+        resumed: bool = False,
+    ) -> None:
+        super().__init__()  # BaseCallback's, in the class that validation_callback makes
+        self.cfg, self.train_env, self.out, self.eval_freq = cfg, train_env, out, eval_freq
+        self.t0, self.wall0 = t0, wall0
+        self.seeds = _validation_seeds(cfg)
+        self.env = make_env_fn(_env_kwargs(cfg), _wrap_kwargs(cfg))()
+        self.path = out / "eval" / "evaluations.npz"
+        self.log: dict[str, list] = {k: [] for k in EVAL_KEYS}
+        if resumed and self.path.exists():
+            d = np.load(self.path)
+            self.log = {k: [np.asarray(x) for x in d[k]] for k in EVAL_KEYS if k in d}
+        self.best = max((float(np.mean(r)) for r in self.log.get("results", [])), default=-np.inf)
 
-        class _CB(EvalCallback):
-            def _on_step(self) -> bool:
-                best_before = self.best_mean_reward
-                ok = super()._on_step()
-                if self.best_model_save_path and self.best_mean_reward > best_before:
-                    train_env.save(os.path.join(self.best_model_save_path, "vecnormalize.pkl"))
-                return ok
+    def _on_step(self) -> bool:
+        if self.n_calls % self.eval_freq == 0:
+            self.evaluate()
+        return True
 
-        return _CB(eval_env, **kwargs)
+    def evaluate(self) -> float:
+        """Run the validation episodes now; returns their mean return."""
+        rets, lens, surv, offs = [], [], [], []
+        for s in self.seeds:
+            obs, _ = self.env.reset(seed=int(s))
+            ret, n, off = 0.0, 0, 0.0
+            while True:
+                o = self.train_env.normalize_obs(np.asarray(obs, dtype=np.float32)[None])
+                a, _ = self.model.predict(o, deterministic=True)
+                obs, r, term, trunc, info = self.env.step(np.asarray(a).reshape(3))
+                ret += float(r)
+                n += 1
+                off = max(off, float(info.get("offset", 0.0)))
+                if term or trunc:
+                    break
+            rets.append(ret)
+            lens.append(n)
+            surv.append(not term)
+            offs.append(off)
+        wall = self.wall0 + time.perf_counter() - self.t0
+        row = {
+            "timesteps": int(self.num_timesteps),
+            "wall_s": wall,
+            "results": rets,
+            "ep_lengths": lens,
+            "survived": surv,
+            "max_offset_m": offs,
+        }
+        for k in EVAL_KEYS:
+            self.log.setdefault(k, []).append(np.asarray(row[k]))
+        np.savez(self.path, **{k: np.asarray(v) for k, v in self.log.items()})
+        mean = float(np.mean(rets))
+        self.logger.record("eval/mean_reward", mean)
+        self.logger.record("eval/survival", float(np.mean(surv)))
+        if mean > self.best:
+            self.best = mean
+            self.model.save(str(self.out / "best" / "best_model.zip"))
+            self.train_env.save(str(self.out / "best" / "vecnormalize.pkl"))
+        if self.verbose or self.cfg.verbose:
+            print(
+                f"validation at {self.num_timesteps} steps: return {mean:.1f}, "
+                f"survival {np.mean(surv):.2f}"
+            )
+        return mean
+
+
+#: The arrays of ``eval/evaluations.npz`` (:class:`ValidationCallback`).
+EVAL_KEYS = ("timesteps", "wall_s", "results", "ep_lengths", "survived", "max_offset_m")
 
 
 def _last_eval(path: Path) -> float | None:
@@ -319,38 +622,146 @@ def _last_eval(path: Path) -> float | None:
     return float(d["results"][-1].mean()) if len(d["results"]) else None
 
 
+def _monitor_episodes(out: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(env steps at each training episode's end, its return), all segments in order."""
+    steps, rets, offset = [], [], 0.0
+    dirs = [out / "monitor"] + sorted(
+        (out / "monitor").glob("from_*"), key=lambda d: int(d.name.split("_")[1])
+    )
+    for d in dirs:
+        if d.name.startswith("from_"):
+            offset = float(d.name.split("_")[1])
+        t, ln, r = [], [], []
+        for f in sorted(d.glob("*.monitor.csv")):
+            rows = np.genfromtxt(f, delimiter=",", skip_header=2, ndmin=2)
+            if rows.size:
+                r.append(rows[:, 0])
+                ln.append(rows[:, 1])
+                t.append(rows[:, 2])
+        if r:
+            order = np.argsort(np.concatenate(t), kind="stable")
+            steps.append(offset + np.cumsum(np.concatenate(ln)[order]))
+            rets.append(np.concatenate(r)[order])
+    if not rets:
+        return np.zeros(0), np.zeros(0)
+    return np.concatenate(steps), np.concatenate(rets)
+
+
+def load_evaluations(run_dir: str | Path) -> dict[str, np.ndarray]:
+    """The validation record of a run (``eval/evaluations.npz``, :data:`EVAL_KEYS`)."""
+    p = Path(run_dir) / "eval" / "evaluations.npz"
+    if not p.exists():
+        raise ValueError(f"no validation record {p}")
+    d = np.load(p)
+    return {k: np.asarray(d[k]) for k in d.files}
+
+
 def plot_learning_curve(out: Path) -> Path:
-    """learning_curve.png: Monitor episode returns (and the evaluations) vs env steps."""
+    """learning_curve.png: training returns (Monitor) and the fixed validation, vs env steps."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    steps, rets, lens = [], [], []
-    for f in sorted((out / "monitor").glob("*.monitor.csv")):
-        rows = np.genfromtxt(f, delimiter=",", skip_header=2, ndmin=2)
-        if rows.size:
-            rets.append(rows[:, 0])
-            lens.append(rows[:, 1])
-            steps.append(rows[:, 2])
     fig, ax = plt.subplots(figsize=(7, 4))
-    if rets:
-        t = np.concatenate(steps)
-        order = np.argsort(t)
-        ln = np.concatenate(lens)[order]
-        r = np.concatenate(rets)[order]
-        ax.plot(np.cumsum(ln), r, ".", ms=3, alpha=0.5, label="training episodes (Monitor)")
-    ev = out / "eval" / "evaluations.npz"
+    st, ret = _monitor_episodes(Path(out))
+    if ret.size:
+        ax.plot(st, ret, ".", ms=3, alpha=0.5, label="training episodes (Monitor)")
+    ev = Path(out) / "eval" / "evaluations.npz"
     if ev.exists():
         d = np.load(ev)
         res = d["results"]
-        ax.errorbar(d["timesteps"], res.mean(1), yerr=res.std(1), fmt="o-", label="evaluation")
+        ax.errorbar(
+            d["timesteps"],
+            res.mean(1),
+            yerr=res.std(1),
+            fmt="o-",
+            label=f"validation ({res.shape[1]} fixed episodes, mean ± sd)",
+        )
     ax.set_xlabel("env steps")
     ax.set_ylabel("episode return")
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    p = out / "learning_curve.png"
+    p = Path(out) / "learning_curve.png"
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    return p
+
+
+def learning_curves(run_dirs: list[str | Path]) -> dict[str, np.ndarray]:
+    """Validation curves of several training seeds of one configuration, on common steps.
+
+    Each run's curve is its mean validation return per evaluation; the runs are compared at
+    the evaluation steps that they all reached (equal ``eval_freq``).
+
+    Returns:
+        ``timesteps`` (E,) [steps], ``wall_s`` (E,) mean cumulative wall time [s],
+        ``mean`` and ``sd`` (E,) over the runs of the mean return, ``runs`` (R, E),
+        ``survival`` (E,) mean validation survival.
+    """
+    if not run_dirs:
+        raise ValueError("run_dirs must name at least one run")
+    evs = [load_evaluations(d) for d in run_dirs]
+    common = sorted(set.intersection(*(set(e["timesteps"].tolist()) for e in evs)))
+    if not common:
+        raise ValueError("the runs share no evaluation step (different eval_freq?)")
+    runs, walls, surv = [], [], []
+    for e in evs:
+        idx = [int(np.flatnonzero(e["timesteps"] == t)[-1]) for t in common]
+        runs.append(e["results"][idx].mean(1))
+        walls.append(e["wall_s"][idx])
+        surv.append(e["survived"][idx].mean(1))
+    r = np.asarray(runs)
+    return {
+        "timesteps": np.asarray(common),
+        "wall_s": np.asarray(walls).mean(0),
+        "mean": r.mean(0),
+        "sd": r.std(0, ddof=1) if len(runs) > 1 else np.zeros(len(common)),
+        "runs": r,
+        "survival": np.asarray(surv).mean(0),
+    }
+
+
+def plot_learning_curves(
+    groups: dict[str, list[str | Path]], path: str | Path, reference: dict[str, float] | None = None
+) -> Path:
+    """Validation return, mean ± sd over training seeds, vs env steps and vs wall time.
+
+    Args:
+        groups: label -> the run directories of that configuration (its training seeds).
+        path: the PNG to write.
+        reference: label -> a horizontal line (e.g. the baseline's validation return).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axs = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    for label, dirs in groups.items():
+        c = learning_curves(list(dirs))
+        n = len(dirs)
+        for ax, x in zip(axs, (c["timesteps"], c["wall_s"] / 3600.0), strict=True):
+            (ln,) = ax.plot(x, c["mean"], "o-", ms=3, label=f"{label} ({n} seed{'s' * (n > 1)})")
+            ax.fill_between(
+                x, c["mean"] - c["sd"], c["mean"] + c["sd"], color=ln.get_color(), alpha=0.2
+            )
+    for label, v in (reference or {}).items():
+        for ax in axs:
+            ax.axhline(v, ls="--", c="k", lw=0.8)
+        axs[0].text(
+            0.01, v, f" {label}", va="bottom", fontsize=7, transform=axs[0].get_yaxis_transform()
+        )
+    axs[0].set_xlabel("env steps")
+    axs[1].set_xlabel("training wall time [h]")
+    axs[0].set_ylabel("validation return (fixed episodes)")
+    for ax in axs:
+        ax.grid(alpha=0.3)
+    axs[0].legend(fontsize=7)
+    fig.tight_layout()
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(p, dpi=110)
     plt.close(fig)
     return p

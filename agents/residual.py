@@ -1,0 +1,243 @@
+"""Residual RL on a classical controller, and frame stacking, for training and evaluation.
+
+Residual policy learning (Silver et al. 2018, "Residual Policy Learning", arXiv:1812.06298;
+Johannink et al. 2019, "Residual Reinforcement Learning for Robot Control", ICRA): the
+command sent to the thrusters is
+
+    a = clip(a_base(o) + beta * pi(o'), -1, 1)
+
+with ``a_base`` a classical controller (:mod:`agents.station_keeping`, stateful: its
+integrators and filters run on every observation), ``beta`` the residual scale and ``pi``
+the learnt policy. ``pi`` sees ``o' = [o, a_base(o)]``: the env's observation with the base
+command appended, so that it can tell where the base saturates. With ``pi = 0`` the agent is
+the base controller: learning starts from its performance.
+
+Frame stacking: ``o'' = [o'_(t-K+1), ..., o'_t]`` (oldest first; at an episode's start the
+first observation repeated), for a policy that needs history to anticipate.
+
+The same composition (:class:`ResidualComposer`, :class:`FrameHistory`) serves the training
+wrappers (:class:`ResidualAction`, :class:`FrameStack`) and the evaluation agent
+(:class:`agents.evaluate.SB3Agent`), so that a trained policy acts on exactly what it saw.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+#: Controllers a residual can be trained on.
+RESIDUAL_BASES = ("baseline", "pid")
+#: Default residual scale beta [-] (of the normalised command).
+DEFAULT_RESIDUAL_SCALE = 0.5
+
+
+def check_residual(base: str | None, scale: float, frame_stack: int) -> None:
+    """Check the residual and frame-stack settings.
+
+    Raises:
+        ValueError: naming the setting and its valid range.
+    """
+    if base is not None and base not in RESIDUAL_BASES:
+        raise ValueError(f"residual must be one of {RESIDUAL_BASES} or None, got {base!r}")
+    if not (isinstance(scale, (int, float)) and 0.0 < float(scale) <= 2.0):
+        raise ValueError(f"residual_scale must be in (0, 2], got {scale!r}")
+    if (
+        isinstance(frame_stack, bool)
+        or not isinstance(frame_stack, int)
+        or not (1 <= frame_stack <= 64)
+    ):
+        raise ValueError(f"frame_stack must be an integer in [1, 64], got {frame_stack!r}")
+
+
+class ResidualComposer:
+    """The base controller and the residual sum ``clip(a_base + beta * a, -1, 1)``.
+
+    Args:
+        base: the base controller's name (:data:`RESIDUAL_BASES`).
+        env: the env the controller is designed for (its scales, control step, ship).
+        scale: the residual scale beta [-].
+    """
+
+    def __init__(self, base: str, env: Any, scale: float = DEFAULT_RESIDUAL_SCALE) -> None:
+        from .station_keeping import make_policy
+
+        check_residual(base, scale, 1)
+        self.base_name = base
+        self.scale = float(scale)
+        self.base = make_policy(base, env)
+        self.base_action = np.zeros(3, dtype=np.float32)
+
+    def reset(self) -> None:
+        """Clear the base controller's state (at an episode's start)."""
+        self.base.reset()
+
+    def observe(self, obs: np.ndarray) -> np.ndarray:
+        """Run the base on ``obs``; return ``[obs, a_base]`` (n + 3,) float32."""
+        self.base_action = np.asarray(self.base(obs), dtype=np.float32).reshape(3)
+        return np.concatenate([np.asarray(obs, dtype=np.float32), self.base_action])
+
+    def command(self, residual: np.ndarray) -> np.ndarray:
+        """The thrust command (3,) float32 in [-1, 1] for the residual ``residual`` (3,)."""
+        r = np.clip(np.asarray(residual, dtype=np.float32).reshape(3), -1.0, 1.0)
+        return np.clip(self.base_action + np.float32(self.scale) * r, -1.0, 1.0)
+
+
+class FrameHistory:
+    """The last ``k`` observations, concatenated oldest first.
+
+    Args:
+        k: frames [-] (1: the observation itself).
+    """
+
+    def __init__(self, k: int) -> None:
+        check_residual(None, 1.0, k)
+        self.k = int(k)
+        self._frames: deque[np.ndarray] = deque(maxlen=self.k)
+
+    def reset(self, obs: np.ndarray) -> np.ndarray:
+        """Start an episode: the first observation ``k`` times; the stacked (k n,) float32."""
+        self._frames.clear()
+        for _ in range(self.k):
+            self._frames.append(np.asarray(obs, dtype=np.float32))
+        return self.stacked()
+
+    def push(self, obs: np.ndarray) -> np.ndarray:
+        """Add an observation; the stacked (k n,) float32."""
+        self._frames.append(np.asarray(obs, dtype=np.float32))
+        return self.stacked()
+
+    def stacked(self) -> np.ndarray:
+        """The concatenated frames (k n,) float32, oldest first."""
+        return np.concatenate(list(self._frames)).astype(np.float32)
+
+
+def _box(low: np.ndarray, high: np.ndarray) -> gym.spaces.Box:
+    return gym.spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+
+
+class ResidualAction(gym.Wrapper):
+    """Train a residual on a base controller: see the module docstring.
+
+    The observation is ``[o, a_base(o)]`` (n + 3,); the action the residual in [-1, 1]^3;
+    ``info["base_action"]`` and ``info["command"]`` give what the base asked and what was
+    sent. Rewards, termination and the env's info are the env's.
+
+    Args:
+        env: a ``PackIceShip-v0`` env (``gym.make``).
+        base: the base controller (:data:`RESIDUAL_BASES`).
+        scale: the residual scale beta [-].
+    """
+
+    def __init__(
+        self, env: gym.Env, base: str = "baseline", scale: float = DEFAULT_RESIDUAL_SCALE
+    ) -> None:
+        super().__init__(env)
+        self.composer = ResidualComposer(base, env, scale)
+        sp = env.observation_space
+        self.observation_space = _box(
+            np.concatenate([sp.low, -np.ones(3)]), np.concatenate([sp.high, np.ones(3)])
+        )
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
+
+    def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset the env and the base controller."""
+        obs, info = self.env.reset(**kwargs)
+        self.composer.reset()
+        return self.composer.observe(obs), info
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Send ``clip(a_base + beta * action, -1, 1)``."""
+        base = self.composer.base_action.copy()
+        cmd = self.composer.command(action)
+        obs, r, term, trunc, info = self.env.step(cmd)
+        info = dict(info)
+        info["base_action"] = base
+        info["command"] = cmd
+        return self.composer.observe(obs), r, term, trunc, info
+
+
+class FrameStack(gym.ObservationWrapper):
+    """The last ``k`` observations concatenated, oldest first (a flat float32 Box).
+
+    Args:
+        env: the env.
+        k: frames [-].
+    """
+
+    def __init__(self, env: gym.Env, k: int) -> None:
+        super().__init__(env)
+        self.history = FrameHistory(k)
+        sp = env.observation_space
+        self.observation_space = _box(np.tile(sp.low, k), np.tile(sp.high, k))
+
+    def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset the env; the first observation fills the history."""
+        obs, info = self.env.reset(**kwargs)
+        return self.history.reset(obs), info
+
+    def observation(self, observation: np.ndarray) -> np.ndarray:
+        """The stacked observation (k n,) float32."""
+        return self.history.push(observation)
+
+
+def wrap_env(
+    env: gym.Env,
+    residual: str | None = None,
+    residual_scale: float = DEFAULT_RESIDUAL_SCALE,
+    frame_stack: int = 1,
+) -> gym.Env:
+    """The training env: ``env`` with the residual (if any), then the frame stack (if k > 1)."""
+    check_residual(residual, residual_scale, frame_stack)
+    if residual is not None:
+        env = ResidualAction(env, residual, residual_scale)
+    if frame_stack > 1:
+        env = FrameStack(env, frame_stack)
+    return env
+
+
+class PolicyInput:
+    """What a trained policy sees, rebuilt from the env's observation for evaluation.
+
+    Args:
+        env: the env (for the base controller).
+        residual: the base controller, or None.
+        residual_scale: beta [-].
+        frame_stack: frames [-].
+    """
+
+    def __init__(
+        self, env: Any, residual: str | None, residual_scale: float, frame_stack: int
+    ) -> None:
+        check_residual(residual, residual_scale, frame_stack)
+        self.composer = (
+            None if residual is None else ResidualComposer(residual, env, residual_scale)
+        )
+        self.history = FrameHistory(frame_stack) if frame_stack > 1 else None
+        self._started = False
+
+    def reset(self) -> None:
+        """At an episode's start."""
+        if self.composer is not None:
+            self.composer.reset()
+        self._started = False
+
+    def observe(self, obs: np.ndarray) -> np.ndarray:
+        """The policy's input for the env's observation ``obs``."""
+        o = (
+            self.composer.observe(obs)
+            if self.composer is not None
+            else np.asarray(obs, dtype=np.float32)
+        )
+        if self.history is not None:
+            o = self.history.push(o) if self._started else self.history.reset(o)
+        self._started = True
+        return o
+
+    def command(self, action: np.ndarray) -> np.ndarray:
+        """The thrust command for the policy's action (3,)."""
+        if self.composer is not None:
+            return self.composer.command(action)
+        return np.clip(np.asarray(action, dtype=np.float32).reshape(3), -1.0, 1.0)
