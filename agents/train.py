@@ -765,3 +765,47 @@ def plot_learning_curves(
     fig.savefig(p, dpi=110)
     plt.close(fig)
     return p
+
+
+def export_policy(model: str | Path, out: str | Path, card: str | None = None) -> Path:
+    """Copy a trained policy into a directory that ``SB3Agent`` loads (e.g. ``agents/pretrained``).
+
+    Written: ``model.zip``, ``vecnormalize.pkl`` (the statistics the model was trained
+    with, :func:`agents.evaluate.vecnormalize_candidates`), ``config.json`` (its run's
+    configuration: the residual and frame stack that make up its input) and, if given,
+    ``README.md`` (``card``: what it is and how it scores).
+
+    Args:
+        model: the model ``.zip`` (a run's ``model.zip``, ``best/best_model.zip`` or a
+            checkpoint).
+        out: the directory to write.
+        card: the model card's markdown text.
+
+    Returns:
+        The written model's path.
+    """
+    from .evaluate import vecnormalize_candidates
+
+    src = Path(model)
+    if not src.is_file():
+        raise ValueError(f"model: no file {src}")
+    cfg = src.with_name("config.json")
+    if not cfg.is_file():
+        raise ValueError(f"model: no config.json beside {src}")
+    vn = next((c for c in vecnormalize_candidates(src) if c.exists()), None)
+    if vn is None:
+        raise ValueError(f"model: no VecNormalize statistics beside {src}")
+    dst = Path(out)
+    dst.mkdir(parents=True, exist_ok=True)
+    import shutil
+
+    shutil.copyfile(src, dst / "model.zip")
+    shutil.copyfile(vn, dst / "vecnormalize.pkl")
+    saved = json.loads(cfg.read_text())
+    for k in ("out", "model_path", "vecnormalize_path", "tensorboard_log"):
+        saved.pop(k, None)  # paths of the machine it was trained on
+    saved["exported_from"] = src.name
+    (dst / "config.json").write_text(json.dumps(saved, indent=2, default=repr) + "\n")
+    if card is not None:
+        (dst / "README.md").write_text(card)
+    return dst / "model.zip"
