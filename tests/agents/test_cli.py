@@ -190,6 +190,11 @@ BAD_FLAGS = [
     (["train", "--hyperparams", "{bad json"], "--hyperparams"),
     (["train", "--hyperparams", "[1, 2]"], "--hyperparams"),
     (["train", "--timesteps", "0"], "--timesteps"),
+    (["train", "--residual", "mpc"], "--residual"),
+    (["train", "--residual-scale", "0"], "--residual-scale"),
+    (["train", "--residual-scale", "3"], "--residual-scale"),
+    (["train", "--frame-stack", "0"], "--frame-stack"),
+    (["curves", "--group", "a=x", "--reference", "b"], "--reference"),
 ]
 
 
@@ -259,3 +264,13 @@ def test_property_case_flags(flag, text, capsys):
         name = flag.lstrip("-").replace("-", "_").replace("_deg", "")
         # or the time step whose stability limit the value moves (thin ice: light floes)
         assert name.split("_")[0] in str(e) or "solver.dt" in str(e)
+
+
+def test_resume_and_curves_errors_exit_2(capsys, tmp_path):
+    assert main(["train", "--resume", str(tmp_path / "none")]) == 2
+    assert "config.json" in capsys.readouterr().err
+    assert main(["train", "--resume", str(tmp_path), "--backend", "rllib"]) == 2
+    assert main(["curves", "--group", "nolabel", "--out", str(tmp_path / "c.png")]) == 2
+    assert "--group" in capsys.readouterr().err
+    assert main(["train", "--backend", "rllib", "--residual", "baseline",
+                 "--out", str(tmp_path / "r")]) == 2  # fmt: skip
