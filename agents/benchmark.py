@@ -93,6 +93,58 @@ def summarise(episodes: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
+#: The agent the paired comparison of :func:`paired_differences` is against by default.
+REFERENCE_AGENT = "baseline"
+#: The per-episode metrics the paired comparison reports (besides the score).
+PAIRED_KEYS = ("max_offset_m", "peak_line_tension_kN", "peak_ice_force_kN",
+               "mean_thrust_utilisation", "max_thrust_utilisation")  # fmt: skip
+
+
+def paired_differences(cell: dict[str, Any], reference: dict[str, Any]) -> dict[str, Any]:
+    """An agent against a reference agent on the same episodes (paired by seed).
+
+    ``d_k = x_k(agent) - x_k(reference)`` per episode k (same seed: same ice and drift);
+    per quantity the mean of d, its standard error ``sd(d) / sqrt(n)`` and the number of
+    episodes with d > 0. ``beats`` says whether the mean score difference exceeds 2 of its
+    standard errors with a survival rate no lower than the reference's.
+
+    Args:
+        cell: the agent's benchmark cell (:func:`summarise`).
+        reference: the reference agent's cell of the same mooring and preset.
+
+    Raises:
+        ValueError: the two cells do not hold the same seeds.
+    """
+    a, b = cell["episodes"], reference["episodes"]
+    if [e["seed"] for e in a] != [e["seed"] for e in b]:
+        raise ValueError("paired comparison needs the same episode seeds in both cells")
+    n = len(a)
+    out: dict[str, Any] = {"n_episodes": n}
+    for k in ("score", "survived", *PAIRED_KEYS):
+        d = np.array([float(x[k]) - float(y[k]) for x, y in zip(a, b, strict=True)])
+        se = float(d.std(ddof=1) / math.sqrt(n)) if n > 1 else 0.0
+        out[k] = {"mean": float(d.mean()), "se": se, "n_positive": int(np.sum(d > 0))}
+    sc = out["score"]
+    no_lower = cell["survival_rate"] >= reference["survival_rate"]
+    out["beats"] = bool(sc["mean"] > 2.0 * sc["se"] and no_lower)  # fmt: skip
+    return out
+
+
+def add_paired(table: dict[str, Any], reference: str = REFERENCE_AGENT) -> None:
+    """Add ``"paired_vs_<reference>"`` (:func:`paired_differences`) to every other agent's cells."""
+    for by_agent in table.values():
+        if reference not in by_agent:
+            continue
+        for a, by_preset in by_agent.items():
+            if a == reference:
+                continue
+            for p, cell in by_preset.items():
+                if p in by_agent[reference]:
+                    cell[f"paired_vs_{reference}"] = paired_differences(
+                        cell, by_agent[reference][p]
+                    )
+
+
 def benchmark(
     agents: list[str],
     presets: list[str],
@@ -152,6 +204,7 @@ def benchmark(
                     if (c.mooring, c.agent, c.preset) == (m, a, p)
                 ]
                 table[m][a][p] = summarise(eps)  # type: ignore[arg-type]
+    add_paired(table)
     (out / "benchmark.json").write_text(json.dumps(table, indent=1) + "\n")
     (out / "benchmark.md").write_text(format_markdown(table, episodes, duration) + "\n")
     return table
@@ -179,5 +232,33 @@ def format_markdown(table: dict[str, Any], episodes: int, duration: float) -> st
                     f"{s['survival_rate']:.2f} | {s['max_offset_m']:.3f} | "
                     f"{s['peak_line_tension_kN']:.1f} | {s['peak_ice_force_kN']:.1f} | "
                     f"{s['mean_thrust_utilisation']:.3f} |"
+                )
+        paired = [
+            (a, p, s[f"paired_vs_{REFERENCE_AGENT}"])
+            for a, by_preset in by_agent.items()
+            for p, s in by_preset.items()
+            if f"paired_vs_{REFERENCE_AGENT}" in s
+        ]
+        if paired:
+            lines += [
+                "",
+                f"Paired by seed against the {REFERENCE_AGENT} (agent minus {REFERENCE_AGENT}: "
+                "mean ± standard error of the per-episode difference; beats: mean score "
+                "difference > 2 SE, survival no lower):",
+                "",
+                "| agent | preset | score | episodes better | survival | max offset [m] "
+                "| peak line tension [kN] | mean thrust util. | beats |",
+                "|---|---|---:|---:|---:|---:|---:|---:|---|",
+            ]
+            for a, p, d in paired:
+
+                def f(k: str, fmt: str, d: dict[str, Any] = d) -> str:
+                    return f"{d[k]['mean']:{fmt}} ± {d[k]['se']:{fmt}}"
+
+                lines.append(
+                    f"| {a} | {p} | {f('score', '.1f')} | {d['score']['n_positive']}/"
+                    f"{d['n_episodes']} | {f('survived', '+.2f')} | {f('max_offset_m', '+.3f')} "
+                    f"| {f('peak_line_tension_kN', '+.1f')} | "
+                    f"{f('mean_thrust_utilisation', '+.3f')} | {'yes' if d['beats'] else 'no'} |"
                 )
     return "\n".join(lines)
