@@ -106,7 +106,8 @@ def paired_differences(cell: dict[str, Any], reference: dict[str, Any]) -> dict[
     ``d_k = x_k(agent) - x_k(reference)`` per episode k (same seed: same ice and drift);
     per quantity the mean of d, its standard error ``sd(d) / sqrt(n)`` and the number of
     episodes with d > 0. ``beats`` says whether the mean score difference exceeds 2 of its
-    standard errors with a survival rate no lower than the reference's.
+    standard errors with a survival rate no lower than the reference's (on 2 episodes at
+    least: one episode has no standard error).
 
     Args:
         cell: the agent's benchmark cell (:func:`summarise`).
@@ -126,7 +127,7 @@ def paired_differences(cell: dict[str, Any], reference: dict[str, Any]) -> dict[
         out[k] = {"mean": float(d.mean()), "se": se, "n_positive": int(np.sum(d > 0))}
     sc = out["score"]
     no_lower = cell["survival_rate"] >= reference["survival_rate"]
-    out["beats"] = bool(sc["mean"] > 2.0 * sc["se"] and no_lower)  # fmt: skip
+    out["beats"] = bool(n >= 2 and sc["mean"] > 2.0 * sc["se"] and no_lower)  # fmt: skip
     return out
 
 

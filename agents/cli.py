@@ -48,16 +48,17 @@ def real(
     return parse
 
 
-def count(minimum: int) -> Callable[[str], int]:
-    """An argparse type: an integer >= ``minimum``."""
+def count(minimum: int, maximum: int | None = None) -> Callable[[str], int]:
+    """An argparse type: an integer >= ``minimum`` (and <= ``maximum``, if given)."""
 
     def parse(text: str) -> int:
         try:
             v = int(text)
         except ValueError:
             v = minimum - 1
-        if v < minimum:
-            raise argparse.ArgumentTypeError(f"must be an integer >= {minimum}, got {text!r}")
+        if v < minimum or (maximum is not None and v > maximum):
+            rng = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
+            raise argparse.ArgumentTypeError(f"must be an integer {rng}, got {text!r}")
         return v
 
     return parse
@@ -305,6 +306,15 @@ def _resume(args: argparse.Namespace) -> int:
 
     if args.backend != "sb3":
         raise ValueError("--resume needs --backend sb3")
+    defaults = vars(build_parser().parse_args(["train"]))
+    kept = ("resume", "timesteps", "no_progress_bar", "verbose", "backend", "func")
+    changed = sorted(k for k, v in vars(args).items() if k not in kept and v != defaults.get(k))
+    if changed:
+        flags = ", ".join("--" + k.replace("_", "-") for k in changed)
+        raise ValueError(
+            f"--resume continues a run with its own configuration; drop {flags} "
+            "(only --timesteps, --no-progress-bar and --verbose go with it)"
+        )
     res = resume(
         args.resume,
         timesteps=args.timesteps,
@@ -535,7 +545,7 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--eval-freq", type=count(1), default=2000, help="env steps between evaluations")
     t.add_argument(
         "--eval-episodes",
-        type=count(1),
+        type=count(1, 1000),
         default=5,
         help="fixed validation episodes per evaluation (iceship_env.seeds.validation_seeds)",
     )
@@ -554,7 +564,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     t.add_argument(
         "--frame-stack",
-        type=count(1),
+        type=count(1, 64),
         default=1,
         metavar="K",
         help="stack the last K observations into the policy's input",

@@ -22,6 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from .residual import DEFAULT_RESIDUAL_SCALE
+
 ALGOS = ("sac", "ppo", "td3")
 
 #: Default hyperparameters per algo (small nets and buffers: the env is slow, ~25 steps/s).
@@ -99,7 +101,7 @@ class TrainConfig:
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     hyperparams: dict[str, Any] = field(default_factory=dict)
     residual: str | None = None
-    residual_scale: float = 0.5
+    residual_scale: float = DEFAULT_RESIDUAL_SCALE
     frame_stack: int = 1
     eval_freq: int = 2000
     eval_episodes: int = 5
@@ -215,6 +217,8 @@ def check_config(cfg: TrainConfig) -> None:
         v = getattr(cfg, name)
         if isinstance(v, bool) or not isinstance(v, int) or v < 0:
             raise ValueError(f"{name} must be an integer >= 0, got {v!r}")
+    if cfg.eval_episodes > 1000:
+        raise ValueError(f"eval_episodes must be in [1, 1000], got {cfg.eval_episodes}")
     check_training_seed(cfg.seed, cfg.n_envs)
     check_residual(cfg.residual, cfg.residual_scale, cfg.frame_stack)
     if cfg.preset not in PRESET_ORDER:
@@ -268,13 +272,18 @@ def latest_checkpoint(run_dir: str | Path) -> dict[str, Any] | None:
     }
 
 
+#: What :func:`resume` may change of a run's configuration (besides ``timesteps``).
+RESUME_OVERRIDES = ("progress_bar", "tensorboard", "verbose")
+
+
 def resume(run_dir: str | Path, timesteps: int | None = None, **overrides: Any) -> dict[str, Any]:
     """Continue a run from its newest checkpoint up to ``timesteps`` (default: its own).
 
     Args:
         run_dir: the run's directory (``config.json`` and ``checkpoints/`` in it).
         timesteps: the new total [steps] (at least the checkpoint's).
-        **overrides: other :class:`TrainConfig` fields to change (progress_bar, verbose, ...).
+        **overrides: :data:`RESUME_OVERRIDES` fields to change (how the run reports, not
+            what it trains).
 
     Returns:
         The run summary, as :func:`train`.
@@ -282,6 +291,9 @@ def resume(run_dir: str | Path, timesteps: int | None = None, **overrides: Any) 
     cfg = load_config(run_dir)
     if timesteps is not None:
         cfg.timesteps = int(timesteps)
+    bad = sorted(set(overrides) - set(RESUME_OVERRIDES))
+    if bad:
+        raise ValueError(f"resume can change only {RESUME_OVERRIDES}, got {bad}")
     for k, v in overrides.items():
         setattr(cfg, k, v)
     ck = latest_checkpoint(run_dir)
@@ -323,7 +335,8 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
     for sub in ("monitor", "eval", "checkpoints", "best"):
         (out / sub).mkdir(exist_ok=True)
     done = int(resume_from["steps"]) if resume_from else 0
-    progress = _read_progress(out) if resume_from else []
+    # what a resumed run recorded after its checkpoint was abandoned with that stretch
+    progress = [e for e in _read_progress(out) if e[0] <= done] if resume_from else []
     wall0 = _wall_at(progress, done)
     # a resumed run seeds its envs past the steps done, not replaying its first episodes
     env_seed = check_training_seed(cfg.seed + done, cfg.n_envs)
@@ -343,7 +356,8 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
     hp = dict(DEFAULT_HYPERPARAMS[cfg.algo])
     hp.update(cfg.hyperparams)
     gamma = float(hp.get("gamma", 0.99))
-    if resume_from and resume_from["vecnormalize"] is not None:
+    if resume_from:
+        _check_resumable(resume_from, cfg.algo)
         venv = VecNormalize.load(str(resume_from["vecnormalize"]), raw)
         venv.training = True
     else:
@@ -355,8 +369,13 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
         hp["action_noise"] = NormalActionNoise(np.zeros(3), 0.1 * np.ones(3))
     tb = str(out / "tb") if cfg.tensorboard and _has("tensorboard") else None
     if resume_from:
-        model = algo_cls.load(str(resume_from["model"]), env=venv, device="cpu", tensorboard_log=tb)
-        if resume_from["replay_buffer"] is not None and hasattr(model, "load_replay_buffer"):
+        model = algo_cls.load(
+            str(resume_from["model"]), env=venv, device="cpu", tensorboard_log=tb,
+            verbose=cfg.verbose,
+        )  # fmt: skip
+        # load() re-seeds the envs with the run's own seed: seed them past the steps done
+        model.set_random_seed(env_seed)
+        if resume_from["replay_buffer"] is not None:
             model.load_replay_buffer(str(resume_from["replay_buffer"]))
     else:
         model = algo_cls(
@@ -384,7 +403,7 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
     )
     _write_config(out, config)
     t0 = time.perf_counter()
-    every = max((cfg.checkpoint_freq or cfg.eval_freq or 1000) // cfg.n_envs, 1)
+    every = int(cfg.checkpoint_freq or cfg.eval_freq or 1000)
     callbacks = []
     if cfg.eval_freq > 0:
         callbacks.append(
@@ -392,10 +411,10 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
                 cfg,
                 venv,
                 out,
-                eval_freq=max(cfg.eval_freq // cfg.n_envs, 1),
+                eval_freq=int(cfg.eval_freq),
                 t0=t0,
                 wall0=wall0,
-                resumed=bool(resume_from),
+                done=done,
             )
         )
     if cfg.checkpoint_freq > 0:
@@ -422,7 +441,7 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
             "steps_done": int(model.num_timesteps),
             "wall_s": wall,
             "wall_s_total": wall0 + wall,
-            "steps_per_s": (cfg.timesteps - done) / wall if wall > 0 else None,
+            "steps_per_s": (int(model.num_timesteps) - done) / wall if wall > 0 else None,
             "final_eval": _last_eval(out / "eval" / "evaluations.npz"),
         }
     )
@@ -491,22 +510,48 @@ def _checkpoint_callback(cfg: TrainConfig, out: Path) -> Any:
     )
 
 
+class _EverySteps:
+    """True whenever the env-step count crosses a multiple of ``every`` (resumable)."""
+
+    def __init__(self, every: int, done: int = 0) -> None:
+        self.every = int(every)
+        self.next = (int(done) // self.every + 1) * self.every
+
+    def __call__(self, steps: int) -> bool:
+        if steps < self.next:
+            return False
+        while self.next <= steps:
+            self.next += self.every
+        return True
+
+
 def _progress_callback(out: Path, t0: float, wall0: float, progress: list, every: int) -> Any:
-    """A callback recording (env steps, cumulative training wall time [s]) every ``every`` calls."""
+    """A callback recording (env steps, cumulative training wall time [s]) every ``every`` steps."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     class _Progress(BaseCallback):
         def __init__(self) -> None:
             super().__init__()
+            self.due: _EverySteps | None = None
 
         def _on_step(self) -> bool:
-            if self.n_calls % every == 0:
+            if self.due is None:
+                self.due = _EverySteps(every, self.num_timesteps - self.training_env.num_envs)
+            if self.due(int(self.num_timesteps)):
                 wall = wall0 + time.perf_counter() - t0
                 _record_progress(out, progress, int(self.num_timesteps), wall)
                 _prune_replay_buffers(out / "checkpoints")
             return True
 
     return _Progress()
+
+
+def _check_resumable(ck: dict[str, Any], algo: str) -> None:
+    """A checkpoint must hold the statistics (and, off-policy, the replay buffer) to resume."""
+    if ck["vecnormalize"] is None:
+        raise ValueError(f"resume: no VecNormalize statistics beside {ck['model']}")
+    if algo in ("sac", "td3") and ck["replay_buffer"] is None:
+        raise ValueError(f"resume: no replay buffer beside {ck['model']} ({algo} needs it)")
 
 
 def validation_callback(
@@ -516,19 +561,20 @@ def validation_callback(
     eval_freq: int,
     t0: float,
     wall0: float = 0.0,
-    resumed: bool = False,
+    done: int = 0,
 ) -> Any:
     """The :class:`ValidationCallback` (an SB3 callback; SB3 is imported only here)."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     cls = type("ValidationCallback", (ValidationCallback, BaseCallback), {})
-    return cls(cfg, train_env, out, eval_freq, t0, wall0, resumed)
+    return cls(cfg, train_env, out, eval_freq, t0, wall0, done)
 
 
 class ValidationCallback:
     """Evaluation on the same fixed validation episodes every time.
 
-    Every ``eval_freq`` calls (``eval_freq * n_envs`` env steps) the current policy acts
+    Whenever the env steps (all envs) reach a multiple of ``eval_freq`` (so that runs, and
+    a run resumed from a checkpoint, validate at the same steps) the current policy acts
     deterministically, its observation normalised with the training env's current
     statistics, on the episodes ``env.reset(seed=s)`` for ``s`` in
     :func:`iceship_env.seeds.validation_seeds` (disjoint from every training and benchmark
@@ -546,7 +592,7 @@ class ValidationCallback:
         eval_freq: int,
         t0: float,
         wall0: float = 0.0,
-        resumed: bool = False,
+        done: int = 0,
     ) -> None:
         super().__init__()  # BaseCallback's, in the class that validation_callback makes
         self.cfg, self.train_env, self.out, self.eval_freq = cfg, train_env, out, eval_freq
@@ -555,13 +601,15 @@ class ValidationCallback:
         self.env = make_env_fn(_env_kwargs(cfg), _wrap_kwargs(cfg))()
         self.path = out / "eval" / "evaluations.npz"
         self.log: dict[str, list] = {k: [] for k in EVAL_KEYS}
-        if resumed and self.path.exists():
+        if done and self.path.exists():
             d = np.load(self.path)
-            self.log = {k: [np.asarray(x) for x in d[k]] for k in EVAL_KEYS if k in d}
+            keep = np.asarray(d["timesteps"]) <= done  # not the abandoned stretch after it
+            self.log = {k: [np.asarray(x) for x in d[k][keep]] for k in EVAL_KEYS if k in d}
+        self.due = _EverySteps(eval_freq, done)
         self.best = max((float(np.mean(r)) for r in self.log.get("results", [])), default=-np.inf)
 
     def _on_step(self) -> bool:
-        if self.n_calls % self.eval_freq == 0:
+        if self.due(int(self.num_timesteps)):
             self.evaluate()
         return True
 
@@ -703,6 +751,10 @@ def learning_curves(run_dirs: list[str | Path]) -> dict[str, np.ndarray]:
     if not run_dirs:
         raise ValueError("run_dirs must name at least one run")
     evs = [load_evaluations(d) for d in run_dirs]
+    for d, e in zip(run_dirs, evs, strict=True):
+        missing = [k for k in EVAL_KEYS if k not in e]
+        if missing:
+            raise ValueError(f"{d}: the validation record lacks {missing} (an older format)")
     common = sorted(set.intersection(*(set(e["timesteps"].tolist()) for e in evs)))
     if not common:
         raise ValueError("the runs share no evaluation step (different eval_freq?)")

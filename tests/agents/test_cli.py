@@ -194,6 +194,8 @@ BAD_FLAGS = [
     (["train", "--residual-scale", "0"], "--residual-scale"),
     (["train", "--residual-scale", "3"], "--residual-scale"),
     (["train", "--frame-stack", "0"], "--frame-stack"),
+    (["train", "--frame-stack", "65"], "--frame-stack"),
+    (["train", "--eval-episodes", "1001"], "--eval-episodes"),
     (["curves", "--group", "a=x", "--reference", "b"], "--reference"),
 ]
 
@@ -270,6 +272,9 @@ def test_resume_and_curves_errors_exit_2(capsys, tmp_path):
     assert main(["train", "--resume", str(tmp_path / "none")]) == 2
     assert "config.json" in capsys.readouterr().err
     assert main(["train", "--resume", str(tmp_path), "--backend", "rllib"]) == 2
+    assert main(["train", "--resume", str(tmp_path), "--n-envs", "2", "--seed", "4"]) == 2
+    err = capsys.readouterr().err
+    assert "--n-envs" in err and "--seed" in err
     assert main(["curves", "--group", "nolabel", "--out", str(tmp_path / "c.png")]) == 2
     assert "--group" in capsys.readouterr().err
     assert main(["train", "--backend", "rllib", "--residual", "baseline",

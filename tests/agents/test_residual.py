@@ -71,17 +71,18 @@ def test_policy_input_rebuilds_what_training_saw():
     wrapped = wrap_env(_env(), residual="baseline", residual_scale=0.5, frame_stack=2)
     raw = _env()
     pin = PolicyInput(raw, "baseline", 0.5, 2)
-    pin.reset()
-    w_obs, _ = wrapped.reset(seed=5)
-    r_obs, _ = raw.reset(seed=5)
     rng = np.random.default_rng(1)
-    for _ in range(5):
-        np.testing.assert_array_equal(pin.observe(r_obs), w_obs)
-        a = rng.uniform(-1, 1, 3).astype(np.float32)
-        cmd = pin.command(a)
-        w_obs, *_, info = wrapped.step(a)
-        np.testing.assert_array_equal(info["command"], cmd)
-        r_obs, *_ = raw.step(cmd)
+    for seed in (5, 6):  # two episodes: the base controller and the history start afresh
+        pin.reset()
+        w_obs, _ = wrapped.reset(seed=seed)
+        r_obs, _ = raw.reset(seed=seed)
+        for _ in range(5):
+            np.testing.assert_array_equal(pin.observe(r_obs), w_obs)
+            a = rng.uniform(-1, 1, 3).astype(np.float32)
+            cmd = pin.command(a)
+            w_obs, *_, info = wrapped.step(a)
+            np.testing.assert_array_equal(info["command"], cmd)
+            r_obs, *_ = raw.step(cmd)
 
 
 @pytest.mark.parametrize(
@@ -105,7 +106,9 @@ def test_cli_literal_matches():
     assert CLI_BASES == RESIDUAL_BASES
 
 
-sb3 = pytest.importorskip("stable_baselines3")
+@pytest.fixture
+def sb3():
+    return pytest.importorskip("stable_baselines3")
 
 
 def _cfg(out, **kw):
@@ -133,25 +136,35 @@ def _cfg(out, **kw):
     return TrainConfig(**base)
 
 
-def test_train_resume_and_evaluate_residual(tmp_path):
+def test_train_resume_and_evaluate_residual(tmp_path, sb3):
     from agents.evaluate import EvalConfig, SB3Agent, evaluate, make_agent
     from agents.train import latest_checkpoint, learning_curves, load_evaluations, resume, train
     from iceship_env.seeds import validation_seeds
 
     out = tmp_path / "run"
-    res = train(_cfg(out))
+    res = train(_cfg(out, checkpoint_freq=48))
     assert res["validation_seeds"] == validation_seeds("moderate", 2)
     ck = latest_checkpoint(out)
-    assert ck["steps"] == 64 and ck["vecnormalize"] is not None
+    assert ck["steps"] == 48 and ck["vecnormalize"] is not None
     ev1 = load_evaluations(out)
     assert ev1["timesteps"].tolist() == [32, 64] and ev1["results"].shape == (2, 2)
+    # from the checkpoint at 48: the validation at 64 of the abandoned stretch is dropped,
+    # and the resumed run validates at the same multiples of eval_freq as an unbroken one
     res2 = resume(out, timesteps=128, progress_bar=False)
-    assert res2["steps_done"] == 128
-    assert [s["from_steps"] for s in res2["segments"]] == [0, 64]
+    assert res2["steps_done"] >= 128
+    assert [s["from_steps"] for s in res2["segments"]] == [0, 48]
     ev = load_evaluations(out)
     assert ev["timesteps"].tolist() == [32, 64, 96, 128]
     assert np.all(np.diff(ev["wall_s"]) > 0)  # wall time accumulates across the segments
-    assert list((out / "monitor" / "from_64").glob("*.monitor.csv"))
+    assert list((out / "monitor" / "from_48").glob("*.monitor.csv"))
+    # the checkpoint at 96 is the policy and statistics that were validated at 96: the
+    # evaluation agent reproduces that validation return bit for bit
+    ck96 = out / "checkpoints" / "ppo_96_steps.zip"
+    env8 = gym.make("PackIceShip-v0", domain=(120.0, 80.0), max_episode_steps=8)
+    from agents.evaluate import run_episode
+
+    ret = run_episode(env8, make_agent(str(ck96), env8), res2["validation_seeds"][0])
+    assert ret["metrics"]["episode_return"] == ev["results"][2][0]
     saved = json.loads((out / "config.json").read_text())
     assert saved["residual"] == "baseline" and saved["frame_stack"] == 2
     # a checkpoint loads with its own statistics and the composed input
@@ -164,11 +177,14 @@ def test_train_resume_and_evaluate_residual(tmp_path):
     assert r["episodes"][0]["length_s"] == 4.0 and r["controller"]["residual"] == "baseline"
     c = learning_curves([out, out])
     assert c["timesteps"].tolist() == [32, 64, 96, 128] and np.all(c["sd"] == 0)
+    np.testing.assert_allclose(c["mean"], ev["results"].mean(1))
     with pytest.raises(ValueError, match="timesteps"):
         resume(out, timesteps=100)
+    with pytest.raises(ValueError, match="resume can change only"):
+        resume(out, timesteps=400, seed=3)
 
 
-def test_validation_episodes_are_fixed(tmp_path):
+def test_validation_episodes_are_fixed(tmp_path, sb3):
     """Two evaluations of one policy give the same returns: the episodes do not change."""
     import time
 
