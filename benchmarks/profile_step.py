@@ -109,7 +109,7 @@ def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
     cells = (f.pos, prm.length, prm.width, prm.nlx, prm.nly, b.cell_of, b.nl_cell_start)
     cells += (b.cell_floes,)
     pairs = (f.pos, p.outer_radius, prm.skin, prm.length, prm.width, prm.nlx, prm.nly)
-    pairs += (b.cell_of, b.nl_cell_start, b.cell_floes, b.pair_i, b.pair_j)
+    pairs += (b.cell_of, b.nl_cell_start, b.cell_floes, b.pair_i, b.pair_j, b.nl_counts)
     world.build_cells(*cells)
     n_pairs = world.floe_pairs(*pairs)
     world.index_pairs(

@@ -119,6 +119,7 @@ def floe_pairs(
     cell_floes: np.ndarray,
     pair_i: np.ndarray,
     pair_j: np.ndarray,
+    counts: np.ndarray,
 ) -> int:
     """Candidate pairs whose bounding spheres, grown by ``margin``, overlap, sorted by (i, j).
 
@@ -135,6 +136,8 @@ def floe_pairs(
         length, width: domain size [m].
         ncx, ncy, cell_of, cell_start, cell_floes: the grid from :func:`build_cells`.
         pair_i, pair_j: (capacity,) int64 outputs.
+        counts: (2,) int64 output, the work of this call: [candidate pairs examined (the
+            distance tests), cell entries visited (those with j <= i included)].
 
     Returns:
         The number of pairs, or -(number needed) if the capacity was exceeded (the buffers
@@ -148,6 +151,8 @@ def floe_pairs(
     noy = ncy if small_y else 3
     local = np.empty(n, dtype=np.int64)
     count = 0
+    n_tests = 0
+    n_visits = 0
     for i in range(n):
         c = cell_of[i]
         cx0 = c // ncy
@@ -161,10 +166,12 @@ def floe_pairs(
             cx = _neighbour(cx0, a, ncx, small_x)
             for b in range(noy):
                 cc = cx * ncy + _neighbour(cy0, b, ncy, small_y)
+                n_visits += cell_start[cc + 1] - cell_start[cc]
                 for k in range(cell_start[cc], cell_start[cc + 1]):
                     j = cell_floes[k]
                     if j <= i:
                         continue
+                    n_tests += 1
                     dx = min_image(pos[j, 0] - xi, length)
                     dy = min_image(pos[j, 1] - yi, width)
                     dz = pos[j, 2] - zi
@@ -182,6 +189,8 @@ def floe_pairs(
                 pair_i[count] = i
                 pair_j[count] = local[p]
             count += 1
+    counts[0] = n_tests
+    counts[1] = n_visits
     if count > cap:
         return -count
     return count

@@ -499,6 +499,7 @@ class Simulation:
             nl_ref=np.zeros((n, 3)),
             nl_cell_start=np.zeros(ncell + 1, np.int64),
             nl_info=np.zeros(3, np.int64),  # neighbour list invalid: built at the first step
+            nl_counts=np.zeros(2, np.int64),
             par_i_start=np.zeros(n + 1, np.int64),
             par_j_start=np.zeros(n + 1, np.int64),
             par_j_pairs=np.zeros(cap, np.int64),

@@ -134,10 +134,11 @@ class Buffers(NamedTuple):
     hold it, ``nl_ref`` (n, 3) the centres at its build [m], ``nl_cell_start`` the cell
     starts of its (coarser) build grid, ``nl_info`` (3,) int64 [valid (0: rebuild at the
     next step), builds so far, pairs in the list]; whoever moves, reorders or replaces
-    floes or pair buffers outside the step sets ``nl_info[0] = 0``. ``par_i_start``,
-    ``par_j_start`` (n + 1,) and ``par_j_pairs`` (capacity,): the list's index by floe;
-    ``par_code``, ``par_delta`` (capacity,) and ``par_record`` (capacity, PAIR_RECORD) the
-    per-pair results of the floe-floe pass 1; ``par_drag`` (n, 3) the floes' drag
+    floes or pair buffers outside the step sets ``nl_info[0] = 0``. ``nl_counts`` (2,)
+    int64: the work of the last build (:func:`sim.broadphase.floe_pairs` ``counts``).
+    ``par_i_start``, ``par_j_start`` (n + 1,) and ``par_j_pairs`` (capacity,): the list's
+    index by floe; ``par_code``, ``par_delta`` (capacity,) and ``par_record`` (capacity,
+    PAIR_RECORD) the per-pair results of the floe-floe pass 1; ``par_drag`` (n, 3) the floes' drag
     (:func:`sim.contact.floe_floe_contacts`, :mod:`sim.parallel`).
     """
 
@@ -168,6 +169,7 @@ class Buffers(NamedTuple):
     nl_ref: np.ndarray
     nl_cell_start: np.ndarray
     nl_info: np.ndarray
+    nl_counts: np.ndarray
     par_i_start: np.ndarray
     par_j_start: np.ndarray
     par_j_pairs: np.ndarray
@@ -292,6 +294,7 @@ def _neighbour_list(
     n_pairs = floe_pairs(
         pos, props.outer_radius, prm.skin, prm.length, prm.width, prm.nlx, prm.nly,
         buf.cell_of, buf.nl_cell_start, buf.cell_floes, buf.pair_i, buf.pair_j,
+        buf.nl_counts,
     )  # fmt: skip
     if n_pairs < 0:
         buf.nl_info[0] = 0

@@ -214,8 +214,9 @@ def test_broad_phase_equals_brute_force(rng, n, length, width):
         pi = np.zeros(cap, np.int64)
         pj = np.zeros(cap, np.int64)
         k = floe_pairs(
-            pos, outer, 0.0, length, width, ncx, ncy, cell_of, cell_start, cell_floes, pi, pj
-        )
+            pos, outer, 0.0, length, width, ncx, ncy, cell_of, cell_start, cell_floes, pi, pj,
+            np.zeros(2, np.int64),
+        )  # fmt: skip
         if k >= 0:
             break
         cap = -k  # overflow reports the size needed
@@ -239,8 +240,9 @@ def test_broad_phase_margin_equals_brute_force(rng, margin):
     build_cells(pos, length, width, ncx, ncy, cell_of, cell_start, cell_floes)
     pi, pj = np.zeros(20000, np.int64), np.zeros(20000, np.int64)
     k = floe_pairs(
-        pos, outer, margin, length, width, ncx, ncy, cell_of, cell_start, cell_floes, pi, pj
-    )
+        pos, outer, margin, length, width, ncx, ncy, cell_of, cell_start, cell_floes, pi, pj,
+        np.zeros(2, np.int64),
+    )  # fmt: skip
     got = np.stack([pi[:k], pj[:k]], axis=1)
     ref = brute_force_pairs(pos, outer + 0.5 * margin, length, width)
     assert k > len(brute_force_pairs(pos, outer, length, width))
