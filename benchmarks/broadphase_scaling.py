@@ -2,7 +2,10 @@
 
 For each field and size the packed initial field of a :class:`sim.Simulation` (no hull) is
 built, and the world's neighbour-list build (:func:`sim.world._neighbour_list`, forced to
-rebuild) is called from one jitted loop. Printed per field:
+rebuild) is called from one jitted loop, on the grid the simulation chose
+(:func:`sim.broadphase.neighbour_grid`; "levels" 2 when it split the floes) and, with
+``--compare``, on the one-level grid with cells from the largest floe (the scheme before the
+two-level grid; the same pairs). Printed per field:
 
   * tests/floe: candidate pairs examined (distance tests) per floe in one build;
   * visits/floe: cell entries read per floe in one build (those skipped as j <= i too);
@@ -36,6 +39,8 @@ import numpy as np  # noqa: E402
 from numba import njit  # noqa: E402
 
 import sim  # noqa: E402
+from sim.broadphase import grid_shape  # noqa: E402
+from sim.contact import STATUS_OVERFLOW  # noqa: E402
 from sim.floe_distribution import pack_floes  # noqa: E402
 from sim.world import _neighbour_list  # noqa: E402
 
@@ -56,11 +61,11 @@ FEW_LARGE_FRACTION = 0.01
 @njit(cache=True)
 def _rebuild(reps, floes, props, buf, prm, scratch):
     """``reps`` forced builds of the neighbour list (timing loop without dispatch)."""
-    n_pairs = 0
+    status, n_pairs = 0, 0
     for _ in range(reps):
         buf.nl_info[0] = 0
-        n_pairs = _neighbour_list(floes, props, buf, prm, scratch)
-    return n_pairs
+        status, n_pairs = _neighbour_list(floes, props, buf, prm, scratch)
+    return status, n_pairs
 
 
 def _square(area: float) -> sim.DomainParams:
@@ -98,6 +103,14 @@ def make_field(kind: str, n: int, conc: float, seed: int) -> sim.Simulation:
     raise ValueError(f"unknown field kind {kind!r}")
 
 
+def one_level(s: sim.Simulation) -> None:
+    """Give ``s`` the one-level neighbour grid: cells no smaller than 2 max R_o + skin."""
+    prm = s._prm
+    ncx, ncy = grid_shape(prm.length, prm.width, 2.0 * prm.max_outer_radius + prm.skin)
+    s._prm = prm._replace(nl_split=prm.max_outer_radius, nlx=ncx, nly=ncy, nbx=0, nby=0)
+    s._buf.nl_info[0] = 0
+
+
 def measure(s: sim.Simulation, repeat: int) -> dict[str, float]:
     """Counts and time of one neighbour-list build on the state of ``s``."""
     s._ensure_cells()
@@ -105,11 +118,14 @@ def measure(s: sim.Simulation, repeat: int) -> dict[str, float]:
     scratch = np.zeros(3)
     n = s.n_floes
     while True:  # grow the pair buffers as the step does
-        k = _rebuild(1, f, p, b, prm, scratch)
-        if k >= 0:
+        status, k = _rebuild(1, f, p, b, prm, scratch)
+        if status == 0:
             break
-        s._grow(-k)
+        if status != STATUS_OVERFLOW:
+            raise RuntimeError(f"neighbour-list build failed with status {status}")
+        s._grow(k)
         b = s._buf
+    pairs = np.stack([b.pair_i[:k], b.pair_j[:k]], axis=1)
     reps = max(3, int(2e6 / n))
     best = math.inf
     for _ in range(repeat):
@@ -121,6 +137,8 @@ def measure(s: sim.Simulation, repeat: int) -> dict[str, float]:
         "visits": b.nl_counts[1] / n,
         "kept": k / n,
         "ns": best / (reps * n) * 1e9,
+        "levels": 2 if prm.nbx > 0 else 1,
+        "pairs": pairs,
     }
 
 
@@ -135,19 +153,28 @@ def main() -> None:
     ap.add_argument("--concentration", type=float, default=0.7)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--compare", action="store_true", help="also the one-level grid (cells from the largest)"
+    )
     a = ap.parse_args()
-    head = f"{'field':>18} {'N':>6} {'D [m]':>11} | {'tests/floe':>10} {'visits/floe':>11}"
-    print(head + f" {'kept/floe':>9} {'build ns/floe':>13}", flush=True)
+    head = f"{'field':>18} {'N':>6} {'D [m]':>11} {'levels':>6} | {'tests/floe':>10}"
+    print(head + f" {'visits/floe':>11} {'kept/floe':>9} {'build ns/floe':>13}", flush=True)
     for kind in a.fields:
         for n in a.sizes:
             s = make_field(kind, n, a.concentration, a.seed)
             d = s.floe_diameters
-            r = measure(s, a.repeat)
-            print(
-                f"{kind:>18} {s.n_floes:6d} {d.min():5.1f}-{d.max():<5.1f} | "
-                f"{r['tests']:10.1f} {r['visits']:11.1f} {r['kept']:9.2f} {r['ns']:13.1f}",
-                flush=True,
-            )
+            rows = [measure(s, a.repeat)]
+            if a.compare and rows[0]["levels"] == 2:
+                one_level(s)
+                rows.append(measure(s, a.repeat))
+                if not np.array_equal(rows[0]["pairs"], rows[1]["pairs"]):
+                    raise RuntimeError(f"{kind}, N = {n}: the two grids list other pairs")
+            for r in rows:
+                print(
+                    f"{kind:>18} {s.n_floes:6d} {d.min():5.1f}-{d.max():<5.1f} {r['levels']:6d} | "
+                    f"{r['tests']:10.1f} {r['visits']:11.1f} {r['kept']:9.2f} {r['ns']:13.1f}",
+                    flush=True,
+                )
     print(
         f"timings depend on the machine's load: load average {os.getloadavg()[0]:.2f} on "
         f"{os.cpu_count()} cores; the counts are deterministic"

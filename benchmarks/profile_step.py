@@ -106,11 +106,12 @@ def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
     c._ensure_cells()
     f, p, b, h, prm, t = c._floes, c._props, c._buf, c._hull, c._prm, c._table
     world.normals_into(f.quat, b.normals)
-    cells = (f.pos, prm.length, prm.width, prm.nlx, prm.nly, b.cell_of, b.nl_cell_start)
-    cells += (b.cell_floes,)
-    pairs = (f.pos, p.outer_radius, prm.skin, prm.length, prm.width, prm.nlx, prm.nly)
-    pairs += (b.cell_of, b.nl_cell_start, b.cell_floes, b.pair_i, b.pair_j, b.nl_counts)
-    world.build_cells(*cells)
+    grid = (prm.length, prm.width, prm.nlx, prm.nly, prm.nbx, prm.nby, b.cell_of)
+    grid += (b.nl_cell_start, b.nl_floes)
+    cells = (f.pos, p.outer_radius, prm.skin, prm.nl_split, *grid)
+    pairs = (f.pos, p.outer_radius, prm.skin, prm.nl_split, *grid, b.pair_i, b.pair_j)
+    pairs += (b.nl_counts,)
+    world.build_level_cells(*cells)
     n_pairs = world.floe_pairs(*pairs)
     world.index_pairs(
         b.pair_i, b.pair_j, n_pairs, f.pos.shape[0], b.par_i_start, b.par_j_start, b.par_j_pairs
@@ -128,7 +129,7 @@ def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
     ff += (prm.kn, prm.kt, prm.mu, prm.zeta, prm.dt, b.par_code, b.par_delta, b.par_record)
     ff += (b.new_i, b.new_j, b.new_ft, b.force, b.torque, c._stats)
     out = [
-        ("broad rebuild", world.build_cells, cells),
+        ("broad rebuild", world.build_level_cells, cells),
         ("broad rebuild", world.floe_pairs, pairs),
         ("broad phase", world.displacement_bound, check),
         ("hydro", world.hydro_span, hydro),

@@ -1,12 +1,19 @@
-"""Broad phase: uniform-grid cell list in a domain periodic in x and y, O(N).
+"""Broad phase: uniform-grid cell lists in a domain periodic in x and y, O(N).
 
-The domain [0, L_x) x [0, L_y) is cut into n_cx x n_cy cells no smaller than the largest
-interaction distance, so every pair within reach lies in the same or adjacent cells. Floes in
-a cell are kept in increasing index order (stable counting sort), and the candidate pairs come
-out sorted by (i, j): the order the contact history relies on, and deterministic.
+The domain [0, L_x) x [0, L_y) is cut into n_cx x n_cy cells no smaller than the interaction
+distance, so every pair within reach lies in the same or adjacent cells. Floes in a cell are
+kept in increasing index order (stable counting sort), and the candidate pairs come out
+sorted by (i, j): the order the contact history relies on, and deterministic.
+
+With floes of unequal size the neighbour list uses two levels (:func:`neighbour_grid`
+chooses them): cells sized for the small floes, a coarse grid for the few large ones, and
+each large floe's footprint (the fine cells within its reach), so that the floes examined
+per floe do not grow with the ratio of the largest to the smallest floe.
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -46,6 +53,148 @@ def grid_shape(length: float, width: float, cell_size: float) -> tuple[int, int]
 
 
 @njit(cache=True)
+def footprint(x: float, reach: float, cell: float, nc: int) -> tuple[int, int]:
+    """The cells along one periodic axis that the interval [x - reach, x + reach] touches.
+
+    The interval is padded by 1e-6 cell against the round-off of a cell index. The count
+    depends on ``reach``, ``cell`` and ``nc`` alone (not on x): floor(2 reach / cell) + 2,
+    at most nc, so the cells a floe's footprint needs are known from its radius.
+
+    Args:
+        x: centre [m] in [0, nc cell). reach: half-width [m]. cell: cell size [m].
+        nc: cells along the axis.
+
+    Returns:
+        (first cell in [0, nc), count <= nc); with count == nc the first is 0.
+    """
+    pad = reach + 1e-6 * cell
+    k = int(np.floor(2.0 * pad / cell)) + 2
+    if k >= nc:
+        return 0, nc
+    return int(np.floor((x - pad) / cell)) % nc, k
+
+
+@njit(cache=True)
+def level_cells(ncx: int, ncy: int, mcx: int, mcy: int) -> int:
+    """Cells of the two-level layout of :func:`build_level_cells`.
+
+    The fine grid (ncx x ncy), the coarse grid (mcx x mcy; 0 x 0 without large floes)
+    and, with a coarse grid, one cover list per fine cell.
+    """
+    nf = ncx * ncy
+    nb = mcx * mcy
+    return nf + nb + (nf if nb > 0 else 0)
+
+
+@njit(cache=True)
+def build_level_cells(
+    pos: np.ndarray,
+    outer_radius: np.ndarray,
+    margin: float,
+    r_split: float,
+    length: float,
+    width: float,
+    ncx: int,
+    ncy: int,
+    mcx: int,
+    mcy: int,
+    cell_of: np.ndarray,
+    cell_start: np.ndarray,
+    cell_floes: np.ndarray,
+) -> int:
+    """Counting-sort floes into the cells of a two-level grid.
+
+    Small floes (R_o <= ``r_split``) go to the fine grid, whose cells are no smaller than
+    2 r_split + margin; large floes (R_o > r_split, only when mcx mcy > 0) to the coarse
+    grid (cells no smaller than 2 max R_o + margin), and each large floe is also listed in
+    the cover list of every fine cell of its footprint: the cells touched by the square of
+    half-width R_o + r_split + margin about its centre (:func:`footprint`). Every list is in
+    increasing floe index. Cell c of the layout: c < nf = ncx ncy fine cell (cx ncy + cy);
+    nf <= c < nf + mcx mcy coarse cell nf + (cx mcy + cy); then the cover list of fine cell
+    c - nf - mcx mcy. With mcx mcy = 0 this is the one-level grid of :func:`build_cells`
+    (``outer_radius`` is then not read).
+
+    Args:
+        pos: (n, 3) floe centres [m], already wrapped into the domain.
+        outer_radius: (n,) bounding-sphere radii R + r [m].
+        margin: the neighbour-list skin [m] (>= 0).
+        r_split: the largest radius of a small floe [m].
+        length, width: domain size [m].
+        ncx, ncy: fine cells along x and y; mcx, mcy: coarse cells (0, 0: one level).
+        cell_of: (n,) int64 output, each floe's cell (fine, or coarse for a large floe).
+        cell_start: (level_cells(...) + 1,) int64 output, start of each cell's list in
+            ``cell_floes``.
+        cell_floes: (capacity,) int64 output, the floe indices of each cell's list; needs
+            n plus the footprint cells of the large floes.
+
+    Returns:
+        The number of entries, or -(number needed) if ``cell_floes`` is too small (then
+        nothing is written to it).
+    """
+    n = pos.shape[0]
+    nf = ncx * ncy
+    nb = mcx * mcy
+    nc = level_cells(ncx, ncy, mcx, mcy)
+    cover0 = nf + nb
+    csx = length / ncx
+    csy = width / ncy
+    for c in range(nc + 1):
+        cell_start[c] = 0
+    for i in range(n):
+        if nb > 0 and outer_radius[i] > r_split:
+            cx = min(int(pos[i, 0] / length * mcx), mcx - 1)
+            cy = min(int(pos[i, 1] / width * mcy), mcy - 1)
+            c = nf + cx * mcy + cy
+            reach = outer_radius[i] + r_split + margin
+            x0, kx = footprint(pos[i, 0], reach, csx, ncx)
+            y0, ky = footprint(pos[i, 1], reach, csy, ncy)
+            for a in range(kx):
+                gx = x0 + a
+                if gx >= ncx:
+                    gx -= ncx
+                for b in range(ky):
+                    gy = y0 + b
+                    if gy >= ncy:
+                        gy -= ncy
+                    cell_start[cover0 + gx * ncy + gy + 1] += 1
+        else:
+            cx = min(int(pos[i, 0] / length * ncx), ncx - 1)
+            cy = min(int(pos[i, 1] / width * ncy), ncy - 1)
+            c = cx * ncy + cy
+        cell_of[i] = c
+        cell_start[c + 1] += 1
+    for c in range(nc):
+        cell_start[c + 1] += cell_start[c]
+    total = cell_start[nc]
+    if total > cell_floes.shape[0]:
+        return -total
+    # fill in increasing floe index
+    fill = np.empty(nc, dtype=np.int64)
+    for c in range(nc):
+        fill[c] = cell_start[c]
+    for i in range(n):
+        c = cell_of[i]
+        cell_floes[fill[c]] = i
+        fill[c] += 1
+        if c >= nf:
+            reach = outer_radius[i] + r_split + margin
+            x0, kx = footprint(pos[i, 0], reach, csx, ncx)
+            y0, ky = footprint(pos[i, 1], reach, csy, ncy)
+            for a in range(kx):
+                gx = x0 + a
+                if gx >= ncx:
+                    gx -= ncx
+                for b in range(ky):
+                    gy = y0 + b
+                    if gy >= ncy:
+                        gy -= ncy
+                    cc = cover0 + gx * ncy + gy
+                    cell_floes[fill[cc]] = i
+                    fill[cc] += 1
+    return total
+
+
+@njit(cache=True)
 def build_cells(
     pos: np.ndarray,
     length: float,
@@ -56,7 +205,7 @@ def build_cells(
     cell_start: np.ndarray,
     cell_floes: np.ndarray,
 ) -> None:
-    """Counting-sort floes into grid cells.
+    """Counting-sort floes into the cells of a one-level grid (:func:`build_level_cells`).
 
     Args:
         pos: (n, 3) floe centres [m], already wrapped into the domain.
@@ -66,43 +215,10 @@ def build_cells(
         cell_start: (ncx * ncy + 1,) int64 output, start of each cell in ``cell_floes``.
         cell_floes: (n,) int64 output, floe indices grouped by cell, increasing within a cell.
     """
-    n = pos.shape[0]
-    nc = ncx * ncy
-    for c in range(nc + 1):
-        cell_start[c] = 0
-    for i in range(n):
-        cx = min(int(pos[i, 0] / length * ncx), ncx - 1)
-        cy = min(int(pos[i, 1] / width * ncy), ncy - 1)
-        c = cx * ncy + cy
-        cell_of[i] = c
-        cell_start[c + 1] += 1
-    for c in range(nc):
-        cell_start[c + 1] += cell_start[c]
-    # fill in increasing floe index; cell_of is reused as a cursor afterwards
-    fill = np.empty(nc, dtype=np.int64)
-    for c in range(nc):
-        fill[c] = cell_start[c]
-    for i in range(n):
-        c = cell_of[i]
-        cell_floes[fill[c]] = i
-        fill[c] += 1
-
-
-@njit(cache=True)
-def _neighbour(c0: int, a: int, nc: int, small: bool) -> int:
-    """The a-th neighbour cell index of c0 along one axis of nc cells (periodic).
-
-    A small axis (under 3 cells) lists every cell once (a itself); otherwise the
-    neighbours c0 - 1, c0, c0 + 1, wrapped without an integer modulo (a division).
-    """
-    if small:
-        return a
-    c = c0 + a - 1
-    if c < 0:
-        return c + nc
-    if c >= nc:
-        return c - nc
-    return c
+    build_level_cells(
+        pos, np.empty(0), 0.0, 0.0, length, width, ncx, ncy, 0, 0, cell_of, cell_start,
+        cell_floes,
+    )  # fmt: skip
 
 
 @njit(cache=True)
@@ -110,10 +226,13 @@ def floe_pairs(
     pos: np.ndarray,
     outer_radius: np.ndarray,
     margin: float,
+    r_split: float,
     length: float,
     width: float,
     ncx: int,
     ncy: int,
+    mcx: int,
+    mcy: int,
     cell_of: np.ndarray,
     cell_start: np.ndarray,
     cell_floes: np.ndarray,
@@ -128,13 +247,24 @@ def floe_pairs(
     while every floe has moved less than margin / 2 relative to a common drift, see
     :func:`displacement_bound`.
 
+    Each floe i examines the floes j > i of: the 3 x 3 cells around its own in its grid
+    (small-small pairs are within 2 r_split + margin, large-large within 2 max R_o +
+    margin: one cell of the fine, resp. coarse grid); with large floes, also a small
+    floe's cover list (the large floes whose footprint holds its cell) and a large floe's
+    footprint in the fine grid (the small floes within R_o + r_split + margin). A
+    small-large pair is thus examined once, by its lower index, and the floes examined per
+    floe stay those of cells sized for the small floes however large the largest.
+
     Args:
         pos: (n, 3) floe centres [m] in the domain.
-        outer_radius: (n,) bounding-sphere radii R + r [m]; the cell size must be at least
-            twice the largest plus ``margin``.
+        outer_radius: (n,) bounding-sphere radii R + r [m].
         margin: skin added to the sum of the radii [m] (>= 0; 0: exactly the overlapping).
+        r_split: the largest radius of a small floe [m]; the fine cells must be at least
+            2 r_split + margin, the coarse ones 2 max R_o + margin (one level: r_split >=
+            max R_o, mcx = mcy = 0).
         length, width: domain size [m].
-        ncx, ncy, cell_of, cell_start, cell_floes: the grid from :func:`build_cells`.
+        ncx, ncy, mcx, mcy, cell_of, cell_start, cell_floes: the grid from
+            :func:`build_level_cells` (same ``r_split`` and ``margin``).
         pair_i, pair_j: (capacity,) int64 outputs.
         counts: (2,) int64 output, the work of this call: [candidate pairs examined (the
             distance tests), cell entries visited (those with j <= i included)].
@@ -145,45 +275,66 @@ def floe_pairs(
     """
     n = pos.shape[0]
     cap = pair_i.shape[0]
-    small_x = ncx < 3
-    small_y = ncy < 3
-    nox = ncx if small_x else 3
-    noy = ncy if small_y else 3
+    nf = ncx * ncy
+    nb = mcx * mcy
+    cover0 = nf + nb
+    csx = length / ncx
+    csy = width / ncy
     local = np.empty(n, dtype=np.int64)
     count = 0
     n_tests = 0
     n_visits = 0
     for i in range(n):
         c = cell_of[i]
-        cx0 = c // ncy
-        cy0 = c - cx0 * ncy
         xi = pos[i, 0]
         yi = pos[i, 1]
         zi = pos[i, 2]
         ri = outer_radius[i]
         nloc = 0
-        for a in range(nox):
-            cx = _neighbour(cx0, a, ncx, small_x)
-            for b in range(noy):
-                cc = cx * ncy + _neighbour(cy0, b, ncy, small_y)
-                n_visits += cell_start[cc + 1] - cell_start[cc]
-                for k in range(cell_start[cc], cell_start[cc + 1]):
-                    j = cell_floes[k]
-                    if j <= i:
-                        continue
-                    n_tests += 1
-                    dx = min_image(pos[j, 0] - xi, length)
-                    dy = min_image(pos[j, 1] - yi, width)
-                    dz = pos[j, 2] - zi
-                    rr = ri + outer_radius[j] + margin
-                    if dx * dx + dy * dy + dz * dz < rr * rr:
-                        # insertion keeps the local list sorted by j
-                        p = nloc
-                        while p > 0 and local[p - 1] > j:
-                            local[p] = local[p - 1]
-                            p -= 1
-                        local[p] = j
-                        nloc += 1
+        for part in range(2 if nb > 0 else 1):
+            # a block of kx x ky cells from (x0, y0) of a grid gnx x gny at offset off
+            if part == 0:  # the 3 x 3 cells around the floe's own
+                off, gnx, gny = (0, ncx, ncy) if c < nf else (nf, mcx, mcy)
+                cx0 = (c - off) // gny
+                cy0 = c - off - cx0 * gny
+                x0, kx = (0, gnx) if gnx < 3 else ((cx0 - 1) % gnx, 3)
+                y0, ky = (0, gny) if gny < 3 else ((cy0 - 1) % gny, 3)
+            elif c < nf:  # small floe: the large floes covering its cell
+                off, gnx, gny = cover0, ncx, ncy
+                x0, kx = c // ncy, 1
+                y0, ky = c - x0 * ncy, 1
+            else:  # large floe: the small floes of its footprint
+                off, gnx, gny = 0, ncx, ncy
+                reach = ri + r_split + margin
+                x0, kx = footprint(xi, reach, csx, ncx)
+                y0, ky = footprint(yi, reach, csy, ncy)
+            for a in range(kx):
+                gx = x0 + a
+                if gx >= gnx:
+                    gx -= gnx
+                for b in range(ky):
+                    gy = y0 + b
+                    if gy >= gny:
+                        gy -= gny
+                    cc = off + gx * gny + gy
+                    n_visits += cell_start[cc + 1] - cell_start[cc]
+                    for k in range(cell_start[cc], cell_start[cc + 1]):
+                        j = cell_floes[k]
+                        if j <= i:
+                            continue
+                        n_tests += 1
+                        dx = min_image(pos[j, 0] - xi, length)
+                        dy = min_image(pos[j, 1] - yi, width)
+                        dz = pos[j, 2] - zi
+                        rr = ri + outer_radius[j] + margin
+                        if dx * dx + dy * dy + dz * dz < rr * rr:
+                            # insertion keeps the local list sorted by j
+                            p = nloc
+                            while p > 0 and local[p - 1] > j:
+                                local[p] = local[p - 1]
+                                p -= 1
+                            local[p] = j
+                            nloc += 1
         for p in range(nloc):
             if count < cap:
                 pair_i[count] = i
@@ -302,3 +453,89 @@ def min_image_xy(d: np.ndarray, length: float, width: float) -> np.ndarray:
     out[..., 0] -= length * np.floor(out[..., 0] / length + 0.5)
     out[..., 1] -= width * np.floor(out[..., 1] / width + 0.5)
     return out
+
+
+class NeighbourGrid(NamedTuple):
+    """The two-level grid of the neighbour list (:func:`neighbour_grid`).
+
+    Attributes:
+        r_split: largest outer radius of a small floe [m] (the largest floe's with one
+            level).
+        ncx, ncy: fine cells along x and y (no smaller than 2 r_split + skin).
+        mcx, mcy: coarse cells for the large floes (no smaller than 2 max R_o + skin);
+            0, 0 with one level.
+        n_cells: cells of the layout (:func:`level_cells`).
+        n_entries: cell entries needed: one a floe, plus the footprint cells of the large.
+    """
+
+    r_split: float
+    ncx: int
+    ncy: int
+    mcx: int
+    mcy: int
+    n_cells: int
+    n_entries: int
+
+
+def _grid_cost(
+    outer_radius: np.ndarray, r_split: float, r_max: float, length: float, width: float,
+    skin: float,
+) -> tuple[float, NeighbourGrid]:  # fmt: skip
+    """Estimated cell entries and cells visited by one build with small floes up to r_split.
+
+    Uniform density assumed: a cell of a grid of c cells holding m floes holds m / c.
+    """
+    n = outer_radius.size
+    ncx, ncy = grid_shape(length, width, 2.0 * r_split + skin)
+    nf = ncx * ncy
+    large = outer_radius > r_split
+    n_l = int(np.count_nonzero(large))
+    n_s = n - n_l
+    cost = n_s * min(3, ncx) * min(3, ncy) * (1.0 + n_s / nf)  # fine 3 x 3 blocks
+    mcx = mcy = 0
+    n_fp = 0
+    if n_l:
+        mcx, mcy = grid_shape(length, width, 2.0 * r_max + skin)
+        cost += n_l * min(3, mcx) * min(3, mcy) * (1.0 + n_l / (mcx * mcy))
+        csx, csy = length / ncx, width / ncy
+        radii, mult = np.unique(outer_radius[large], return_counts=True)
+        for r, m in zip(radii, mult, strict=True):
+            reach = float(r) + r_split + skin  # as the kernels compute it
+            n_fp += int(m) * footprint(0.0, reach, csx, ncx)[1] * footprint(0.0, reach, csy, ncy)[1]
+        cost += n_fp * (1.0 + n_s / nf)  # the footprints' cells and small floes
+        cost += n_s * (1.0 + n_fp / nf)  # each small floe's cover list
+    grid = NeighbourGrid(
+        float(r_split), int(ncx), int(ncy), int(mcx), int(mcy),
+        int(level_cells(ncx, ncy, mcx, mcy)), int(n + n_fp),
+    )  # fmt: skip
+    return cost, grid
+
+
+def neighbour_grid(
+    outer_radius: np.ndarray, r_max: float, length: float, width: float, skin: float
+) -> NeighbourGrid:
+    """The neighbour list's grid for these floes: one level, or two for unequal floes.
+
+    Tries as split radius each distinct outer radius (at most 65 quantiles of them when
+    there are more) and keeps the one whose estimated build visits the fewest cell entries
+    and cells (:func:`_grid_cost`); ties and a field of equal floes keep one level with
+    cells from the largest floe, the grid of the single-level list.
+
+    Args:
+        outer_radius: (n,) floe outer radii R + r [m].
+        r_max: the largest outer radius any floe may have [m] (>= outer_radius).
+        length, width: domain size [m].
+        skin: neighbour-list skin [m].
+    """
+    r = np.asarray(outer_radius, dtype=np.float64)
+    best_cost, best = _grid_cost(r, r_max, r_max, length, width, skin)
+    cand = np.unique(r)
+    if cand.size > 65:
+        cand = np.unique(np.quantile(r, np.linspace(0.0, 1.0, 65), method="lower"))
+    for rc in cand[::-1]:
+        if rc >= r_max or not np.any(r > rc):
+            continue  # one level: the grid above
+        cost, grid = _grid_cost(r, float(rc), r_max, length, width, skin)
+        if cost < best_cost:
+            best_cost, best = cost, grid
+    return best

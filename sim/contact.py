@@ -35,6 +35,7 @@ STATUS_OVERFLOW = 1
 STATUS_NONFINITE = 2
 STATUS_INTERPENETRATION = 3
 STATUS_ENERGY = 4
+STATUS_CELL_OVERFLOW = 5  # the neighbour list's cell entries (sim.world.Buffers.nl_floes)
 
 
 @njit(cache=True)

@@ -16,11 +16,12 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from . import floe, hydro
-from .broadphase import build_cells, grid_shape, min_image_xy
+from .broadphase import build_cells, grid_shape, level_cells, min_image_xy, neighbour_grid
 from .capacity import check_field_memory, check_hull_fits, planned_floes
 from .checks import integer, nonneg, real_in
 from .contact import (
     PAIR_RECORD,
+    STATUS_CELL_OVERFLOW,
     STATUS_ENERGY,
     STATUS_INTERPENETRATION,
     STATUS_NONFINITE,
@@ -387,7 +388,8 @@ class Simulation:
         ncx, ncy = grid_shape(dom.length, dom.width, 2.0 * outer)
         sol, con, hyd = scenario.solver, scenario.contact, scenario.hydro
         skin = float(sol.neighbour_skin)
-        nlx, nly = grid_shape(dom.length, dom.width, 2.0 * outer + skin)
+        # cells for the small floes, a coarse grid and footprints for the few large ones
+        nlg = neighbour_grid(self._props.outer_radius, outer, dom.length, dom.width, skin)
         self._prm = StepParams(
             dt=float(sol.dt),
             length=float(dom.length),
@@ -409,13 +411,16 @@ class Simulation:
             has_hull=self.hull_geometry is not None,
             has_vessel=scenario.vessel is not None,
             skin=skin,
-            nlx=int(nlx),
-            nly=int(nly),
+            nl_split=nlg.r_split,
+            nlx=nlg.ncx,
+            nly=nlg.ncy,
+            nbx=nlg.mcx,
+            nby=nlg.mcy,
             parallel=bool(sol.parallel),
         )
         self._make_vessel(hull_ref, hull_quat)
         cap = int(sol.contact_capacity) or max(64, 4 * n)
-        self._buf = self._make_buffers(n, cap)
+        self._buf = self._make_buffers(n, cap, nlg.n_entries)
         self._current = np.array([*scenario.water.current, 0.0])
         self._current_accel = np.zeros(3)
         self._failed: SimulationError | None = None  # set by a failed step: no more steps
@@ -469,7 +474,7 @@ class Simulation:
         self._vprm = vessel_kernel_params(vp, self.hull_geometry, self.scenario.water.density)
 
     @staticmethod
-    def _make_buffers(n: int, cap: int) -> Buffers:
+    def _make_buffers(n: int, cap: int, nl_entries: int) -> Buffers:
         ncell = 1  # grown lazily by _ensure_cells
         return Buffers(
             pair_i=np.zeros(cap, np.int64),
@@ -498,6 +503,7 @@ class Simulation:
             n_hull_prev=np.zeros(1, np.int64),
             nl_ref=np.zeros((n, 3)),
             nl_cell_start=np.zeros(ncell + 1, np.int64),
+            nl_floes=np.zeros(nl_entries, np.int64),
             nl_info=np.zeros(3, np.int64),  # neighbour list invalid: built at the first step
             nl_counts=np.zeros(2, np.int64),
             par_i_start=np.zeros(n + 1, np.int64),
@@ -513,7 +519,8 @@ class Simulation:
         nc = self._prm.ncx * self._prm.ncy
         if self._buf.cell_start.shape[0] != nc + 1:
             self._buf = self._buf._replace(cell_start=np.zeros(nc + 1, np.int64))
-        nc = self._prm.nlx * self._prm.nly
+        p = self._prm
+        nc = level_cells(p.nlx, p.nly, p.nbx, p.nby)
         if self._buf.nl_cell_start.shape[0] != nc + 1:
             self._buf = self._buf._replace(nl_cell_start=np.zeros(nc + 1, np.int64))
 
@@ -605,6 +612,9 @@ class Simulation:
                 done += steps
             if status == STATUS_OVERFLOW:
                 self._grow(bad)
+                continue
+            if status == STATUS_CELL_OVERFLOW:
+                self._buf = self._buf._replace(nl_floes=np.zeros(bad, np.int64))
                 continue
             if status == STATUS_OK and self._yaw_checked:
                 self._check_yawed_hull()

@@ -33,8 +33,16 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .broadphase import build_cells, displacement_bound, floe_pairs, index_pairs, wrap_periodic
+from .broadphase import (
+    build_cells,
+    build_level_cells,
+    displacement_bound,
+    floe_pairs,
+    index_pairs,
+    wrap_periodic,
+)
 from .contact import (
+    STATUS_CELL_OVERFLOW,
     STATUS_ENERGY,
     STATUS_NONFINITE,
     STATUS_OK,
@@ -131,8 +139,9 @@ class Buffers(NamedTuple):
     ``hull_ft`` (n, 3) the floe-hull tangential histories [N]; ``hull_prev`` (n,) the floes
     touching the hull after the last step (``n_hull_prev`` (1,) of them, sorted), a superset
     of the floes with a non-zero ``hull_ft`` row. Neighbour list: ``pair_i``, ``pair_j``
-    hold it, ``nl_ref`` (n, 3) the centres at its build [m], ``nl_cell_start`` the cell
-    starts of its (coarser) build grid, ``nl_info`` (3,) int64 [valid (0: rebuild at the
+    hold it, ``nl_ref`` (n, 3) the centres at its build [m], ``nl_cell_start`` and
+    ``nl_floes`` the cell lists of its build grid (:func:`sim.broadphase.build_level_cells`:
+    n entries plus the large floes' footprints), ``nl_info`` (3,) int64 [valid (0: rebuild at the
     next step), builds so far, pairs in the list]; whoever moves, reorders or replaces
     floes or pair buffers outside the step sets ``nl_info[0] = 0``. ``nl_counts`` (2,)
     int64: the work of the last build (:func:`sim.broadphase.floe_pairs` ``counts``).
@@ -168,6 +177,7 @@ class Buffers(NamedTuple):
     n_hull_prev: np.ndarray
     nl_ref: np.ndarray
     nl_cell_start: np.ndarray
+    nl_floes: np.ndarray
     nl_info: np.ndarray
     nl_counts: np.ndarray
     par_i_start: np.ndarray
@@ -210,9 +220,12 @@ class StepParams(NamedTuple):
     ``max_outer_radius``: the largest floe bounding radius R + r [m] (hull search reach).
     ``has_vessel``: the hull is a ship of :mod:`sim.vessel` (thrusters and mooring step
     with the world; with a "spread" or "turret" mooring it moves under the ice load).
-    ``skin``: neighbour-list skin [m]; ``nlx``, ``nly``: cells of its build grid (cells no
-    smaller than 2 max R_o + skin). ``parallel``: the per-floe and per-pair kernels run on
-    numba's threads (:mod:`sim.parallel`; bitwise the serial results).
+    ``skin``: neighbour-list skin [m]; its build grid (:func:`sim.broadphase.neighbour_grid`):
+    ``nl_split`` the largest outer radius of a small floe [m], ``nlx``, ``nly`` the fine
+    cells (no smaller than 2 nl_split + skin), ``nbx``, ``nby`` the coarse cells of the
+    larger floes (no smaller than 2 max R_o + skin; 0, 0: one level). ``parallel``: the
+    per-floe and per-pair kernels run on numba's threads (:mod:`sim.parallel`; bitwise the
+    serial results).
     """
 
     dt: float
@@ -235,8 +248,11 @@ class StepParams(NamedTuple):
     has_hull: bool
     has_vessel: bool
     skin: float
+    nl_split: float
     nlx: int
     nly: int
+    nbx: int
+    nby: int
     parallel: bool
 
 
@@ -272,33 +288,37 @@ def _settle_history(
 @njit(cache=True)
 def _neighbour_list(
     floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams, scratch: np.ndarray
-) -> int:
+) -> tuple[int, int]:
     """The step's candidate floe pairs: the neighbour list, rebuilt when due.
 
     Rebuilt when invalid or when the displacement bound b since the last build reaches
     0.49 skin (2 b < skin keeps every overlapping pair listed; the 2 % spares round-off).
 
     Returns:
-        The number of pairs in ``buf.pair_i``, ``buf.pair_j``, or -(needed) on overflow
-        (the list is then marked invalid).
+        (STATUS_OK, number of pairs in ``buf.pair_i``, ``buf.pair_j``), or on overflow
+        (STATUS_OVERFLOW, pairs needed) or (STATUS_CELL_OVERFLOW, cell entries needed in
+        ``buf.nl_floes``); the list is then marked invalid.
     """
     pos = floes.pos
     if buf.nl_info[0] == 1:
         b = displacement_bound(pos, buf.nl_ref, prm.length, prm.width, scratch)
         if b < 0.49 * prm.skin:
-            return buf.nl_info[2]
-    build_cells(
-        pos, prm.length, prm.width, prm.nlx, prm.nly, buf.cell_of, buf.nl_cell_start,
-        buf.cell_floes,
+            return STATUS_OK, buf.nl_info[2]
+    n_entries = build_level_cells(
+        pos, props.outer_radius, prm.skin, prm.nl_split, prm.length, prm.width, prm.nlx,
+        prm.nly, prm.nbx, prm.nby, buf.cell_of, buf.nl_cell_start, buf.nl_floes,
     )  # fmt: skip
+    if n_entries < 0:
+        buf.nl_info[0] = 0
+        return STATUS_CELL_OVERFLOW, -n_entries
     n_pairs = floe_pairs(
-        pos, props.outer_radius, prm.skin, prm.length, prm.width, prm.nlx, prm.nly,
-        buf.cell_of, buf.nl_cell_start, buf.cell_floes, buf.pair_i, buf.pair_j,
-        buf.nl_counts,
+        pos, props.outer_radius, prm.skin, prm.nl_split, prm.length, prm.width, prm.nlx,
+        prm.nly, prm.nbx, prm.nby, buf.cell_of, buf.nl_cell_start, buf.nl_floes, buf.pair_i,
+        buf.pair_j, buf.nl_counts,
     )  # fmt: skip
     if n_pairs < 0:
         buf.nl_info[0] = 0
-        return n_pairs
+        return STATUS_OVERFLOW, -n_pairs
     for i in range(pos.shape[0]):
         for a in range(3):
             buf.nl_ref[i, a] = pos[i, a]
@@ -309,7 +329,7 @@ def _neighbour_list(
     buf.nl_info[0] = 1
     buf.nl_info[1] += 1
     buf.nl_info[2] = n_pairs
-    return n_pairs
+    return STATUS_OK, n_pairs
 
 
 @njit(cache=True)
@@ -349,7 +369,9 @@ def world_step(
 
     Returns:
         (status, steps completed, offending floe or -1); status 0 ok, 1 pair buffer
-        overflow (the step was not taken), 2 NaN/Inf, 3 interpenetration, 4 energy blow-up.
+        overflow (the step was not taken; the third entry: pairs needed), 2 NaN/Inf, 3
+        interpenetration, 4 energy blow-up, 5 overflow of the neighbour list's cell entries
+        ``buf.nl_floes`` (not taken; entries needed).
     """
     pos = floes.pos
     n = pos.shape[0]
@@ -365,9 +387,9 @@ def world_step(
             normals_into_par(floes.quat, buf.normals)
         else:
             normals_into(floes.quat, buf.normals)
-        n_pairs = _neighbour_list(floes, props, buf, prm, disp)
-        if n_pairs < 0:
-            return _settle_history(buf, flip, STATUS_OVERFLOW, step, -n_pairs)
+        status, n_pairs = _neighbour_list(floes, props, buf, prm, disp)
+        if status != STATUS_OK:
+            return _settle_history(buf, flip, status, step, n_pairs)
         if prm.has_hull:
             build_cells(
                 pos,

@@ -214,8 +214,8 @@ def test_broad_phase_equals_brute_force(rng, n, length, width):
         pi = np.zeros(cap, np.int64)
         pj = np.zeros(cap, np.int64)
         k = floe_pairs(
-            pos, outer, 0.0, length, width, ncx, ncy, cell_of, cell_start, cell_floes, pi, pj,
-            np.zeros(2, np.int64),
+            pos, outer, 0.0, outer.max(), length, width, ncx, ncy, 0, 0, cell_of, cell_start,
+            cell_floes, pi, pj, np.zeros(2, np.int64),
         )  # fmt: skip
         if k >= 0:
             break
@@ -240,8 +240,8 @@ def test_broad_phase_margin_equals_brute_force(rng, margin):
     build_cells(pos, length, width, ncx, ncy, cell_of, cell_start, cell_floes)
     pi, pj = np.zeros(20000, np.int64), np.zeros(20000, np.int64)
     k = floe_pairs(
-        pos, outer, margin, length, width, ncx, ncy, cell_of, cell_start, cell_floes, pi, pj,
-        np.zeros(2, np.int64),
+        pos, outer, margin, outer.max(), length, width, ncx, ncy, 0, 0, cell_of, cell_start,
+        cell_floes, pi, pj, np.zeros(2, np.int64),
     )  # fmt: skip
     got = np.stack([pi[:k], pj[:k]], axis=1)
     ref = brute_force_pairs(pos, outer + 0.5 * margin, length, width)
