@@ -12,7 +12,10 @@ two-level grid; the same pairs). Printed per field:
   * kept/floe: pairs in the list (within R_o,i + R_o,j + skin) per floe;
   * build ns/floe: wall time of one build (cells and pairs) per floe, best of
     ``--repeat``; the broad phase of a step that rebuilds (the per-step displacement
-    check adds ~2 ns). It depends on the load of the machine; the counts do not.
+    check adds ~2 ns). It depends on the load of the machine; the counts do not. It
+    also depends on the storage order: fields of 10 000 floes or more are re-sorted by
+    cell as at the first step; smaller packed fields keep the random order of
+    ``pack_floes`` (the homogeneous field comes in the generator's order).
 
 Fields (concentration ``--concentration``, square periodic domain sized for N floes):
 
@@ -39,20 +42,13 @@ import numpy as np  # noqa: E402
 from numba import njit  # noqa: E402
 
 import sim  # noqa: E402
+from iceship_env.presets import preset  # noqa: E402
 from sim.broadphase import grid_shape  # noqa: E402
 from sim.contact import STATUS_OVERFLOW  # noqa: E402
 from sim.floe_distribution import pack_floes  # noqa: E402
 from sim.world import _neighbour_list  # noqa: E402
 
-SEVERE = sim.FloeDistribution(
-    d_min=5.0,
-    d_max=25.0,
-    alpha=2.0,
-    size_classes=4,
-    thicknesses=(0.8, 1.0, 1.2),
-    band_spacing=125.0,
-    band_contrast=0.2,
-)  # the "severe" preset's (iceship_env.presets; sim does not import the env)
+SEVERE = preset("severe").floe_distribution
 POWER = sim.FloeDistribution(d_min=5.0, d_max=25.0, alpha=2.0, size_classes=10, thicknesses=(1.0,))
 FEW = sim.FloeDistribution(d_min=5.0, d_max=25.0, alpha=2.0, size_classes=40, thicknesses=(1.0,))
 FEW_LARGE_FRACTION = 0.01
@@ -113,6 +109,8 @@ def one_level(s: sim.Simulation) -> None:
 
 def measure(s: sim.Simulation, repeat: int) -> dict[str, float]:
     """Counts and time of one neighbour-list build on the state of ``s``."""
+    if s._sort_steps and s.t == 0.0:
+        s._sort_by_cell()  # the storage order of the first step (N >= sort_min_floes)
     s._ensure_cells()
     f, p, b, prm = s._floes, s._props, s._buf, s._prm
     scratch = np.zeros(3)

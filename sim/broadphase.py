@@ -75,6 +75,19 @@ def footprint(x: float, reach: float, cell: float, nc: int) -> tuple[int, int]:
 
 
 @njit(cache=True)
+def _block_cell(x0: int, y0: int, ky: int, ncx: int, ncy: int, q: int) -> int:
+    """Cell index of the q-th cell (row-major, ky a row) of a block from (x0, y0), periodic."""
+    a = q // ky
+    gx = x0 + a
+    if gx >= ncx:
+        gx -= ncx
+    gy = y0 + q - a * ky
+    if gy >= ncy:
+        gy -= ncy
+    return gx * ncy + gy
+
+
+@njit(cache=True)
 def level_cells(ncx: int, ncy: int, mcx: int, mcy: int) -> int:
     """Cells of the two-level layout of :func:`build_level_cells`.
 
@@ -148,15 +161,8 @@ def build_level_cells(
             reach = outer_radius[i] + r_split + margin
             x0, kx = footprint(pos[i, 0], reach, csx, ncx)
             y0, ky = footprint(pos[i, 1], reach, csy, ncy)
-            for a in range(kx):
-                gx = x0 + a
-                if gx >= ncx:
-                    gx -= ncx
-                for b in range(ky):
-                    gy = y0 + b
-                    if gy >= ncy:
-                        gy -= ncy
-                    cell_start[cover0 + gx * ncy + gy + 1] += 1
+            for q in range(kx * ky):
+                cell_start[cover0 + _block_cell(x0, y0, ky, ncx, ncy, q) + 1] += 1
         else:
             cx = min(int(pos[i, 0] / length * ncx), ncx - 1)
             cy = min(int(pos[i, 1] / width * ncy), ncy - 1)
@@ -180,17 +186,10 @@ def build_level_cells(
             reach = outer_radius[i] + r_split + margin
             x0, kx = footprint(pos[i, 0], reach, csx, ncx)
             y0, ky = footprint(pos[i, 1], reach, csy, ncy)
-            for a in range(kx):
-                gx = x0 + a
-                if gx >= ncx:
-                    gx -= ncx
-                for b in range(ky):
-                    gy = y0 + b
-                    if gy >= ncy:
-                        gy -= ncy
-                    cc = cover0 + gx * ncy + gy
-                    cell_floes[fill[cc]] = i
-                    fill[cc] += 1
+            for q in range(kx * ky):
+                cc = cover0 + _block_cell(x0, y0, ky, ncx, ncy, q)
+                cell_floes[fill[cc]] = i
+                fill[cc] += 1
     return total
 
 
