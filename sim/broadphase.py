@@ -266,7 +266,7 @@ def floe_pairs(
             :func:`build_level_cells` (same ``r_split`` and ``margin``).
         pair_i, pair_j: (capacity,) int64 outputs.
         counts: (2,) int64 output, the work of this call: [candidate pairs examined (the
-            distance tests), cell entries visited (those with j <= i included)].
+            distance tests), cell entries read (the tests and the j <= i that ends a list)].
 
     Returns:
         The number of pairs, or -(number needed) if the capacity was exceeded (the buffers
@@ -316,11 +316,15 @@ def floe_pairs(
                     if gy >= gny:
                         gy -= gny
                     cc = off + gx * gny + gy
-                    n_visits += cell_start[cc + 1] - cell_start[cc]
-                    for k in range(cell_start[cc], cell_start[cc + 1]):
+                    # a list is increasing: read it from its end down to the first j <= i
+                    lo = cell_start[cc]
+                    k = cell_start[cc + 1] - 1
+                    while k >= lo:
                         j = cell_floes[k]
+                        n_visits += 1
                         if j <= i:
-                            continue
+                            break
+                        k -= 1
                         n_tests += 1
                         dx = min_image(pos[j, 0] - xi, length)
                         dy = min_image(pos[j, 1] - yi, width)
