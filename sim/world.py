@@ -2,11 +2,12 @@
 
 Per DEM step:
   1. core normals from the quaternions;
-  2. broad phase: a Verlet neighbour list (pairs within R_o,i + R_o,j + skin), rebuilt
-     only when some floe has moved half the skin relative to the common drift since the
-     last build (:func:`sim.broadphase.displacement_bound`); it holds a superset of the
-     overlapping pairs in the same (i, j) order, so the contact sums are those of a list
-     rebuilt every step, bitwise. On buffer overflow return before any state changes, so
+  2. broad phase: a Verlet neighbour list (pairs within R_o,i + R_o,j + skin; built on a
+     two-level grid when the floes are unequal, :func:`sim.broadphase.neighbour_grid`),
+     rebuilt only when some floe has moved half the skin relative to the common drift
+     since the last build (:func:`sim.broadphase.displacement_bound`); it holds a superset
+     of the overlapping pairs in the same (i, j) order, so the contact sums are those of a
+     list rebuilt every step, bitwise. On buffer overflow return before any state changes, so
      that the caller can grow the buffers and repeat the step bitwise. With a hull, the
      cell list of the hull search is rebuilt every step;
   3. hydrodynamics (buoyancy, drag force and moment, immersed volume for added mass);
