@@ -554,20 +554,12 @@ def _check_resumable(ck: dict[str, Any], algo: str) -> None:
         raise ValueError(f"resume: no replay buffer beside {ck['model']} ({algo} needs it)")
 
 
-def validation_callback(
-    cfg: TrainConfig,
-    train_env: Any,
-    out: Path,
-    eval_freq: int,
-    t0: float,
-    wall0: float = 0.0,
-    done: int = 0,
-) -> Any:
-    """The :class:`ValidationCallback` (an SB3 callback; SB3 is imported only here)."""
+def validation_callback(*args: Any, **kwargs: Any) -> Any:
+    """A :class:`ValidationCallback` (its arguments) as an SB3 callback; SB3 is imported here."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     cls = type("ValidationCallback", (ValidationCallback, BaseCallback), {})
-    return cls(cfg, train_env, out, eval_freq, t0, wall0, done)
+    return cls(*args, **kwargs)
 
 
 class ValidationCallback:
