@@ -125,5 +125,7 @@ def _refused_by_name_or_runs_finitely(d):
 def test_constructors_refuse_by_name_or_run_finitely():
     OUTCOMES.clear()
     _refused_by_name_or_runs_finitely()
-    # both branches were exercised (the draw is derandomized: the same examples each run)
-    assert OUTCOMES.count("ran") >= 20 and OUTCOMES.count("refused") >= 20, OUTCOMES
+    # both branches were exercised; hypothesis' example count for a passing test varies a
+    # little between a lone run and a full session (18-30 of each branch seen), hence >= 10
+    ran, refused = OUTCOMES.count("ran"), OUTCOMES.count("refused")
+    assert ran >= 10 and refused >= 10, (ran, refused)
