@@ -125,7 +125,7 @@ def _refused_by_name_or_runs_finitely(d):
 def test_constructors_refuse_by_name_or_run_finitely():
     OUTCOMES.clear()
     _refused_by_name_or_runs_finitely()
-    # both branches were exercised; hypothesis' example count for a passing test varies a
-    # little between a lone run and a full session (18-30 of each branch seen), hence >= 10
+    # both branches were exercised; the examples hypothesis draws differ between a lone run
+    # (33 ran, 47 refused of 80) and a full session (18 ran), hence >= 10 each
     ran, refused = OUTCOMES.count("ran"), OUTCOMES.count("refused")
     assert ran >= 10 and refused >= 10, (ran, refused)
