@@ -643,6 +643,8 @@ class ValidationCallback:
             self.best = mean
             self.model.save(str(self.out / "best" / "best_model.zip"))
             self.train_env.save(str(self.out / "best" / "vecnormalize.pkl"))
+            best = {"timesteps": int(self.num_timesteps), "mean_return": mean, "returns": rets}
+            (self.out / "best" / "best.json").write_text(json.dumps(best, indent=1) + "\n")
         if self.verbose or self.cfg.verbose:
             print(
                 f"validation at {self.num_timesteps} steps: return {mean:.1f}, "
@@ -816,8 +818,9 @@ def export_policy(model: str | Path, out: str | Path, card: str | None = None) -
 
     Written: ``model.zip``, ``vecnormalize.pkl`` (the statistics the model was trained
     with, :func:`agents.evaluate.vecnormalize_candidates`), ``config.json`` (its run's
-    configuration: the residual and frame stack that make up its input) and, if given,
-    ``README.md`` (``card``: what it is and how it scores).
+    configuration: the residual and frame stack that make up its input; for a run's best
+    model also ``model_validation``, the steps and validation returns it was kept at) and,
+    if given, ``README.md`` (``card``: what it is and how it scores).
 
     Args:
         model: the model ``.zip`` (a run's ``model.zip``, ``best/best_model.zip`` or a
@@ -849,6 +852,9 @@ def export_policy(model: str | Path, out: str | Path, card: str | None = None) -
     for k in ("out", "model_path", "vecnormalize_path", "tensorboard_log"):
         saved.pop(k, None)  # paths of the machine it was trained on
     saved["exported_from"] = src.name
+    best = src.with_name("best.json")
+    if src.name == "best_model.zip" and best.is_file():
+        saved["model_validation"] = json.loads(best.read_text())  # its steps and returns
     (dst / "config.json").write_text(json.dumps(saved, indent=2, default=repr) + "\n")
     if card is not None:
         (dst / "README.md").write_text(card)

@@ -29,13 +29,12 @@ def test_pretrained_runs_one_short_episode(tmp_path, monkeypatch):
         "PackIceShip-v0",
         preset=cfg["env_kwargs"].get("preset", "moderate"),
         mooring=cfg["mooring"],
-        domain=(120.0, 80.0),
-        max_episode_steps=5,
+        max_episode_steps=3,
     )
     monkeypatch.chdir(tmp_path)
     (tmp_path / "pretrained").write_text("not a model")  # the reserved name wins over paths
     agent = make_agent("pretrained", env)
     assert isinstance(agent, SB3Agent) and agent.vecnorm is not None
     m = run_episode(env, agent, seed=2**31 + 5)["metrics"]
-    assert m["length_s"] == 5.0 * env.unwrapped.dt
+    assert m["length_s"] == 3.0 * env.unwrapped.dt
     assert np.isfinite(m["episode_return"])

@@ -211,6 +211,7 @@ def test_validation_episodes_are_fixed(tmp_path, sb3):
     assert first == second
     assert d["results"][0][0] != d["results"][0][1]  # two seeds: two different episodes
     assert (tmp_path / "best" / "best_model.zip").exists()
+    assert json.loads((tmp_path / "best" / "best.json").read_text())["mean_return"] == first
 
 
 def test_training_seed_rule_enforced(tmp_path):
