@@ -335,6 +335,8 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
     for sub in ("monitor", "eval", "checkpoints", "best"):
         (out / sub).mkdir(exist_ok=True)
     done = int(resume_from["steps"]) if resume_from else 0
+    if resume_from:
+        _check_resumable(resume_from, cfg.algo)  # before any env is built
     # what a resumed run recorded after its checkpoint was abandoned with that stretch
     progress = [e for e in _read_progress(out) if e[0] <= done] if resume_from else []
     wall0 = _wall_at(progress, done)
@@ -357,7 +359,6 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
     hp.update(cfg.hyperparams)
     gamma = float(hp.get("gamma", 0.99))
     if resume_from:
-        _check_resumable(resume_from, cfg.algo)
         venv = VecNormalize.load(str(resume_from["vecnormalize"]), raw)
         venv.training = True
     else:
