@@ -126,6 +126,6 @@ def test_constructors_refuse_by_name_or_run_finitely():
     OUTCOMES.clear()
     _refused_by_name_or_runs_finitely()
     # both branches were exercised; the examples hypothesis draws differ between a lone run
-    # (33 ran, 47 refused of 80) and a full session (18 ran), hence >= 10 each
+    # (33 ran, 47 refused of 80) and a run of the whole suite (18 ran), hence >= 10 each
     ran, refused = OUTCOMES.count("ran"), OUTCOMES.count("refused")
     assert ran >= 10 and refused >= 10, (ran, refused)
