@@ -195,12 +195,31 @@ def vecnormalize_candidates(model: Path) -> list[Path]:
     ``<prefix>_vecnormalize_<n>_steps.pkl`` (SB3's ``CheckpointCallback``); ``vecnormalize.pkl``.
     """
     c = [model.with_name(model.stem + "_vecnormalize.pkl")]
-    parts = model.stem.split("_")
-    if len(parts) >= 3 and parts[-1] == "steps" and parts[-2].isdigit():
-        prefix = "_".join(parts[:-2])
-        c.append(model.with_name(f"{prefix}_vecnormalize_{parts[-2]}_steps.pkl"))
+    ck = checkpoint_parts(model)
+    if ck is not None:
+        c.append(checkpoint_file(model.parent, ck[0], "vecnormalize", ck[1]))
     c.append(model.with_name("vecnormalize.pkl"))
     return c
+
+
+def checkpoint_parts(path: Path) -> tuple[str, int] | None:
+    """(prefix, steps) of a ``CheckpointCallback`` file ``<prefix>_<steps>_steps.*``, or None."""
+    parts = path.stem.split("_")
+    if len(parts) >= 3 and parts[-1] == "steps" and parts[-2].isdigit():
+        return "_".join(parts[:-2]), int(parts[-2])
+    return None
+
+
+def checkpoint_file(directory: Path, prefix: str, kind: str, steps: int) -> Path:
+    """A checkpoint's companion file: ``<prefix>_<kind>_<steps>_steps.pkl`` (SB3's naming).
+
+    Args:
+        directory: the checkpoints' directory.
+        prefix: the checkpoints' name prefix (the algo).
+        kind: ``"vecnormalize"`` or ``"replay_buffer"``.
+        steps: the checkpoint's env steps.
+    """
+    return directory / f"{prefix}_{kind}_{steps}_steps.pkl"
 
 
 #: The file that marks a directory as an RLlib checkpoint.

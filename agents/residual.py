@@ -111,7 +111,7 @@ class FrameHistory:
 
     def stacked(self) -> np.ndarray:
         """The concatenated frames (k n,) float32, oldest first."""
-        return np.concatenate(list(self._frames)).astype(np.float32)
+        return np.concatenate(list(self._frames))  # float32 frames: float32
 
 
 def _box(low: np.ndarray, high: np.ndarray) -> gym.spaces.Box:

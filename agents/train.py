@@ -251,19 +251,19 @@ def latest_checkpoint(run_dir: str | Path) -> dict[str, Any] | None:
     ``CheckpointCallback`` names them ``<algo>_<steps>_steps.zip``,
     ``<algo>_vecnormalize_<steps>_steps.pkl`` and ``<algo>_replay_buffer_<steps>_steps.pkl``.
     """
+    from .evaluate import checkpoint_file, checkpoint_parts
+
     ck = Path(run_dir) / "checkpoints"
     best = None
     for z in ck.glob("*_steps.zip"):
-        parts = z.stem.split("_")
-        if len(parts) >= 3 and parts[-1] == "steps" and parts[-2].isdigit():
-            n = int(parts[-2])
-            if best is None or n > best[0]:
-                best = (n, z, "_".join(parts[:-2]))
+        parts = checkpoint_parts(z)
+        if parts is not None and (best is None or parts[1] > best[0]):
+            best = (parts[1], z, parts[0])
     if best is None:
         return None
     n, z, prefix = best
-    vn = ck / f"{prefix}_vecnormalize_{n}_steps.pkl"
-    rb = ck / f"{prefix}_replay_buffer_{n}_steps.pkl"
+    vn = checkpoint_file(ck, prefix, "vecnormalize", n)
+    rb = checkpoint_file(ck, prefix, "replay_buffer", n)
     return {
         "steps": n,
         "model": z,
@@ -420,7 +420,9 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
         )
     if cfg.checkpoint_freq > 0:
         callbacks.append(_checkpoint_callback(cfg, out))
-    callbacks.append(_progress_callback(out, t0, wall0, progress, every))  # after the checkpoint
+    callbacks.append(
+        _progress_callback(out, t0, wall0, progress, every, done)
+    )  # after the checkpoint
     bar = cfg.progress_bar and _has("tqdm") and _has("rich")
     model.learn(
         total_timesteps=int(cfg.timesteps - done),
@@ -494,7 +496,9 @@ def _record_progress(out: Path, progress: list[list[float]], steps: int, wall: f
 
 def _prune_replay_buffers(ck: Path) -> None:
     """Keep the newest replay buffer of the checkpoints only (each is tens of MB)."""
-    bufs = sorted(ck.glob("*_replay_buffer_*_steps.pkl"), key=lambda p: int(p.stem.split("_")[-2]))
+    from .evaluate import checkpoint_parts
+
+    bufs = sorted(ck.glob("*_replay_buffer_*_steps.pkl"), key=lambda p: checkpoint_parts(p)[1])
     for p in bufs[:-1]:
         p.unlink(missing_ok=True)
 
@@ -526,18 +530,18 @@ class _EverySteps:
         return True
 
 
-def _progress_callback(out: Path, t0: float, wall0: float, progress: list, every: int) -> Any:
+def _progress_callback(
+    out: Path, t0: float, wall0: float, progress: list, every: int, done: int
+) -> Any:
     """A callback recording (env steps, cumulative training wall time [s]) every ``every`` steps."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     class _Progress(BaseCallback):
         def __init__(self) -> None:
             super().__init__()
-            self.due: _EverySteps | None = None
+            self.due = _EverySteps(every, done)
 
         def _on_step(self) -> bool:
-            if self.due is None:
-                self.due = _EverySteps(every, self.num_timesteps - self.training_env.num_envs)
             if self.due(int(self.num_timesteps)):
                 wall = wall0 + time.perf_counter() - t0
                 _record_progress(out, progress, int(self.num_timesteps), wall)
