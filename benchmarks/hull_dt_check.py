@@ -1,33 +1,45 @@
 """Time-step convergence of floe-hull impacts: the check that admits a coarser env dt.
 
 Single-floe and ten-floe impacts on the fixed reference hull (floes drifting at 0.4 m/s
-into the bow), peak |F_x| over 30 s at dt = 10, 5 and 2.5 ms. Prints the relative
-differences; the env's default 10 ms step is admitted because they are below 1 %.
+into the bow), peak |F_x| over 30 s at dt = 20, 10, 5 and 2.5 ms, for the paper's 0.6 m
+floes and the 0.4 m floes of the calm and moderate presets (the lightest an env preset
+draws; stability limits T_c,min / 10 = 30.2 and 24.9 ms). Prints the relative differences
+of each step against the next finer one; the env's default step (20 ms,
+``iceship_env.env.DEFAULT_DEM_DT_MAX``) is admitted because they are below 1 %.
 Run: python benchmarks/hull_dt_check.py
 """
 
 from __future__ import annotations
 
+import itertools
+
 import sim
 from sim.experiments import bow_impact
 
+STEPS = (0.02, 0.01, 0.005, 0.0025)  # [s]
+
 
 def main() -> None:
-    print(
-        f"{'floes':>6} {'dt=10ms [N]':>13} {'dt=5ms [N]':>13} {'dt=2.5ms [N]':>13} "
-        f"{'10 vs 5':>9} {'5 vs 2.5':>9}"
-    )
-    for n in (1, 10):
-        a, b, c = (
-            bow_impact(
-                sim.Scenario.paper_reference(dt=dt).replace(
-                    water=sim.WaterParams(current=(0.4, 0.0))
-                ),
-                n,
-            )[0][0]
-            for dt in (0.01, 0.005, 0.0025)
-        )
-        print(f"{n:6d} {a:13.1f} {b:13.1f} {c:13.1f} {a / b - 1:9.2e} {b / c - 1:9.2e}")
+    head = " ".join(f"{f'dt={dt * 1e3:g}ms [N]':>14}" for dt in STEPS)
+    rel = " ".join(f"{f'{a * 1e3:g} vs {b * 1e3:g}':>10}" for a, b in itertools.pairwise(STEPS))
+    print(f"{'H [m]':>6} {'floes':>6} {head} {rel}")
+    for h in (0.6, 0.4):
+        for n in (1, 10):
+            peaks = [
+                bow_impact(
+                    sim.Scenario.paper_reference(thickness=h, dt=dt).replace(
+                        water=sim.WaterParams(current=(0.4, 0.0))
+                    ),
+                    n,
+                )[0][0]
+                for dt in STEPS
+            ]
+            print(
+                f"{h:6.1f} {n:6d} "
+                + " ".join(f"{p:14.1f}" for p in peaks)
+                + " "
+                + " ".join(f"{a / b - 1:10.2e}" for a, b in itertools.pairwise(peaks))
+            )
 
 
 if __name__ == "__main__":

@@ -83,6 +83,53 @@ class Conditions:
         return d
 
 
+PAPER_DEM_DT = 0.005  # [s] the paper's DEM step (Ji et al. 2013), kept for scenario="paper"
+# [s] the coarsest default DEM step: single- and ten-floe bow impacts agree within 0.05 %
+# with 10 ms, and 20 seeds of the 600 s reference case give F_max, F'_max and mean F_x
+# within one standard error of 10 and 5 ms (docs/performance.md, "The env's DEM step")
+DEFAULT_DEM_DT_MAX = 0.02
+
+
+def lightest_time_step_limit(
+    thickness: float | tuple[float, ...],
+    floe_diameter: float | tuple[float, ...],
+    distribution: sim.FloeDistribution | None = None,
+) -> float:
+    """The DEM step limit [s] of the lightest floes an env can draw (T_c,min / 10).
+
+    Args:
+        thickness: the thickness choices [m] (one value or a tuple).
+        floe_diameter: the floe diameter choices [m] (one value or a tuple).
+        distribution: a heterogeneous field (then its classes bind, not the choices).
+
+    Returns:
+        min over the fields of ``sim.ice_time_step_limit`` [s].
+    """
+    contact = sim.ContactParams()
+    if distribution is not None:
+        return sim.ice_time_step_limit(sim.IceParams(distribution=distribution), contact)
+    return min(
+        sim.ice_time_step_limit(sim.IceParams(thickness=float(h), floe_diameter=float(d)), contact)
+        for h in np.atleast_1d(thickness)
+        for d in np.atleast_1d(floe_diameter)
+    )
+
+
+def default_dem_dt(control_dt: float, dt_limit: float, dt_max: float = DEFAULT_DEM_DT_MAX) -> float:
+    """The coarsest DEM step [s] that divides the control step and is at most min(dt_max, dt_limit).
+
+    Args:
+        control_dt: control step [s].
+        dt_limit: the stability limit of the floes [s] (:func:`lightest_time_step_limit`).
+        dt_max: the coarsest step admitted by the convergence checks [s].
+
+    Returns:
+        control_dt / n [s], n the smallest integer with control_dt / n <= min(dt_max, dt_limit).
+    """
+    n = math.ceil(control_dt / min(dt_max, dt_limit) * (1.0 - 1e-12))
+    return control_dt / max(n, 1)
+
+
 def _with_field(c: Conditions, s: sim.Simulation) -> Conditions:
     """The conditions with what a heterogeneous field drew (means and class counts)."""
     from dataclasses import replace
@@ -207,7 +254,9 @@ class PackIceShipEnv(gym.Env):
             unless ``mooring`` is None).
         control_dt: control step [s]; an integer multiple of ``dem_dt``.
         dem_dt: DEM time step [s]; None: 5 ms for ``scenario="paper"`` (the paper's
-            reference), 10 ms otherwise (the hull impact convergence check passes there).
+            reference), otherwise the coarsest divisor of ``control_dt`` at most 20 ms and
+            at most the stability limit of the lightest floes the choices can draw
+            (:func:`default_dem_dt`; 20 ms for every preset).
         domain: (length, width) of the periodic domain [m] ("random" only; default: the
             preset's, 200 x 100 for "moderate").
         current_speed_range: (lo, hi) current speed [m/s] or a fixed value (default: the
@@ -319,19 +368,9 @@ class PackIceShipEnv(gym.Env):
                 f"render_mode must be None or one of {self.metadata['render_modes']}, "
                 f"got {render_mode!r}"
             )
-        if dem_dt is None:
-            # the paper's case at its own 5 ms; the env's default field at 10 ms, where the
-            # hull's time-step convergence check passes (single- and ten-floe bow impact
-            # peaks within 0.03 % of dt/2: benchmarks/hull_dt_check.py)
-            dem_dt = 0.005 if scenario == "paper" else 0.01
-        positive("dem_dt", dem_dt, numpy_scalars=True)
         positive("control_dt", control_dt, numpy_scalars=True)
-        substeps = control_dt / dem_dt
-        if abs(substeps - round(substeps)) >= 1e-9:
-            raise ValueError(
-                f"control_dt ({control_dt} s) must be a positive integer multiple of dem_dt "
-                f"({dem_dt} s)"
-            )
+        if dem_dt is not None:
+            positive("dem_dt", dem_dt, numpy_scalars=True)
         for name, v in (
             ("ice_force_scale", ice_force_scale),
             ("ice_moment_scale", ice_moment_scale),
@@ -404,6 +443,24 @@ class PackIceShipEnv(gym.Env):
                 )
         self.drift_direction_limits = (float(limits[0]), float(limits[1]))
         self.scenario_name = scenario
+        self.dem_dt_auto = dem_dt is None
+        if dem_dt is None:
+            dem_dt = (
+                PAPER_DEM_DT
+                if scenario == "paper"
+                else default_dem_dt(
+                    float(control_dt),
+                    lightest_time_step_limit(
+                        ranges["thickness"], ranges["floe_diameter"], self.floe_distribution
+                    ),
+                )
+            )
+        substeps = control_dt / dem_dt
+        if abs(substeps - round(substeps)) >= 1e-9:
+            raise ValueError(
+                f"control_dt ({control_dt} s) must be a positive integer multiple of dem_dt "
+                f"({dem_dt} s)"
+            )
         self.substeps = int(round(substeps))
         self.dem_dt = float(dem_dt)
         self.dt = self.substeps * self.dem_dt
@@ -558,6 +615,15 @@ class PackIceShipEnv(gym.Env):
         return Conditions(**drawn)
 
     def _scenario(self, c: Conditions) -> sim.Scenario:
+        lim = lightest_time_step_limit(c.thickness, c.floe_diameter, self.floe_distribution)
+        if self.dem_dt > lim:
+            how = " (chosen from thickness_choices and floe_diameter_choices)" * self.dem_dt_auto
+            raise ValueError(
+                f"the floes of this episode (thickness {c.thickness} m, floe_diameter "
+                f"{c.floe_diameter} m) need a DEM step of at most {lim:.4g} s (T_c,min / 10), "
+                f"above the env's dem_dt = {self.dem_dt:.4g} s{how}: make the env with "
+                f"dem_dt <= {lim:.4g} s (valid range: 0 < dem_dt <= {lim:.4g} s)"
+            )
         if self.scenario_name == "paper":
             sc = sim.Scenario.paper_reference(
                 thickness=c.thickness,

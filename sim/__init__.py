@@ -17,6 +17,7 @@ from .params import (
     Scenario,
     SolverParams,
     WaterParams,
+    ice_time_step_limit,
     time_step_limit,
 )
 from .simulation import LoadHistory, Simulation
@@ -34,6 +35,7 @@ __all__ = [
     "SolverParams",
     "WaterParams",
     "geometry",
+    "ice_time_step_limit",
     "loads",
     "time_step_limit",
 ]

@@ -539,7 +539,21 @@ class Scenario:
 
 
 def time_step_limit(scenario: Scenario) -> float:
-    """Largest admitted DEM time step [s]: T_c,min / 10.
+    """Largest admitted DEM time step [s] of a scenario: T_c,min / 10.
+
+    See :func:`ice_time_step_limit`, of the scenario's ice and contact parameters.
+
+    Args:
+        scenario: the scenario.
+
+    Returns:
+        dt_max [s].
+    """
+    return ice_time_step_limit(scenario.ice, scenario.contact)
+
+
+def ice_time_step_limit(ice: IceParams, contact: ContactParams) -> float:
+    """Largest admitted DEM time step [s] for these floes and contacts: T_c,min / 10.
 
     The contact time of a linear spring is T_c = pi sqrt(m_eff / K_n) (half a period of the
     undamped oscillator), with m_eff the reduced rigid-body mass: m/2 for two equal floes,
@@ -550,17 +564,16 @@ def time_step_limit(scenario: Scenario) -> float:
     bind.
 
     Args:
-        scenario: the scenario.
+        ice: the floes (one size, or the classes of a distribution).
+        contact: the contact law (its normal stiffness K_n [N/m]).
 
     Returns:
         dt_max [s].
     """
     from .floe import floe_mass
 
-    core, dil = scenario.ice.class_radii()
+    core, dil = ice.class_radii()
     # the lightest pair binds: two floes of the lightest class (unequal pairs are heavier)
-    m = min(
-        floe_mass(float(R), float(r), scenario.ice.density) for R, r in zip(core, dil, strict=True)
-    )
-    t_c = math.pi * math.sqrt(0.5 * m / scenario.contact.normal_stiffness)
+    m = min(floe_mass(float(R), float(r), ice.density) for R, r in zip(core, dil, strict=True))
+    t_c = math.pi * math.sqrt(0.5 * m / contact.normal_stiffness)
     return t_c / 10.0

@@ -34,7 +34,7 @@ def test_registration_and_make(small_kwargs):
     assert spec.max_episode_steps == 600
     for env_id in ("PackIceShip-v0", "iceship_env:PackIceShip-v0"):
         env = gym.make(env_id, **small_kwargs)
-        assert env.unwrapped.dt == 1.0 and env.unwrapped.substeps == 100  # 10 ms DEM step
+        assert env.unwrapped.dt == 1.0 and env.unwrapped.substeps == 50  # 20 ms DEM step
         assert env.action_space == gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
         obs, info = env.reset(seed=1)
         assert env.observation_space.contains(obs)
