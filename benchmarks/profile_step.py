@@ -4,9 +4,10 @@ For each field the simulation is advanced to a representative state, then every 
 :func:`sim.world.world_step` is called ``--reps`` times on that state from one jitted loop
 (no Python dispatch per call) and its cost printed in ns per floe-step:
 
-  * broad phase: per step, the neighbour-list check (and with a hull the cell list of
-    the hull search); "broad rebuild" the cost of one rebuild of the list (cells and
-    pairs), counted in the step at the measured rebuilds per step of the run;
+  * broad phase: per step, the neighbour-list check (and with a hull the floe-hull
+    list's check); "broad rebuild" the cost of one rebuild of the list (cells and
+    pairs), "hull rebuild" of the floe-hull list (cells and pairs), each counted in the
+    step at the measured rebuilds per step of the run;
   * floe-floe: narrow phase, contact forces and the history merge;
   * floe-hull: candidate floes near the hull disks, combined contacts, the hull load;
   * hydro: buoyancy, drag and rotational drag from the table;
@@ -79,11 +80,12 @@ def profile(s: sim.Simulation, reps: int, repeat: int, steps: int) -> dict[str, 
     def whole() -> None:
         c = _copy_sim(s)
         c.step(1)  # the first step builds the neighbour list
-        k0 = int(c._buf.nl_info[1])
+        k0, h0 = int(c._buf.nl_info[1]), int(c._buf.hp_info[1])
         t0 = CLOCK()
         c.step(steps)
         whole.t = CLOCK() - t0
         whole.rate = (int(c._buf.nl_info[1]) - k0) / steps
+        whole.hull_rate = (int(c._buf.hp_info[1]) - h0) / steps
 
     best = math.inf
     for _ in range(repeat):
@@ -91,6 +93,8 @@ def profile(s: sim.Simulation, reps: int, repeat: int, steps: int) -> dict[str, 
         best = min(best, whole.t)
     out["step (whole)"] = best / (steps * n) * 1e9
     out["rebuilds/step"] = whole.rate
+    if s._prm.has_hull:
+        out["hull rebuilds/step"] = whole.hull_rate
     return out
 
 
@@ -137,11 +141,18 @@ def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
         ("floe-floe", world.floe_floe_contacts, ff),
     ]
     if prm.has_hull:
-        out.append(("broad phase", world.build_cells, hcells))
-        world.build_cells(*hcells)
+        # the list is valid after the copy's first step: the check of every step
+        hl = (f, p, b, h, prm)
+        world._hull_list(*hl)
+        out.append(("broad phase", world._hull_list, hl))
+        hp = (f.pos, p.outer_radius, prm.max_outer_radius, prm.skin, prm.length, prm.width)
+        hp += (prm.ncx, prm.ncy, b.cell_start, b.cell_floes, h.world_c, h.core, h.dil, h.ref)
+        hp += (b.hp_start, b.hp_floes)
+        out.append(("hull rebuild", world.build_cells, hcells))
+        out.append(("hull rebuild", world.hull_pairs, hp))
         fh = (f.pos, b.normals, f.vel, f.omega, p.core_radius, p.dil_radius, p.outer_radius)
-        fh += (p.mass, prm.max_outer_radius, prm.length, prm.width, prm.ncx, prm.ncy)
-        fh += (b.cell_start, b.cell_floes, h.world_c, h.world_n, h.core, h.dil, h.ref, h.vel)
+        fh += (p.mass, prm.length, prm.width, b.hp_start, b.hp_floes)
+        fh += (h.world_c, h.world_n, h.core, h.dil, h.ref, h.vel)
         fh += (h.omega, b.hull_ft, prm.kn, prm.kt, prm.mu_hull, prm.zeta, prm.dt, b.work_w)
         fh += (b.work_n, b.work_p, b.work_d, b.touched, b.hull_prev, b.n_hull_prev)
         fh += (b.force, b.torque, np.zeros(6), c._stats)
@@ -228,6 +239,8 @@ def main() -> None:
         "bookkeeping",
         "step (whole)",
         "rebuilds/step",
+        "hull rebuild",
+        "hull rebuilds/step",
     ]
     print(f"{'field':>30} | " + " ".join(f"{k:>12}" for k in order) + "   [ns per floe-step]")
     for name, s in fields(a.sizes, a.ref_times, a.env_steps):
@@ -235,8 +248,10 @@ def main() -> None:
         steps = a.steps
         r = profile(s, reps, a.repeat, steps)
         skip = ("step (whole)", "broad rebuild", "rebuilds/step")
+        skip += ("hull rebuild", "hull rebuilds/step")
         parts = sum(v for k, v in r.items() if k not in skip)
         parts += r["rebuilds/step"] * r["broad rebuild"]
+        parts += r.get("hull rebuilds/step", 0.0) * r.get("hull rebuild", 0.0)
         r["bookkeeping"] = r["step (whole)"] - parts
         cells = " ".join(f"{r[k]:12.1f}" if k in r else f"{'-':>12}" for k in order)
         print(f"{name:>30} | {cells}", flush=True)

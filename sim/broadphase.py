@@ -351,6 +351,112 @@ def floe_pairs(
 
 
 @njit(cache=True)
+def max_displacement(pos: np.ndarray, ref: np.ndarray, length: float, width: float) -> float:
+    """The largest minimum-image displacement of any floe since ``ref`` [m].
+
+    The floe-hull list needs the absolute displacement (the hull does not drift with the
+    pack), unlike :func:`displacement_bound`.
+
+    Args:
+        pos: (n, 3) floe centres now [m]; ref: (n, 3) centres at the last build [m].
+        length, width: domain size [m].
+
+    Returns:
+        max_i |d_i| [m] (0 for no floes).
+    """
+    m2 = 0.0
+    for i in range(pos.shape[0]):
+        d0 = min_image(pos[i, 0] - ref[i, 0], length)
+        d1 = min_image(pos[i, 1] - ref[i, 1], width)
+        d2 = pos[i, 2] - ref[i, 2]
+        m2 = max(m2, d0 * d0 + d1 * d1 + d2 * d2)
+    return np.sqrt(m2)
+
+
+@njit(cache=True)
+def hull_pairs(
+    pos: np.ndarray,
+    outer_radius: np.ndarray,
+    r_floe_max: float,
+    margin: float,
+    length: float,
+    width: float,
+    ncx: int,
+    ncy: int,
+    cell_start: np.ndarray,
+    cell_floes: np.ndarray,
+    hull_c: np.ndarray,
+    hull_core: np.ndarray,
+    hull_dil: np.ndarray,
+    hull_ref: np.ndarray,
+    hp_start: np.ndarray,
+    hp_floes: np.ndarray,
+) -> int:
+    """The floe-hull candidate pairs: floes within reach + margin of each hull disk.
+
+    Floe i is listed for disk h when the image of its centre nearest the hull's reference
+    point lies closer to the disk centre than R_o,i + R_h + r_h + margin (the bounding-sphere
+    test of :func:`sim.contact.floe_hull_contacts`, widened by the margin). While no floe
+    and no disk has moved by more than the margin in sum, every floe-disk pair that passes
+    the unwidened test is listed (triangle inequality).
+
+    Args:
+        pos: (n, 3) floe centres [m], wrapped into the domain.
+        outer_radius: (n,) floe bounding radii R + r [m].
+        r_floe_max: the largest of ``outer_radius`` [m].
+        margin: the list's skin [m] (0: exactly the pairs within reach now).
+        length, width: domain size [m].
+        ncx, ncy, cell_start, cell_floes: the one-level grid (:func:`build_cells`, cells no
+            smaller than 2 r_floe_max).
+        hull_c: (m, 3) hull disk centres, world frame [m]; hull_core, hull_dil: (m,) their
+            R and r [m]; hull_ref: (3,) the hull's reference point [m].
+        hp_start: (m + 1,) int64 output, the start of each disk's floes in ``hp_floes``.
+        hp_floes: (capacity,) int64 output, the listed floes grouped by disk (increasing
+            disk index; within a disk in cell order).
+
+    Returns:
+        the number of pairs listed, or -(pairs needed) when ``hp_floes`` is too short.
+    """
+    csx = length / ncx
+    csy = width / ncy
+    cap = hp_floes.shape[0]
+    k_out = 0
+    for h in range(hull_c.shape[0]):
+        hp_start[h] = k_out
+        chx = hull_c[h, 0]
+        chy = hull_c[h, 1]
+        chz = hull_c[h, 2]
+        reach = hull_core[h] + hull_dil[h] + r_floe_max + margin
+        x_lo = int(np.floor((chx - reach) / csx))
+        x_hi = int(np.floor((chx + reach) / csx))
+        y_lo = int(np.floor((chy - reach) / csy))
+        y_hi = int(np.floor((chy + reach) / csy))
+        if x_hi - x_lo + 1 >= ncx:
+            x_lo, x_hi = 0, ncx - 1
+        if y_hi - y_lo + 1 >= ncy:
+            y_lo, y_hi = 0, ncy - 1
+        for gx in range(x_lo, x_hi + 1):
+            cx = gx % ncx
+            for gy in range(y_lo, y_hi + 1):
+                cc = cx * ncy + gy % ncy
+                for k in range(cell_start[cc], cell_start[cc + 1]):
+                    i = cell_floes[k]
+                    dx = hull_ref[0] + min_image(pos[i, 0] - hull_ref[0], length) - chx
+                    dy = hull_ref[1] + min_image(pos[i, 1] - hull_ref[1], width) - chy
+                    dz = pos[i, 2] - chz
+                    rr = outer_radius[i] + hull_core[h] + hull_dil[h] + margin
+                    if dx * dx + dy * dy + dz * dz >= rr * rr:
+                        continue
+                    if k_out < cap:
+                        hp_floes[k_out] = i
+                    k_out += 1
+    hp_start[hull_c.shape[0]] = k_out
+    if k_out > cap:
+        return -k_out
+    return k_out
+
+
+@njit(cache=True)
 def displacement_bound(
     pos: np.ndarray, ref: np.ndarray, length: float, width: float, out: np.ndarray
 ) -> float:

@@ -36,6 +36,7 @@ STATUS_NONFINITE = 2
 STATUS_INTERPENETRATION = 3
 STATUS_ENERGY = 4
 STATUS_CELL_OVERFLOW = 5  # the neighbour list's cell entries (sim.world.Buffers.nl_floes)
+STATUS_HULL_OVERFLOW = 6  # the floe-hull list (sim.world.Buffers.hp_floes)
 
 
 @njit(cache=True)
@@ -490,13 +491,10 @@ def floe_hull_contacts(
     dil_radius: np.ndarray,
     outer_radius: np.ndarray,
     mass: np.ndarray,
-    r_floe_max: float,
     length: float,
     width: float,
-    ncx: int,
-    ncy: int,
-    cell_start: np.ndarray,
-    cell_floes: np.ndarray,
+    hp_start: np.ndarray,
+    hp_floes: np.ndarray,
     hull_c: np.ndarray,
     hull_n: np.ndarray,
     hull_core: np.ndarray,
@@ -527,10 +525,10 @@ def floe_hull_contacts(
     Args:
         pos, normals, vel, omega: (n, 3) floe state (see :func:`floe_floe_contacts`).
         core_radius, dil_radius, outer_radius, mass: (n,) floe properties.
-        r_floe_max: the largest of ``outer_radius`` [m] (the search reach; passed in so
-            that the step costs no O(n) pass for it).
         length, width: periodic domain [m].
-        ncx, ncy, cell_start, cell_floes: the broad-phase grid.
+        hp_start, hp_floes: the candidate floes of each hull disk (a superset of those
+            within reach: :func:`sim.broadphase.hull_pairs`); each floe's overlaps are
+            summed in increasing disk order, so any superset gives the same sums.
         hull_c, hull_n: (m, 3) world centres [m] and normals of the hull disks.
         hull_core, hull_dil: (m,) their R and r [m].
         hull_ref: (3,) hull reference point (midship, centreline, z = 0) [m].
@@ -553,8 +551,6 @@ def floe_hull_contacts(
     Returns:
         (number of floes touching the hull, status, offending floe index or -1).
     """
-    csx = length / ncx
-    csy = width / ncy
     n_touch = 0
     # scalars in the candidate loop: a row view costs a reference-count round trip
     for h in range(hull_c.shape[0]):
@@ -564,61 +560,48 @@ def floe_hull_contacts(
         hnx = hull_n[h, 0]
         hny = hull_n[h, 1]
         hnz = hull_n[h, 2]
-        reach = hull_core[h] + hull_dil[h] + r_floe_max
-        x_lo = int(np.floor((chx - reach) / csx))
-        x_hi = int(np.floor((chx + reach) / csx))
-        y_lo = int(np.floor((chy - reach) / csy))
-        y_hi = int(np.floor((chy + reach) / csy))
-        if x_hi - x_lo + 1 >= ncx:
-            x_lo, x_hi = 0, ncx - 1
-        if y_hi - y_lo + 1 >= ncy:
-            y_lo, y_hi = 0, ncy - 1
-        for gx in range(x_lo, x_hi + 1):
-            cx = gx % ncx
-            for gy in range(y_lo, y_hi + 1):
-                cc = cx * ncy + gy % ncy
-                for k in range(cell_start[cc], cell_start[cc + 1]):
-                    i = cell_floes[k]
-                    # the floe's image nearest the hull's reference point
-                    cfx = hull_ref[0] + min_image(pos[i, 0] - hull_ref[0], length)
-                    cfy = hull_ref[1] + min_image(pos[i, 1] - hull_ref[1], width)
-                    cfz = pos[i, 2]
-                    dx = cfx - chx
-                    dy = cfy - chy
-                    dz = cfz - chz
-                    rr = outer_radius[i] + hull_core[h] + hull_dil[h]
-                    if dx * dx + dy * dy + dz * dz >= rr * rr:
-                        continue
-                    n1x = normals[i, 0]
-                    n1y = normals[i, 1]
-                    n1z = normals[i, 2]
-                    lb = core_distance_lower_bound_scalar(
-                        cfx, cfy, cfz, n1x, n1y, n1z, core_radius[i],
-                        chx, chy, chz, hnx, hny, hnz, hull_core[h],
-                    )  # fmt: skip
-                    if lb >= dil_radius[i] + hull_dil[h]:
-                        continue
-                    delta, nx, ny, nz, px, py, pz, kind, _ = contact_geometry_scalar(
-                        cfx, cfy, cfz, n1x, n1y, n1z, core_radius[i], dil_radius[i],
-                        chx, chy, chz, hnx, hny, hnz, hull_core[h], hull_dil[h],
-                    )  # fmt: skip
-                    rsum = dil_radius[i] + hull_dil[h]
-                    if kind == 2 or delta >= rsum:
-                        return n_touch, STATUS_INTERPENETRATION, i
-                    if delta <= 0.0:
-                        continue
-                    if work_w[i] == 0.0:
-                        touched[n_touch] = i
-                        n_touch += 1
-                    work_w[i] += delta
-                    if delta > work_d[i]:
-                        work_d[i] = delta
-                    work_n[i, 0] += delta * nx
-                    work_n[i, 1] += delta * ny
-                    work_n[i, 2] += delta * nz
-                    work_p[i, 0] += delta * (px - cfx)
-                    work_p[i, 1] += delta * (py - cfy)
-                    work_p[i, 2] += delta * (pz - cfz)
+        for k in range(hp_start[h], hp_start[h + 1]):
+            i = hp_floes[k]
+            # the floe's image nearest the hull's reference point
+            cfx = hull_ref[0] + min_image(pos[i, 0] - hull_ref[0], length)
+            cfy = hull_ref[1] + min_image(pos[i, 1] - hull_ref[1], width)
+            cfz = pos[i, 2]
+            dx = cfx - chx
+            dy = cfy - chy
+            dz = cfz - chz
+            rr = outer_radius[i] + hull_core[h] + hull_dil[h]
+            if dx * dx + dy * dy + dz * dz >= rr * rr:
+                continue
+            n1x = normals[i, 0]
+            n1y = normals[i, 1]
+            n1z = normals[i, 2]
+            lb = core_distance_lower_bound_scalar(
+                cfx, cfy, cfz, n1x, n1y, n1z, core_radius[i],
+                chx, chy, chz, hnx, hny, hnz, hull_core[h],
+            )  # fmt: skip
+            if lb >= dil_radius[i] + hull_dil[h]:
+                continue
+            delta, nx, ny, nz, px, py, pz, kind, _ = contact_geometry_scalar(
+                cfx, cfy, cfz, n1x, n1y, n1z, core_radius[i], dil_radius[i],
+                chx, chy, chz, hnx, hny, hnz, hull_core[h], hull_dil[h],
+            )  # fmt: skip
+            rsum = dil_radius[i] + hull_dil[h]
+            if kind == 2 or delta >= rsum:
+                return n_touch, STATUS_INTERPENETRATION, i
+            if delta <= 0.0:
+                continue
+            if work_w[i] == 0.0:
+                touched[n_touch] = i
+                n_touch += 1
+            work_w[i] += delta
+            if delta > work_d[i]:
+                work_d[i] = delta
+            work_n[i, 0] += delta * nx
+            work_n[i, 1] += delta * ny
+            work_n[i, 2] += delta * nz
+            work_p[i, 0] += delta * (px - cfx)
+            work_p[i, 1] += delta * (py - cfy)
+            work_p[i, 2] += delta * (pz - cfz)
     # canonical order: by floe index
     tl = np.sort(touched[:n_touch])
     cf = np.empty(3)

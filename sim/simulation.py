@@ -23,6 +23,7 @@ from .contact import (
     PAIR_RECORD,
     STATUS_CELL_OVERFLOW,
     STATUS_ENERGY,
+    STATUS_HULL_OVERFLOW,
     STATUS_INTERPENETRATION,
     STATUS_NONFINITE,
     STATUS_OK,
@@ -420,7 +421,7 @@ class Simulation:
         )
         self._make_vessel(hull_ref, hull_quat)
         cap = int(sol.contact_capacity) or max(64, 4 * n)
-        self._buf = self._make_buffers(n, cap, nlg.n_entries)
+        self._buf = self._make_buffers(n, cap, nlg.n_entries, self._hull.world_c.shape[0])
         self._current = np.array([*scenario.water.current, 0.0])
         self._current_accel = np.zeros(3)
         self._failed: SimulationError | None = None  # set by a failed step: no more steps
@@ -474,7 +475,7 @@ class Simulation:
         self._vprm = vessel_kernel_params(vp, self.hull_geometry, self.scenario.water.density)
 
     @staticmethod
-    def _make_buffers(n: int, cap: int, nl_entries: int) -> Buffers:
+    def _make_buffers(n: int, cap: int, nl_entries: int, m: int) -> Buffers:
         ncell = 1  # grown lazily by _ensure_cells
         return Buffers(
             pair_i=np.zeros(cap, np.int64),
@@ -513,6 +514,12 @@ class Simulation:
             par_delta=np.zeros(cap),
             par_record=np.zeros((cap, PAIR_RECORD)),
             par_drag=np.zeros((n, 3)),
+            hp_start=np.zeros(m + 1, np.int64),
+            hp_floes=np.zeros(max(64, 16 * m), np.int64),  # grown on STATUS_HULL_OVERFLOW
+            hp_ref=np.zeros((n, 3)),
+            hp_ref_c=np.zeros((m, 3)),
+            hp_ref_o=np.zeros(3),
+            hp_info=np.zeros(3, np.int64),  # floe-hull list invalid: built at the first step
         )
 
     def _ensure_cells(self) -> None:
@@ -616,6 +623,13 @@ class Simulation:
             if status == STATUS_CELL_OVERFLOW:
                 self._buf = self._buf._replace(nl_floes=np.zeros(bad, np.int64))
                 continue
+            if status == STATUS_HULL_OVERFLOW:
+                self._buf = self._buf._replace(
+                    hp_floes=np.zeros(
+                        max(int(bad * 1.5) + 16, 2 * self._buf.hp_floes.size), np.int64
+                    )
+                )
+                continue
             if status == STATUS_OK and self._yaw_checked:
                 self._check_yawed_hull()
             if status != STATUS_OK:
@@ -661,6 +675,7 @@ class Simulation:
         if np.array_equal(perm, np.arange(n)):
             return
         b.nl_info[0] = 0  # rows move: rebuild the neighbour list
+        b.hp_info[0] = 0  # and the floe-hull list
         inv = np.empty(n, np.int64)
         inv[perm] = np.arange(n)
         self._floes = Floes(*(np.ascontiguousarray(a[perm]) for a in f))
@@ -1178,6 +1193,7 @@ class Simulation:
         self._buf.prev_ft[:k] = state["contact_ft"]
         self._buf.n_prev[0] = k
         self._buf.nl_info[0] = 0
+        self._buf.hp_info[0] = 0
         self._buf.hull_ft[:] = state["hull_ft"]
         # the floes that may hold a hull history (the kernel resets only these)
         held = np.flatnonzero(np.any(self._buf.hull_ft != 0.0, axis=1))

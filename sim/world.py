@@ -8,8 +8,11 @@ Per DEM step:
      since the last build (:func:`sim.broadphase.displacement_bound`); it holds a superset
      of the overlapping pairs in the same (i, j) order, so the contact sums are those of a
      list rebuilt every step, bitwise. On buffer overflow return before any state changes, so
-     that the caller can grow the buffers and repeat the step bitwise. With a hull, the
-     cell list of the hull search is rebuilt every step;
+     that the caller can grow the buffers and repeat the step bitwise. With a hull, a
+     floe-hull list (the floes within reach + skin of each hull disk,
+     :func:`sim.broadphase.hull_pairs`), rebuilt when a floe and a disk may have closed
+     the skin (:func:`_hull_list`): a superset of the floes within reach, each floe's
+     overlaps summed in disk order, so bitwise the sums of a search every step;
   3. hydrodynamics (buoyancy, drag force and moment, immersed volume for added mass);
   4. floe-floe contacts (narrow phase, forces, history merge), in three passes: each
      pair's force to a record, the contact list compacted, each floe's sum gathered in
@@ -39,12 +42,15 @@ from .broadphase import (
     build_level_cells,
     displacement_bound,
     floe_pairs,
+    hull_pairs,
     index_pairs,
+    max_displacement,
     wrap_periodic,
 )
 from .contact import (
     STATUS_CELL_OVERFLOW,
     STATUS_ENERGY,
+    STATUS_HULL_OVERFLOW,
     STATUS_NONFINITE,
     STATUS_OK,
     STATUS_OVERFLOW,
@@ -149,7 +155,12 @@ class Buffers(NamedTuple):
     ``par_i_start``, ``par_j_start`` (n + 1,) and ``par_j_pairs`` (capacity,): the list's
     index by floe; ``par_code``, ``par_delta`` (capacity,) and ``par_record`` (capacity,
     PAIR_RECORD) the per-pair results of the floe-floe pass 1; ``par_drag`` (n, 3) the floes' drag
-    (:func:`sim.contact.floe_floe_contacts`, :mod:`sim.parallel`).
+    (:func:`sim.contact.floe_floe_contacts`, :mod:`sim.parallel`). Floe-hull list
+    (:func:`_hull_list`): ``hp_start`` (m + 1,) and ``hp_floes`` (capacity,) int64 the
+    floes of each hull disk, ``hp_ref`` (n, 3) the floe centres, ``hp_ref_c`` (m, 3) the
+    disk centres and ``hp_ref_o`` (3,) the hull's reference point at its build [m],
+    ``hp_info`` (3,) int64 [valid, builds so far, pairs]; like ``nl_info``, whoever moves
+    or reorders floes or the hull outside the step sets ``hp_info[0] = 0``.
     """
 
     pair_i: np.ndarray
@@ -188,6 +199,12 @@ class Buffers(NamedTuple):
     par_delta: np.ndarray
     par_record: np.ndarray
     par_drag: np.ndarray
+    hp_start: np.ndarray
+    hp_floes: np.ndarray
+    hp_ref: np.ndarray
+    hp_ref_c: np.ndarray
+    hp_ref_o: np.ndarray
+    hp_info: np.ndarray
 
 
 class Hull(NamedTuple):
@@ -334,6 +351,69 @@ def _neighbour_list(
 
 
 @njit(cache=True)
+def _hull_list(
+    floes: Floes, props: FloeProps, buf: Buffers, hull: Hull, prm: StepParams
+) -> tuple[int, int]:
+    """The step's floe-hull candidates: the floe-hull list, rebuilt when due.
+
+    Kept while d_f + d_h < 0.98 skin, d_f the largest floe displacement and d_h the largest
+    hull-disk displacement since the build (a pair's distance changed by at most their
+    sum; the 2 % spares round-off), and while d_f + d_o stays below the room that the
+    hull's reach about its reference point (moved d_o since the build), the largest floe
+    and the skin leave to half the domain: then a floe within reach now had, at the
+    build, the same periodic image nearest the reference point. Otherwise rebuilt with
+    the skin as margin (margin 0, and invalid at once, when the room is below the skin).
+
+    Returns:
+        (STATUS_OK, pairs), or (STATUS_HULL_OVERFLOW, pairs needed) with the list invalid.
+    """
+    pos = floes.pos
+    m = hull.world_c.shape[0]
+    ex = 0.0
+    ey = 0.0
+    for h in range(m):
+        rad = hull.core[h] + hull.dil[h]
+        ex = max(ex, abs(hull.world_c[h, 0] - hull.ref[0]) + rad)
+        ey = max(ey, abs(hull.world_c[h, 1] - hull.ref[1]) + rad)
+    room = min(0.5 * prm.length - ex, 0.5 * prm.width - ey) - prm.max_outer_radius - prm.skin
+    if buf.hp_info[0] == 1:
+        d_f = max_displacement(pos, buf.hp_ref, prm.length, prm.width)
+        d_h2 = 0.0
+        for h in range(m):
+            d2 = 0.0
+            for a in range(3):
+                d2 += (hull.world_c[h, a] - buf.hp_ref_c[h, a]) ** 2
+            d_h2 = max(d_h2, d2)
+        d_o = np.sqrt((hull.ref[0] - buf.hp_ref_o[0]) ** 2 + (hull.ref[1] - buf.hp_ref_o[1]) ** 2)
+        if d_f + np.sqrt(d_h2) < 0.98 * prm.skin and d_f + d_o < room:
+            return STATUS_OK, buf.hp_info[2]
+    keep = room > prm.skin
+    build_cells(
+        pos, prm.length, prm.width, prm.ncx, prm.ncy, buf.cell_of, buf.cell_start, buf.cell_floes
+    )
+    n_pairs = hull_pairs(
+        pos, props.outer_radius, prm.max_outer_radius, prm.skin if keep else 0.0, prm.length,
+        prm.width, prm.ncx, prm.ncy, buf.cell_start, buf.cell_floes, hull.world_c, hull.core,
+        hull.dil, hull.ref, buf.hp_start, buf.hp_floes,
+    )  # fmt: skip
+    if n_pairs < 0:
+        buf.hp_info[0] = 0
+        return STATUS_HULL_OVERFLOW, -n_pairs
+    for i in range(pos.shape[0]):
+        for a in range(3):
+            buf.hp_ref[i, a] = pos[i, a]
+    for h in range(m):
+        for a in range(3):
+            buf.hp_ref_c[h, a] = hull.world_c[h, a]
+    for a in range(3):
+        buf.hp_ref_o[a] = hull.ref[a]
+    buf.hp_info[0] = 1 if keep and prm.skin > 0.0 else 0
+    buf.hp_info[1] += 1
+    buf.hp_info[2] = n_pairs
+    return STATUS_OK, n_pairs
+
+
+@njit(cache=True)
 def world_step(
     n_steps: int,
     floes: Floes,
@@ -391,17 +471,11 @@ def world_step(
         status, n_pairs = _neighbour_list(floes, props, buf, prm, disp)
         if status != STATUS_OK:
             return _settle_history(buf, flip, status, step, n_pairs)
+        n_hp = 0
         if prm.has_hull:
-            build_cells(
-                pos,
-                prm.length,
-                prm.width,
-                prm.ncx,
-                prm.ncy,
-                buf.cell_of,
-                buf.cell_start,
-                buf.cell_floes,
-            )
+            status, n_hp = _hull_list(floes, props, buf, hull, prm)
+            if status != STATUS_OK:
+                return _settle_history(buf, flip, status, step, n_hp)
         # hydrodynamics first: it overwrites the force/torque accumulators
         tb = table
         if prm.parallel:
@@ -456,13 +530,10 @@ def world_step(
                 props.dil_radius,
                 props.outer_radius,
                 props.mass,
-                prm.max_outer_radius,
                 prm.length,
                 prm.width,
-                prm.ncx,
-                prm.ncy,
-                buf.cell_start,
-                buf.cell_floes,
+                buf.hp_start,
+                buf.hp_floes,
                 hull.world_c,
                 hull.world_n,
                 hull.core,

@@ -360,7 +360,7 @@ def test_hull_moment_is_the_sum_of_r_cross_f_over_the_contacts(rng):
     # damping and friction forces): the kernel's hull moment about the reference point
     # against -sum over the contacts of (x_i - ref) x F_i + tau_i, from the floe side's
     # accumulators (the floe's force F_i and its torque tau_i about its centre)
-    from sim.broadphase import build_cells, min_image_xy
+    from sim.broadphase import build_cells, hull_pairs, min_image_xy
     from sim.contact import STATUS_OK, floe_hull_contacts
 
     ref_sc = sim.Scenario.paper_reference()
@@ -386,13 +386,18 @@ def test_hull_moment_is_the_sum_of_r_cross_f_over_the_contacts(rng):
     s._ensure_cells()
     f, b, p, h, pr = s._floes, s._buf, s._props, s._hull, s._prm
     build_cells(f.pos, pr.length, pr.width, pr.ncx, pr.ncy, b.cell_of, b.cell_start, b.cell_floes)
+    hp_start, hp_floes = np.zeros(h.core.size + 1, np.int64), np.zeros(64 * h.core.size, np.int64)
+    assert hull_pairs(
+        f.pos, p.outer_radius, pr.max_outer_radius, 0.0, pr.length, pr.width, pr.ncx, pr.ncy,
+        b.cell_start, b.cell_floes, h.world_c, h.core, h.dil, h.ref, hp_start, hp_floes,
+    ) > 0  # fmt: skip
     normals = s._internal_normals()
     force, torque = np.zeros((n, 3)), np.zeros((n, 3))
     load, stats = np.zeros(6), np.zeros(4)
     n_touch, status, _ = floe_hull_contacts(
         f.pos, normals, f.vel, f.omega, p.core_radius, p.dil_radius, p.outer_radius,
-        p.mass, pr.max_outer_radius, pr.length, pr.width, pr.ncx, pr.ncy, b.cell_start,
-        b.cell_floes, h.world_c, h.world_n, h.core, h.dil, h.ref, h.vel, h.omega,
+        p.mass, pr.length, pr.width, hp_start, hp_floes, h.world_c, h.world_n, h.core,
+        h.dil, h.ref, h.vel, h.omega,
         np.zeros((n, 3)), pr.kn, pr.kt, pr.mu_hull, pr.zeta, pr.dt, np.zeros(n),
         np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(n), np.zeros(n, np.int64),
         np.zeros(n, np.int64), np.zeros(1, np.int64), force, torque, load, stats,
