@@ -159,8 +159,9 @@ class Buffers(NamedTuple):
     (:func:`_hull_list`): ``hp_start`` (m + 1,) and ``hp_floes`` (capacity,) int64 the
     floes of each hull disk, ``hp_ref`` (n, 3) the floe centres, ``hp_ref_c`` (m, 3) the
     disk centres and ``hp_ref_o`` (3,) the hull's reference point at its build [m],
-    ``hp_info`` (3,) int64 [valid, builds so far, pairs]; like ``nl_info``, whoever moves
-    or reorders floes or the hull outside the step sets ``hp_info[0] = 0``.
+    ``hp_info`` (3,) int64 [valid, builds so far, pairs]. Floes or a hull moved outside
+    the step need nothing (the check measures the displacements from the stored build
+    positions); whoever reorders or replaces the floes sets ``hp_info[0] = 0``.
     """
 
     pair_i: np.ndarray
@@ -452,7 +453,8 @@ def world_step(
         (status, steps completed, offending floe or -1); status 0 ok, 1 pair buffer
         overflow (the step was not taken; the third entry: pairs needed), 2 NaN/Inf, 3
         interpenetration, 4 energy blow-up, 5 overflow of the neighbour list's cell entries
-        ``buf.nl_floes`` (not taken; entries needed).
+        ``buf.nl_floes`` (not taken; entries needed), 6 overflow of the floe-hull list
+        ``buf.hp_floes`` (not taken; pairs needed).
     """
     pos = floes.pos
     n = pos.shape[0]

@@ -129,3 +129,40 @@ def test_a_hull_moved_outside_the_step_rebuilds_the_list():
     k = int(a._buf.hp_info[1])
     assert _fingerprint(a, 100) == _fingerprint(b, 100)
     assert int(a._buf.hp_info[1]) > k
+
+
+def _paper(skin, **solver):
+    sc = sim.Scenario.paper_reference(dt=0.01)
+    return sim.Simulation(
+        sc.replace(solver=sim.SolverParams(dt=0.01, neighbour_skin=skin, **solver)), seed=2
+    )
+
+
+def test_a_fast_turning_prescribed_hull_rebuilds_by_its_own_displacement():
+    """The hull sweeps through still ice: the disks' displacement alone triggers rebuilds."""
+    a, b = _paper(0.5), _paper(0.0)
+    for s in (a, b):
+        s.set_current((0.0, 0.0))
+        s.set_hull_motion(velocity=np.array([1.5, 0.3]), yaw_rate=0.02)
+    steps = 300
+    assert _fingerprint(a, steps) == _fingerprint(b, steps)
+    # the bow disks move ~1.5 m/s (plus the turn): at least one rebuild per 0.49 m of travel
+    assert int(a._buf.hp_info[1]) >= steps * 0.01 * 1.5 / 0.49
+    assert int(a._buf.hp_info[1]) < steps / 3
+
+
+def test_storage_sort_with_a_hull_keeps_the_loads_bitwise():
+    a = _paper(0.5, sort_min_floes=0, sort_interval=0.07)
+    b = _paper(0.0, sort_min_floes=0, sort_interval=0.07)
+    assert _fingerprint(a, 200) == _fingerprint(b, 200)
+    assert 1 < int(a._buf.hp_info[1]) < 200
+
+
+def test_a_copy_mid_run_continues_bitwise():
+    import copy
+
+    a = _moored(0.5)
+    a.run(1.0)
+    assert int(a._buf.hp_info[0]) == 1  # the list is kept at the copy
+    b = copy.deepcopy(a)
+    assert _fingerprint(a, 200) == _fingerprint(b, 200)
