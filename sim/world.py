@@ -305,6 +305,14 @@ def _settle_history(
 
 
 @njit(cache=True)
+def _store_rows(src: np.ndarray, dst: np.ndarray) -> None:
+    """Copy (k, 3) rows into ``dst`` in place: a list's positions at its build [m]."""
+    for i in range(src.shape[0]):
+        for a in range(3):
+            dst[i, a] = src[i, a]
+
+
+@njit(cache=True)
 def _neighbour_list(
     floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams, scratch: np.ndarray
 ) -> tuple[int, int]:
@@ -338,9 +346,7 @@ def _neighbour_list(
     if n_pairs < 0:
         buf.nl_info[0] = 0
         return STATUS_OVERFLOW, -n_pairs
-    for i in range(pos.shape[0]):
-        for a in range(3):
-            buf.nl_ref[i, a] = pos[i, a]
+    _store_rows(pos, buf.nl_ref)
     index_pairs(
         buf.pair_i, buf.pair_j, n_pairs, pos.shape[0], buf.par_i_start, buf.par_j_start,
         buf.par_j_pairs,
@@ -400,12 +406,8 @@ def _hull_list(
     if n_pairs < 0:
         buf.hp_info[0] = 0
         return STATUS_HULL_OVERFLOW, -n_pairs
-    for i in range(pos.shape[0]):
-        for a in range(3):
-            buf.hp_ref[i, a] = pos[i, a]
-    for h in range(m):
-        for a in range(3):
-            buf.hp_ref_c[h, a] = hull.world_c[h, a]
+    _store_rows(pos, buf.hp_ref)
+    _store_rows(hull.world_c, buf.hp_ref_c)
     for a in range(3):
         buf.hp_ref_o[a] = hull.ref[a]
     buf.hp_info[0] = 1 if keep and prm.skin > 0.0 else 0
