@@ -83,10 +83,11 @@ class Conditions:
         return d
 
 
-PAPER_DEM_DT = 0.005  # [s] the paper's DEM step (Ji et al. 2013), kept for scenario="paper"
-# [s] the coarsest default DEM step: single- and ten-floe bow impacts agree within 0.05 %
-# with 10 ms, and 20 seeds of the 600 s reference case give F_max, F'_max and mean F_x
-# within one standard error of 10 and 5 ms (docs/performance.md, "The env's DEM step")
+PAPER_DEM_DT = 0.005  # [s] the reference case's DEM step (docs/paper.md), kept for "paper"
+# [s] the coarsest default DEM step: single- and ten-floe bow impacts agree within 0.23 %
+# with 10 ms (0.4 and 0.6 m floes), 20 seeds of the 600 s reference case give F_max, F'_max
+# and mean F_x within 1.6 standard errors of 5 ms, and the env benchmark's 27 cells agree
+# with 10 ms (docs/performance.md, "The env's DEM step"; docs/benchmark.md)
 DEFAULT_DEM_DT_MAX = 0.02
 
 
