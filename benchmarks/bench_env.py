@@ -116,16 +116,37 @@ def main() -> None:
 
     for _ in range(5):
         obs[0] = env.step(act())[0]
+    # the DEM kernel's share: time sim.world.world_step as the Simulation calls it
+    import sim.simulation as sim_simulation
+
+    kernel = sim_simulation.world_step
+    in_kernel = [0.0]
+
+    def timed_kernel(*args):
+        t = time.perf_counter()
+        out = kernel(*args)
+        in_kernel[0] += time.perf_counter() - t
+        return out
+
+    sim_simulation.world_step = timed_kernel
     t0 = time.perf_counter()
     n = 0
-    for _ in range(a.steps):
-        ob, _, term, trunc, _ = env.step(act())
-        obs[0] = ob
-        n += 1
-        if term or trunc:
-            break
+    try:
+        for _ in range(a.steps):
+            ob, _, term, trunc, _ = env.step(act())
+            obs[0] = ob
+            n += 1
+            if term or trunc:
+                break
+    finally:
+        sim_simulation.world_step = kernel
     wall = time.perf_counter() - t0
     print(f"env steps/s: {n / wall:8.1f}   ({n} steps, {wall:.2f} s; 1 step = {u.dt:g} s sim)")
+    print(
+        f"per env step: the DEM kernel (sim.world.world_step) {in_kernel[0] / n * 1e3:.2f} ms, "
+        f"the rest (env, observation, reward, vessel snapshot) "
+        f"{(wall - in_kernel[0]) / n * 1e3:.2f} ms"
+    )
     t0 = time.perf_counter()
     s2 = s  # the same field, raw DEM only
     s2.step(u.substeps * 10)
@@ -137,11 +158,12 @@ def main() -> None:
         env.reset(seed=a.seed + 1 + k, options=opts)
     print(f"reset (same process, hydro tables warm): {(time.perf_counter() - t0) / 3:.2f} s; "
           f"first reset in this process {t_reset_first:.2f} s")  # fmt: skip
-    ws = warm_start(a.warm_runs)
-    print(
-        f"warm start (fresh python: import + gym.make + reset, numba cache filled): "
-        f"median {statistics.median(ws):.2f} s (runs: {', '.join(f'{w:.2f}' for w in ws)})"
-    )
+    ws = warm_start(a.warm_runs) if a.warm_runs > 0 else []
+    if ws:
+        print(
+            f"warm start (fresh python: import + gym.make + reset, numba cache filled): "
+            f"median {statistics.median(ws):.2f} s (runs: {', '.join(f'{w:.2f}' for w in ws)})"
+        )
     print(f"load average: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
 
 
