@@ -37,16 +37,27 @@ def quat_axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
 @njit(cache=True)
 def quat_rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Rotate the (3,) vector v from body to world by the unit quaternion q (4,)."""
+    out = np.empty(3)
+    out[0], out[1], out[2] = quat_rotate_xyz(q, v[0], v[1], v[2])
+    return out
+
+
+@njit(cache=True)
+def quat_rotate_xyz(q: np.ndarray, vx: float, vy: float, vz: float) -> tuple[float, float, float]:
+    """Rotate the vector (vx, vy, vz) from body to world by the unit quaternion q (4,).
+
+    The arithmetic of :func:`quat_rotate` on scalars, without an array (hot loops).
+    """
     w, x, y, z = q[0], q[1], q[2], q[3]
     # t = 2 q_vec x v ; v' = v + w t + q_vec x t
-    tx = 2.0 * (y * v[2] - z * v[1])
-    ty = 2.0 * (z * v[0] - x * v[2])
-    tz = 2.0 * (x * v[1] - y * v[0])
-    out = np.empty(3)
-    out[0] = v[0] + w * tx + (y * tz - z * ty)
-    out[1] = v[1] + w * ty + (z * tx - x * tz)
-    out[2] = v[2] + w * tz + (x * ty - y * tx)
-    return out
+    tx = 2.0 * (y * vz - z * vy)
+    ty = 2.0 * (z * vx - x * vz)
+    tz = 2.0 * (x * vy - y * vx)
+    return (
+        vx + w * tx + (y * tz - z * ty),
+        vy + w * ty + (z * tx - x * tz),
+        vz + w * tz + (x * ty - y * tx),
+    )
 
 
 @njit(cache=True)

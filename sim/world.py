@@ -67,7 +67,7 @@ from .parallel import (
     normals_into_par,
     pair_forces_par,
 )
-from .rotation import normals_into, quat_axis_angle, quat_mul, quat_rotate, yaw_quat_into
+from .rotation import normals_into, quat_axis_angle, quat_mul, quat_rotate_xyz, yaw_quat_into
 from .vessel import KIND_RIGID, VesselKernelParams, VesselState, vessel_substep
 
 # The layout of a load row (one a DEM step), (name, width), the one definition: hull ice
@@ -278,12 +278,17 @@ class StepParams(NamedTuple):
 @njit(cache=True)
 def place_hull(hull: Hull) -> None:
     """Compute the hull disks' world centres and normals from its pose, in place."""
-    for k in range(hull.body_c.shape[0]):
-        c = quat_rotate(hull.quat, hull.body_c[k])
-        nn = quat_rotate(hull.quat, hull.body_n[k])
-        for a in range(3):
-            hull.world_c[k, a] = hull.ref[a] + c[a]
-            hull.world_n[k, a] = nn[a]
+    q, bc, bn = hull.quat, hull.body_c, hull.body_n
+    for k in range(bc.shape[0]):
+        # scalars: a (3,) array per disk and call cost an allocation (~5 us per step)
+        cx, cy, cz = quat_rotate_xyz(q, bc[k, 0], bc[k, 1], bc[k, 2])
+        nx, ny, nz = quat_rotate_xyz(q, bn[k, 0], bn[k, 1], bn[k, 2])
+        hull.world_c[k, 0] = hull.ref[0] + cx
+        hull.world_c[k, 1] = hull.ref[1] + cy
+        hull.world_c[k, 2] = hull.ref[2] + cz
+        hull.world_n[k, 0] = nx
+        hull.world_n[k, 1] = ny
+        hull.world_n[k, 2] = nz
 
 
 @njit(cache=True)

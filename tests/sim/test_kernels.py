@@ -14,7 +14,7 @@ from sim.broadphase import (
 from sim.contact import contact_force
 from sim.floe import floe_inertia, floe_mass, floe_volume
 from sim.integrate import angular_momentum, free_rotation, integrate_floes, kinetic_energy
-from sim.rotation import quat_normal
+from sim.rotation import quat_normal, quat_rotate, quat_rotate_xyz
 
 
 def test_floe_volume_and_inertia_against_quadrature():
@@ -311,3 +311,21 @@ def test_core_distance_lower_bound_is_a_bound(rng):
     z = np.array([0, 0, 1.0])
     lb = core_distance_lower_bound(np.zeros(3), z, 2.2, np.array([6.0, 0, 0.5]), z, 3.0)
     assert lb == pytest.approx(np.hypot(0.8, 0.5), rel=1e-12)
+
+
+def test_quat_rotate_is_the_rotation_matrix_and_its_scalar_twin_bitwise(rng):
+    q = rng.normal(size=(200, 4))
+    q /= np.linalg.norm(q, axis=1)[:, None]
+    v = rng.normal(size=(200, 3)) * 30.0
+    for qk, vk in zip(q, v, strict=True):
+        w, x, y, z = qk
+        rot = np.array(
+            [
+                [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+            ]
+        )
+        out = quat_rotate(qk, vk)
+        assert np.allclose(out, rot @ vk, rtol=0, atol=1e-12 * 30)
+        assert tuple(out) == quat_rotate_xyz(qk, *vk)  # the same arithmetic, bit for bit
