@@ -6,21 +6,25 @@ interaction in broken ice zone*. numpy + numba only (no gymnasium here).
 Frame: world x, y horizontal (periodic domain), z up, calm water surface z = 0; SI units.
 """
 
-from . import geometry, loads
-from .errors import SimulationError
-from .params import (
-    ContactParams,
-    DomainParams,
-    FloeDistribution,
-    HydroParams,
-    IceParams,
-    Scenario,
-    SolverParams,
-    WaterParams,
-    ice_time_step_limit,
-    time_step_limit,
-)
-from .simulation import LoadHistory, Simulation
+from .kernel_cache import keyed_cache_dir
+
+# every module with cached kernels is imported here, under the source-keyed cache directory
+with keyed_cache_dir():
+    from . import geometry, hull, loads
+    from .errors import SimulationError
+    from .params import (
+        ContactParams,
+        DomainParams,
+        FloeDistribution,
+        HydroParams,
+        IceParams,
+        Scenario,
+        SolverParams,
+        WaterParams,
+        ice_time_step_limit,
+        time_step_limit,
+    )
+    from .simulation import LoadHistory, Simulation
 
 __all__ = [
     "ContactParams",
