@@ -125,7 +125,7 @@ def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
     hcells += (b.cell_floes,)
     n = f.pos.shape[0]
     hydro = (0, n, f.pos, b.normals, f.vel, f.omega, p.kind, c._current, t.h0, t.dh)
-    hydro += (t.dalpha, t.vol, t.moment, t.area, t.rot_len, prm.rho_w, prm.gravity)
+    hydro += (t.dalpha, t.vma, t.rot_len, prm.rho_w, prm.gravity)
     hydro += (prm.drag_coef, b.force, b.torque, b.v_sub, b.par_drag)
     ff = (f.pos, b.normals, f.vel, f.omega, p.core_radius, p.dil_radius, p.outer_radius)
     ff += (p.mass, prm.length, prm.width, b.pair_i, b.pair_j, n_pairs, b.par_i_start)

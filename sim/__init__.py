@@ -39,6 +39,7 @@ __all__ = [
     "SolverParams",
     "WaterParams",
     "geometry",
+    "hull",
     "ice_time_step_limit",
     "loads",
     "time_step_limit",

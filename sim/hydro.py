@@ -78,11 +78,11 @@ class HydroTable(NamedTuple):
         n_alpha: number of alpha nodes.
         R: (n_kinds,) core radius [m].
         r: (n_kinds,) dilation radius [m].
-        vol: (n_kinds, n_h, n_alpha) immersed volume V [m^3].
-        moment: (n_kinds, n_h, n_alpha) first moment M = int X dV along the tilt direction
-            about the floe centre [m^4].
+        vma: (n_kinds, n_h, n_alpha, 3) per node the immersed volume V [m^3], the first
+            moment M = int X dV along the tilt direction about the floe centre [m^4] and the
+            wetted area A [m^2], interleaved so that an interpolation stencil reads
+            contiguous memory (the properties ``vol``, ``moment``, ``area`` are views).
         offset: (n_kinds, n_h, n_alpha) centre-of-buoyancy offset s = M / V [m] (0 where dry).
-        area: (n_kinds, n_h, n_alpha) wetted area A [m^2].
         vol_total: (n_kinds,) floe volume [m^3].
         area_total: (n_kinds,) total surface area [m^2].
         rot_len: (n_kinds,) rotational-drag length R_o = R + r [m].
@@ -95,13 +95,26 @@ class HydroTable(NamedTuple):
     n_alpha: int
     R: np.ndarray
     r: np.ndarray
-    vol: np.ndarray
-    moment: np.ndarray
+    vma: np.ndarray
     offset: np.ndarray
-    area: np.ndarray
     vol_total: np.ndarray
     area_total: np.ndarray
     rot_len: np.ndarray
+
+    @property
+    def vol(self) -> np.ndarray:
+        """(n_kinds, n_h, n_alpha) immersed volume V [m^3] (a view of ``vma``)."""
+        return self.vma[..., 0]
+
+    @property
+    def moment(self) -> np.ndarray:
+        """(n_kinds, n_h, n_alpha) first moment M [m^4] (a view of ``vma``)."""
+        return self.vma[..., 1]
+
+    @property
+    def area(self) -> np.ndarray:
+        """(n_kinds, n_h, n_alpha) wetted area A [m^2] (a view of ``vma``)."""
+        return self.vma[..., 2]
 
 
 def floe_surface_area(R: float, r: float) -> float:
@@ -382,10 +395,8 @@ def build_hydro_table(
         n_alpha=n_alpha,
         R=np.array([float(R)]),
         r=np.array([float(r)]),
-        vol=vol[None],
-        moment=mom[None],
+        vma=np.ascontiguousarray(np.stack([vol, mom, area], axis=-1)[None]),
         offset=off[None],
-        area=area[None],
         vol_total=np.array([floe_volume(R, r)]),
         area_total=np.array([floe_surface_area(R, r)]),
         rot_len=np.array([float(R + r)]),
@@ -427,9 +438,14 @@ def _cr_weights(t):
 
 
 @njit(cache=True, inline="always")
-def _col(tab, k, i, j, w0, w1, w2, w3):
-    """Catmull-Rom sum over the h stencil i-1 .. i+2 of column j."""
-    return w0 * tab[k, i - 1, j] + w1 * tab[k, i, j] + w2 * tab[k, i + 1, j] + w3 * tab[k, i + 2, j]
+def _col(vma, k, i, j, c, w0, w1, w2, w3):
+    """Catmull-Rom sum over the h stencil i-1 .. i+2 of column j of quantity c (V, M, A)."""
+    return (
+        w0 * vma[k, i - 1, j, c]
+        + w1 * vma[k, i, j, c]
+        + w2 * vma[k, i + 1, j, c]
+        + w3 * vma[k, i + 2, j, c]
+    )
 
 
 @njit(cache=True, inline="always")
@@ -448,14 +464,14 @@ def _h_stencil(k, h, h0, dh, n_h):
 
 
 @njit(cache=True, inline="always")
-def _interp(k, h, alpha, h0, dh, dalpha, vol, moment, area):
+def _interp(k, h, alpha, h0, dh, dalpha, vma):
     """Bicubic Catmull-Rom (V, M, A) of kind k at (h, alpha), alpha in [0, pi/2].
 
     h is clamped into the padded grid (constant values beyond it); the alpha stencil is
     completed by the symmetries V, A even and M odd about alpha = 0 and alpha = pi/2.
     """
-    n_a = vol.shape[2]
-    i, wh0, wh1, wh2, wh3 = _h_stencil(k, h, h0, dh, vol.shape[1])
+    n_a = vma.shape[2]
+    i, wh0, wh1, wh2, wh3 = _h_stencil(k, h, h0, dh, vma.shape[1])
     ta = alpha / dalpha
     if ta < 0.0:
         ta = 0.0
@@ -473,22 +489,22 @@ def _interp(k, h, alpha, h0, dh, dalpha, vol, moment, area):
     if j3 > n_a - 1:
         j3, s3 = 2 * (n_a - 1) - j3, -1.0
     v = (
-        wa0 * _col(vol, k, i, j0, wh0, wh1, wh2, wh3)
-        + wa1 * _col(vol, k, i, j, wh0, wh1, wh2, wh3)
-        + wa2 * _col(vol, k, i, j + 1, wh0, wh1, wh2, wh3)
-        + wa3 * _col(vol, k, i, j3, wh0, wh1, wh2, wh3)
+        wa0 * _col(vma, k, i, j0, 0, wh0, wh1, wh2, wh3)
+        + wa1 * _col(vma, k, i, j, 0, wh0, wh1, wh2, wh3)
+        + wa2 * _col(vma, k, i, j + 1, 0, wh0, wh1, wh2, wh3)
+        + wa3 * _col(vma, k, i, j3, 0, wh0, wh1, wh2, wh3)
     )
     m = (
-        s0 * wa0 * _col(moment, k, i, j0, wh0, wh1, wh2, wh3)
-        + wa1 * _col(moment, k, i, j, wh0, wh1, wh2, wh3)
-        + wa2 * _col(moment, k, i, j + 1, wh0, wh1, wh2, wh3)
-        + s3 * wa3 * _col(moment, k, i, j3, wh0, wh1, wh2, wh3)
+        s0 * wa0 * _col(vma, k, i, j0, 1, wh0, wh1, wh2, wh3)
+        + wa1 * _col(vma, k, i, j, 1, wh0, wh1, wh2, wh3)
+        + wa2 * _col(vma, k, i, j + 1, 1, wh0, wh1, wh2, wh3)
+        + s3 * wa3 * _col(vma, k, i, j3, 1, wh0, wh1, wh2, wh3)
     )
     ar = (
-        wa0 * _col(area, k, i, j0, wh0, wh1, wh2, wh3)
-        + wa1 * _col(area, k, i, j, wh0, wh1, wh2, wh3)
-        + wa2 * _col(area, k, i, j + 1, wh0, wh1, wh2, wh3)
-        + wa3 * _col(area, k, i, j3, wh0, wh1, wh2, wh3)
+        wa0 * _col(vma, k, i, j0, 2, wh0, wh1, wh2, wh3)
+        + wa1 * _col(vma, k, i, j, 2, wh0, wh1, wh2, wh3)
+        + wa2 * _col(vma, k, i, j + 1, 2, wh0, wh1, wh2, wh3)
+        + wa3 * _col(vma, k, i, j3, 2, wh0, wh1, wh2, wh3)
     )
     return v, m, ar
 
@@ -511,17 +527,15 @@ def hydro_lookup(
         table.h0,
         table.dh,
         table.dalpha,
-        table.vol,
-        table.moment,
-        table.area,
+        table.vma,
     )
     return v, (m / v if v > 0.0 else 0.0), a
 
 
 @njit(cache=True)
 def hydro_span(
-    lo, hi, pos, normal, vel, omega, kind, current, h0, dh, dalpha, vol, moment, area,
-    rot_len, rho_w, g, c_d, force, torque, v_sub, drag,
+    lo, hi, pos, normal, vel, omega, kind, current, h0, dh, dalpha, vma, rot_len, rho_w,
+    g, c_d, force, torque, v_sub, drag,
 ):  # fmt: skip
     """Loads of floes lo .. hi - 1 (see :func:`hydro_loads`); ``drag`` (n, 3) their drag [N].
 
@@ -543,18 +557,18 @@ def hydro_span(
             # alpha = 0 column's h interpolation bitwise (the other terms are signed
             # zeros, which leave a non-zero sum unchanged; a zero takes the full form).
             # M is not needed: the buoyancy moment of a level floe vanishes.
-            i, wh0, wh1, wh2, wh3 = _h_stencil(k, pos[p, 2], h0, dh, vol.shape[1])
-            v = _col(vol, k, i, 0, wh0, wh1, wh2, wh3)
-            a = _col(area, k, i, 0, wh0, wh1, wh2, wh3)
+            i, wh0, wh1, wh2, wh3 = _h_stencil(k, pos[p, 2], h0, dh, vma.shape[1])
+            v = _col(vma, k, i, 0, 0, wh0, wh1, wh2, wh3)
+            a = _col(vma, k, i, 0, 2, wh0, wh1, wh2, wh3)
             m = 0.0
             if v == 0.0 or a == 0.0:
-                v, m, a = _interp(k, pos[p, 2], 0.0, h0, dh, dalpha, vol, moment, area)
+                v, m, a = _interp(k, pos[p, 2], 0.0, h0, dh, dalpha, vma)
         else:
             if sa <= nz:
                 alpha = math.atan(sa / nz)
             else:
                 alpha = 0.5 * math.pi - math.atan(nz / sa)
-            v, m, a = _interp(k, pos[p, 2], alpha, h0, dh, dalpha, vol, moment, area)
+            v, m, a = _interp(k, pos[p, 2], alpha, h0, dh, dalpha, vma)
         if v < 0.0:
             v = 0.0
         if a < 0.0:
@@ -618,9 +632,7 @@ def hydro_loads(
     h0,
     dh,
     dalpha,
-    vol,
-    moment,
-    area,
+    vma,
     rot_len,
     rho_w,
     g,
@@ -660,9 +672,7 @@ def hydro_loads(
         h0: (n_kinds,) table ``h0`` [m].
         dh: (n_kinds,) table ``dh`` [m].
         dalpha: table ``dalpha`` [rad].
-        vol: (n_kinds, n_h, n_alpha) table ``vol`` [m^3].
-        moment: (n_kinds, n_h, n_alpha) table ``moment`` [m^4].
-        area: (n_kinds, n_h, n_alpha) table ``area`` [m^2].
+        vma: (n_kinds, n_h, n_alpha, 3) table ``vma``: V [m^3], M [m^4], A [m^2] per node.
         rot_len: (n_kinds,) rotational-drag length R_o [m] (table ``rot_len`` = R + r).
         rho_w: water density [kg/m^3].
         g: gravitational acceleration [m/s^2].
@@ -676,8 +686,8 @@ def hydro_loads(
     """
     drag = np.empty((pos.shape[0], 3))
     hydro_span(
-        0, pos.shape[0], pos, normal, vel, omega, kind, current, h0, dh, dalpha, vol,
-        moment, area, rot_len, rho_w, g, c_d, force, torque, v_sub, drag,
+        0, pos.shape[0], pos, normal, vel, omega, kind, current, h0, dh, dalpha, vma,
+        rot_len, rho_w, g, c_d, force, torque, v_sub, drag,
     )  # fmt: skip
     return drag_total(drag, pos.shape[0])
 
@@ -716,9 +726,7 @@ def hydro_loads_table(
         table.h0,
         table.dh,
         float(table.dalpha),
-        table.vol,
-        table.moment,
-        table.area,
+        table.vma,
         table.rot_len,
         float(rho_w),
         float(g),
@@ -798,9 +806,7 @@ if __name__ == "__main__":  # pragma: no cover - timing of the build and the ker
         tab.h0,
         tab.dh,
         tab.dalpha,
-        tab.vol,
-        tab.moment,
-        tab.area,
+        tab.vma,
         tab.rot_len,
         1025.0,
         9.81,

@@ -40,15 +40,15 @@ def normals_into_par(quat: np.ndarray, out: np.ndarray) -> None:
 
 @njit(cache=True, parallel=True)
 def hydro_loads_par(
-    pos, normal, vel, omega, kind, current, h0, dh, dalpha, vol, moment, area, rot_len,
-    rho_w, g, c_d, force, torque, v_sub, drag,
+    pos, normal, vel, omega, kind, current, h0, dh, dalpha, vma, rot_len, rho_w, g, c_d,
+    force, torque, v_sub, drag,
 ):  # fmt: skip
     """Threaded :func:`sim.hydro.hydro_span` over all floes, in blocks of ``BLOCK``."""
     n = pos.shape[0]
     for b in prange((n + BLOCK - 1) // BLOCK):
         hydro_span(
             b * BLOCK, min(n, (b + 1) * BLOCK), pos, normal, vel, omega, kind, current, h0,
-            dh, dalpha, vol, moment, area, rot_len, rho_w, g, c_d, force, torque, v_sub, drag,
+            dh, dalpha, vma, rot_len, rho_w, g, c_d, force, torque, v_sub, drag,
         )  # fmt: skip
 
 

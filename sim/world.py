@@ -490,14 +490,14 @@ def world_step(
         if prm.parallel:
             hydro_loads_par(
                 pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0, tb.dh,
-                tb.dalpha, tb.vol, tb.moment, tb.area, tb.rot_len, prm.rho_w, prm.gravity,
-                prm.drag_coef, buf.force, buf.torque, buf.v_sub, buf.par_drag,
+                tb.dalpha, tb.vma, tb.rot_len, prm.rho_w, prm.gravity, prm.drag_coef,
+                buf.force, buf.torque, buf.v_sub, buf.par_drag,
             )  # fmt: skip
         else:
             hydro_span(
                 0, n, pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0,
-                tb.dh, tb.dalpha, tb.vol, tb.moment, tb.area, tb.rot_len, prm.rho_w,
-                prm.gravity, prm.drag_coef, buf.force, buf.torque, buf.v_sub, buf.par_drag,
+                tb.dh, tb.dalpha, tb.vma, tb.rot_len, prm.rho_w, prm.gravity,
+                prm.drag_coef, buf.force, buf.torque, buf.v_sub, buf.par_drag,
             )  # fmt: skip
         drag = drag_total(buf.par_drag, n)
         if prm.parallel:

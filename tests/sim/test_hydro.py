@@ -459,9 +459,7 @@ def test_jit_equals_py_func_and_stacked_kinds(table):
             tab.h0,
             tab.dh,
             tab.dalpha,
-            tab.vol,
-            tab.moment,
-            tab.area,
+            tab.vma,
             tab.rot_len,
             RHO_W,
             G,
@@ -509,7 +507,7 @@ def test_level_floe_path_is_bitwise_the_bicubic_form(table):
     z3 = np.zeros((n, 3))
     hydro_loads(
         pos, nrm, z3 + [0.1, 0.0, 0.0], z3, np.zeros(n, np.int64), np.array([0.4, 0.0, 0.0]),
-        table.h0, table.dh, table.dalpha, table.vol, table.moment, table.area, table.rot_len,
+        table.h0, table.dh, table.dalpha, table.vma, table.rot_len,
         RHO_W, G, C_D, f, t, v,
     )  # fmt: skip
     for k in range(n):
@@ -519,3 +517,18 @@ def test_level_floe_path_is_bitwise_the_bicubic_form(table):
         assert f[k, 0] == 0.5 * C_D * RHO_W * max(ak, 0.0) * math.sqrt(u * u) * u
     assert np.all(t == 0.0)
     assert v[-2] > 0.0 and v[-1] == 0.0  # sunk; dry (a zero V takes the full form)
+
+
+def test_vol_moment_area_are_views_of_the_interleaved_table(table):
+    small = [
+        build_hydro_table(R, r, n_h=11, n_alpha=5),
+        build_hydro_table(1.2, 0.2, n_h=11, n_alpha=5),
+    ]
+    for tab in (table, stack_hydro_tables(small)):
+        assert tab.vma.shape == (*tab.vol.shape, 3) and tab.vma.flags.c_contiguous
+        for c, arr in enumerate((tab.vol, tab.moment, tab.area)):
+            assert np.shares_memory(arr, tab.vma)  # one copy of the data
+            np.testing.assert_array_equal(arr, tab.vma[..., c])
+    st = stack_hydro_tables(small)
+    for k, t in enumerate(small):
+        np.testing.assert_array_equal(st.vma[k], t.vma[0])
