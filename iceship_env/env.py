@@ -842,7 +842,7 @@ class PackIceShipEnv(gym.Env):
         head = obs_mod.wrap_angle(float(snap.eta[2] - snap.station[2]))
         pos = self.sim.positions
         vel = self.sim.velocities
-        ice_v = self._radar.mean_velocity(pos[:, :2], vel, snap.eta[:2])
+        radar, ice_v = self._radar.scan(pos[:, :2], vel, snap.eta[:2], psi)
         if ice_v is None:
             ice_v = self.sim.current
         ship_v = np.array(
@@ -852,7 +852,6 @@ class PackIceShipEnv(gym.Env):
             ]
         )
         rel = obs_mod.world_to_ship(ice_v - ship_v, psi)
-        radar = self._radar.measure(pos[:, :2], snap.eta[:2], psi)
         raw = np.concatenate(
             [
                 err,

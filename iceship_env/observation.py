@@ -257,8 +257,36 @@ class IceRadar:
             ref_xy: (2,) hull reference point, world [m].
             psi: heading [rad].
         """
+        d, near = self._near(floe_xy, ref_xy)
+        return self._concentrations(d, near, psi)
+
+    def mean_velocity(
+        self, floe_xy: np.ndarray, floe_vel: np.ndarray, ref_xy: np.ndarray
+    ) -> np.ndarray | None:
+        """(2,) mean world velocity [m/s] of the floes within the radius, or None if none."""
+        return self._mean_velocity(floe_vel, self._near(floe_xy, ref_xy)[1])
+
+    def scan(
+        self, floe_xy: np.ndarray, floe_vel: np.ndarray, ref_xy: np.ndarray, psi: float
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """:meth:`measure` and :meth:`mean_velocity` at once (the offsets found once).
+
+        Returns:
+            (concentrations (n_sectors,) in [0, 1], mean world velocity (2,) [m/s] or None).
+        """
+        d, near = self._near(floe_xy, ref_xy)
+        return self._concentrations(d, near, psi), self._mean_velocity(floe_vel, near)
+
+    def _near(self, floe_xy: np.ndarray, ref_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Offsets (n, 2) [m] (periodic minimum image) of floes from ``ref_xy``; near (n,).
+
+        ``near`` marks the floes within the radius.
+        """
         d = min_image_xy(floe_xy - ref_xy, self.length, self.width)
-        near = (d[:, 0] ** 2 + d[:, 1] ** 2) <= self.radius**2
+        return d, (d[:, 0] ** 2 + d[:, 1] ** 2) <= self.radius**2
+
+    def _concentrations(self, d: np.ndarray, near: np.ndarray, psi: float) -> np.ndarray:
+        """(n_sectors,) concentrations from the offsets ``d`` (n, 2) [m] of :meth:`_near`."""
         ship = world_to_ship(d[near], psi)
         sec = self.sector_of(ship)
         if isinstance(self.floe_area, float):  # one size: count times the area
@@ -267,12 +295,9 @@ class IceRadar:
             area = np.bincount(sec, weights=self.floe_area[near], minlength=self.n_sectors)
         return np.clip(area / self.open_area, 0.0, 1.0)
 
-    def mean_velocity(
-        self, floe_xy: np.ndarray, floe_vel: np.ndarray, ref_xy: np.ndarray
-    ) -> np.ndarray | None:
-        """(2,) mean world velocity [m/s] of the floes within the radius, or None if none."""
-        d = min_image_xy(floe_xy - ref_xy, self.length, self.width)
-        near = (d[:, 0] ** 2 + d[:, 1] ** 2) <= self.radius**2
+    @staticmethod
+    def _mean_velocity(floe_vel: np.ndarray, near: np.ndarray) -> np.ndarray | None:
+        """(2,) mean world velocity [m/s] of the ``near`` floes (n,) bool, or None."""
         if not np.any(near):
             return None
         return floe_vel[near, :2].mean(axis=0)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from iceship_env import PackIceShipEnv
+from iceship_env.observation import IceRadar
 from iceship_env.presets import PRESETS, preset
 from iceship_env.seeds import (
     BENCHMARK_SEED_BASE,
@@ -91,6 +92,15 @@ def test_severe_radar_counts_each_floes_own_area(severe):
     area = 0.25 * math.pi * s.floe_diameters**2
     assert np.allclose(env._radar.floe_area, area)
     assert np.all((conc >= 0) & (conc <= 1)) and conc.max() > 0.3
+    # the observation's one-pass scan gives both readings bitwise
+    vel = s.velocities
+    both, ice_v = env._radar.scan(s.positions[:, :2], vel, ref[:2], math.pi)
+    np.testing.assert_array_equal(both, conc)
+    np.testing.assert_array_equal(ice_v, env._radar.mean_velocity(s.positions[:, :2], vel, ref[:2]))
+    # no floe within the radius: no velocity
+    lone = IceRadar(10.0, 4, None, 1.0, (200.0, 100.0))
+    conc0, v0 = lone.scan(np.array([[50.0, 0.0]]), np.ones((1, 3)), np.zeros(2), 0.0)
+    assert v0 is None and np.all(conc0 == 0.0)
 
 
 def test_severe_episode_is_deterministic_per_seed(severe):
