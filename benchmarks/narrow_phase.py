@@ -1,0 +1,227 @@
+"""Where the floe-floe narrow phase spends its time: the paths the pairs take, and their cost.
+
+For the pairs that reach the exact geometry (bounding spheres overlapping and the cheap
+lower bound below r_i + r_j, as in ``sim.contact.pair_span``) of three fields (the
+compacted 85 % field tilted by up to 3 deg after 20 steps, the env's field after
+``--env-steps`` random control steps, and with ``--ref-time`` the reference case), prints
+
+* the census of the paths through ``sim.geometry._closest``: the side-by-side rim-rim
+  Newton (accepted or not), the circle-disk minimisations (the face-rim certificate, the
+  side-by-side Newton, the sampled search), the parallel closed form, the intersection;
+* the number of Newton updates the rim-rim path takes from the facing points;
+* ns per pair of ``sim.geometry.contact_geometry_scalar`` and of its rim-rim part, called
+  from one jitted loop (best of 5), and of the same loop with two independent pairs per
+  iteration (if the kernel were bound by the latency of its dependency chain rather than by
+  its instruction count, the second loop would be faster per pair).
+
+The census runs the kernels' Python forms (``py_func``) with counting wrappers around their
+callees; the timings run the compiled kernels. Run:
+python benchmarks/narrow_phase.py [--env-steps 100] [--ref-time 300]
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import bench_dem  # noqa: E402
+import profile_step  # noqa: E402
+
+import sim  # noqa: E402
+from sim import geometry as g  # noqa: E402
+from sim.broadphase import min_image  # noqa: E402
+
+
+def exact_pairs(s: sim.Simulation) -> np.ndarray:
+    """(k, 16) rows (c1, n1, R1, r1, c2, n2, R2, r2) of the pairs the exact geometry sees."""
+    s._ensure_cells()
+    f, p, b, prm = s._floes, s._props, s._buf, s._prm
+    sim.world.normals_into(f.quat, b.normals)
+    pos, nrm = f.pos, b.normals
+    rows = []
+    for i in range(pos.shape[0]):
+        for j in range(i + 1, pos.shape[0]):
+            dx = min_image(pos[j, 0] - pos[i, 0], prm.length)
+            dy = min_image(pos[j, 1] - pos[i, 1], prm.width)
+            dz = pos[j, 2] - pos[i, 2]
+            rr = p.outer_radius[i] + p.outer_radius[j]
+            if dx * dx + dy * dy + dz * dz >= rr * rr:
+                continue
+            c1 = pos[i].copy()
+            c2 = np.array([pos[i, 0] + dx, pos[i, 1] + dy, pos[j, 2]])
+            lb = g.core_distance_lower_bound(
+                c1, nrm[i], p.core_radius[i], c2, nrm[j], p.core_radius[j]
+            )
+            if lb >= p.dil_radius[i] + p.dil_radius[j]:
+                continue
+            rows.append(
+                [*c1, *nrm[i], p.core_radius[i], p.dil_radius[i]]
+                + [*c2, *nrm[j], p.core_radius[j], p.dil_radius[j]]
+            )
+    return np.array(rows).reshape(-1, 16)
+
+
+def census(rows: np.ndarray) -> tuple[collections.Counter, collections.Counter]:
+    """(paths taken, rim-rim Newton updates) over the pairs, from the kernels' py_funcs."""
+    paths: collections.Counter = collections.Counter()
+    updates: collections.Counter = collections.Counter()
+    names = ("_closest", "_rim_rim_apart", "_circle_disk", "_circle_disk_apart")
+    names += ("_closest_parallel", "_rotate_small", "_cd_refine")
+    saved = {n: getattr(g, n) for n in names}
+    count = {"rot": 0, "where": ""}
+
+    def rim_rim(*a):
+        count["rot"] = 0
+        out = saved["_rim_rim_apart"].py_func(*a)
+        paths["rim-rim Newton, " + ("accepted" if out[0] else "not certified")] += 1
+        if out[0]:
+            updates[count["rot"] // 2] += 1
+        return out
+
+    def circle_disk(*a):
+        count["where"] = "face-rim certificate"
+        out = saved["_circle_disk"].py_func(*a)
+        paths["circle-disk: " + count["where"]] += 1
+        return out
+
+    def circle_disk_apart(*a):
+        out = saved["_circle_disk_apart"](*a)
+        count["where"] = "side-by-side Newton" if out[0] else "sampled search"
+        return out
+
+    def closest_parallel(*a):
+        paths["parallel closed form"] += 1
+        return saved["_closest_parallel"](*a)
+
+    def rotate_small(*a):
+        count["rot"] += 1
+        return saved["_rotate_small"](*a)
+
+    wrappers = {
+        "_closest": saved["_closest"].py_func,
+        "_rim_rim_apart": rim_rim,
+        "_circle_disk": circle_disk,
+        "_circle_disk_apart": circle_disk_apart,
+        "_closest_parallel": closest_parallel,
+        "_rotate_small": rotate_small,
+    }
+    try:
+        for n, w in wrappers.items():
+            setattr(g, n, w)
+        for row in rows:
+            before = sum(paths.values())
+            out = g._closest(*row[0:7], *row[8:15])
+            if sum(paths.values()) == before:  # no callee: decided in _closest itself
+                paths["cores intersecting" if out[7] else "other"] += 1
+    finally:
+        for n, f in saved.items():
+            setattr(g, n, f)
+    return paths, updates
+
+
+@njit
+def _geometry_loop(rows, reps):
+    acc = 0.0
+    for _ in range(reps):
+        for k in range(rows.shape[0]):
+            r = rows[k]
+            acc += g.contact_geometry_scalar(
+                r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7],
+                r[8], r[9], r[10], r[11], r[12], r[13], r[14], r[15],
+            )[0]  # fmt: skip
+    return acc
+
+
+@njit
+def _geometry_loop2(rows, reps):
+    acc = 0.0
+    h = rows.shape[0] // 2
+    for _ in range(reps):
+        for k in range(h):
+            r = rows[k]
+            q = rows[k + h]
+            acc += g.contact_geometry_scalar(
+                r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7],
+                r[8], r[9], r[10], r[11], r[12], r[13], r[14], r[15],
+            )[0]  # fmt: skip
+            acc += g.contact_geometry_scalar(
+                q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7],
+                q[8], q[9], q[10], q[11], q[12], q[13], q[14], q[15],
+            )[0]  # fmt: skip
+    return acc
+
+
+@njit
+def _rim_rim_loop(rows, reps):
+    acc = 0.0
+    for _ in range(reps):
+        for k in range(rows.shape[0]):
+            r = rows[k]
+            s2 = r[3] * (r[8] - r[0]) + r[4] * (r[9] - r[1]) + r[5] * (r[10] - r[2])
+            out = g._rim_rim_apart(
+                r[0], r[1], r[2], r[3], r[4], r[5], r[6],
+                r[8], r[9], r[10], r[11], r[12], r[13], r[14], s2,
+            )  # fmt: skip
+            acc += out[1]
+    return acc
+
+
+def _ns_per_pair(fn, rows: np.ndarray, pairs: int) -> float:
+    reps = max(1, 200_000 // max(1, pairs))
+    fn(rows, 1)
+    best = math.inf
+    for _ in range(5):
+        t0 = time.perf_counter()
+        fn(rows, reps)
+        best = min(best, time.perf_counter() - t0)
+    return best / reps / pairs * 1e9
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--env-steps", type=int, default=100, help="0: no env field")
+    ap.add_argument("--ref-time", type=float, default=0.0, help="> 0: the reference case")
+    args = ap.parse_args()
+    fields = []
+    c = bench_dem.make(500, 0.85, True, tilt=math.radians(3.0))
+    c.step(20)
+    fields.append((f"compacted tilt3 N={c.n_floes}", c))
+    if args.env_steps > 0:
+        fields += list(profile_step.fields([], [], args.env_steps))
+    if args.ref_time > 0:
+        fields += list(profile_step.fields([], [args.ref_time], 0))
+    for name, s in fields:
+        rows = exact_pairs(s)
+        k = rows.shape[0]
+        print(f"{name}: {k} pairs reach the exact geometry ({k / s.n_floes:.2f} per floe)")
+        if k == 0:
+            continue
+        t_all = _ns_per_pair(_geometry_loop, rows, k)
+        t_two = _ns_per_pair(_geometry_loop2, rows, 2 * (k // 2))
+        paths, updates = census(rows)
+        print("  paths (calls per pair; a pair may run both circle-disk halves):")
+        for p, m in paths.most_common():
+            print(f"    {p:38s} {m:6d}  {100.0 * m / k:5.1f} %")
+        if updates:
+            tot = sum(updates.values())
+            hist = ", ".join(f"{u}: {100.0 * m / tot:.1f} %" for u, m in sorted(updates.items()))
+            print(f"  rim-rim Newton updates from the facing points: {hist}")
+        t_rr = _ns_per_pair(_rim_rim_loop, rows, k)
+        print(f"  contact_geometry_scalar: {t_all:6.1f} ns per pair; two pairs per iteration:")
+        print(f"    {t_two:.1f}; the rim-rim Newton alone (every pair): {t_rr:.1f}")
+    la = Path("/proc/loadavg")
+    if la.exists():
+        print(f"load average: {la.read_text().split()[0]} on 2 cores")
+
+
+if __name__ == "__main__":
+    main()
