@@ -43,7 +43,7 @@ import sim  # noqa: E402
 from sim import world  # noqa: E402
 
 
-@njit(cache=True)
+@njit  # not cached: a cached loop over a kernel argument could keep an older kernel inlined
 def _repeat(f, reps, args):
     """Call the jitted kernel ``f(*args)`` ``reps`` times (timing loop without dispatch)."""
     for _ in range(reps):
