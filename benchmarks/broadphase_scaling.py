@@ -54,7 +54,7 @@ FEW = sim.FloeDistribution(d_min=5.0, d_max=25.0, alpha=2.0, size_classes=40, th
 FEW_LARGE_FRACTION = 0.01
 
 
-@njit(cache=True)
+@njit  # not cached: a cached caller outside sim could keep an older sim kernel inlined
 def _rebuild(reps, floes, props, buf, prm, scratch):
     """``reps`` forced builds of the neighbour list (timing loop without dispatch)."""
     status, n_pairs = 0, 0
