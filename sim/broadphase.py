@@ -22,7 +22,13 @@ from numba import njit
 @njit(cache=True)
 def wrap_periodic(pos: np.ndarray, length: float, width: float) -> None:
     """Wrap positions (n, 3) [m] into [0, L_x) x [0, L_y) in place."""
-    for i in range(pos.shape[0]):
+    wrap_span(0, pos.shape[0], pos, length, width)
+
+
+@njit(cache=True)
+def wrap_span(lo: int, hi: int, pos: np.ndarray, length: float, width: float) -> None:
+    """Wrap the positions of floes lo .. hi - 1 (see :func:`wrap_periodic`) in place."""
+    for i in range(lo, hi):
         x = pos[i, 0]
         y = pos[i, 1]
         # most floes stay inside (where % is the identity): skip the float modulo there
@@ -479,9 +485,26 @@ def displacement_bound(
     n = pos.shape[0]
     if n == 0:
         return 0.0
+    lo0, hi0, lo1, hi1, lo2, hi2 = displacement_range(0, n, pos, ref, length, width)
+    return bound_of_range(lo0, hi0, lo1, hi1, lo2, hi2, out)
+
+
+@njit(cache=True)
+def displacement_range(
+    lo: int, hi: int, pos: np.ndarray, ref: np.ndarray, length: float, width: float
+) -> tuple[float, float, float, float, float, float]:
+    """Per-axis (min, max) of the displacements of floes lo .. hi - 1 since ``ref`` [m].
+
+    ``min(m, d)`` keeps the first of equal values and ignores a NaN ``d``, so ranges of
+    consecutive blocks combined in block order with the same ``min``/``max`` give the
+    bits of one range over all floes (the threaded check relies on it).
+
+    Returns:
+        (lo_x, hi_x, lo_y, hi_y, lo_z, hi_z) [m]; (inf, -inf, ...) for an empty span.
+    """
     lo0 = lo1 = lo2 = np.inf
     hi0 = hi1 = hi2 = -np.inf
-    for i in range(n):
+    for i in range(lo, hi):
         d0 = min_image(pos[i, 0] - ref[i, 0], length)
         d1 = min_image(pos[i, 1] - ref[i, 1], width)
         d2 = pos[i, 2] - ref[i, 2]
@@ -491,6 +514,17 @@ def displacement_bound(
         hi1 = max(hi1, d1)
         lo2 = min(lo2, d2)
         hi2 = max(hi2, d2)
+    return lo0, hi0, lo1, hi1, lo2, hi2
+
+
+@njit(cache=True)
+def bound_of_range(
+    lo0: float, hi0: float, lo1: float, hi1: float, lo2: float, hi2: float, out: np.ndarray
+) -> float:
+    """The bound b [m] of :func:`displacement_bound` from the per-axis ranges [m].
+
+    ``out`` (3,) receives the half ranges [m].
+    """
     out[0] = 0.5 * (hi0 - lo0)
     out[1] = 0.5 * (hi1 - lo1)
     out[2] = 0.5 * (hi2 - lo2)

@@ -7,6 +7,8 @@ the serial kernels' own span functions (:func:`sim.hydro.hydro_span`,
 arithmetic on its own, and nothing is summed across threads: the floe-floe forces are
 written per pair, then gathered per floe in the order of the sorted pair list; sums over
 all floes (the total drag) and the contact-list compaction stay serial, in index order.
+The neighbour list's displacement check takes per-block minima and maxima, combined in
+block order (exact), and the periodic wrap runs on each block after its integration.
 
 Separate functions from the serial kernels (numba's cache can load a stale variant when
 the decorator options of one function differ). The thread count is numba's
@@ -18,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .broadphase import bound_of_range, displacement_range, wrap_span
 from .contact import gather_span, pair_span
 from .hydro import hydro_span
 from .integrate import integrate_span
@@ -55,15 +58,54 @@ def hydro_loads_par(
 @njit(cache=True, parallel=True)
 def integrate_floes_par(
     pos, quat, vel, omega, normals, mass, inertia, force, torque, v_sub, added_mass_coef,
-    rho_w, current_accel, gravity, dt,
+    rho_w, current_accel, gravity, dt, length, width,
 ):  # fmt: skip
-    """Threaded :func:`sim.integrate.integrate_span` over all floes, in blocks."""
+    """Threaded :func:`sim.integrate.integrate_span`, then the periodic wrap, in blocks.
+
+    Each block's floes are wrapped (:func:`sim.broadphase.wrap_span`) right after their
+    integration: per floe the same operations as the serial integration of all floes
+    followed by :func:`sim.broadphase.wrap_periodic`.
+    """
     n = pos.shape[0]
     for b in prange((n + BLOCK - 1) // BLOCK):
+        lo = b * BLOCK
+        hi = min(n, (b + 1) * BLOCK)
         integrate_span(
-            b * BLOCK, min(n, (b + 1) * BLOCK), pos, quat, vel, omega, normals, mass, inertia,
-            force, torque, v_sub, added_mass_coef, rho_w, current_accel, gravity, dt,
+            lo, hi, pos, quat, vel, omega, normals, mass, inertia, force, torque, v_sub,
+            added_mass_coef, rho_w, current_accel, gravity, dt,
         )  # fmt: skip
+        wrap_span(lo, hi, pos, length, width)
+
+
+@njit(cache=True, parallel=True)
+def displacement_bound_par(
+    pos: np.ndarray, ref: np.ndarray, length: float, width: float, out: np.ndarray
+) -> float:
+    """Threaded :func:`sim.broadphase.displacement_bound`: block ranges, combined in order.
+
+    The per-axis minima and maxima of the blocks (:func:`sim.broadphase.displacement_range`)
+    are combined in block order with the same ``min``/``max``, which gives the bits of the
+    serial range (both keep the first of equal values and ignore NaN).
+    """
+    n = pos.shape[0]
+    if n == 0:
+        return 0.0
+    nb = (n + BLOCK - 1) // BLOCK
+    part = np.empty((nb, 6))
+    for b in prange(nb):
+        r = displacement_range(b * BLOCK, min(n, (b + 1) * BLOCK), pos, ref, length, width)
+        for a in range(6):
+            part[b, a] = r[a]
+    lo0 = lo1 = lo2 = np.inf
+    hi0 = hi1 = hi2 = -np.inf
+    for b in range(nb):
+        lo0 = min(lo0, part[b, 0])
+        hi0 = max(hi0, part[b, 1])
+        lo1 = min(lo1, part[b, 2])
+        hi1 = max(hi1, part[b, 3])
+        lo2 = min(lo2, part[b, 4])
+        hi2 = max(hi2, part[b, 5])
+    return bound_of_range(lo0, hi0, lo1, hi1, lo2, hi2, out)
 
 
 @njit(cache=True, parallel=True)

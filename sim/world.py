@@ -61,6 +61,7 @@ from .contact import (
 from .hydro import HydroTable, drag_total, hydro_span
 from .integrate import integrate_span, kinetic_energy
 from .parallel import (
+    displacement_bound_par,
     gather_pair_forces_par,
     hydro_loads_par,
     integrate_floes_par,
@@ -333,7 +334,10 @@ def _neighbour_list(
     """
     pos = floes.pos
     if buf.nl_info[0] == 1:
-        b = displacement_bound(pos, buf.nl_ref, prm.length, prm.width, scratch)
+        if prm.parallel:
+            b = displacement_bound_par(pos, buf.nl_ref, prm.length, prm.width, scratch)
+        else:
+            b = displacement_bound(pos, buf.nl_ref, prm.length, prm.width, scratch)
         if b < 0.49 * prm.skin:
             return STATUS_OK, buf.nl_info[2]
     n_entries = build_level_cells(
@@ -575,7 +579,7 @@ def world_step(
             integrate_floes_par(
                 pos, floes.quat, floes.vel, floes.omega, buf.normals, props.mass,
                 props.inertia, buf.force, buf.torque, buf.v_sub, prm.added_mass_coef,
-                prm.rho_w, acc, prm.gravity, prm.dt,
+                prm.rho_w, acc, prm.gravity, prm.dt, prm.length, prm.width,
             )  # fmt: skip
         else:
             integrate_span(
@@ -583,7 +587,7 @@ def world_step(
                 props.inertia, buf.force, buf.torque, buf.v_sub, prm.added_mass_coef,
                 prm.rho_w, acc, prm.gravity, prm.dt,
             )  # fmt: skip
-        wrap_periodic(pos, prm.length, prm.width)
+            wrap_periodic(pos, prm.length, prm.width)
         # this step's contacts become the history of the next (swap, no copy)
         prev_i, new_i = new_i, prev_i
         prev_j, new_j = new_j, prev_j

@@ -127,3 +127,23 @@ def test_parallel_step_two_threads_equals_serial(serial_packed):
     packed, ref = r.stdout.split()
     assert packed == fp
     assert ref == fingerprint(reference_short(), 400)
+
+
+def test_threaded_displacement_check_equals_serial_bitwise():
+    from sim.broadphase import displacement_bound
+    from sim.parallel import BLOCK, displacement_bound_par
+
+    rng = np.random.default_rng(5)
+    for n in (0, 1, BLOCK - 1, BLOCK, 3 * BLOCK + 17):
+        ref = rng.uniform(0.0, 100.0, (n, 3))
+        pos = ref + rng.normal(0.0, 0.3, (n, 3))
+        if n > 2:
+            pos[1] = ref[1]  # zero displacements, and a signed zero among them
+            pos[2, 0] = -0.0
+            ref[2, 0] = 0.0
+            pos[n // 2, 1] = np.nan  # ignored by both, as the serial min/max do
+        a, b = np.empty(3), np.empty(3)
+        got = displacement_bound_par(pos, ref, 100.0, 100.0, a)
+        want = displacement_bound(pos, ref, 100.0, 100.0, b)
+        assert np.array_equal(np.array([got]), np.array([want]))
+        assert np.array_equal(a, b) or n == 0
