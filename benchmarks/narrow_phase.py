@@ -129,15 +129,24 @@ def census(rows: np.ndarray) -> tuple[collections.Counter, collections.Counter]:
 
 
 @njit
+def _delta(rows: np.ndarray, k: int) -> float:
+    """Overlap [m] of pair ``k`` of ``rows`` (m, 16) by ``contact_geometry_scalar``.
+
+    The scalars are read in place: a row view would cost a reference-count round trip.
+    """
+    return g.contact_geometry_scalar(
+        rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3], rows[k, 4], rows[k, 5], rows[k, 6],
+        rows[k, 7], rows[k, 8], rows[k, 9], rows[k, 10], rows[k, 11], rows[k, 12],
+        rows[k, 13], rows[k, 14], rows[k, 15],
+    )[0]  # fmt: skip
+
+
+@njit
 def _geometry_loop(rows, reps):
     acc = 0.0
     for _ in range(reps):
         for k in range(rows.shape[0]):
-            r = rows[k]
-            acc += g.contact_geometry_scalar(
-                r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7],
-                r[8], r[9], r[10], r[11], r[12], r[13], r[14], r[15],
-            )[0]  # fmt: skip
+            acc += _delta(rows, k)
     return acc
 
 
@@ -147,16 +156,8 @@ def _geometry_loop2(rows, reps):
     h = rows.shape[0] // 2
     for _ in range(reps):
         for k in range(h):
-            r = rows[k]
-            q = rows[k + h]
-            acc += g.contact_geometry_scalar(
-                r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7],
-                r[8], r[9], r[10], r[11], r[12], r[13], r[14], r[15],
-            )[0]  # fmt: skip
-            acc += g.contact_geometry_scalar(
-                q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7],
-                q[8], q[9], q[10], q[11], q[12], q[13], q[14], q[15],
-            )[0]  # fmt: skip
+            acc += _delta(rows, k)
+            acc += _delta(rows, k + h)
     return acc
 
 
