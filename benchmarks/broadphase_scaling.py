@@ -60,7 +60,7 @@ def _rebuild(reps, floes, props, buf, prm, scratch):
     status, n_pairs = 0, 0
     for _ in range(reps):
         buf.nl_info[0] = 0
-        status, n_pairs = _neighbour_list(floes, props, buf, prm, scratch)
+        status, n_pairs = _neighbour_list(floes, props, buf, prm, scratch, np.empty((0, 6)))
     return status, n_pairs
 
 

@@ -31,6 +31,12 @@ from .rotation import normal_of
 BLOCK = 256
 
 
+@njit(cache=True)
+def n_blocks(n: int) -> int:
+    """Blocks of ``BLOCK`` items that cover n items."""
+    return (n + BLOCK - 1) // BLOCK
+
+
 @njit(cache=True, parallel=True)
 def normals_into_par(quat: np.ndarray, out: np.ndarray) -> None:
     """Threaded :func:`sim.rotation.normals_into`."""
@@ -79,19 +85,24 @@ def integrate_floes_par(
 
 @njit(cache=True, parallel=True)
 def displacement_bound_par(
-    pos: np.ndarray, ref: np.ndarray, length: float, width: float, out: np.ndarray
+    pos: np.ndarray,
+    ref: np.ndarray,
+    length: float,
+    width: float,
+    out: np.ndarray,
+    part: np.ndarray,
 ) -> float:
     """Threaded :func:`sim.broadphase.displacement_bound`: block ranges, combined in order.
 
     The per-axis minima and maxima of the blocks (:func:`sim.broadphase.displacement_range`)
     are combined in block order with the same ``min``/``max``, which gives the bits of the
-    serial range (both keep the first of equal values and ignore NaN).
+    serial range (both keep the first of equal values and ignore NaN). ``part``:
+    (>= :func:`n_blocks` (n), 6) scratch of the block ranges [m].
     """
     n = pos.shape[0]
     if n == 0:
         return 0.0
-    nb = (n + BLOCK - 1) // BLOCK
-    part = np.empty((nb, 6))
+    nb = n_blocks(n)
     for b in prange(nb):
         r = displacement_range(b * BLOCK, min(n, (b + 1) * BLOCK), pos, ref, length, width)
         for a in range(6):

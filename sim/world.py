@@ -65,6 +65,7 @@ from .parallel import (
     gather_pair_forces_par,
     hydro_loads_par,
     integrate_floes_par,
+    n_blocks,
     normals_into_par,
     pair_forces_par,
 )
@@ -320,12 +321,20 @@ def _store_rows(src: np.ndarray, dst: np.ndarray) -> None:
 
 @njit(cache=True)
 def _neighbour_list(
-    floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams, scratch: np.ndarray
+    floes: Floes,
+    props: FloeProps,
+    buf: Buffers,
+    prm: StepParams,
+    scratch: np.ndarray,
+    part: np.ndarray,
 ) -> tuple[int, int]:
     """The step's candidate floe pairs: the neighbour list, rebuilt when due.
 
     Rebuilt when invalid or when the displacement bound b since the last build reaches
     0.49 skin (2 b < skin keeps every overlapping pair listed; the 2 % spares round-off).
+    ``scratch`` (3,) receives the half ranges of the displacements [m]; ``part``
+    (:func:`sim.parallel.n_blocks` (n), 6) is the threaded check's scratch (unused, and
+    may be empty, when ``prm.parallel`` is False).
 
     Returns:
         (STATUS_OK, number of pairs in ``buf.pair_i``, ``buf.pair_j``), or on overflow
@@ -335,7 +344,7 @@ def _neighbour_list(
     pos = floes.pos
     if buf.nl_info[0] == 1:
         if prm.parallel:
-            b = displacement_bound_par(pos, buf.nl_ref, prm.length, prm.width, scratch)
+            b = displacement_bound_par(pos, buf.nl_ref, prm.length, prm.width, scratch, part)
         else:
             b = displacement_bound(pos, buf.nl_ref, prm.length, prm.width, scratch)
         if b < 0.49 * prm.skin:
@@ -476,12 +485,13 @@ def world_step(
     new_i, new_j, new_ft = buf.new_i, buf.new_j, buf.new_ft
     flip = False
     disp = np.empty(3)
+    part = np.empty((n_blocks(n) if prm.parallel else 0, 6))  # the threaded check's ranges
     for step in range(n_steps):
         if prm.parallel:
             normals_into_par(floes.quat, buf.normals)
         else:
             normals_into(floes.quat, buf.normals)
-        status, n_pairs = _neighbour_list(floes, props, buf, prm, disp)
+        status, n_pairs = _neighbour_list(floes, props, buf, prm, disp, part)
         if status != STATUS_OK:
             return _settle_history(buf, flip, status, step, n_pairs)
         n_hp = 0

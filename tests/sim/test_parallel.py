@@ -131,7 +131,7 @@ def test_parallel_step_two_threads_equals_serial(serial_packed):
 
 def test_threaded_displacement_check_equals_serial_bitwise():
     from sim.broadphase import displacement_bound
-    from sim.parallel import BLOCK, displacement_bound_par
+    from sim.parallel import BLOCK, displacement_bound_par, n_blocks
 
     rng = np.random.default_rng(5)
     for n in (0, 1, BLOCK - 1, BLOCK, 3 * BLOCK + 17):
@@ -143,7 +143,7 @@ def test_threaded_displacement_check_equals_serial_bitwise():
             ref[2, 0] = 0.0
             pos[n // 2, 1] = np.nan  # ignored by both, as the serial min/max do
         a, b = np.empty(3), np.empty(3)
-        got = displacement_bound_par(pos, ref, 100.0, 100.0, a)
+        got = displacement_bound_par(pos, ref, 100.0, 100.0, a, np.empty((n_blocks(n), 6)))
         want = displacement_bound(pos, ref, 100.0, 100.0, b)
         assert np.array_equal(np.array([got]), np.array([want]))
         assert np.array_equal(a, b) or n == 0
