@@ -46,7 +46,8 @@ h step), so the drag is continuous in pose but steep there.
 
 Several floe sizes: tables of one (n_h, n_alpha) shape are stacked by
 :func:`stack_hydro_tables` into (n_kinds, n_h, n_alpha) arrays (``vma``: (n_kinds, n_h, n_alpha,
-3), V, M, A interleaved per node); the kernel takes a per-floe kind index (n,) int. A single-size table is the n_kinds = 1 case (kind = zeros).
+3), V, M, A interleaved per node); the kernel takes a per-floe kind index (n,) int. A
+single-size table is the n_kinds = 1 case (kind = zeros).
 """
 
 from __future__ import annotations
