@@ -54,7 +54,7 @@ def hydro_loads_par(
 ):  # fmt: skip
     """Threaded :func:`sim.hydro.hydro_span` over all floes, in blocks of ``BLOCK``."""
     n = pos.shape[0]
-    for b in prange((n + BLOCK - 1) // BLOCK):
+    for b in prange(n_blocks(n)):
         hydro_span(
             b * BLOCK, min(n, (b + 1) * BLOCK), pos, normal, vel, omega, kind, current, h0,
             dh, dalpha, vma, rot_len, rho_w, g, c_d, force, torque, v_sub, drag,
@@ -73,7 +73,7 @@ def integrate_floes_par(
     followed by :func:`sim.broadphase.wrap_periodic`.
     """
     n = pos.shape[0]
-    for b in prange((n + BLOCK - 1) // BLOCK):
+    for b in prange(n_blocks(n)):
         lo = b * BLOCK
         hi = min(n, (b + 1) * BLOCK)
         integrate_span(
@@ -126,7 +126,7 @@ def pair_forces_par(
     delta, record,
 ):  # fmt: skip
     """Threaded :func:`sim.contact.pair_span` over all candidate pairs, in blocks."""
-    for b in prange((n_pairs + BLOCK - 1) // BLOCK):
+    for b in prange(n_blocks(n_pairs)):
         pair_span(
             b * BLOCK, min(n_pairs, (b + 1) * BLOCK), pos, normals, vel, omega, core_radius,
             dil_radius, outer_radius, mass, length, width, pair_i, pair_j, prev_i, prev_j,
@@ -138,7 +138,7 @@ def pair_forces_par(
 def gather_pair_forces_par(code, record, i_start, j_start, j_pairs, force, torque):
     """Threaded :func:`sim.contact.gather_span` over all floes, in blocks."""
     n = force.shape[0]
-    for b in prange((n + BLOCK - 1) // BLOCK):
+    for b in prange(n_blocks(n)):
         gather_span(
             b * BLOCK, min(n, (b + 1) * BLOCK), code, record, i_start, j_start, j_pairs,
             force, torque,
