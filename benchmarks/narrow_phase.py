@@ -75,7 +75,7 @@ def census(rows: np.ndarray) -> tuple[collections.Counter, collections.Counter]:
     paths: collections.Counter = collections.Counter()
     updates: collections.Counter = collections.Counter()
     names = ("_closest", "_rim_rim_apart", "_circle_disk", "_circle_disk_apart")
-    names += ("_closest_parallel", "_rotate_small", "_cd_refine")
+    names += ("_closest_parallel", "_rotate_small")
     saved = {n: getattr(g, n) for n in names}
     count = {"rot": 0, "where": ""}
 
