@@ -4,6 +4,15 @@
   D = 5 m, H = 0.6 m, 0.4 m/s; ``--random-conditions`` for a drawn set), its field printed
   (domain, floe count, DEM dt, substeps per control step), random actions, after a short
   warm-up, excluding resets; also the raw DEM cost of the same field for comparison.
+* a full episode: steps/s over one whole episode from reset (``max_episode_steps``
+  control steps, the same actions), overall and per 100 steps. The first ``--steps`` from
+  reset are the episode's cheapest part: the floes start level and at rest, so the hydro
+  table takes its 1-D lookup and the free rotation is skipped, and the ice has not yet piled
+  up at the bow; later every floe carries some tilt and spin and the bow holds a pile, so
+  an RL run's rate is the episode's, not the first window's (``--no-episode`` skips it).
+* ``--num-envs K``: K copies in ``gym.make_vec(..., vectorization_mode="async")`` (one
+  process and one numba thread each), one episode each from reset: total env steps/s,
+  the throughput an RL run gets from K cores.
 * warm start: ``gym.make`` + ``reset`` in a fresh interpreter with the numba cache filled
   (a first run fills it), including the imports, median of ``--warm-runs`` runs.
 
@@ -11,6 +20,7 @@
 drawn for ``--seed`` (the severe preset's heterogeneous field included).
 
 Run: python benchmarks/bench_env.py [--steps 100] [--warm-runs 3] [--preset NAME]
+     [--no-episode] [--num-envs K]
 """
 
 from __future__ import annotations
@@ -56,6 +66,69 @@ def warm_start(runs: int) -> list[float]:
     return out[1:]
 
 
+def episode(env, seed: int, opts, act, obs: list, restart=None) -> None:
+    """Print steps/s over one whole episode from reset, overall and per 100 steps.
+
+    ``act()`` gives the next action (it may read ``obs[0]``, the last observation);
+    ``restart()``, if given, resets the policy's state with the episode.
+    """
+    first, _ = env.reset(seed=seed, options=opts)
+    obs[0] = first
+    env.action_space.seed(seed)
+    if restart is not None:
+        restart()
+
+    limit = env.spec.max_episode_steps or 600
+    marks = []
+    n = 0
+    t0 = tl = time.perf_counter()
+    while n < limit:
+        ob, _, term, trunc, _ = env.step(act())
+        obs[0] = ob
+        n += 1
+        if n % 100 == 0:
+            now = time.perf_counter()
+            marks.append(100.0 / (now - tl))
+            tl = now
+        if term or trunc:
+            break
+    wall = time.perf_counter() - t0
+    print(
+        f"full episode from reset: {n / wall:8.1f} env steps/s ({n} steps, {wall:.2f} s"
+        f"{'' if n == limit else ', ended early'}); per 100 steps: "
+        + ", ".join(f"{m:.1f}" for m in marks)
+    )
+
+
+def vectorised(k: int, seed: int, opts, preset: str | None) -> None:
+    """Print the total env steps/s of ``k`` async copies, one episode each."""
+    import gymnasium as gym
+    import numpy as np
+
+    kw = {} if preset is None else {"preset": preset}
+    envs = gym.make_vec("PackIceShip-v0", num_envs=k, vectorization_mode="async", **kw)
+    try:
+        envs.reset(seed=[seed + i for i in range(k)], options=opts)
+        envs.action_space.seed(seed)
+        limit = envs.spec.max_episode_steps or 600
+        done = np.zeros(k, dtype=bool)
+        n = 0
+        t0 = time.perf_counter()
+        for _ in range(limit):  # no copy finishes before the limit unless terminated
+            _, _, term, trunc, _ = envs.step(envs.action_space.sample())
+            n += int(np.count_nonzero(~done))
+            done |= term | trunc
+            if done.all():
+                break
+        wall = time.perf_counter() - t0
+    finally:
+        envs.close()
+    print(
+        f"{k} async copies, one episode each: {n / wall:8.1f} env steps/s in all "
+        f"({n} steps, {wall:.2f} s; {n / wall / k:.1f} per copy)"
+    )
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--steps", type=int, default=100, help="timed env steps")
@@ -75,7 +148,21 @@ def main() -> None:
         help="the actions: random (default) or the baseline controller (keeps the ship in "
         "the watch circle, so a severe episode is timed over all --steps)",
     )
+    p.add_argument(
+        "--no-episode",
+        dest="episode",
+        action="store_false",
+        help="skip the full-episode figure",
+    )
+    p.add_argument(
+        "--num-envs",
+        type=int,
+        default=0,
+        help="also time K async copies (one process each), one episode each (0: skip)",
+    )
     a = p.parse_args()
+    if a.num_envs < 0:
+        p.error(f"--num-envs must be an integer >= 0, got {a.num_envs}")
 
     import gymnasium as gym
 
@@ -153,6 +240,10 @@ def main() -> None:
     raw = (time.perf_counter() - t0) / 10
     print(f"raw Simulation.step of one control step: {raw * 1e3:7.1f} ms "
           f"({1.0 / raw:.1f} /s)")  # fmt: skip
+    if a.episode:
+        episode(env, a.seed, opts, act, obs, ctrl.reset if a.policy == "baseline" else None)
+    if a.num_envs > 0:
+        vectorised(a.num_envs, a.seed, opts, a.preset)
     t0 = time.perf_counter()
     for k in range(3):
         env.reset(seed=a.seed + 1 + k, options=opts)

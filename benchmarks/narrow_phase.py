@@ -190,6 +190,11 @@ def _ns_per_pair(fn, rows: np.ndarray, pairs: int) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--env-steps", type=int, default=100, help="0: no env field")
+    ap.add_argument(
+        "--env-drawn",
+        action="store_true",
+        help="the env field at the conditions reset(seed=0) draws, not the paper's",
+    )
     ap.add_argument("--ref-time", type=float, default=0.0, help="> 0: the reference case")
     args = ap.parse_args()
     fields = []
@@ -197,7 +202,7 @@ def main() -> None:
     c.step(20)
     fields.append((f"compacted tilt3 N={c.n_floes}", c))
     if args.env_steps > 0:
-        fields += list(profile_step.fields([], [], args.env_steps))
+        fields += list(profile_step.fields([], [], args.env_steps, args.env_drawn))
     if args.ref_time > 0:
         fields += list(profile_step.fields([], [args.ref_time], 0))
     for name, s in fields:

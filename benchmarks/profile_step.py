@@ -170,20 +170,25 @@ def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
     return out
 
 
-def fields(sizes: list[int], ref_times: list[float], env_steps: int):
-    """(name, simulation at its representative state) of the profiled fields."""
+def fields(sizes: list[int], ref_times: list[float], env_steps: int, env_drawn: bool = False):
+    """(name, simulation at its representative state) of the profiled fields.
+
+    The env field is ``PackIceShip-v0`` after ``env_steps`` random control steps, at the
+    paper's conditions, or with ``env_drawn`` at the conditions its ``reset(seed=0)`` draws.
+    """
     if env_steps > 0:
         import gymnasium as gym
 
         import iceship_env  # noqa: F401
 
         env = gym.make("PackIceShip-v0")
-        env.reset(seed=0, options=ENV_NOMINAL)
+        env.reset(seed=0, options=None if env_drawn else ENV_NOMINAL)
         env.action_space.seed(0)
         for _ in range(env_steps):
             env.step(env.action_space.sample())
         s = env.unwrapped.sim
-        yield f"env t={s.t:g}s N={s.n_floes}", s
+        tag = "env drawn" if env_drawn else "env"
+        yield f"{tag} t={s.t:g}s N={s.n_floes}", s
     for n in sizes:
         s = bench_dem.make(n, 0.70, False)
         s.step(20)
@@ -209,6 +214,11 @@ def main() -> None:
         type=int,
         default=0,
         help="also profile PackIceShip-v0 (paper conditions) after this many random steps",
+    )
+    p.add_argument(
+        "--env-drawn",
+        action="store_true",
+        help="the env field at the conditions reset(seed=0) draws, not the paper's",
     )
     p.add_argument(
         "--ref-times",
@@ -243,7 +253,7 @@ def main() -> None:
         "hull rebuilds/step",
     ]
     print(f"{'field':>30} | " + " ".join(f"{k:>12}" for k in order) + "   [ns per floe-step]")
-    for name, s in fields(a.sizes, a.ref_times, a.env_steps):
+    for name, s in fields(a.sizes, a.ref_times, a.env_steps, a.env_drawn):
         reps = a.reps or max(5, int(2e6 / s.n_floes))
         steps = a.steps
         r = profile(s, reps, a.repeat, steps)
