@@ -147,17 +147,34 @@ def _cd_eval(ct, st, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, n
 
 
 @numba.njit(cache=True)
-def _cd_refine(th, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj):
+def _turn(ct: float, st: float, th_new: float, d: float) -> tuple[float, float]:
+    """(cos, sin) of ``th_new = theta + d`` from those of theta [rad].
+
+    Trig-free by :func:`_rotate_small` for ``|d| <= 0.1`` (the Newton steps near a
+    minimum), the library's cos and sin of ``th_new`` otherwise.
+    """
+    if abs(d) <= 0.1:
+        return _rotate_small(ct, st, d)
+    return math.cos(th_new), math.sin(th_new)
+
+
+@numba.njit(cache=True)
+def _cd_refine(
+    th, ct, st, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj
+):  # fmt: skip
     """Safeguarded Newton minimisation of F(theta) from ``th``; returns ``(F, p, proj_j(p))``.
 
+    ``(ct, st)`` are cos and sin of the start ``th``; each step turns them by its
+    angle (:func:`_turn`), so the iteration calls no trig function for steps of 0.1 rad
+    or less, and the rim point stays on the circle to round-off (|(ct, st)| = 1 within a
+    few ulp after the <= 100 steps).
     Phase 1: monotone Newton descent with backtracking, until a bracket ``a < b`` with
     ``F'(a) < 0 < F'(b)`` is known. Phase 2: Newton on ``F'`` kept inside the bracket, bisection
     otherwise (``F`` is only C^1 where the closest point of disk j leaves its face for its rim,
     so plain Newton can crawl there). Returns the best point evaluated.
     """
     f, f1, f2, px, py, pz, bx, by, bz = _cd_eval(
-        math.cos(th), math.sin(th), cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz,
-        cjx, cjy, cjz, njx, njy, njz, rj,
+        ct, st, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj,
     )[:9]  # fmt: skip
     fb, qx, qy, qz, ax, ay, az = f, px, py, pz, bx, by, bz  # best so far
     lo = hi = 0.0
@@ -175,9 +192,10 @@ def _cd_refine(th, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx
             if not (lo < tn < hi) or abs(tn - th) > 0.5 * prev:
                 tn = 0.5 * (lo + hi)
             prev = abs(tn - th)
+            ct, st = _turn(ct, st, tn, tn - th)
             th = tn
             f, f1, f2, px, py, pz, bx, by, bz = _cd_eval(
-                math.cos(th), math.sin(th), cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz,
+                ct, st, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz,
                 cjx, cjy, cjz, njx, njy, njz, rj,
             )[:9]  # fmt: skip
             if f < fb:
@@ -205,10 +223,12 @@ def _cd_refine(th, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx
         elif step < -0.5:
             step = -0.5
         accepted = False
+        cn = sn = 0.0
         for _k in range(60):
             tn = th + step
+            cn, sn = _turn(ct, st, tn, step)
             fn, g1, g2, rx, ry, rz, sx, sy, sz = _cd_eval(
-                math.cos(tn), math.sin(tn), cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz,
+                cn, sn, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz,
                 cjx, cjy, cjz, njx, njy, njz, rj,
             )[:9]  # fmt: skip
             if g1 < 0.0:
@@ -229,6 +249,7 @@ def _cd_refine(th, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx
                 continue
             break
         th = tn
+        ct, st = cn, sn
         f, f1, f2, px, py, pz, bx, by, bz = fn, g1, g2, rx, ry, rz, sx, sy, sz
         if f < fb:
             fb, qx, qy, qz, ax, ay, az = f, px, py, pz, bx, by, bz
@@ -552,6 +573,26 @@ def _rim_rim_apart(
 
 
 @numba.njit(cache=True)
+def _sample_dir(k: int) -> tuple[float, float]:
+    """(cos, sin) of the sample angle k pi / 4, k = 0 .. 7, exact to the last bit."""
+    if k == 0:
+        return 1.0, 0.0
+    if k == 1:
+        return _SQRT_HALF, _SQRT_HALF
+    if k == 2:
+        return 0.0, 1.0
+    if k == 3:
+        return -_SQRT_HALF, _SQRT_HALF
+    if k == 4:
+        return -1.0, 0.0
+    if k == 5:
+        return -_SQRT_HALF, -_SQRT_HALF
+    if k == 6:
+        return 0.0, -1.0
+    return _SQRT_HALF, -_SQRT_HALF
+
+
+@numba.njit(cache=True)
 def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj):
     """Minimal squared distance from the rim circle of disk i to the filled disk j.
 
@@ -617,9 +658,10 @@ def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz,
     tha = math.atan2(sg * (qx * tx + qy * ty + qz * tz), sg * (qx * ux + qy * uy + qz * uz))
     if tha < 0.0:
         tha += _TWO_PI
+    cta = math.cos(tha)
+    sta = math.sin(tha)
     fa = _cd_eval(
-        math.cos(tha), math.sin(tha), cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz,
-        cjx, cjy, cjz, njx, njy, njz, rj,
+        cta, sta, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj,
     )[0]  # fmt: skip
     ka = int(tha / (0.25 * math.pi))  # tha lies in the sample interval [ka, ka + 1]
     if ka > 7:
@@ -638,22 +680,7 @@ def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz,
     for kk in range(10):
         k = kk % 8
         if kk < 8:
-            if k == 0:
-                ct, st = 1.0, 0.0
-            elif k == 1:
-                ct, st = _SQRT_HALF, _SQRT_HALF
-            elif k == 2:
-                ct, st = 0.0, 1.0
-            elif k == 3:
-                ct, st = -_SQRT_HALF, _SQRT_HALF
-            elif k == 4:
-                ct, st = -1.0, 0.0
-            elif k == 5:
-                ct, st = -_SQRT_HALF, -_SQRT_HALF
-            elif k == 6:
-                ct, st = 0.0, -1.0
-            else:
-                ct, st = _SQRT_HALF, -_SQRT_HALF
+            ct, st = _sample_dir(k)
             fk = _cd_eval(
                 ct, st, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz,
                 cjx, cjy, cjz, njx, njy, njz, rj,
@@ -698,19 +725,22 @@ def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz,
         if s == 0:
             if not use_a:
                 continue
-            th = tha
+            th, ct, st = tha, cta, sta
         elif s == 1:
             if kb1 < 0:
                 continue
             th = kb1 * 0.25 * math.pi
+            ct, st = _sample_dir(kb1)
         else:
             if kb2 < 0 or nstart >= 2:
                 continue
             th = kb2 * 0.25 * math.pi
+            ct, st = _sample_dir(kb2)
         nstart += 1
         fr, qx_, qy_, qz_, ax_, ay_, az_ = _cd_refine(
-            th, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj
-        )
+            th, ct, st, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz,
+            cjx, cjy, cjz, njx, njy, njz, rj,
+        )  # fmt: skip
         if fr < fbest:
             fbest = fr
             p_x, p_y, p_z, b_x, b_y, b_z = qx_, qy_, qz_, ax_, ay_, az_
@@ -1009,27 +1039,38 @@ def _arc_intersect(st1, s1, l1, st2, s2, l2):
 
 @numba.njit(cache=True)
 def _arc_moments(cx, cy, r, s, ln, ox, oy):
-    """Area and first moments (about O) of the fan O -> arc (counter-clockwise) [m^2, m^3]."""
-    e = s + ln
-    psx = cx + r * math.cos(s) - ox
-    psy = cy + r * math.sin(s) - oy
-    pex = cx + r * math.cos(e) - ox
-    pey = cy + r * math.sin(e) - oy
+    """Area and first moments (about O) of the fan O -> arc (counter-clockwise) [m^2, m^3].
+
+    Four trig calls: cos and sin of the start s and of the half length; the end and mid
+    directions follow by the angle-sum formulas and sin(ln) = 2 sin(ln/2) cos(ln/2).
+    """
+    cs = math.cos(s)
+    ss = math.sin(s)
+    ch = math.cos(0.5 * ln)
+    sh = math.sin(0.5 * ln)
+    cm = cs * ch - ss * sh  # direction of the mid angle s + ln / 2
+    sm = ss * ch + cs * sh
+    psx = cx + r * cs - ox
+    psy = cy + r * ss - oy
+    pex = cx + r * (cm * ch - sm * sh) - ox
+    pey = cy + r * (sm * ch + cm * sh) - oy
     tri = 0.5 * (psx * pey - psy * pex)
     mx = tri * (psx + pex) / 3.0
     my = tri * (psy + pey) / 3.0
-    if ln < 1e-2:
+    if ln < 0.1:
+        # ln - sin(ln) by its series (no cancellation): truncation below 1e-19 relative
         l2 = ln * ln
-        lms = ln * l2 / 6.0 * (1.0 - l2 / 20.0 * (1.0 - l2 / 42.0 * (1.0 - l2 / 72.0)))
+        lms = (
+            ln * l2 / 6.0
+            * (1.0 - l2 / 20.0 * (1.0 - l2 / 42.0 * (1.0 - l2 / 72.0 * (1.0 - l2 / 110.0))))
+        )  # fmt: skip
     else:
-        lms = ln - math.sin(ln)
+        lms = ln - 2.0 * sh * ch
     aseg = 0.5 * r * r * lms
     if lms > 0.0:
-        sh = math.sin(0.5 * ln)
         k = 4.0 * r * sh * sh * sh / (3.0 * lms)
-        mid = s + 0.5 * ln
-        gx = cx + k * math.cos(mid) - ox
-        gy = cy + k * math.sin(mid) - oy
+        gx = cx + k * cm - ox
+        gy = cy + k * sm - oy
         mx += aseg * gx
         my += aseg * gy
     return tri + aseg, mx, my

@@ -564,3 +564,104 @@ def test_side_by_side_newton_paths_vs_bruteforce(max_tilt):
     # the fast paths are the common case for floating floes (a few degrees of tilt)
     assert taken_cd >= (20 if max_tilt < 0.1 else 10)
     assert taken_rr >= (20 if max_tilt < 0.1 else 10)
+
+
+# ------------------------------------------------------------------------------------------------
+# trig-free pieces of the circle-disk search and the face region
+# ------------------------------------------------------------------------------------------------
+
+
+def test_turn_small_steps_match_library_and_stay_on_circle():
+    from sim.geometry import _turn
+
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        th = rng.uniform(-7.0, 7.0)
+        d = rng.choice([1e-9, 1e-4, 5e-3, 0.05, 0.1]) * rng.choice([-1.0, 1.0])
+        c, s = _turn(np.cos(th), np.sin(th), th + d, d)
+        assert abs(c - np.cos(th + d)) < 4e-16 and abs(s - np.sin(th + d)) < 4e-16
+    # a step above 0.1 rad takes the library's value of the new angle, bit for bit
+    c, s = _turn(1.0, 0.0, 0.3, 0.3)
+    assert (c, s) == (np.cos(0.3), np.sin(0.3))
+    # 100 chained small turns (the refinement's limit): still on the unit circle, and at
+    # the angle reached
+    c, s, th = 1.0, 0.0, 0.0
+    for d in rng.uniform(-0.1, 0.1, 100):
+        c, s = _turn(c, s, th + d, d)
+        th += d
+    assert abs(np.hypot(c, s) - 1.0) < 1e-14
+    assert abs(c - np.cos(th)) < 1e-14 and abs(s - np.sin(th)) < 1e-14
+
+
+def test_sample_directions_exact():
+    from sim.geometry import _sample_dir
+
+    h = np.sqrt(0.5)
+    exact = [(1, 0), (h, h), (0, 1), (-h, h), (-1, 0), (-h, -h), (0, -1), (h, -h)]
+    for k in range(8):
+        assert _sample_dir(k) == exact[k]
+        # the library's values of the rounded angles k pi / 4 differ by their rounding only
+        c, s = _sample_dir(k)
+        assert abs(c - np.cos(k * np.pi / 4)) < 2e-16 * (1 + k)
+        assert abs(s - np.sin(k * np.pi / 4)) < 2e-16 * (1 + k)
+
+
+def _arc_moments_reference(cx, cy, r, s, ln, ox, oy):
+    """The fan O -> arc by direct formulas, with the library's trig for every angle."""
+    ps = np.array([cx + r * np.cos(s) - ox, cy + r * np.sin(s) - oy])
+    pe = np.array([cx + r * np.cos(s + ln) - ox, cy + r * np.sin(s + ln) - oy])
+    tri = 0.5 * (ps[0] * pe[1] - ps[1] * pe[0])
+    m = tri * (ps + pe) / 3.0
+    seg = 0.5 * r * r * (ln - np.sin(ln))
+    if seg > 0.0:
+        k = 4.0 * r * np.sin(0.5 * ln) ** 3 / (3.0 * (ln - np.sin(ln)))
+        mid = s + 0.5 * ln
+        m = m + seg * np.array([cx + k * np.cos(mid) - ox, cy + k * np.sin(mid) - oy])
+    return tri + seg, m[0], m[1]
+
+
+def test_arc_moments_match_direct_formulas():
+    from sim.geometry import _arc_moments
+
+    rng = np.random.default_rng(8)
+    for ln in (1e-6, 1e-3, 0.05, 0.0999, 0.1, 0.1001, 0.7, 2.0, np.pi, 5.0, 2 * np.pi):
+        for _ in range(10):
+            cx, cy, ox, oy = rng.normal(size=4)
+            r = rng.uniform(0.5, 3.0)
+            s = rng.uniform(-7.0, 7.0)
+            got = _arc_moments(cx, cy, r, s, ln, ox, oy)
+            want = _arc_moments_reference(cx, cy, r, s, ln, ox, oy)
+            scale = r * r * (r + abs(cx - ox) + abs(cy - oy) + 1.0)
+            assert np.allclose(got, want, rtol=0.0, atol=1e-13 * scale), (ln, got, want)
+    # the circular segment alone (O at the chord's midpoint, so the fan triangle is 0):
+    # continuous through the series switch at ln = 0.1, relative to the segment itself
+    for ln in (0.1 - 1e-12, 0.1, 0.1 + 1e-12):
+        a, _, _ = _arc_moments(0.0, 0.0, 1.0, -0.5 * ln, ln, np.cos(0.5 * ln), 0.0)
+        assert abs(a - 0.5 * (ln - np.sin(ln))) < 1e-12 * a
+
+
+def test_sampled_circle_disk_search_vs_dense_rim():
+    """Stacked and steeply tilted floes (the sampled search, not the certified paths):
+    the minimum over the rim of disk i of the squared distance to disk j, against 20 000
+    rim samples: never above the samples' minimum, and within their resolution of it."""
+    from sim.geometry import _circle_disk
+
+    rng = np.random.default_rng(12)
+    z = np.array([0.0, 0.0, 1.0])
+    th = np.linspace(0.0, 2 * np.pi, 20000, endpoint=False)
+    for _ in range(60):
+        ni = _tilt(z, rng.uniform(0.0, 0.3), rng)
+        nj = _tilt(ni, rng.uniform(0.2, 0.6), rng)
+        phi = rng.uniform(0, 2 * np.pi)
+        lat = rng.uniform(0.0, 4.0) * np.array([np.cos(phi), np.sin(phi), 0.0])
+        ci = np.zeros(3)
+        cj = lat + rng.uniform(0.1, 0.6) * z
+        ri, rj = 2.5, rng.uniform(1.5, 3.0)
+        f, *pts = _circle_disk(*ci, *ni, ri, *cj, *nj, rj)
+        a, b = _basis(ni)
+        rim = ci + ri * (np.cos(th)[:, None] * a + np.sin(th)[:, None] * b)
+        dense = _point_disk(rim, cj, nj, rj) ** 2
+        assert f <= dense.min() + 1e-12
+        # spacing 3.1e-4 rad: F(theta) within R^2 |F''| dtheta^2 / 8 of its minimum
+        assert f >= dense.min() - 1e-6, (f, dense.min())
+        assert abs(np.sum((np.array(pts[:3]) - np.array(pts[3:])) ** 2) - f) < 1e-12
