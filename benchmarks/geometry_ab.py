@@ -1,0 +1,120 @@
+"""Per-pair cost of the contact geometry against an earlier revision, timed alternately.
+
+On a shared machine whole runs scatter by 10-40 % from one minute to the next, more than
+most changes of a kernel. This script compiles ``sim/geometry.py`` of the working tree and
+of git revision ``--rev`` side by side in one process (both imported as modules from the
+file text, uncached) and times ``contact_geometry_scalar`` over the same exact pairs
+(``narrow_phase.exact_pairs``) alternately, ``--rounds`` times each, in process CPU time:
+the two see the same load. It prints per field the median and the minimum ns per pair of
+each and the median of the paired ratios (new / old), and checks that both give a
+finite overlap for every pair.
+
+Fields: the env's field after ``--env-steps`` random control steps (paper conditions, or
+with ``--env-drawn`` the conditions ``reset(seed=0)`` draws) and with ``--ref-time`` the
+reference case. ``sim.geometry`` imports only math, numba and numpy, so an older file
+loads on its own. Run:
+python benchmarks/geometry_ab.py --rev HEAD~1 [--env-steps 450 --env-drawn] [--ref-time 300]
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import narrow_phase  # noqa: E402
+import profile_step  # noqa: E402
+
+
+def load_geometry(text: str, name: str, tmp: Path):
+    """Import ``text`` (a version of sim/geometry.py) as module ``name``, uncached."""
+    path = tmp / f"{name}.py"
+    path.write_text(text.replace("cache=True", "cache=False"))
+    spec = importlib.util.spec_from_file_location(name, path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def timing_loop(g):
+    """A jitted loop summing the overlaps of ``g.contact_geometry_scalar`` over rows."""
+
+    @njit
+    def loop(rows, reps):
+        acc = 0.0
+        for _ in range(reps):
+            for k in range(rows.shape[0]):
+                r = rows[k]
+                acc += g.contact_geometry_scalar(
+                    r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7],
+                    r[8], r[9], r[10], r[11], r[12], r[13], r[14], r[15],
+                )[0]  # fmt: skip
+        return acc
+
+    return loop
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--rev", default="HEAD", help="git revision of the old sim/geometry.py")
+    ap.add_argument("--env-steps", type=int, default=450, help="0: no env field")
+    ap.add_argument("--env-drawn", action="store_true")
+    ap.add_argument("--ref-time", type=float, default=300.0, help="0: no reference case")
+    ap.add_argument("--rounds", type=int, default=30)
+    a = ap.parse_args()
+    if a.rounds < 1:
+        ap.error(f"--rounds must be an integer >= 1, got {a.rounds}")
+    old_text = subprocess.run(
+        ["git", "-C", str(ROOT), "show", f"{a.rev}:sim/geometry.py"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    new_text = (ROOT / "sim" / "geometry.py").read_text()
+    fields = []
+    if a.env_steps > 0:
+        fields += list(profile_step.fields([], [], a.env_steps, a.env_drawn))
+    if a.ref_time > 0:
+        fields += list(profile_step.fields([], [a.ref_time], 0))
+    with tempfile.TemporaryDirectory() as tmp:
+        old = timing_loop(load_geometry(old_text, "geometry_old", Path(tmp)))
+        new = timing_loop(load_geometry(new_text, "geometry_new", Path(tmp)))
+        print(f"old: sim/geometry.py at {a.rev}; new: the working tree")
+        for name, s in fields:
+            rows = narrow_phase.exact_pairs(s)
+            k = rows.shape[0]
+            if k == 0:
+                print(f"{name}: no exact pairs")
+                continue
+            if not (np.isfinite(old(rows, 1)) and np.isfinite(new(rows, 1))):
+                raise RuntimeError(f"{name}: a non-finite overlap")
+            reps = max(1, 20000 // k)
+            to, tn = [], []
+            for _ in range(a.rounds):
+                t = time.process_time()
+                old(rows, reps)
+                to.append(time.process_time() - t)
+                t = time.process_time()
+                new(rows, reps)
+                tn.append(time.process_time() - t)
+            f = 1e9 / (reps * k)
+            to, tn = np.array(to) * f, np.array(tn) * f
+            print(
+                f"{name}: {k} exact pairs; ns per pair old median {np.median(to):.1f} "
+                f"(min {to.min():.1f}), new median {np.median(tn):.1f} (min {tn.min():.1f}); "
+                f"paired ratio new / old, median {np.median(tn / to):.3f}"
+            )
+
+
+if __name__ == "__main__":
+    main()
