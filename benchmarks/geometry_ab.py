@@ -27,7 +27,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-from numba import njit
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -44,24 +43,6 @@ def load_geometry(text: str, name: str, tmp: Path):
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
-
-
-def timing_loop(g):
-    """A jitted loop summing the overlaps of ``g.contact_geometry_scalar`` over rows."""
-
-    @njit
-    def loop(rows, reps):
-        acc = 0.0
-        for _ in range(reps):
-            for k in range(rows.shape[0]):
-                r = rows[k]
-                acc += g.contact_geometry_scalar(
-                    r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7],
-                    r[8], r[9], r[10], r[11], r[12], r[13], r[14], r[15],
-                )[0]  # fmt: skip
-        return acc
-
-    return loop
 
 
 def main() -> None:
@@ -87,8 +68,12 @@ def main() -> None:
     if a.ref_time > 0:
         fields += list(profile_step.fields([], [a.ref_time], 0))
     with tempfile.TemporaryDirectory() as tmp:
-        old = timing_loop(load_geometry(old_text, "geometry_old", Path(tmp)))
-        new = timing_loop(load_geometry(new_text, "geometry_new", Path(tmp)))
+        old = narrow_phase.geometry_loop(
+            load_geometry(old_text, "geometry_old", Path(tmp)).contact_geometry_scalar
+        )
+        new = narrow_phase.geometry_loop(
+            load_geometry(new_text, "geometry_new", Path(tmp)).contact_geometry_scalar
+        )
         print(f"old: sim/geometry.py at {a.rev}; new: the working tree")
         for name, s in fields:
             rows = narrow_phase.exact_pairs(s)

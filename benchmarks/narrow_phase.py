@@ -128,26 +128,37 @@ def census(rows: np.ndarray) -> tuple[collections.Counter, collections.Counter]:
     return paths, updates
 
 
-@njit
-def _delta(rows: np.ndarray, k: int) -> float:
-    """Overlap [m] of pair ``k`` of ``rows`` (m, 16) by ``contact_geometry_scalar``.
+def geometry_loop(kernel):
+    """A jitted ``loop(rows, reps)``: the sum of ``kernel(row)[0]`` over rows (m, 16), reps times.
 
-    The scalars are read in place: a row view would cost a reference-count round trip.
+    ``kernel`` takes a pair's 16 scalars (c1, n1, R1, r1, c2, n2, R2, r2) and returns the
+    overlap first (``contact_geometry_scalar`` of this or of another version of
+    ``sim.geometry``). The scalars are read in place: a row view would cost a
+    reference-count round trip.
     """
-    return g.contact_geometry_scalar(
-        rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3], rows[k, 4], rows[k, 5], rows[k, 6],
-        rows[k, 7], rows[k, 8], rows[k, 9], rows[k, 10], rows[k, 11], rows[k, 12],
-        rows[k, 13], rows[k, 14], rows[k, 15],
-    )[0]  # fmt: skip
+
+    @njit
+    def delta(rows, k):
+        return kernel(
+            rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3], rows[k, 4], rows[k, 5], rows[k, 6],
+            rows[k, 7], rows[k, 8], rows[k, 9], rows[k, 10], rows[k, 11], rows[k, 12],
+            rows[k, 13], rows[k, 14], rows[k, 15],
+        )[0]  # fmt: skip
+
+    @njit
+    def loop(rows, reps):
+        acc = 0.0
+        for _ in range(reps):
+            for k in range(rows.shape[0]):
+                acc += delta(rows, k)
+        return acc
+
+    loop.delta = delta
+    return loop
 
 
-@njit
-def _geometry_loop(rows, reps):
-    acc = 0.0
-    for _ in range(reps):
-        for k in range(rows.shape[0]):
-            acc += _delta(rows, k)
-    return acc
+_geometry_loop = geometry_loop(g.contact_geometry_scalar)
+_delta = _geometry_loop.delta
 
 
 @njit
