@@ -3,7 +3,8 @@
 For the pairs that reach the exact geometry (bounding spheres overlapping and the cheap
 lower bound below r_i + r_j, as in ``sim.contact.pair_span``) of three fields (the
 compacted 85 % field tilted by up to 3 deg after 20 steps, the env's field after
-``--env-steps`` random control steps, and with ``--ref-time`` the reference case), prints
+``--env-steps`` random control steps at the paper's conditions or, with ``--env-drawn``, at
+those ``reset(seed=0)`` draws, and with ``--ref-time`` the reference case), prints
 
 * the census of the paths through ``sim.geometry._closest``: the side-by-side rim-rim
   Newton (accepted or not), the circle-disk minimisations (the face-rim certificate, the
@@ -16,7 +17,7 @@ compacted 85 % field tilted by up to 3 deg after 20 steps, the env's field after
 
 The census runs the kernels' Python forms (``py_func``) with counting wrappers around their
 callees; the timings run the compiled kernels. Run:
-python benchmarks/narrow_phase.py [--env-steps 100] [--ref-time 300]
+python benchmarks/narrow_phase.py [--env-steps 100] [--env-drawn] [--ref-time 300]
 """
 
 from __future__ import annotations
