@@ -137,7 +137,7 @@ def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
         ("broad rebuild", world.floe_pairs, pairs),
         ("broad phase", world.displacement_bound, check),
         ("hydro", world.hydro_span, hydro),
-        ("hydro", world.drag_total, (b.par_drag, n)),
+        ("hydro", world.drag_total_into, (b.par_drag, n, np.empty(3))),
         ("floe-floe", world.floe_floe_contacts, ff),
     ]
     if prm.has_hull:

@@ -482,6 +482,25 @@ def floe_floe_contacts(
 
 
 @njit(cache=True)
+def sort_indices(a: np.ndarray, n: int) -> None:
+    """Sort ``a[:n]`` (int64) ascending in place.
+
+    Insertion sort up to 64 entries (the floes touching a hull in a step: no allocation,
+    which numba's ``sort`` makes, 4 per call), the library sort above.
+    """
+    if n > 64:
+        a[:n].sort()
+        return
+    for k in range(1, n):
+        v = a[k]
+        m = k - 1
+        while m >= 0 and a[m] > v:
+            a[m + 1] = a[m]
+            m -= 1
+        a[m + 1] = v
+
+
+@njit(cache=True)
 def floe_hull_contacts(
     pos: np.ndarray,
     normals: np.ndarray,
@@ -603,43 +622,48 @@ def floe_hull_contacts(
             work_p[i, 1] += delta * (py - cfy)
             work_p[i, 2] += delta * (pz - cfz)
     # canonical order: by floe index
-    tl = np.sort(touched[:n_touch])
-    cf = np.empty(3)
-    arm_f = np.empty(3)
-    arm_h = np.empty(3)
-    nrm = np.empty(3)
-    f = np.empty(3)
+    sort_indices(touched, n_touch)
+    tl = touched
     hv = hull_vel.reshape((1, 3))
     hw = hull_omega.reshape((1, 3))
     for q in range(n_touch):
         i = tl[q]
         w = work_w[i]
         nn = np.sqrt(work_n[i, 0] ** 2 + work_n[i, 1] ** 2 + work_n[i, 2] ** 2)
-        cf[0] = hull_ref[0] + min_image(pos[i, 0] - hull_ref[0], length)
-        cf[1] = hull_ref[1] + min_image(pos[i, 1] - hull_ref[1], width)
-        cf[2] = pos[i, 2]
-        for a in range(3):
-            nrm[a] = work_n[i, a] / nn if nn > 0.0 else (1.0 if a == 2 else 0.0)
-            arm_f[a] = work_p[i, a] / w
-            arm_h[a] = cf[a] + arm_f[a] - hull_ref[a]
+        cfx = hull_ref[0] + min_image(pos[i, 0] - hull_ref[0], length)
+        cfy = hull_ref[1] + min_image(pos[i, 1] - hull_ref[1], width)
+        cfz = pos[i, 2]
+        if nn > 0.0:
+            nx = work_n[i, 0] / nn
+            ny = work_n[i, 1] / nn
+            nz = work_n[i, 2] / nn
+        else:
+            nx, ny, nz = 0.0, 0.0, 1.0
+        afx = work_p[i, 0] / w  # contact point relative to the floe centre
+        afy = work_p[i, 1] / w
+        afz = work_p[i, 2] / w
+        ahx = cfx + afx - hull_ref[0]  # and to the hull's reference point
+        ahy = cfy + afy - hull_ref[1]
+        ahz = cfz + afz - hull_ref[2]
         delta = work_d[i]
         if delta > stats[2]:
             stats[2] = delta
-        vx, vy, vz = _relative_velocity(
-            vel, omega, i, arm_f[0], arm_f[1], arm_f[2], hv, hw, 0, arm_h[0], arm_h[1], arm_h[2]
-        )
+        vx, vy, vz = _relative_velocity(vel, omega, i, afx, afy, afz, hv, hw, 0, ahx, ahy, ahz)
         c_n = 2.0 * zeta * np.sqrt(mass[i] * kn)
-        f[0], f[1], f[2], hull_ft[i, 0], hull_ft[i, 1], hull_ft[i, 2] = contact_force_scalar(
-            delta, nrm[0], nrm[1], nrm[2], vx, vy, vz, hull_ft[i, 0], hull_ft[i, 1],
+        fx, fy, fz, hull_ft[i, 0], hull_ft[i, 1], hull_ft[i, 2] = contact_force_scalar(
+            delta, nx, ny, nz, vx, vy, vz, hull_ft[i, 0], hull_ft[i, 1],
             hull_ft[i, 2], kn, kt, mu, c_n, dt,
         )  # fmt: skip
-        for a in range(3):
-            force[i, a] += f[a]
-            hull_load[a] -= f[a]
-        _add_cross(torque, i, arm_f[0], arm_f[1], arm_f[2], f[0], f[1], f[2], 1.0)
-        hull_load[3] -= arm_h[1] * f[2] - arm_h[2] * f[1]
-        hull_load[4] -= arm_h[2] * f[0] - arm_h[0] * f[2]
-        hull_load[5] -= arm_h[0] * f[1] - arm_h[1] * f[0]
+        force[i, 0] += fx
+        hull_load[0] -= fx
+        force[i, 1] += fy
+        hull_load[1] -= fy
+        force[i, 2] += fz
+        hull_load[2] -= fz
+        _add_cross(torque, i, afx, afy, afz, fx, fy, fz, 1.0)
+        hull_load[3] -= ahy * fz - ahz * fy
+        hull_load[4] -= ahz * fx - ahx * fz
+        hull_load[5] -= ahx * fy - ahy * fx
     # floes that left the hull drop their history (only last step's list can hold one);
     # scratch back to zero
     for q in range(n_touch):

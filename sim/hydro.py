@@ -614,12 +614,21 @@ def hydro_span(
 @njit(cache=True)
 def drag_total(drag: np.ndarray, n: int) -> np.ndarray:
     """Sum (3,) [N] of the first n rows of ``drag`` (n, 3), in index order."""
-    total = np.zeros(3)
+    total = np.empty(3)
+    drag_total_into(drag, n, total)
+    return total
+
+
+@njit(cache=True)
+def drag_total_into(drag: np.ndarray, n: int, total: np.ndarray) -> None:
+    """:func:`drag_total` into ``total`` (3,) [N] (overwritten; no allocation)."""
+    total[0] = 0.0
+    total[1] = 0.0
+    total[2] = 0.0
     for p in range(n):
         total[0] += drag[p, 0]
         total[1] += drag[p, 1]
         total[2] += drag[p, 2]
-    return total
 
 
 @njit(cache=True)

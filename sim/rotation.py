@@ -15,11 +15,21 @@ from numba import njit
 def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Hamilton product a * b of (4,) quaternions (apply b first, then a)."""
     out = np.empty(4)
-    out[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3]
-    out[1] = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2]
-    out[2] = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1]
-    out[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]
+    out[0], out[1], out[2], out[3] = quat_mul_wxyz(a[0], a[1], a[2], a[3], b)
     return out
+
+
+@njit(cache=True)
+def quat_mul_wxyz(
+    aw: float, ax: float, ay: float, az: float, b: np.ndarray
+) -> tuple[float, float, float, float]:
+    """The arithmetic of :func:`quat_mul` with ``a = (aw, ax, ay, az)`` as scalars (no array)."""
+    return (
+        aw * b[0] - ax * b[1] - ay * b[2] - az * b[3],
+        aw * b[1] + ax * b[0] + ay * b[3] - az * b[2],
+        aw * b[2] - ax * b[3] + ay * b[0] + az * b[1],
+        aw * b[3] + ax * b[2] - ay * b[1] + az * b[0],
+    )
 
 
 @njit(cache=True)

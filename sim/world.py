@@ -58,7 +58,7 @@ from .contact import (
     floe_floe_contacts,
     floe_hull_contacts,
 )
-from .hydro import HydroTable, drag_total, hydro_span
+from .hydro import HydroTable, drag_total_into, hydro_span
 from .integrate import integrate_span, kinetic_energy
 from .parallel import (
     displacement_bound_par,
@@ -69,7 +69,7 @@ from .parallel import (
     normals_into_par,
     pair_forces_par,
 )
-from .rotation import normals_into, quat_axis_angle, quat_mul, quat_rotate_xyz, yaw_quat_into
+from .rotation import normals_into, quat_mul_wxyz, quat_rotate_xyz, yaw_quat_into
 from .vessel import KIND_RIGID, VesselKernelParams, VesselState, vessel_substep
 
 # The layout of a load row (one a DEM step), (name, width), the one definition: hull ice
@@ -485,6 +485,7 @@ def world_step(
     new_i, new_j, new_ft = buf.new_i, buf.new_j, buf.new_ft
     flip = False
     disp = np.empty(3)
+    drag = np.empty(3)  # the floes' total drag, each step
     part = np.empty((n_blocks(n) if prm.parallel else 0, 6))  # the threaded check's ranges
     for step in range(n_steps):
         if prm.parallel:
@@ -513,7 +514,7 @@ def world_step(
                 tb.dh, tb.dalpha, tb.vma, tb.rot_len, prm.rho_w, prm.gravity,
                 prm.drag_coef, buf.force, buf.torque, buf.v_sub, buf.par_drag,
             )  # fmt: skip
-        drag = drag_total(buf.par_drag, n)
+        drag_total_into(buf.par_drag, n, drag)
         if prm.parallel:
             pair_forces_par(
                 pos, buf.normals, floes.vel, floes.omega, props.core_radius, props.dil_radius,
@@ -630,10 +631,20 @@ def world_step(
                     moving = True
                 hull.ref[a] += prm.dt * hull.vel[a]
             if wl > 0.0:
-                qn = quat_mul(quat_axis_angle(hull.omega / wl, wl * prm.dt), hull.quat)
-                s = np.sqrt(qn[0] ** 2 + qn[1] ** 2 + qn[2] ** 2 + qn[3] ** 2)
-                for a in range(4):
-                    hull.quat[a] = qn[a] / s
+                # quat_mul(quat_axis_angle(omega / wl, wl dt), quat) on scalars (no array)
+                sh = np.sin(0.5 * (wl * prm.dt))
+                q0, q1, q2, q3 = quat_mul_wxyz(
+                    np.cos(0.5 * (wl * prm.dt)),
+                    hull.omega[0] / wl * sh,
+                    hull.omega[1] / wl * sh,
+                    hull.omega[2] / wl * sh,
+                    hull.quat,
+                )
+                s = np.sqrt(q0**2 + q1**2 + q2**2 + q3**2)
+                hull.quat[0] = q0 / s
+                hull.quat[1] = q1 / s
+                hull.quat[2] = q2 / s
+                hull.quat[3] = q3 / s
             if moving:
                 place_hull(hull)
         for a in range(6):  # force then moment

@@ -131,3 +131,18 @@ def test_wedge_bow_turns_floes_aside_stem_pushes_them_down():
     fs = np.abs(hs.force).max(axis=0)
     assert hs.force[:, 2].max() > 0.3 * fs[0]
     assert np.linalg.norm(ss.velocities[0]) < 0.02
+
+
+def test_sort_indices_against_numpy():
+    """``sort_indices`` sorts a[:n] as np.sort does (both branches) and leaves the rest."""
+    from sim.contact import sort_indices
+
+    rng = np.random.default_rng(5)
+    for n in (0, 1, 2, 3, 17, 64, 65, 130):
+        a = rng.permutation(400)[: n + 7].astype(np.int64)
+        want = np.concatenate([np.sort(a[:n]), a[n:]])
+        sort_indices(a, n)
+        np.testing.assert_array_equal(a, want)
+    a = np.array([3, 3, 1, 2, 1], np.int64)  # ties
+    sort_indices(a, 5)
+    np.testing.assert_array_equal(a, [1, 1, 2, 3, 3])
