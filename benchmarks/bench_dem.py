@@ -12,10 +12,11 @@ distance, tilted ones the certified Newton path, so both costs are shown.
 Every N is timed over the same simulated window (after 20 warm-up steps), in two parts: the
 first 0.5 s, while the compacted field is still dense (~5.2 contacts per floe), and the rest
 of ``--sim-seconds`` (default 2 s), after the 1 cm overlaps have pushed floes into the leads
-(~3.5 contacts per floe). Prints ns per floe-step and mean contacts per floe for both parts,
-each the best of ``--repeat`` runs of the same (seeded) field: other tenants of a shared
-machine slow single runs by up to ~1.5x. ``--parallel`` times the threaded step on
-NUMBA_NUM_THREADS threads. Run: python benchmarks/bench_dem.py
+(2.4-4.2 contacts per floe: fewer for level floes and longer windows). Prints ns per
+floe-step and mean contacts per floe for both parts, each the best of ``--repeat`` runs of
+the same (seeded) field: other tenants of a shared machine slow single runs by up to ~1.5x.
+``--parallel`` times the threaded step on NUMBA_NUM_THREADS threads.
+Run: python benchmarks/bench_dem.py
 """
 
 from __future__ import annotations

@@ -11,6 +11,7 @@ Run: python benchmarks/hull_dt_check.py
 
 from __future__ import annotations
 
+import argparse
 import itertools
 
 import sim
@@ -43,4 +44,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
+    argparse.ArgumentParser(description=__doc__.split("\n\n")[0]).parse_args()
     main()

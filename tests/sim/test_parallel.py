@@ -87,7 +87,9 @@ def test_neighbour_list_is_rebuilt_rarely(serial_packed):
     _, s = serial_packed
     builds = int(s._buf.nl_info[1])
     assert 2 <= builds < STEPS // 5  # rebuilt after moves, not every step
-    assert int(packed_field(skin=0.0)._buf.nl_info[1]) == 0  # built at the first step
+    s1 = packed_field(skin=0.0)
+    s1.step(1)
+    assert int(s1._buf.nl_info[1]) == 1  # built at the first step
     s0 = packed_field(skin=0.0)
     s0.step(10)
     assert int(s0._buf.nl_info[1]) == 10  # skin 0: every step
@@ -109,11 +111,14 @@ CHILD = """
 import sys
 sys.path.insert(0, {tests!r})
 import numba
-from test_parallel import STEPS, fingerprint, packed_field, reference_short
+from test_parallel import BIG_SIDE, STEPS, fingerprint, packed_field, reference_short
 assert numba.get_num_threads() == 2, numba.get_num_threads()
 print(fingerprint(packed_field(parallel=True), STEPS))
 print(fingerprint(reference_short(parallel=True), 400))
+print(fingerprint(packed_field(parallel=True, n_side=BIG_SIDE), STEPS))
 """
+
+BIG_SIDE = 24  # 576 floes: three blocks of the threaded per-floe kernels (BLOCK = 256)
 
 
 def test_parallel_step_two_threads_equals_serial(serial_packed):
@@ -124,9 +129,13 @@ def test_parallel_step_two_threads_equals_serial(serial_packed):
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=ROOT
     )
     assert r.returncode == 0, r.stderr
-    packed, ref = r.stdout.split()
+    packed, ref, big = r.stdout.split()
     assert packed == fp
     assert ref == fingerprint(reference_short(), 400)
+    from sim.parallel import BLOCK
+
+    assert BIG_SIDE**2 > 2 * BLOCK  # the blocks run on both threads
+    assert big == fingerprint(packed_field(n_side=BIG_SIDE), STEPS)
 
 
 def test_threaded_displacement_check_equals_serial_bitwise():
