@@ -6,14 +6,16 @@ of git revision ``--rev`` side by side in one process (both imported as modules 
 file text, uncached) and times ``contact_geometry_scalar`` over the same exact pairs
 (``narrow_phase.exact_pairs``) alternately, ``--rounds`` times each, in process CPU time:
 the two see the same load. It prints per field the median and the minimum ns per pair of
-each and the median of the paired ratios (new / old), and checks that both give a
-finite overlap for every pair.
+each and the median of the paired ratios (new / old), checks that both give a finite
+overlap for every pair and says whether the sums of the overlaps are bitwise equal.
 
 Fields: the env's field after ``--env-steps`` random control steps (paper conditions, or
-with ``--env-drawn`` the conditions ``reset(seed=0)`` draws) and with ``--ref-time`` the
-reference case. ``sim.geometry`` imports only math, numba and numpy, so an older file
-loads on its own. Run:
+with ``--env-drawn`` the conditions ``reset(seed=0)`` draws), with ``--ref-time`` the
+reference case and with ``--compacted N`` the compacted field tilted by up to 3 deg (N
+floes, its state after 20 steps). ``sim.geometry`` imports only math, numba and numpy, so
+an older file loads on its own. Run:
 python benchmarks/geometry_ab.py --rev HEAD~1 [--env-steps 450 --env-drawn] [--ref-time 300]
+[--compacted 500]
 """
 
 from __future__ import annotations
@@ -51,6 +53,9 @@ def main() -> None:
     ap.add_argument("--env-steps", type=int, default=450, help="0: no env field")
     ap.add_argument("--env-drawn", action="store_true")
     ap.add_argument("--ref-time", type=float, default=300.0, help="0: no reference case")
+    ap.add_argument(
+        "--compacted", type=int, default=0, help="N > 0: the compacted tilted field of N floes"
+    )
     ap.add_argument("--rounds", type=int, default=30)
     a = ap.parse_args()
     if a.rounds < 1:
@@ -67,6 +72,8 @@ def main() -> None:
         fields += list(profile_step.fields([], [], a.env_steps, a.env_drawn))
     if a.ref_time > 0:
         fields += list(profile_step.fields([], [a.ref_time], 0))
+    if a.compacted > 0:
+        fields += [f for f in profile_step.fields([a.compacted], [], 0) if "compacted" in f[0]]
     with tempfile.TemporaryDirectory() as tmp:
         old = narrow_phase.geometry_loop(
             load_geometry(old_text, "geometry_old", Path(tmp)).contact_geometry_scalar
@@ -81,7 +88,8 @@ def main() -> None:
             if k == 0:
                 print(f"{name}: no exact pairs")
                 continue
-            if not (np.isfinite(old(rows, 1)) and np.isfinite(new(rows, 1))):
+            o1, n1 = old(rows, 1), new(rows, 1)
+            if not (np.isfinite(o1) and np.isfinite(n1)):
                 raise RuntimeError(f"{name}: a non-finite overlap")
             reps = max(1, 20000 // k)
             to, tn = [], []
@@ -97,7 +105,8 @@ def main() -> None:
             print(
                 f"{name}: {k} exact pairs; ns per pair old median {np.median(to):.1f} "
                 f"(min {to.min():.1f}), new median {np.median(tn):.1f} (min {tn.min():.1f}); "
-                f"paired ratio new / old, median {np.median(tn / to):.3f}"
+                f"paired ratio new / old, median {np.median(tn / to):.3f}; the sum of the "
+                f"overlaps {'bitwise equal' if o1 == n1 else f'differs by {n1 - o1:.3e} m'}"
             )
 
 

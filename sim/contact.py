@@ -39,7 +39,7 @@ STATUS_CELL_OVERFLOW = 5  # the neighbour list's cell entries (sim.world.Buffers
 STATUS_HULL_OVERFLOW = 6  # the floe-hull list (sim.world.Buffers.hp_floes)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def contact_force_scalar(
     delta: float,
     nx: float,

@@ -64,7 +64,11 @@ Contact point (:func:`contact_geometry`):
 
 All kernels take float64 arrays of shape (3,) and floats in SI units [m]; they are
 ``numba.njit(cache=True)`` without fastmath and work on scalars internally (the only allocations
-are the returned arrays).
+are the returned arrays). The helpers on a pair's path, from ``contact_geometry_scalar`` down to
+the circle-disk evaluation, are inlined into their callers (``inline="always"``): a call with
+~15 scalar arguments and a tuple result cost ~20 ns, and inlined, the outputs a caller does not
+use (the derivatives, at the samples of the circle-disk search) are not computed. Inlining
+changes no floating-point operation, so results are bitwise those of the calls.
 """
 
 from __future__ import annotations
@@ -92,7 +96,7 @@ KIND_INTERSECT = 2
 # ----------------------------------------------------------------------------------------------
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _cd_eval(ct, st, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj):
     """Squared distance of a rim point of circle i to disk j and its theta derivatives.
 
@@ -158,7 +162,7 @@ def _turn(ct: float, st: float, th_new: float, d: float) -> tuple[float, float]:
     return math.cos(th_new), math.sin(th_new)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _cd_refine(
     th, ct, st, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj
 ):  # fmt: skip
@@ -259,7 +263,7 @@ def _cd_refine(
     return fb, qx, qy, qz, ax, ay, az
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _rotate_small(ct: float, st: float, d: float) -> tuple[float, float]:
     """(cos, sin) of ``theta + d`` from those of theta, for ``|d| <= 0.1`` [rad], trig-free.
 
@@ -281,7 +285,7 @@ def _rotate_small(ct: float, st: float, d: float) -> tuple[float, float]:
     return ct * cd - st * sd, st * cd + ct * sd
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _facing_frame(
     cix: float,
     ciy: float,
@@ -332,7 +336,7 @@ def _facing_frame(
     return True, ell, ga, lx, ly, lz, ux, uy, uz, tx, ty, tz
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _window_certified(ell: float, rj: float, f: float, ri: float, ga: float) -> bool:
     """The side-by-side certificate: every better rim angle lies within 22.5 deg of facing.
 
@@ -343,7 +347,7 @@ def _window_certified(ell: float, rj: float, f: float, ri: float, ga: float) -> 
     return kappa > _WINDOW_COS
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _circle_disk_apart(
     cix: float,
     ciy: float,
@@ -443,7 +447,7 @@ def _circle_disk_apart(
     return True, f, px, py, pz, bx, by, bz
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _rim_rim_apart(
     c1x: float,
     c1y: float,
@@ -828,7 +832,7 @@ def _closest_parallel(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y,
     return d, p1x, p1y, p1z, p2x, p2y, p2z, False, mx, my, mz, ell
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _closest(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2):
     """Scalar core of :func:`core_closest_points`: returns ``(d, p1, p2, intersecting)``."""
     dcx = c2x - c1x
@@ -1191,7 +1195,7 @@ def _region_centroid(x1, y1, r1, x2, y2, r2, gx, gy, kappa):
 # ----------------------------------------------------------------------------------------------
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def contact_geometry_scalar(
     c1x: float,
     c1y: float,
@@ -1405,7 +1409,7 @@ def contact_geometry_scalar(
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def core_distance_lower_bound_scalar(
     c1x: float,
     c1y: float,
