@@ -809,11 +809,15 @@ class PackIceShipEnv(gym.Env):
                 psi = rows[:, c["eta"]][:, 2]
             else:
                 psi = np.full(rows.shape[0], snap.eta[2])
+            # into the ship frame, each substep with its heading (world_to_ship's rotation)
+            co, si = np.cos(psi), np.sin(psi)
             fs = np.empty_like(fw)
-            fs[:, :2] = obs_mod.world_to_ship(fw[:, :2], psi)
+            fs[:, 0] = co * fw[:, 0] + si * fw[:, 1]
+            fs[:, 1] = -si * fw[:, 0] + co * fw[:, 1]
             fs[:, 2] = fw[:, 2]
             ms = np.empty_like(mw)
-            ms[:, :2] = obs_mod.world_to_ship(mw[:, :2], psi)
+            ms[:, 0] = co * mw[:, 0] + si * mw[:, 1]
+            ms[:, 1] = -si * mw[:, 0] + co * mw[:, 1]
             ms[:, 2] = mw[:, 2]
             rec.f_mean = fs.mean(axis=0)
             rec.m_mean = ms.mean(axis=0)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.broadphase import min_image_xy
+from sim.broadphase import min_image_inplace
 
 OBS_CLIP = 10.0  # bound of the signed entries (in scales)
 #: Default values of the env's configurable observation scales (its keyword defaults).
@@ -245,7 +245,11 @@ class IceRadar:
 
     def sector_of(self, pts_ship: np.ndarray) -> np.ndarray:
         """(n,) sector index of ship-frame points (n, 2)."""
-        ang = np.arctan2(pts_ship[:, 1], pts_ship[:, 0])
+        return self._sector_of_xy(pts_ship[:, 0], pts_ship[:, 1])
+
+    def _sector_of_xy(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """(n,) sector index of ship-frame points given as x (n,) and y (n,) [m]."""
+        ang = np.arctan2(y, x)
         w = 2.0 * math.pi / self.n_sectors
         return (np.floor((ang + 0.5 * w) / w).astype(np.int64)) % self.n_sectors
 
@@ -257,14 +261,14 @@ class IceRadar:
             ref_xy: (2,) hull reference point, world [m].
             psi: heading [rad].
         """
-        d, near = self._near(floe_xy, ref_xy)
-        return self._concentrations(d, near, psi)
+        dx, dy, near = self._near(floe_xy, ref_xy)
+        return self._concentrations(dx, dy, near, psi)
 
     def mean_velocity(
         self, floe_xy: np.ndarray, floe_vel: np.ndarray, ref_xy: np.ndarray
     ) -> np.ndarray | None:
         """(2,) mean world velocity [m/s] of the floes within the radius, or None if none."""
-        return self._mean_velocity(floe_vel, self._near(floe_xy, ref_xy)[1])
+        return self._mean_velocity(floe_vel, self._near(floe_xy, ref_xy)[2])
 
     def scan(
         self, floe_xy: np.ndarray, floe_vel: np.ndarray, ref_xy: np.ndarray, psi: float
@@ -274,21 +278,29 @@ class IceRadar:
         Returns:
             (concentrations (n_sectors,) in [0, 1], mean world velocity (2,) [m/s] or None).
         """
-        d, near = self._near(floe_xy, ref_xy)
-        return self._concentrations(d, near, psi), self._mean_velocity(floe_vel, near)
+        dx, dy, near = self._near(floe_xy, ref_xy)
+        return self._concentrations(dx, dy, near, psi), self._mean_velocity(floe_vel, near)
 
-    def _near(self, floe_xy: np.ndarray, ref_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Offsets (n, 2) [m] (periodic minimum image) of floes from ``ref_xy``; near (n,).
+    def _near(
+        self, floe_xy: np.ndarray, ref_xy: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Offsets x (n,), y (n,) [m] (periodic minimum image) of floes from ``ref_xy``; near.
 
-        ``near`` marks the floes within the radius.
+        ``near`` (n,) marks the floes within the radius. On columns: no (n, 2) temporaries.
         """
-        d = min_image_xy(floe_xy - ref_xy, self.length, self.width)
-        return d, (d[:, 0] ** 2 + d[:, 1] ** 2) <= self.radius**2
+        dx = floe_xy[:, 0] - ref_xy[0]
+        dy = floe_xy[:, 1] - ref_xy[1]
+        min_image_inplace(dx, self.length)
+        min_image_inplace(dy, self.width)
+        return dx, dy, dx * dx + dy * dy <= self.radius**2
 
-    def _concentrations(self, d: np.ndarray, near: np.ndarray, psi: float) -> np.ndarray:
-        """(n_sectors,) concentrations from the offsets ``d`` (n, 2) [m] of :meth:`_near`."""
-        ship = world_to_ship(d[near], psi)
-        sec = self.sector_of(ship)
+    def _concentrations(
+        self, dx: np.ndarray, dy: np.ndarray, near: np.ndarray, psi: float
+    ) -> np.ndarray:
+        """(n_sectors,) concentrations from the offsets ``dx``, ``dy`` (n,) [m] of :meth:`_near`."""
+        x, y = dx[near], dy[near]
+        c, s = np.cos(psi), np.sin(psi)  # the rotation of :func:`world_to_ship`
+        sec = self._sector_of_xy(c * x + s * y, -s * x + c * y)
         if isinstance(self.floe_area, float):  # one size: count times the area
             area = np.bincount(sec, minlength=self.n_sectors) * self.floe_area
         else:

@@ -593,9 +593,19 @@ def min_image_xy(d: np.ndarray, length: float, width: float) -> np.ndarray:
         a new array: d - L floor(d / L + 1/2) per horizontal component, in [-L/2, L/2).
     """
     out = np.array(d, dtype=np.float64, copy=True)
-    out[..., 0] -= length * np.floor(out[..., 0] / length + 0.5)
-    out[..., 1] -= width * np.floor(out[..., 1] / width + 0.5)
+    min_image_inplace(out[..., 0], length)
+    min_image_inplace(out[..., 1], width)
     return out
+
+
+def min_image_inplace(a: np.ndarray, period: float) -> None:
+    """Periodic minimum image of offsets along one axis, in place: a -= P floor(a / P + 1/2).
+
+    Args:
+        a: float64 array (or a view) of offsets along one axis [m], overwritten.
+        period: the domain's length along that axis [m].
+    """
+    a -= period * np.floor(a / period + 0.5)
 
 
 class NeighbourGrid(NamedTuple):

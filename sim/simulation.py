@@ -427,6 +427,7 @@ class Simulation:
         self._failed: SimulationError | None = None  # set by a failed step: no more steps
         # a spread-moored ship may yaw: its fit in the domain is checked after each call
         self._yaw_checked = scenario.vessel is not None and scenario.vessel.mooring.kind == "spread"
+        self._fits_every_heading: bool | None = None  # decided at the first check
         self._stats = np.zeros(4)
         self._step_count = 0
         self._last = np.zeros(LOAD_COLUMNS)
@@ -643,6 +644,16 @@ class Simulation:
     def _check_yawed_hull(self) -> None:
         """Fail when a spread-moored ship has yawed to where it no longer fits the domain."""
         dom = self.scenario.domain
+        if self._fits_every_heading is None:
+            try:  # the circle the hull sweeps fits: every heading fits, no check per step
+                check_hull_fits(
+                    self.hull_geometry, None, dom.length, dom.width, self._prm.max_outer_radius
+                )
+                self._fits_every_heading = True
+            except ValueError:
+                self._fits_every_heading = False
+        if self._fits_every_heading:
+            return
         try:
             check_hull_fits(
                 self.hull_geometry,
