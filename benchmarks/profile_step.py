@@ -19,8 +19,8 @@ For each field the simulation is advanced to a representative state, then every 
 Fields: the generated 70 % field and the compacted 85 % field (tilted <= 3 deg, the
 state after 20 steps: its dense first 0.5 s) of ``bench_dem.py`` at ``--sizes``, and the
 reference case (``sim.Scenario.paper_reference()``, the moored ship, states at
-``--ref-times``). Every
-figure is the best of ``--repeat`` timings. Run: python benchmarks/profile_step.py
+``--ref-times``). Every figure is the best of ``--repeat`` timings. Run: python
+benchmarks/profile_step.py
 """
 
 from __future__ import annotations

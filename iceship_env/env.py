@@ -809,15 +809,13 @@ class PackIceShipEnv(gym.Env):
                 psi = rows[:, c["eta"]][:, 2]
             else:
                 psi = np.full(rows.shape[0], snap.eta[2])
-            # into the ship frame, each substep with its heading (world_to_ship's rotation)
+            # into the ship frame, each substep with its heading (one cos, sin for both)
             co, si = np.cos(psi), np.sin(psi)
             fs = np.empty_like(fw)
-            fs[:, 0] = co * fw[:, 0] + si * fw[:, 1]
-            fs[:, 1] = -si * fw[:, 0] + co * fw[:, 1]
+            fs[:, 0], fs[:, 1] = obs_mod.rotate_to_ship(fw[:, 0], fw[:, 1], co, si)
             fs[:, 2] = fw[:, 2]
             ms = np.empty_like(mw)
-            ms[:, 0] = co * mw[:, 0] + si * mw[:, 1]
-            ms[:, 1] = -si * mw[:, 0] + co * mw[:, 1]
+            ms[:, 0], ms[:, 1] = obs_mod.rotate_to_ship(mw[:, 0], mw[:, 1], co, si)
             ms[:, 2] = mw[:, 2]
             rec.f_mean = fs.mean(axis=0)
             rec.m_mean = ms.mean(axis=0)

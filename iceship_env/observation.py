@@ -187,8 +187,18 @@ def world_to_ship(vec_xy: np.ndarray, psi: float | np.ndarray) -> np.ndarray:
         (..., 2) ship-frame x (forward), y (port) components.
     """
     c, s = np.cos(psi), np.sin(psi)
-    x, y = vec_xy[..., 0], vec_xy[..., 1]
-    return np.stack([c * x + s * y, -s * x + c * y], axis=-1)
+    return np.stack(rotate_to_ship(vec_xy[..., 0], vec_xy[..., 1], c, s), axis=-1)
+
+
+def rotate_to_ship(
+    x: np.ndarray, y: np.ndarray, c: np.ndarray | float, s: np.ndarray | float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Ship-frame x (forward), y (port) of world components x, y, given cos and sin of psi.
+
+    The rotation of :func:`world_to_ship` for callers that hold the columns and the heading's
+    cos and sin already (one cos and sin for several vectors).
+    """
+    return c * x + s * y, -s * x + c * y
 
 
 def wrap_angle(a: float) -> float:
@@ -299,8 +309,7 @@ class IceRadar:
     ) -> np.ndarray:
         """(n_sectors,) concentrations from the offsets ``dx``, ``dy`` (n,) [m] of :meth:`_near`."""
         x, y = dx[near], dy[near]
-        c, s = np.cos(psi), np.sin(psi)  # the rotation of :func:`world_to_ship`
-        sec = self._sector_of_xy(c * x + s * y, -s * x + c * y)
+        sec = self._sector_of_xy(*rotate_to_ship(x, y, np.cos(psi), np.sin(psi)))
         if isinstance(self.floe_area, float):  # one size: count times the area
             area = np.bincount(sec, minlength=self.n_sectors) * self.floe_area
         else:

@@ -12,36 +12,24 @@ from numba import njit
 
 
 @njit(cache=True)
-def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton product a * b of (4,) quaternions (apply b first, then a)."""
-    out = np.empty(4)
-    out[0], out[1], out[2], out[3] = quat_mul_wxyz(a[0], a[1], a[2], a[3], b)
-    return out
-
-
-@njit(cache=True)
 def quat_mul_wxyz(
     aw: float, ax: float, ay: float, az: float, b: np.ndarray
 ) -> tuple[float, float, float, float]:
-    """The arithmetic of :func:`quat_mul` with ``a = (aw, ax, ay, az)`` as scalars (no array)."""
+    """Hamilton product a * b of quaternions (apply b first, then a), ``a`` as scalars.
+
+    Args:
+        aw, ax, ay, az: the quaternion a (w, x, y, z).
+        b: (4,) the quaternion b.
+
+    Returns:
+        The product's (w, x, y, z), without an array.
+    """
     return (
         aw * b[0] - ax * b[1] - ay * b[2] - az * b[3],
         aw * b[1] + ax * b[0] + ay * b[3] - az * b[2],
         aw * b[2] - ax * b[3] + ay * b[0] + az * b[1],
         aw * b[3] + ax * b[2] - ay * b[1] + az * b[0],
     )
-
-
-@njit(cache=True)
-def quat_axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Quaternion (4,) of a rotation by ``angle`` [rad] about the unit ``axis`` (3,)."""
-    s = np.sin(0.5 * angle)
-    out = np.empty(4)
-    out[0] = np.cos(0.5 * angle)
-    out[1] = axis[0] * s
-    out[2] = axis[1] * s
-    out[3] = axis[2] * s
-    return out
 
 
 @njit(cache=True)

@@ -425,9 +425,13 @@ class Simulation:
         self._current = np.array([*scenario.water.current, 0.0])
         self._current_accel = np.zeros(3)
         self._failed: SimulationError | None = None  # set by a failed step: no more steps
-        # a spread-moored ship may yaw: its fit in the domain is checked after each call
-        self._yaw_checked = scenario.vessel is not None and scenario.vessel.mooring.kind == "spread"
-        self._fits_every_heading: bool | None = None  # decided at the first check
+        # a spread-moored ship may yaw: its fit in the domain is checked after each call,
+        # unless the circle the hull sweeps fits (then every heading does)
+        self._yaw_checked = (
+            scenario.vessel is not None
+            and scenario.vessel.mooring.kind == "spread"
+            and not self._fits_every_heading()
+        )
         self._stats = np.zeros(4)
         self._step_count = 0
         self._last = np.zeros(LOAD_COLUMNS)
@@ -641,19 +645,20 @@ class Simulation:
                 raise self._failed
         return out
 
+    def _fits_every_heading(self) -> bool:
+        """Whether the circle the hull sweeps about its reference point fits the domain."""
+        dom = self.scenario.domain
+        try:
+            check_hull_fits(
+                self.hull_geometry, None, dom.length, dom.width, self._prm.max_outer_radius
+            )
+        except ValueError:
+            return False
+        return True
+
     def _check_yawed_hull(self) -> None:
         """Fail when a spread-moored ship has yawed to where it no longer fits the domain."""
         dom = self.scenario.domain
-        if self._fits_every_heading is None:
-            try:  # the circle the hull sweeps fits: every heading fits, no check per step
-                check_hull_fits(
-                    self.hull_geometry, None, dom.length, dom.width, self._prm.max_outer_radius
-                )
-                self._fits_every_heading = True
-            except ValueError:
-                self._fits_every_heading = False
-        if self._fits_every_heading:
-            return
         try:
             check_hull_fits(
                 self.hull_geometry,

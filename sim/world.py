@@ -631,7 +631,7 @@ def world_step(
                     moving = True
                 hull.ref[a] += prm.dt * hull.vel[a]
             if wl > 0.0:
-                # quat_mul(quat_axis_angle(omega / wl, wl dt), quat) on scalars (no array)
+                # turned by wl dt about omega / wl: q <- (cos(wl dt / 2), sin(wl dt / 2) axis) q
                 sh = np.sin(0.5 * (wl * prm.dt))
                 q0, q1, q2, q3 = quat_mul_wxyz(
                     np.cos(0.5 * (wl * prm.dt)),

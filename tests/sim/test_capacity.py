@@ -58,7 +58,7 @@ def test_a_yawed_spread_moored_ship_that_no_longer_fits_fails():
     """The per-step check: the hull fits at heading 0 in a 50 m wide domain, not at 90 deg."""
     s = _spread_moored(50.0)
     s.step(2)  # heading ~0: fits (the swept circle does not: the check runs every step)
-    assert s._fits_every_heading is False
+    assert s._yaw_checked is True
     s._vessel.eta[2] = 0.5 * math.pi
     with pytest.raises(sim.SimulationError, match="yawed out of what the domain holds") as e:
         s.step(1)
@@ -68,6 +68,6 @@ def test_a_yawed_spread_moored_ship_that_no_longer_fits_fails():
 def test_a_domain_holding_the_swept_circle_skips_the_per_step_check():
     s = _spread_moored(70.0)  # 2 (27.5 + 2.5) = 60 m <= 70 m: every heading fits
     s.step(2)
-    assert s._fits_every_heading is True
+    assert s._yaw_checked is False
     s._vessel.eta[2] = 0.5 * math.pi
     s.step(1)  # no failure at any heading

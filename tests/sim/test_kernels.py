@@ -329,3 +329,21 @@ def test_quat_rotate_is_the_rotation_matrix_and_its_scalar_twin_bitwise(rng):
         out = quat_rotate(qk, vk)
         assert np.allclose(out, rot @ vk, rtol=0, atol=1e-12 * 30)
         assert tuple(out) == quat_rotate_xyz(qk, *vk)  # the same arithmetic, bit for bit
+
+
+def test_quat_product_composes_the_rotations(rng):
+    """matrix(a * b) = matrix(a) matrix(b): b applied first, then a (the hull's turn)."""
+    from sim.rotation import quat_mul_wxyz, quat_to_matrix
+
+    q = rng.normal(size=(100, 2, 4))
+    q /= np.linalg.norm(q, axis=2)[:, :, None]
+    for a, b in q:
+        ab = np.array(quat_mul_wxyz(a[0], a[1], a[2], a[3], b))
+        assert np.linalg.norm(ab) == pytest.approx(1.0, abs=1e-14)
+        want = quat_to_matrix(a) @ quat_to_matrix(b)
+        assert np.allclose(quat_to_matrix(ab), want, rtol=0, atol=1e-13)
+    # the identity and a half turn about z twice: a full turn (-1, the same rotation)
+    e = np.array([1.0, 0.0, 0.0, 0.0])
+    assert quat_mul_wxyz(1.0, 0.0, 0.0, 0.0, e) == (1.0, 0.0, 0.0, 0.0)
+    z = np.array([0.0, 0.0, 0.0, 1.0])
+    assert quat_mul_wxyz(0.0, 0.0, 0.0, 1.0, z) == (-1.0, 0.0, 0.0, 0.0)
