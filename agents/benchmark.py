@@ -173,9 +173,9 @@ def benchmark(
         The content of ``benchmark.json``.
     """
     from iceship_env.seeds import BENCHMARK_EPISODES, benchmark_seeds
-    from sim.backends import map_cases
     from sim.checks import integer, positive
-    from sim.paper import writable_dir
+    from sim.study.backends import map_cases
+    from sim.study.paper import writable_dir
 
     episodes = integer("episodes", episodes, 1)
     if episodes > BENCHMARK_EPISODES:

@@ -1,6 +1,6 @@
 """The ``iceship`` command line: reproduce, sweep, hull, evaluate agents, train RL agents.
 
-This module only parses and dispatches: the paper's reproduction is :mod:`sim.paper`, the
+This module only parses and dispatches: the paper's reproduction is :mod:`sim.study.paper`, the
 agents' evaluation and training are :mod:`agents.evaluate` and :mod:`agents.train`. Every
 flag's value is checked here, before any work: a bad value exits with status 2 and a message
 that names the flag and its valid range.
@@ -17,7 +17,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-# sim.hull.BOW_FORMS and sim.paper.SWEEP_DEFAULTS' keys, written out so that --help does not
+# sim.ship.hull.BOW_FORMS and sim.study.paper.SWEEP_DEFAULTS' keys, written out so that
+# --help does not
 # import (and compile) the DEM; tests/agents/test_cli.py checks that they agree
 BOW_FORMS = ("wedge", "stem")
 SWEEP_PARAMS = ("thickness", "speed", "concentration", "floe_diameter", "normal_stiffness")
@@ -102,7 +103,7 @@ SEED = count(0)
 
 
 def _case_options(args: argparse.Namespace) -> Any:
-    from sim.paper import CaseOptions
+    from sim.study.paper import CaseOptions
 
     return CaseOptions(
         bow_angle_deg=args.bow_angle_deg,
@@ -113,8 +114,8 @@ def _case_options(args: argparse.Namespace) -> Any:
 
 
 def _case_scenario(args: argparse.Namespace) -> Any:
-    """The scenario of the reproduce flags (:func:`sim.paper.case_scenario`)."""
-    from sim import paper
+    """The scenario of the reproduce flags (:func:`sim.study.paper.case_scenario`)."""
+    from sim.study import paper
 
     return paper.case_scenario(
         _case_options(args),
@@ -128,8 +129,8 @@ def _case_scenario(args: argparse.Namespace) -> Any:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    """Run the moored-ship reference case and write its outputs (:func:`sim.paper.reproduce`)."""
-    from sim import paper
+    """Run the moored-ship reference case and write its outputs (``sim.study.paper.reproduce``)."""
+    from sim.study import paper
 
     sc = _case_scenario(args)
     golden = None
@@ -153,8 +154,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    """The paper's parameter study, Fig. 8 (:func:`sim.paper.sweep`)."""
-    from sim import paper
+    """The paper's parameter study, Fig. 8 (:func:`sim.study.paper.sweep`)."""
+    from sim.study import paper
 
     results = paper.sweep(
         args.param,
@@ -177,8 +178,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_hull(args: argparse.Namespace) -> int:
-    """Write the hull report (JSON) and its top/side view picture (:func:`sim.paper.hull`)."""
-    from sim import paper
+    """Write the hull report (JSON) and its top/side view picture (:func:`sim.study.paper.hull`)."""
+    from sim.study import paper
 
     opts = paper.CaseOptions(bow_angle_deg=args.bow_angle_deg, bow_form=args.bow_form)
     paper.hull(args.out, opts)
@@ -187,7 +188,7 @@ def cmd_hull(args: argparse.Namespace) -> int:
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     """Evaluate agents on seeded episodes (the same ice and drift for each agent)."""
-    from sim.paper import writable_dir
+    from sim.study.paper import writable_dir
 
     from .evaluate import EvalConfig, evaluate, format_table
 
@@ -250,7 +251,7 @@ def _agent_dir(agent: str) -> str:
 
 def cmd_train(args: argparse.Namespace) -> int:
     """Train an agent on PackIceShip-v0: SB3 (agents.train) or RLlib PPO (agents.rllib_train)."""
-    from sim.paper import writable_dir
+    from sim.study.paper import writable_dir
 
     from .train import TrainConfig, train
 

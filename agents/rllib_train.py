@@ -5,7 +5,7 @@
 reaches the runners through ``ray.tune.registry.register_env`` with :func:`make_env`,
 which imports :mod:`iceship_env` there (Gymnasium's registry does not travel to Ray's
 workers). Without ``address`` a local Ray instance bound to 127.0.0.1 is started
-(:func:`sim.backends.ray_init`) and stopped at the end.
+(:func:`sim.study.backends.ray_init`) and stopped at the end.
 
 Written into ``out``: the final RLlib checkpoint (``out`` itself: ``rllib_checkpoint.json``,
 ``learner_group/``, ``env_runner/``, ...; ``iceship evaluate --agent OUT`` runs it through
@@ -144,7 +144,7 @@ def train_rllib(cfg: TrainConfig, address: str | None = None) -> dict[str, Any]:
     if cfg.timesteps < 1 or cfg.n_envs < 1:
         raise ValueError("timesteps and n_envs must be >= 1")
     hp = rllib_hyperparams(cfg)
-    from sim.backends import import_ray, on_loopback, ray_init
+    from sim.study.backends import import_ray, on_loopback, ray_init
 
     ray = import_ray(local=on_loopback(address))  # before RLlib imports Ray
     from ray.rllib.utils.metrics import (

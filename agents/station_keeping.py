@@ -51,7 +51,7 @@ I_DRIFT_X, I_DRIFT_Y = (obs_mod.index_of(k) for k in ("drift_rel_x", "drift_rel_
 #: Number of fixed (non-radar) observation entries.
 N_FIXED = sum(1 for f in obs_mod.OBS_FIELDS if not f.name.startswith("radar_"))
 
-#: Default thruster capacities [N, N, N m] (``sim.vessel.VesselParams()``).
+#: Default thruster capacities [N, N, N m] (``sim.ship.vessel.VesselParams()``).
 DEFAULT_CAPACITY = ship_limits(None)[0]
 #: Default physical scales of the fixed observation entries (``docs/env.md``).
 DEFAULT_SCALES = np.array(
@@ -120,7 +120,7 @@ def plant_from_env(env: Any) -> PlantModel:
     """The design model of an env's ship: masses, mooring stiffness, thruster capacities.
 
     These are the ship's *design parameters* (the DP designer knows the ship and its
-    mooring), not its state: computed with :mod:`sim.vessel` from ``env.vessel_params``
+    mooring), not its state: computed with :mod:`sim.ship.vessel` from ``env.vessel_params``
     and the hull (the env's built hull after a reset, else the default hull).
 
     Args:
@@ -131,12 +131,12 @@ def plant_from_env(env: Any) -> PlantModel:
     if vp is None:  # the paper's fixed hull: nothing moves; any sane gains do
         return PlantModel.default()
     from sim import WaterParams
-    from sim.vessel import make_vessel_state, mooring_stiffness, vessel_kernel_params
+    from sim.ship.vessel import make_vessel_state, mooring_stiffness, vessel_kernel_params
 
     s = getattr(u, "sim", None)
     geometry = getattr(s, "hull_geometry", None) if s is not None else None
     if geometry is None:
-        from sim.hull import HullParams, build_hull
+        from sim.ship.hull import HullParams, build_hull
 
         geometry = build_hull(HullParams())
     rho = float(s.scenario.water.density) if s is not None else WaterParams().density

@@ -31,8 +31,8 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 import sim  # noqa: E402
-from sim.icefield import generate_ice_field  # noqa: E402
-from sim.world import LOAD_SLICES  # noqa: E402
+from sim.ice.icefield import generate_ice_field  # noqa: E402
+from sim.step.world_step import LOAD_SLICES  # noqa: E402
 
 
 def _packed_patches(n: int, outer: float, conc: float, rng: np.random.Generator):

@@ -203,8 +203,8 @@ def main() -> None:
 
     for _ in range(5):
         obs[0] = env.step(act())[0]
-    # the DEM kernel's share: time sim.world.world_step as the Simulation calls it
-    import sim.simulation as sim_simulation
+    # the DEM kernel's share: time sim.step.world_step.world_step as the Simulation calls it
+    import sim.step.driver as sim_simulation
 
     kernel = sim_simulation.world_step
     in_kernel = [0.0]
@@ -230,7 +230,7 @@ def main() -> None:
     wall = time.perf_counter() - t0
     print(f"env steps/s: {n / wall:8.1f}   ({n} steps, {wall:.2f} s; 1 step = {u.dt:g} s sim)")
     print(
-        f"per env step: the DEM kernel (sim.world.world_step) {in_kernel[0] / n * 1e3:.2f} ms, "
+        f"per env step: the DEM kernel (world_step) {in_kernel[0] / n * 1e3:.2f} ms, "
         f"the rest (env, observation, reward, vessel snapshot) "
         f"{(wall - in_kernel[0]) / n * 1e3:.2f} ms"
     )

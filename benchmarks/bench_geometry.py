@@ -1,4 +1,4 @@
-"""Speed of the disk-disk contact geometry kernels (sim.geometry), in ns per call.
+"""Speed of the disk-disk contact geometry kernels (sim.contact.geometry), in ns per call.
 
 Prints, for three configurations of 20 000 disk pairs (coplanar rim-rim, stacked face-face,
 random), the time per call of ``core_closest_points`` and ``contact_geometry`` in a jitted
@@ -12,7 +12,7 @@ import time
 import numba
 import numpy as np
 
-from sim.geometry import contact_geometry, core_closest_points
+from sim.contact.geometry import contact_geometry, core_closest_points
 
 
 @numba.njit(cache=False)

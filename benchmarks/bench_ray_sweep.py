@@ -1,7 +1,7 @@
 """Sweep speedup on local Ray (and the process pool): 1 against 2 workers.
 
 ``--cases`` cases of ``--duration`` s of the paper's reference case (seeds 0, 1, ...) run
-through :func:`sim.backends.map_cases`, for each backend and worker count. Printed per run:
+through :func:`sim.study.backends.map_cases`, for each backend and worker count. Printed per run:
 the wall time of the whole map (for Ray including starting and stopping the local
 instance; the numba cache is warmed once before all runs), the summed in-case wall time,
 and the speedup of 2 workers over 1, and the cost of starting and stopping local Ray alone.
@@ -21,7 +21,7 @@ import time
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 import sim  # noqa: E402
-from sim.backends import import_ray, map_cases, ray_init, warm_numba  # noqa: E402
+from sim.study.backends import import_ray, map_cases, ray_init, warm_numba  # noqa: E402
 
 
 def reference_case(case: tuple[int, float]) -> dict:
@@ -29,7 +29,7 @@ def reference_case(case: tuple[int, float]) -> dict:
     seed, duration = case
     t0 = time.perf_counter()
     h = sim.Simulation(sim.Scenario.paper_reference(), seed=seed).run(duration)
-    st = sim.loads.peak_statistics(h.t, h.force)
+    st = sim.study.loads.peak_statistics(h.t, h.force)
     return {"seed": seed, "F_max_x": float(st.F_max[0]), "wall_s": time.perf_counter() - t0}
 
 

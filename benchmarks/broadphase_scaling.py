@@ -1,9 +1,9 @@
 """Cost of the neighbour-list build on fields of equal and of unequal floes.
 
 For each field and size the packed initial field of a :class:`sim.Simulation` (no hull) is
-built, and the world's neighbour-list build (:func:`sim.world._neighbour_list`, forced to
+built, and the world's neighbour-list build (:func:`sim.step.world_step._neighbour_list`, forced to
 rebuild) is called from one jitted loop, on the grid the simulation chose
-(:func:`sim.broadphase.neighbour_grid`; "levels" 2 when it split the floes) and, with
+(:func:`sim.contact.broadphase.neighbour_grid`; "levels" 2 when it split the floes) and, with
 ``--compare``, on the one-level grid with cells from the largest floe (the scheme before the
 two-level grid; the same pairs). Printed per field:
 
@@ -43,10 +43,10 @@ from numba import njit  # noqa: E402
 
 import sim  # noqa: E402
 from iceship_env.presets import preset  # noqa: E402
-from sim.broadphase import grid_shape  # noqa: E402
-from sim.contact import STATUS_OVERFLOW  # noqa: E402
-from sim.floe_distribution import pack_floes  # noqa: E402
-from sim.world import _neighbour_list  # noqa: E402
+from sim.contact.broadphase import grid_shape  # noqa: E402
+from sim.contact.forces import STATUS_OVERFLOW  # noqa: E402
+from sim.ice.floe_distribution import pack_floes  # noqa: E402
+from sim.step.world_step import _neighbour_list  # noqa: E402
 
 SEVERE = preset("severe").floe_distribution
 POWER = sim.FloeDistribution(d_min=5.0, d_max=25.0, alpha=2.0, size_classes=10, thicknesses=(1.0,))

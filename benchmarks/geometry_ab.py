@@ -1,7 +1,7 @@
 """Per-pair cost of the contact geometry against an earlier revision, timed alternately.
 
 On a shared machine whole runs scatter by 10-40 % from one minute to the next, more than
-most changes of a kernel. This script compiles ``sim/geometry.py`` of the working tree and
+most changes of a kernel. This script compiles ``sim/contact/geometry.py`` of the working tree and
 of git revision ``--rev`` side by side in one process (both imported as modules from the
 file text, uncached) and times ``contact_geometry_scalar`` over the same exact pairs
 (``narrow_phase.exact_pairs``) alternately, ``--rounds`` times each, in process CPU time:
@@ -12,7 +12,7 @@ overlap for every pair and says whether the sums of the overlaps are bitwise equ
 Fields: the env's field after ``--env-steps`` random control steps (paper conditions, or
 with ``--env-drawn`` the conditions ``reset(seed=0)`` draws), with ``--ref-time`` the
 reference case and with ``--compacted N`` the compacted field tilted by up to 3 deg (N
-floes, its state after 20 steps). ``sim.geometry`` imports only math, numba and numpy, so
+floes, its state after 20 steps). ``sim.contact.geometry`` imports only math, numba and numpy, so
 an older file loads on its own. Run:
 python benchmarks/geometry_ab.py --rev HEAD~1 [--env-steps 450 --env-drawn] [--ref-time 300]
 [--compacted 500]
@@ -38,7 +38,7 @@ import profile_step  # noqa: E402
 
 
 def load_geometry(text: str, name: str, tmp: Path):
-    """Import ``text`` (a version of sim/geometry.py) as module ``name``, uncached."""
+    """Import ``text`` (a version of sim/contact/geometry.py) as module ``name``, uncached."""
     path = tmp / f"{name}.py"
     path.write_text(text.replace("cache=True", "cache=False"))
     spec = importlib.util.spec_from_file_location(name, path)
@@ -49,7 +49,7 @@ def load_geometry(text: str, name: str, tmp: Path):
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--rev", default="HEAD", help="git revision of the old sim/geometry.py")
+    ap.add_argument("--rev", default="HEAD", help="git revision of the old sim/contact/geometry.py")
     ap.add_argument("--env-steps", type=int, default=450, help="0: no env field")
     ap.add_argument("--env-drawn", action="store_true")
     ap.add_argument("--ref-time", type=float, default=300.0, help="0: no reference case")
@@ -61,7 +61,7 @@ def main() -> None:
     if a.rounds < 1:
         ap.error(f"--rounds must be an integer >= 1, got {a.rounds}")
     old_text = subprocess.run(
-        ["git", "-C", str(ROOT), "show", f"{a.rev}:sim/geometry.py"],
+        ["git", "-C", str(ROOT), "show", f"{a.rev}:sim/contact/geometry.py"],
         capture_output=True,
         text=True,
         check=True,
@@ -81,7 +81,7 @@ def main() -> None:
         new = narrow_phase.geometry_loop(
             load_geometry(new_text, "geometry_new", Path(tmp)).contact_geometry_scalar
         )
-        print(f"old: sim/geometry.py at {a.rev}; new: the working tree")
+        print(f"old: sim/contact/geometry.py at {a.rev}; new: the working tree")
         for name, s in fields:
             rows = narrow_phase.exact_pairs(s)
             k = rows.shape[0]

@@ -15,7 +15,7 @@ import argparse
 import itertools
 
 import sim
-from sim.experiments import bow_impact
+from sim.study.experiments import bow_impact
 
 STEPS = (0.02, 0.01, 0.005, 0.0025)  # [s]
 

@@ -1,16 +1,16 @@
 """Where the floe-floe narrow phase spends its time: the paths the pairs take, and their cost.
 
 For the pairs that reach the exact geometry (bounding spheres overlapping and the cheap
-lower bound below r_i + r_j, as in ``sim.contact.pair_span``) of three fields (the
+lower bound below r_i + r_j, as in ``sim.contact.forces.pair_span``) of three fields (the
 compacted 85 % field tilted by up to 3 deg after 20 steps, the env's field after
 ``--env-steps`` random control steps at the paper's conditions or, with ``--env-drawn``, at
 those ``reset(seed=0)`` draws, and with ``--ref-time`` the reference case), prints
 
-* the census of the paths through ``sim.geometry._closest``: the side-by-side rim-rim
+* the census of the paths through ``sim.contact.geometry._closest``: the side-by-side rim-rim
   Newton (accepted or not), the circle-disk minimisations (the face-rim certificate, the
   side-by-side Newton, the sampled search), the parallel closed form, the intersection;
 * the number of Newton updates the rim-rim path takes from the facing points;
-* ns per pair of ``sim.geometry.contact_geometry_scalar`` and of its rim-rim part, called
+* ns per pair of ``sim.contact.geometry.contact_geometry_scalar`` and of its rim-rim part, called
   from one jitted loop (best of 5), and of the same loop with two independent pairs per
   iteration (if the kernel were bound by the latency of its dependency chain rather than by
   its instruction count, the second loop would be faster per pair).
@@ -38,15 +38,15 @@ import bench_dem  # noqa: E402
 import profile_step  # noqa: E402
 
 import sim  # noqa: E402
-from sim import geometry as g  # noqa: E402
-from sim.broadphase import min_image  # noqa: E402
+from sim.contact.broadphase import min_image  # noqa: E402
+from sim.contact.forces import geometry as g  # noqa: E402
 
 
 def exact_pairs(s: sim.Simulation) -> np.ndarray:
     """(k, 16) rows (c1, n1, R1, r1, c2, n2, R2, r2) of the pairs the exact geometry sees."""
     s._ensure_cells()
     f, p, b, prm = s._floes, s._props, s._buf, s._prm
-    sim.world.normals_into(f.quat, b.normals)
+    sim.step.world_step.normals_into(f.quat, b.normals)
     pos, nrm = f.pos, b.normals
     rows = []
     for i in range(pos.shape[0]):
@@ -134,7 +134,7 @@ def geometry_loop(kernel):
 
     ``kernel`` takes a pair's 16 scalars (c1, n1, R1, r1, c2, n2, R2, r2) and returns the
     overlap first (``contact_geometry_scalar`` of this or of another version of
-    ``sim.geometry``). The scalars are read in place: a row view would cost a
+    ``sim.contact.geometry``). The scalars are read in place: a row view would cost a
     reference-count round trip.
     """
 

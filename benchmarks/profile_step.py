@@ -1,7 +1,7 @@
 """Where a DEM step's time goes: each kernel of the world's step timed on a saved state.
 
 For each field the simulation is advanced to a representative state, then every kernel of
-:func:`sim.world.world_step` is called ``--reps`` times on that state from one jitted loop
+:func:`sim.step.world_step.world_step` is called ``--reps`` times on that state from one jitted loop
 (no Python dispatch per call) and its cost printed in ns per floe-step:
 
   * broad phase: per step, the neighbour-list check (and with a hull the floe-hull
@@ -41,7 +41,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import bench_dem  # noqa: E402
 
 import sim  # noqa: E402
-from sim import world  # noqa: E402
+from sim.step import world_step as world  # noqa: E402
 
 
 @njit  # not cached: a cached loop over a kernel argument could keep an older kernel inlined
@@ -103,7 +103,7 @@ from bench_env import NOMINAL as ENV_NOMINAL  # noqa: E402  (the paper's conditi
 
 
 def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
-    """(part, kernel, arguments) of one step of :func:`sim.world.world_step` on ``c``.
+    """(part, kernel, arguments) of one step of :func:`sim.step.world_step.world_step` on ``c``.
 
     The arguments are those the step passes (same arrays); kernels that move the state
     (integration, vessel) get copies so that repeated calls stay near the saved state.

@@ -20,9 +20,9 @@ from __future__ import annotations
 import math
 
 import sim
-from sim.experiments import bow_impact
-from sim.floe import floe_mass
-from sim.hydro import hydro_point, level_draft
+from sim.ice.floe import floe_mass
+from sim.ice.hydro import hydro_point, level_draft
+from sim.study.experiments import bow_impact
 
 
 def main() -> None:

@@ -15,10 +15,10 @@ import numpy as np
 from gymnasium import spaces
 
 import sim
-from sim.capacity import check_field_memory, check_hull_fits, planned_floes
 from sim.checks import integer, is_real, positive, real_in
-from sim.hull import HullParams
 from sim.rotation import yaw_of_quat
+from sim.ship.hull import HullParams
+from sim.step.capacity import check_field_memory, check_hull_fits, planned_floes
 
 from . import drift as drift_mod
 from . import observation as obs_mod
@@ -250,8 +250,8 @@ class PackIceShipEnv(gym.Env):
         mooring: "spread" (default), "turret", "rigid" (the ship held at its station),
             "dp" (no lines: dynamic positioning by the thrusters alone; the tension
             observation and the mooring reward term are then 0),
-            or a ``sim.vessel.MooringParams``.
-        vessel: optional ``sim.vessel.VesselParams`` (its mooring replaced by ``mooring``
+            or a ``sim.ship.vessel.MooringParams``.
+        vessel: optional ``sim.ship.vessel.VesselParams`` (its mooring replaced by ``mooring``
             unless ``mooring`` is None).
         control_dt: control step [s]; an integer multiple of ``dem_dt``.
         dem_dt: DEM time step [s]; None: 5 ms for ``scenario="paper"`` (the paper's
@@ -294,9 +294,9 @@ class PackIceShipEnv(gym.Env):
             ``info["load_history"]`` ((substeps, LOAD_COLUMNS), world frame).
         render_mode: None, "rgb_array" or "human".
         render_size: (width, height) of rendered frames [px].
-        hull: optional ``sim.hull.HullParams`` of the ship's hull (default: the paper's, with the
-            wedge bow; ``HullParams(bow_form="stem")`` for the profile reading). The vessel's
-            mass and inertia follow from the built hull.
+        hull: optional ``sim.ship.hull.HullParams`` of the ship's hull (default: the paper's,
+            with the wedge bow; ``HullParams(bow_form="stem")`` for the profile reading). The
+            vessel's mass and inertia follow from the built hull.
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}
@@ -476,7 +476,7 @@ class PackIceShipEnv(gym.Env):
         self.vessel_params = self._vessel_params(mooring, vessel)
         if hull is not None and not isinstance(hull, HullParams):
             raise ValueError(
-                f"hull must be a sim.hull.HullParams or None, got {type(hull).__name__}"
+                f"hull must be a sim.ship.hull.HullParams or None, got {type(hull).__name__}"
             )
         self.hull_params = HullParams() if hull is None else hull
         self._check_domain()
@@ -539,7 +539,7 @@ class PackIceShipEnv(gym.Env):
         vp = self.vessel_params
         can_turn = vp is not None and vp.mooring.free_heading  # turret, dp: any heading
         check_hull_fits(
-            sim.simulation.hull_geometry(self.hull_params),
+            sim.step.driver.hull_geometry(self.hull_params),
             None if can_turn else math.pi,
             length,
             width,
@@ -548,7 +548,7 @@ class PackIceShipEnv(gym.Env):
 
     def _vessel_params(self, mooring: Any, vessel: Any) -> Any:
         """The scenario's VesselParams (None: no vessel model, the hull is held fixed)."""
-        from sim.vessel import MooringParams, VesselParams
+        from sim.ship.vessel import MooringParams, VesselParams
 
         if self.scenario_name == "paper" and mooring == "rigid" and vessel is None:
             return None  # exactly the paper's reference case (prescribed, fixed hull)
@@ -713,7 +713,7 @@ class PackIceShipEnv(gym.Env):
             floe_area,
             (sc.domain.length, sc.domain.width),
         )
-        self._record = _StepRecord(rows=np.zeros((0, int(sim.world.LOAD_COLUMNS))))
+        self._record = _StepRecord(rows=np.zeros((0, int(sim.step.world_step.LOAD_COLUMNS))))
         self.ship.command(np.zeros(3))
         snap = self.ship.snapshot()
         self._record.tension_max = float(snap.tension.max()) if snap.tension.size else 0.0
@@ -763,7 +763,7 @@ class PackIceShipEnv(gym.Env):
             rows = self.sim.step(self.substeps)
         except sim.SimulationError as e:
             error = str(e)
-            rows = np.zeros((0, int(sim.world.LOAD_COLUMNS)))
+            rows = np.zeros((0, int(sim.step.world_step.LOAD_COLUMNS)))
         self.drift.advance(self.dt)
         snap = self.ship.snapshot()
         self._measure(rows, snap)
@@ -802,7 +802,7 @@ class PackIceShipEnv(gym.Env):
     def _measure(self, rows: np.ndarray, snap: Any) -> None:
         rec = _StepRecord(rows=rows)
         if rows.shape[0]:
-            c = sim.world.LOAD_SLICES
+            c = sim.step.world_step.LOAD_SLICES
             fw = rows[:, c["force"]]
             mw = rows[:, c["moment"]]
             if self.ship.has_vessel:
@@ -825,7 +825,7 @@ class PackIceShipEnv(gym.Env):
             rec.f_h_peak = float(np.sqrt(fw[:, 0] ** 2 + fw[:, 1] ** 2).max())
             rec.n_contacts = int(rows[-1, c["n_contacts"]])
         if rows.shape[0] and self.ship.has_vessel:
-            rec.tension_max = float(rows[:, sim.world.LOAD_SLICES["max_tension"]].max())
+            rec.tension_max = float(rows[:, sim.step.world_step.LOAD_SLICES["max_tension"]].max())
         else:
             rec.tension_max = float(snap.tension.max()) if snap.tension.size else 0.0
         self._record = rec

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.broadphase import min_image_inplace
+from sim.contact.broadphase import min_image_inplace
 
 OBS_CLIP = 10.0  # bound of the signed entries (in scales)
 #: Default values of the env's configurable observation scales (its keyword defaults).

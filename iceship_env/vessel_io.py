@@ -50,13 +50,13 @@ def ship_limits(vessel_params: Any | None) -> tuple[np.ndarray, float, float]:
     """Thruster capacity, watch circle and breaking load of a ship.
 
     Args:
-        vessel_params: ``sim.vessel.VesselParams``, or None (no vessel: the defaults of
+        vessel_params: ``sim.ship.vessel.VesselParams``, or None (no vessel: the defaults of
             ``VesselParams()``, which also scale the observation of a held hull).
 
     Returns:
         (capacity (3,) max surge [N], sway [N], yaw [N m]; watch circle [m]; breaking load [N]).
     """
-    from sim.vessel import VesselParams
+    from sim.ship.vessel import VesselParams
 
     vp = VesselParams() if vessel_params is None else vessel_params
     th, mo = vp.thrusters, vp.mooring

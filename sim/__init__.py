@@ -10,7 +10,7 @@ from .kernel_cache import keyed_cache_dir
 
 # every module with cached kernels is imported here, under the source-keyed cache directory
 with keyed_cache_dir():
-    from . import geometry, hull, loads
+    from .contact import geometry
     from .errors import SimulationError
     from .params import (
         ContactParams,
@@ -24,7 +24,9 @@ with keyed_cache_dir():
         ice_time_step_limit,
         time_step_limit,
     )
-    from .simulation import LoadHistory, Simulation
+    from .ship import hull
+    from .step.driver import LoadHistory, Simulation
+    from .study import loads
 
 __all__ = [
     "ContactParams",

@@ -3,7 +3,7 @@
 numba's on-disk cache (``cache=True``) checks only the source file of the cached function
 itself. A kernel that calls (and inlines) kernels of other files can therefore load a stale
 compiled variant after one of those files changed, and such a variant can crash the process
-(a segmentation fault in ``sim.world.world_step`` was seen after edits to two modules).
+(a segmentation fault in ``sim.step.world_step.world_step`` was seen after edits to two modules).
 
 Keying the cache directory by a digest of every source file of the package rules this out:
 any change to any module gives a fresh directory, so a cached kernel is only ever loaded by
@@ -27,14 +27,16 @@ _PACKAGE_DIR = Path(__file__).resolve().parent
 
 
 def source_digest(package_dir: Path = _PACKAGE_DIR) -> str:
-    """SHA-256 (hex, first 16 digits) of the package's ``*.py`` files, names and contents.
+    """SHA-256 (hex, first 16 digits) of the package's ``*.py`` files (subpackages too).
+
+    Each file enters with its path relative to the package and its contents.
 
     Args:
         package_dir: the package directory (default: this one).
     """
     h = hashlib.sha256()
-    for path in sorted(package_dir.glob("*.py")):
-        h.update(path.name.encode())
+    for path in sorted(package_dir.rglob("*.py")):
+        h.update(path.relative_to(package_dir).as_posix().encode())
         h.update(b"\0")
         h.update(path.read_bytes())
         h.update(b"\0")

@@ -4,7 +4,7 @@ Frame: world x, y horizontal, z up; the calm water surface is z = 0. Every lengt
 metres, every time in seconds, every angle in radians.
 
 Derived values (floe mass, inertia, draft, time-step limit) are computed from these, never
-stored twice: see :mod:`sim.floe` and :func:`sim.params.time_step_limit`.
+stored twice: see :mod:`sim.ice.floe` and :func:`sim.params.time_step_limit`.
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ class FloeDistribution:
             along y, crossed by an ice drift along x).
 
     The size law after Rothrock & Thorndike (1984) and Toyota et al. (2006); the field is
-    drawn by :mod:`sim.floe_distribution`.
+    drawn by :mod:`sim.ice.floe_distribution`.
     """
 
     d_min: float = 5.0
@@ -145,7 +145,7 @@ class IceParams:
             distribution.
         concentration: areal fraction of the open water covered by floes, in (0, 0.9069]
             (paper text: 0.70); a distribution's field packs to about 0.8
-            (:func:`sim.floe_distribution.pack_floes`).
+            (:func:`sim.ice.floe_distribution.pack_floes`).
         density: ice density rho_i [kg/m^3] (paper Table 1: 970).
         distribution: a heterogeneous field (:class:`FloeDistribution`: sizes, thickness
             classes, bands), or None for floes of one size.
@@ -332,7 +332,7 @@ class SolverParams:
             common drift. Results do not depend on it (the list holds a superset of the
             overlapping pairs, visited in the same order); only the cost does.
         parallel: run the step's per-floe and per-pair kernels on numba's threads
-            (``NUMBA_NUM_THREADS``, :mod:`sim.parallel`) for large fields; results are
+            (``NUMBA_NUM_THREADS``, :mod:`sim.step.parallel`) for large fields; results are
             bitwise those of the serial step for any thread count. Off by default (the
             env and sweep workers run one simulation per core).
     """
@@ -375,13 +375,13 @@ class Scenario:
         domain: periodic domain size.
         solver: time step and buffers.
         duration: default run length [s] (paper: 600 s).
-        hull: the hull (``sim.hull.HullParams``) or None for ice only.
+        hull: the hull (``sim.ship.hull.HullParams``) or None for ice only.
         hull_position: (2,) hull reference point x, y [m]; None = the domain's centre.
         hull_heading: yaw of the hull's bow axis from +x [rad]; pi = bow facing -x, into the
             ice that drifts along +x (the paper's moored case).
         variant: "text" (the paper's text case) or "table" (Table 1's domain and count).
         n_floes: explicit floe count (overrides the concentration), or None.
-        vessel: the ship's dynamics, mooring and thrusters (``sim.vessel.VesselParams``),
+        vessel: the ship's dynamics, mooring and thrusters (``sim.ship.vessel.VesselParams``),
             or None for a hull without dynamics (prescribed motion, the paper's case);
             needs a hull.
     """
@@ -415,10 +415,12 @@ class Scenario:
                     f"{name} must be a sim.{kind.__name__}, got {getattr(self, name)!r}"
                 )
         if self.hull is not None:
-            from .hull import HullParams
+            from .ship.hull import HullParams
 
             if not isinstance(self.hull, HullParams):
-                raise ValueError(f"hull must be a sim.hull.HullParams or None, got {self.hull!r}")
+                raise ValueError(
+                    f"hull must be a sim.ship.hull.HullParams or None, got {self.hull!r}"
+                )
         real_in("hull_heading", self.hull_heading, numpy_scalars=True)
         object.__setattr__(self, "hull_heading", float(self.hull_heading))
         if self.hull_position is not None:
@@ -430,11 +432,11 @@ class Scenario:
                 )
             object.__setattr__(self, "hull_position", (float(p[0]), float(p[1])))
         if self.vessel is not None:
-            from .vessel import VesselParams
+            from .ship.vessel import VesselParams
 
             if not isinstance(self.vessel, VesselParams):
                 raise ValueError(
-                    f"vessel must be a sim.vessel.VesselParams or None, got {self.vessel!r}"
+                    f"vessel must be a sim.ship.vessel.VesselParams or None, got {self.vessel!r}"
                 )
             if self.hull is None:
                 raise ValueError("vessel needs a hull (hull must not be None)")
@@ -457,9 +459,9 @@ class Scenario:
         """(k,) resting centre height z of a level floe of each class [m] (``class_radii``).
 
         World frame (water surface z = 0): r minus the draft from Archimedes on the
-        tabulated immersed volume (:func:`sim.hydro.level_draft`).
+        tabulated immersed volume (:func:`sim.ice.hydro.level_draft`).
         """
-        from .hydro import level_draft
+        from .ice.hydro import level_draft
 
         core, dil = self.ice.class_radii()
         rho_i, rho_w = self.ice.density, self.water.density
@@ -475,9 +477,9 @@ class Scenario:
         """Height z of a level floe's centre floating at rest [m]: r minus its draft.
 
         World frame (water surface z = 0); the draft from Archimedes on the tabulated
-        immersed volume (:func:`sim.hydro.level_draft`).
+        immersed volume (:func:`sim.ice.hydro.level_draft`).
         """
-        from .hydro import level_draft
+        from .ice.hydro import level_draft
 
         ice = self.ice
         return ice.dilation_radius - level_draft(
@@ -516,7 +518,7 @@ class Scenario:
         nonneg("speed", speed)
         hull_params = None
         if hull:
-            from .hull import HullParams
+            from .ship.hull import HullParams
 
             hull_params = HullParams()
         if variant == "table":
@@ -570,7 +572,7 @@ def ice_time_step_limit(ice: IceParams, contact: ContactParams) -> float:
     Returns:
         dt_max [s].
     """
-    from .floe import floe_mass
+    from .ice.floe import floe_mass
 
     core, dil = ice.class_radii()
     # the lightest pair binds: two floes of the lightest class (unequal pairs are heavier)

@@ -7,7 +7,7 @@ import pytest
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
-from sim.backends import LOCAL_RAY_ENV  # noqa: E402
+from sim.study.backends import LOCAL_RAY_ENV  # noqa: E402
 
 # the tests start local Ray only: bound to loopback whatever imports Ray first
 for _k, _v in LOCAL_RAY_ENV.items():

@@ -119,13 +119,13 @@ def test_hull_friction_option(tmp_path):
 
 
 def test_bow_form_option(tmp_path):
-    import sim.paper
+    import sim.study.paper
     from agents.cli import BOW_FORMS, MOORINGS, SWEEP_PARAMS
     from iceship_env.env import MOORINGS as ENV_MOORINGS
-    from sim.hull import BOW_FORMS as SIM_BOW_FORMS
+    from sim.ship.hull import BOW_FORMS as SIM_BOW_FORMS
 
     assert BOW_FORMS == SIM_BOW_FORMS
-    assert SWEEP_PARAMS == tuple(sim.paper.SWEEP_DEFAULTS)
+    assert SWEEP_PARAMS == tuple(sim.study.paper.SWEEP_DEFAULTS)
     assert set(MOORINGS) <= set(ENV_MOORINGS)
     out = tmp_path / "r"
     assert main(["reproduce", "--duration", "1", "--bow-form", "stem", "--out", str(out),

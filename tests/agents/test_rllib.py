@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 # found, not imported (find_spec("ray.rllib") would import ray): Ray is imported by
-# train_rllib, after sim.backends has set up a loopback-only node
+# train_rllib, after sim.study.backends has set up a loopback-only node
 _RAY = importlib.util.find_spec("ray")
 HAS_RLLIB = (
     _RAY is not None

@@ -2,8 +2,8 @@
 
 Building a :class:`sim.Simulation` (the hull's disks and the ice field) costs 1-3 s, which
 dominates short test episodes. ``fast_sim_build`` (session, autouse) memoises the two pure
-builders for this test session: ``sim.hull.build_hull`` by its (frozen) parameters and
-``sim.simulation.generate_ice_field`` by its arguments and the generator's initial state.
+builders for this test session: ``sim.ship.hull.build_hull`` by its (frozen) parameters and
+``sim.step.driver.generate_ice_field`` by its arguments and the generator's initial state.
 Both are deterministic, so results are bitwise those of the unpatched functions.
 """
 
@@ -16,8 +16,8 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 import sim  # noqa: E402
-import sim.hull  # noqa: E402
-import sim.simulation  # noqa: E402
+import sim.ship.hull  # noqa: E402
+import sim.step.driver  # noqa: E402
 
 SMALL = dict(
     domain=(100.0, 60.0),
@@ -32,8 +32,8 @@ def fast_sim_build():
     mp = pytest.MonkeyPatch()
     hulls = {}
     fields = {}
-    orig_hull = sim.hull.build_hull
-    orig_field = sim.simulation.generate_ice_field
+    orig_hull = sim.ship.hull.build_hull
+    orig_field = sim.step.driver.generate_ice_field
 
     def build_hull(params=None, *a, **k):
         key = (params, a, tuple(sorted(k.items())))
@@ -49,8 +49,8 @@ def fast_sim_build():
         rng.bit_generator.state = state
         return np.array(xy, copy=True)
 
-    mp.setattr(sim.hull, "build_hull", build_hull)
-    mp.setattr(sim.simulation, "generate_ice_field", generate_ice_field)
+    mp.setattr(sim.ship.hull, "build_hull", build_hull)
+    mp.setattr(sim.step.driver, "generate_ice_field", generate_ice_field)
     yield
     mp.undo()
 

@@ -13,7 +13,7 @@ from iceship_env.env import (
     default_dem_dt,
     lightest_time_step_limit,
 )
-from sim.experiments import bow_impact
+from sim.study.experiments import bow_impact
 
 
 def test_default_dem_dt_is_the_coarsest_divisor_within_both_limits():
@@ -42,7 +42,7 @@ def test_lightest_limit_is_the_minimum_over_the_choices_and_the_scenario_limit()
     sc = sim.Scenario.paper_reference()
     assert sim.time_step_limit(sc) == lightest_time_step_limit(0.6, 5.0)
     # T_c = pi sqrt(m / (2 K_n)) of two reference floes, over 10
-    m = sim.floe.floe_mass(*(float(x[0]) for x in sc.ice.class_radii()), sc.ice.density)
+    m = sim.ice.floe.floe_mass(*(float(x[0]) for x in sc.ice.class_radii()), sc.ice.density)
     t_c = math.pi * math.sqrt(0.5 * m / contact.normal_stiffness)
     assert lims[(0.6, 5.0)] == pytest.approx(t_c / 10)
 

@@ -4,7 +4,7 @@ import numpy as np
 
 import sim
 from iceship_env import PackIceShipEnv
-from sim.world import LOAD_SLICES as COLS
+from sim.step.world_step import LOAD_SLICES as COLS
 
 
 def test_paper_rigid_reproduces_sim_loads_bitwise():

@@ -12,7 +12,7 @@ import numba
 
 import sim
 from sim import kernel_cache
-from sim.world import world_step
+from sim.step.world_step import world_step
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -33,7 +33,7 @@ def test_digest_changes_with_any_source_file(tmp_path):
 def test_kernels_cache_under_the_keyed_directory():
     keyed = kernel_cache.cache_dir()
     assert keyed.name == f"numba-{kernel_cache.source_digest()}"
-    for fn in (world_step, sim.geometry.contact_geometry_scalar, sim.hull._sdf_kernel):
+    for fn in (world_step, sim.contact.geometry.contact_geometry_scalar, sim.ship.hull._sdf_kernel):
         path = Path(fn._cache._cache_path)
         assert keyed in path.parents, (fn, path)
 

@@ -1,0 +1,687 @@
+"""Contact forces between floes and between floes and the hull (Ji et al. 2013, eqs. 1-3).
+
+Law, per contact with overlap delta = r_i + r_j - d (d the distance of the two cores), unit
+normal n (from body j to body i) and relative velocity v = v_i - v_j at the contact point:
+
+    F_n = max(0, K_n delta - C_n v.n),              C_n = 2 zeta sqrt(m_eff K_n)     (eq. 2)
+    F_t = F_t,old* - K_t dt v_t,  |F_t| <= mu F_n                                   (eq. 3)
+
+m_eff is the reduced rigid-body mass (m_i m_j / (m_i + m_j) between floes, m_i against the
+hull); added mass is not included, so zeta is the damping ratio of the contact oscillator
+in vacuo. F_t,old* is the stored tangential force rotated into the current tangent plane
+(its normal component removed, its length kept). There is no tension and no tangential
+damping. Forces act at the contact point; torques are taken about each body's centre.
+
+Contact histories: floe-floe pairs live in (i, j)-sorted lists, matched to the previous
+step's list by a merge; a pair that separates drops its history. A floe touching several
+overlapping hull disks gets ONE combined contact with the hull: depth the largest overlap,
+normal and point the overlap-weighted means, one tangential history per floe. The weights
+go to zero as a disk's overlap does, so the force stays continuous across the seams.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .broadphase import min_image
+from .geometry import (
+    contact_geometry_scalar,
+    core_distance_lower_bound_scalar,
+)
+
+STATUS_OK = 0
+STATUS_OVERFLOW = 1
+STATUS_NONFINITE = 2
+STATUS_INTERPENETRATION = 3
+STATUS_ENERGY = 4
+STATUS_CELL_OVERFLOW = 5  # the neighbour list's cell entries (sim.step.world_step.Buffers.nl_floes)
+STATUS_HULL_OVERFLOW = 6  # the floe-hull list (sim.step.world_step.Buffers.hp_floes)
+
+
+@njit(cache=True, inline="always")
+def contact_force_scalar(
+    delta: float,
+    nx: float,
+    ny: float,
+    nz: float,
+    vx: float,
+    vy: float,
+    vz: float,
+    ox: float,
+    oy: float,
+    oz: float,
+    kn: float,
+    kt: float,
+    mu: float,
+    c_n: float,
+    dt: float,
+) -> tuple[float, float, float, float, float, float]:
+    """Scalar core of :func:`contact_force_into` (one scalar per vector component).
+
+    Hot loops call this form: scalars in and out, no array views per contact.
+
+    Args:
+        delta: overlap [m] (> 0).
+        nx, ny, nz: unit normal from body 2 to body 1.
+        vx, vy, vz: velocity of body 1 minus body 2 at the contact point [m/s].
+        ox, oy, oz: tangential force of the previous step [N] (zeros for a new contact).
+        kn, kt, mu, c_n, dt: stiffnesses [N/m], friction, damping [N s/m], time step [s].
+
+    Returns:
+        (force on body 1 (3 scalars) [N], new tangential force (3 scalars) [N]).
+    """
+    vn = vx * nx + vy * ny + vz * nz
+    fn = kn * delta - c_n * vn
+    if fn < 0.0:
+        fn = 0.0
+    # rotate the stored spring into the current tangent plane, keeping its length
+    fo = ox * nx + oy * ny + oz * nz
+    tx = ox - fo * nx
+    ty = oy - fo * ny
+    tz = oz - fo * nz
+    old2 = ox**2 + oy**2 + oz**2
+    new2 = tx * tx + ty * ty + tz * tz
+    if new2 > 0.0:
+        s = np.sqrt(old2 / new2)
+        tx *= s
+        ty *= s
+        tz *= s
+    ftx = tx - kt * dt * (vx - vn * nx)
+    fty = ty - kt * dt * (vy - vn * ny)
+    ftz = tz - kt * dt * (vz - vn * nz)
+    cap = mu * fn
+    mag = np.sqrt(ftx**2 + fty**2 + ftz**2)
+    if mag > cap:
+        s = cap / mag if mag > 0.0 else 0.0
+        ftx *= s
+        fty *= s
+        ftz *= s
+    return fn * nx + ftx, fn * ny + fty, fn * nz + ftz, ftx, fty, ftz
+
+
+@njit(cache=True)
+def contact_force_into(
+    delta: float,
+    normal: np.ndarray,
+    v_rel: np.ndarray,
+    ft_old: np.ndarray,
+    kn: float,
+    kt: float,
+    mu: float,
+    c_n: float,
+    dt: float,
+    f: np.ndarray,
+    ft: np.ndarray,
+) -> None:
+    """Spring-dashpot normal force and Coulomb-capped incremental tangential force.
+
+    Allocation-free: writes the results into ``f`` and ``ft`` (``ft`` may be ``ft_old``).
+
+    Args:
+        delta: overlap [m] (> 0).
+        normal: (3,) unit normal from body 2 to body 1.
+        v_rel: (3,) velocity of body 1 minus body 2 at the contact point [m/s].
+        ft_old: (3,) tangential force of the previous step [N] (zeros for a new contact).
+        kn, kt: normal and tangential stiffness [N/m].
+        mu: Coulomb friction coefficient.
+        c_n: normal damping coefficient [N s/m].
+        dt: time step [s].
+        f: (3,) output, force on body 1 [N].
+        ft: (3,) output, new tangential force [N].
+    """
+    f[0], f[1], f[2], ft[0], ft[1], ft[2] = contact_force_scalar(
+        delta, normal[0], normal[1], normal[2], v_rel[0], v_rel[1], v_rel[2],
+        ft_old[0], ft_old[1], ft_old[2], kn, kt, mu, c_n, dt,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def contact_force(
+    delta: float,
+    normal: np.ndarray,
+    v_rel: np.ndarray,
+    ft_old: np.ndarray,
+    kn: float,
+    kt: float,
+    mu: float,
+    c_n: float,
+    dt: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`contact_force_into` returning (force on body 1 (3,) [N], new F_t (3,) [N])."""
+    f = np.empty(3)
+    ft = np.empty(3)
+    contact_force_into(delta, normal, v_rel, ft_old, kn, kt, mu, c_n, dt, f, ft)
+    return f, ft
+
+
+@njit(cache=True, inline="always")
+def _relative_velocity(
+    v1: np.ndarray,
+    w1: np.ndarray,
+    i1: int,
+    a1x: float,
+    a1y: float,
+    a1z: float,
+    v2: np.ndarray,
+    w2: np.ndarray,
+    i2: int,
+    a2x: float,
+    a2y: float,
+    a2z: float,
+) -> tuple[float, float, float]:
+    """Relative velocity at a contact, (v1 + w1 x arm1) - (v2 + w2 x arm2) [m/s].
+
+    Body k's velocity and angular velocity are rows ``ik`` of ``vk`` and ``wk`` (indexed in
+    place: no row views); the arms are given as scalars [m].
+    """
+    rx = (v1[i1, 0] + w1[i1, 1] * a1z - w1[i1, 2] * a1y) - (
+        v2[i2, 0] + w2[i2, 1] * a2z - w2[i2, 2] * a2y
+    )
+    ry = (v1[i1, 1] + w1[i1, 2] * a1x - w1[i1, 0] * a1z) - (
+        v2[i2, 1] + w2[i2, 2] * a2x - w2[i2, 0] * a2z
+    )
+    rz = (v1[i1, 2] + w1[i1, 0] * a1y - w1[i1, 1] * a1x) - (
+        v2[i2, 2] + w2[i2, 0] * a2y - w2[i2, 1] * a2x
+    )
+    return rx, ry, rz
+
+
+@njit(cache=True, inline="always")
+def _add_cross(
+    out: np.ndarray, k: int, ax: float, ay: float, az: float, fx: float, fy: float, fz: float,
+    sign: float,
+) -> None:  # fmt: skip
+    """out[k] += sign * arm x f (arm and f as scalars)."""
+    out[k, 0] += sign * (ay * fz - az * fy)
+    out[k, 1] += sign * (az * fx - ax * fz)
+    out[k, 2] += sign * (ax * fy - ay * fx)
+
+
+PAIR_APART = 0
+PAIR_CONTACT = 1
+PAIR_INTERPENETRATING = 2
+# per-pair record of pass 1: force on i (3) [N], torque on i (3), torque on j (3) [N m]
+# (signs applied), new tangential force (3) [N]
+PAIR_RECORD = 12
+
+
+@njit(cache=True)
+def pair_span(
+    k0, k1, pos, normals, vel, omega, core_radius, dil_radius, outer_radius, mass, length,
+    width, pair_i, pair_j, prev_i, prev_j, prev_ft, n_prev, kn, kt, mu, zeta, dt, code,
+    delta_out, record,
+):  # fmt: skip
+    """Pass 1 of the floe-floe contacts: geometry and force of candidate pairs k0 .. k1 - 1.
+
+    Each pair on its own (no accumulation): ``code[k]`` PAIR_APART, PAIR_CONTACT or
+    PAIR_INTERPENETRATING, ``delta_out[k]`` its overlap [m], ``record[k]`` (PAIR_RECORD)
+    its force and torques (contacts only). Pairs whose bounding spheres (R + r) do not
+    overlap are apart at once: the pairs the neighbour list holds within its skin cost only
+    this test, the others see exactly the arithmetic of a list rebuilt every step.
+    Scalars throughout: a row view (pos[i], ...) costs a reference-count round trip.
+    Arguments as :func:`floe_floe_contacts`.
+    """
+    # the merge pointer into the previous (sorted) contact list, found for k0
+    p = 0
+    if k0 < k1:
+        i0 = pair_i[k0]
+        j0 = pair_j[k0]
+        lo = 0
+        hi = n_prev
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if prev_i[mid] < i0 or (prev_i[mid] == i0 and prev_j[mid] < j0):
+                lo = mid + 1
+            else:
+                hi = mid
+        p = lo
+    for k in range(k0, k1):
+        i = pair_i[k]
+        j = pair_j[k]
+        code[k] = PAIR_APART
+        c1x = pos[i, 0]
+        c1y = pos[i, 1]
+        c1z = pos[i, 2]
+        dx = min_image(pos[j, 0] - c1x, length)
+        dy = min_image(pos[j, 1] - c1y, width)
+        c2z = pos[j, 2]
+        dz = c2z - c1z
+        rr = outer_radius[i] + outer_radius[j]
+        # advance the merge pointer over the previous (sorted) contact list
+        while p < n_prev and (prev_i[p] < i or (prev_i[p] == i and prev_j[p] < j)):
+            p += 1
+        if dx * dx + dy * dy + dz * dz >= rr * rr:  # the broad phase's own test
+            continue
+        touching = p < n_prev and prev_i[p] == i and prev_j[p] == j
+        c2x = c1x + dx
+        c2y = c1y + dy
+        n1x = normals[i, 0]
+        n1y = normals[i, 1]
+        n1z = normals[i, 2]
+        n2x = normals[j, 0]
+        n2y = normals[j, 1]
+        n2z = normals[j, 2]
+        rsum = dil_radius[i] + dil_radius[j]
+        # the cheap bound rejects pairs that cannot touch; pairs in contact last step
+        # almost always still are, so they go straight to the exact geometry
+        if not touching and core_distance_lower_bound_scalar(
+            c1x, c1y, c1z, n1x, n1y, n1z, core_radius[i],
+            c2x, c2y, c2z, n2x, n2y, n2z, core_radius[j],
+        ) >= rsum:  # fmt: skip
+            continue
+        delta, nx, ny, nz, px, py, pz, kind, _ = contact_geometry_scalar(
+            c1x, c1y, c1z, n1x, n1y, n1z, core_radius[i], dil_radius[i],
+            c2x, c2y, c2z, n2x, n2y, n2z, core_radius[j], dil_radius[j],
+        )  # fmt: skip
+        delta_out[k] = delta
+        if kind == 2 or delta >= rsum:
+            code[k] = PAIR_INTERPENETRATING
+            continue
+        if delta <= 0.0:
+            continue
+        ox = oy = oz = 0.0
+        if touching:
+            ox = prev_ft[p, 0]
+            oy = prev_ft[p, 1]
+            oz = prev_ft[p, 2]
+        a1x = px - c1x
+        a1y = py - c1y
+        a1z = pz - c1z
+        a2x = px - c2x
+        a2y = py - c2y
+        a2z = pz - c2z
+        vx, vy, vz = _relative_velocity(vel, omega, i, a1x, a1y, a1z, vel, omega, j, a2x, a2y, a2z)
+        m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
+        c_n = 2.0 * zeta * np.sqrt(m_eff * kn)
+        fx, fy, fz, tx, ty, tz = contact_force_scalar(
+            delta, nx, ny, nz, vx, vy, vz, ox, oy, oz, kn, kt, mu, c_n, dt
+        )
+        code[k] = PAIR_CONTACT
+        record[k, 0] = fx
+        record[k, 1] = fy
+        record[k, 2] = fz
+        # arm x f with the sign of the body (+ on i, - on j), as summed into the torques
+        record[k, 3] = 1.0 * (a1y * fz - a1z * fy)
+        record[k, 4] = 1.0 * (a1z * fx - a1x * fz)
+        record[k, 5] = 1.0 * (a1x * fy - a1y * fx)
+        record[k, 6] = -1.0 * (a2y * fz - a2z * fy)
+        record[k, 7] = -1.0 * (a2z * fx - a2x * fz)
+        record[k, 8] = -1.0 * (a2x * fy - a2y * fx)
+        record[k, 9] = tx
+        record[k, 10] = ty
+        record[k, 11] = tz
+
+
+@njit(cache=True)
+def compact_pairs(
+    pair_i: np.ndarray,
+    pair_j: np.ndarray,
+    n_pairs: int,
+    code: np.ndarray,
+    delta: np.ndarray,
+    record: np.ndarray,
+    dil_radius: np.ndarray,
+    new_i: np.ndarray,
+    new_j: np.ndarray,
+    new_ft: np.ndarray,
+    stats: np.ndarray,
+) -> tuple[int, int, int]:
+    """The contact list and the overlap maxima of pass 1, in list order.
+
+    Returns:
+        (number of contacts, status, offending floe or -1), as :func:`floe_floe_contacts`.
+    """
+    n_new = 0
+    for k in range(n_pairs):
+        c = code[k]
+        if c == PAIR_APART:
+            continue
+        i = pair_i[k]
+        if c == PAIR_INTERPENETRATING:
+            return n_new, STATUS_INTERPENETRATION, i
+        j = pair_j[k]
+        d = delta[k]
+        rsum = dil_radius[i] + dil_radius[j]
+        if d > stats[0]:
+            stats[0] = d
+        if d / rsum > stats[1]:
+            stats[1] = d / rsum
+        new_ft[n_new, 0] = record[k, 9]
+        new_ft[n_new, 1] = record[k, 10]
+        new_ft[n_new, 2] = record[k, 11]
+        new_i[n_new] = i
+        new_j[n_new] = j
+        n_new += 1
+    return n_new, STATUS_OK, -1
+
+
+@njit(cache=True)
+def gather_span(
+    x0: int,
+    x1: int,
+    code: np.ndarray,
+    record: np.ndarray,
+    i_start: np.ndarray,
+    j_start: np.ndarray,
+    j_pairs: np.ndarray,
+    force: np.ndarray,
+    torque: np.ndarray,
+) -> None:
+    """Pass 2: add the pair forces and torques of floes x0 .. x1 - 1, each in list order.
+
+    Floe x gets first the pairs (i, x), i < x, by increasing i, then the pairs (x, j) by
+    increasing j: the order in which a loop over the (i, j)-sorted list adds them, so the
+    sums are bitwise those of that loop, however the floes are shared out.
+    ``i_start``, ``j_start``, ``j_pairs``: the list's index by floe
+    (:func:`sim.contact.broadphase.index_pairs`).
+    """
+    for x in range(x0, x1):
+        f0 = force[x, 0]
+        f1 = force[x, 1]
+        f2 = force[x, 2]
+        t0 = torque[x, 0]
+        t1 = torque[x, 1]
+        t2 = torque[x, 2]
+        for q in range(j_start[x], j_start[x + 1]):  # pairs (i, x), increasing i
+            k = j_pairs[q]
+            if code[k] == PAIR_CONTACT:
+                f0 -= record[k, 0]
+                f1 -= record[k, 1]
+                f2 -= record[k, 2]
+                t0 += record[k, 6]
+                t1 += record[k, 7]
+                t2 += record[k, 8]
+        for k in range(i_start[x], i_start[x + 1]):  # pairs (x, j), increasing j
+            if code[k] == PAIR_CONTACT:
+                f0 += record[k, 0]
+                f1 += record[k, 1]
+                f2 += record[k, 2]
+                t0 += record[k, 3]
+                t1 += record[k, 4]
+                t2 += record[k, 5]
+        force[x, 0] = f0
+        force[x, 1] = f1
+        force[x, 2] = f2
+        torque[x, 0] = t0
+        torque[x, 1] = t1
+        torque[x, 2] = t2
+
+
+@njit(cache=True)
+def floe_floe_contacts(
+    pos: np.ndarray,
+    normals: np.ndarray,
+    vel: np.ndarray,
+    omega: np.ndarray,
+    core_radius: np.ndarray,
+    dil_radius: np.ndarray,
+    outer_radius: np.ndarray,
+    mass: np.ndarray,
+    length: float,
+    width: float,
+    pair_i: np.ndarray,
+    pair_j: np.ndarray,
+    n_pairs: int,
+    i_start: np.ndarray,
+    j_start: np.ndarray,
+    j_pairs: np.ndarray,
+    prev_i: np.ndarray,
+    prev_j: np.ndarray,
+    prev_ft: np.ndarray,
+    n_prev: int,
+    kn: float,
+    kt: float,
+    mu: float,
+    zeta: float,
+    dt: float,
+    code: np.ndarray,
+    delta: np.ndarray,
+    record: np.ndarray,
+    new_i: np.ndarray,
+    new_j: np.ndarray,
+    new_ft: np.ndarray,
+    force: np.ndarray,
+    torque: np.ndarray,
+    stats: np.ndarray,
+) -> tuple[int, int, int]:
+    """Narrow phase and forces of all candidate floe pairs; accumulates into force/torque.
+
+    Three passes (:func:`pair_span`, :func:`compact_pairs`, :func:`gather_span`); the sums
+    are those of one loop over the sorted list adding each pair's force to both floes.
+
+    Args:
+        pos, normals, vel, omega: (n, 3) centres [m], core normals, velocities [m/s] and
+            world angular velocities [rad/s].
+        core_radius, dil_radius, outer_radius, mass: (n,) R [m], r [m], R + r [m], m [kg].
+        length, width: periodic domain [m].
+        pair_i, pair_j, n_pairs: candidate pairs from the broad phase (a superset of the
+            pairs whose bounding spheres overlap), sorted by (i, j).
+        i_start, j_start, j_pairs: their index by floe (:func:`sim.contact.broadphase.index_pairs`).
+        prev_i, prev_j, prev_ft, n_prev: last step's contacts and tangential forces [N].
+        kn, kt, mu, zeta, dt: contact law and time step.
+        code, delta, record: (capacity,), (capacity,), (capacity, PAIR_RECORD) scratch.
+        new_i, new_j, new_ft: outputs, this step's contacts (capacity >= n_pairs).
+        force, torque: (n, 3) accumulators [N], [N m].
+        stats: (4,) running [max overlap [m], max overlap / (r_i + r_j), -, -].
+
+    Returns:
+        (number of contacts, status, index of the offending floe or -1).
+    """
+    pair_span(
+        0, n_pairs, pos, normals, vel, omega, core_radius, dil_radius, outer_radius, mass,
+        length, width, pair_i, pair_j, prev_i, prev_j, prev_ft, n_prev, kn, kt, mu, zeta, dt,
+        code, delta, record,
+    )  # fmt: skip
+    n_new, status, bad = compact_pairs(
+        pair_i, pair_j, n_pairs, code, delta, record, dil_radius, new_i, new_j, new_ft, stats
+    )
+    if status == STATUS_OK:
+        gather_span(0, pos.shape[0], code, record, i_start, j_start, j_pairs, force, torque)
+    return n_new, status, bad
+
+
+@njit(cache=True)
+def sort_indices(a: np.ndarray, n: int) -> None:
+    """Sort ``a[:n]`` (int64) ascending in place.
+
+    Insertion sort up to 64 entries (the floes touching a hull in a step: no allocation,
+    which numba's ``sort`` makes, 4 per call), the library sort above.
+    """
+    if n > 64:
+        a[:n].sort()
+        return
+    for k in range(1, n):
+        v = a[k]
+        m = k - 1
+        while m >= 0 and a[m] > v:
+            a[m + 1] = a[m]
+            m -= 1
+        a[m + 1] = v
+
+
+@njit(cache=True)
+def floe_hull_contacts(
+    pos: np.ndarray,
+    normals: np.ndarray,
+    vel: np.ndarray,
+    omega: np.ndarray,
+    core_radius: np.ndarray,
+    dil_radius: np.ndarray,
+    outer_radius: np.ndarray,
+    mass: np.ndarray,
+    length: float,
+    width: float,
+    hp_start: np.ndarray,
+    hp_floes: np.ndarray,
+    hull_c: np.ndarray,
+    hull_n: np.ndarray,
+    hull_core: np.ndarray,
+    hull_dil: np.ndarray,
+    hull_ref: np.ndarray,
+    hull_vel: np.ndarray,
+    hull_omega: np.ndarray,
+    hull_ft: np.ndarray,
+    kn: float,
+    kt: float,
+    mu: float,
+    zeta: float,
+    dt: float,
+    work_w: np.ndarray,
+    work_n: np.ndarray,
+    work_p: np.ndarray,
+    work_d: np.ndarray,
+    touched: np.ndarray,
+    hull_prev: np.ndarray,
+    n_hull_prev: np.ndarray,
+    force: np.ndarray,
+    torque: np.ndarray,
+    hull_load: np.ndarray,
+    stats: np.ndarray,
+) -> tuple[int, int, int]:
+    """Combined floe-hull contacts; accumulates floe forces and the hull's reaction.
+
+    Args:
+        pos, normals, vel, omega: (n, 3) floe state (see :func:`floe_floe_contacts`).
+        core_radius, dil_radius, outer_radius, mass: (n,) floe properties.
+        length, width: periodic domain [m].
+        hp_start, hp_floes: the candidate floes of each hull disk (a superset of those
+            within reach: :func:`sim.contact.broadphase.hull_pairs`); each floe's overlaps are
+            summed in increasing disk order, so any superset gives the same sums.
+        hull_c, hull_n: (m, 3) world centres [m] and normals of the hull disks.
+        hull_core, hull_dil: (m,) their R and r [m].
+        hull_ref: (3,) hull reference point (midship, centreline, z = 0) [m].
+        hull_vel, hull_omega: (3,) hull velocity [m/s] and angular velocity [rad/s].
+        hull_ft: (n, 3) per-floe tangential force history against the hull [N], updated.
+        kn, kt, mu, zeta, dt: contact law (mu: hull friction) and time step.
+        work_w, work_d: (n,) scratch (sum of overlaps, largest overlap), zero on entry
+            and left zero.
+        work_n, work_p: (n, 3) scratch (weighted normal and point sums), zero on entry.
+        touched: (n,) int64 scratch.
+        hull_prev: (n,) int64, the floes touching the hull after the previous call, sorted
+            (``n_hull_prev[0]`` of them; updated). Every floe with a non-zero ``hull_ft``
+            row must be listed: only these can lose a history, so no O(n) reset is needed.
+        n_hull_prev: (1,) int64, the length of ``hull_prev`` (updated).
+        force, torque: (n, 3) floe accumulators [N], [N m].
+        hull_load: (6,) output: ice force on the hull (3,) [N] and moment (3,) [N m] about
+            ``hull_ref``, world frame.
+        stats: (4,) running [max overlap, max overlap / (r_i + r_j), max hull overlap, -].
+
+    Returns:
+        (number of floes touching the hull, status, offending floe index or -1).
+    """
+    n_touch = 0
+    # scalars in the candidate loop: a row view costs a reference-count round trip
+    for h in range(hull_c.shape[0]):
+        chx = hull_c[h, 0]
+        chy = hull_c[h, 1]
+        chz = hull_c[h, 2]
+        hnx = hull_n[h, 0]
+        hny = hull_n[h, 1]
+        hnz = hull_n[h, 2]
+        for k in range(hp_start[h], hp_start[h + 1]):
+            i = hp_floes[k]
+            # the floe's image nearest the hull's reference point
+            cfx = hull_ref[0] + min_image(pos[i, 0] - hull_ref[0], length)
+            cfy = hull_ref[1] + min_image(pos[i, 1] - hull_ref[1], width)
+            cfz = pos[i, 2]
+            dx = cfx - chx
+            dy = cfy - chy
+            dz = cfz - chz
+            rr = outer_radius[i] + hull_core[h] + hull_dil[h]
+            if dx * dx + dy * dy + dz * dz >= rr * rr:
+                continue
+            n1x = normals[i, 0]
+            n1y = normals[i, 1]
+            n1z = normals[i, 2]
+            lb = core_distance_lower_bound_scalar(
+                cfx, cfy, cfz, n1x, n1y, n1z, core_radius[i],
+                chx, chy, chz, hnx, hny, hnz, hull_core[h],
+            )  # fmt: skip
+            if lb >= dil_radius[i] + hull_dil[h]:
+                continue
+            delta, nx, ny, nz, px, py, pz, kind, _ = contact_geometry_scalar(
+                cfx, cfy, cfz, n1x, n1y, n1z, core_radius[i], dil_radius[i],
+                chx, chy, chz, hnx, hny, hnz, hull_core[h], hull_dil[h],
+            )  # fmt: skip
+            rsum = dil_radius[i] + hull_dil[h]
+            if kind == 2 or delta >= rsum:
+                return n_touch, STATUS_INTERPENETRATION, i
+            if delta <= 0.0:
+                continue
+            if work_w[i] == 0.0:
+                touched[n_touch] = i
+                n_touch += 1
+            work_w[i] += delta
+            if delta > work_d[i]:
+                work_d[i] = delta
+            work_n[i, 0] += delta * nx
+            work_n[i, 1] += delta * ny
+            work_n[i, 2] += delta * nz
+            work_p[i, 0] += delta * (px - cfx)
+            work_p[i, 1] += delta * (py - cfy)
+            work_p[i, 2] += delta * (pz - cfz)
+    # canonical order: by floe index
+    sort_indices(touched, n_touch)
+    tl = touched
+    hv = hull_vel.reshape((1, 3))
+    hw = hull_omega.reshape((1, 3))
+    for q in range(n_touch):
+        i = tl[q]
+        w = work_w[i]
+        nn = np.sqrt(work_n[i, 0] ** 2 + work_n[i, 1] ** 2 + work_n[i, 2] ** 2)
+        cfx = hull_ref[0] + min_image(pos[i, 0] - hull_ref[0], length)
+        cfy = hull_ref[1] + min_image(pos[i, 1] - hull_ref[1], width)
+        cfz = pos[i, 2]
+        if nn > 0.0:
+            nx = work_n[i, 0] / nn
+            ny = work_n[i, 1] / nn
+            nz = work_n[i, 2] / nn
+        else:
+            nx, ny, nz = 0.0, 0.0, 1.0
+        afx = work_p[i, 0] / w  # contact point relative to the floe centre
+        afy = work_p[i, 1] / w
+        afz = work_p[i, 2] / w
+        ahx = cfx + afx - hull_ref[0]  # and to the hull's reference point
+        ahy = cfy + afy - hull_ref[1]
+        ahz = cfz + afz - hull_ref[2]
+        delta = work_d[i]
+        if delta > stats[2]:
+            stats[2] = delta
+        vx, vy, vz = _relative_velocity(vel, omega, i, afx, afy, afz, hv, hw, 0, ahx, ahy, ahz)
+        c_n = 2.0 * zeta * np.sqrt(mass[i] * kn)
+        fx, fy, fz, hull_ft[i, 0], hull_ft[i, 1], hull_ft[i, 2] = contact_force_scalar(
+            delta, nx, ny, nz, vx, vy, vz, hull_ft[i, 0], hull_ft[i, 1],
+            hull_ft[i, 2], kn, kt, mu, c_n, dt,
+        )  # fmt: skip
+        force[i, 0] += fx
+        hull_load[0] -= fx
+        force[i, 1] += fy
+        hull_load[1] -= fy
+        force[i, 2] += fz
+        hull_load[2] -= fz
+        _add_cross(torque, i, afx, afy, afz, fx, fy, fz, 1.0)
+        hull_load[3] -= ahy * fz - ahz * fy
+        hull_load[4] -= ahz * fx - ahx * fz
+        hull_load[5] -= ahx * fy - ahy * fx
+    # floes that left the hull drop their history (only last step's list can hold one);
+    # scratch back to zero
+    for q in range(n_touch):
+        i = tl[q]
+        work_w[i] = -1.0  # mark as touching this step
+    for q in range(n_hull_prev[0]):
+        i = hull_prev[q]
+        if work_w[i] >= 0.0:
+            hull_ft[i, 0] = 0.0
+            hull_ft[i, 1] = 0.0
+            hull_ft[i, 2] = 0.0
+    for q in range(n_touch):
+        i = tl[q]
+        hull_prev[q] = i
+        work_w[i] = 0.0
+        work_d[i] = 0.0
+        for a in range(3):
+            work_n[i, a] = 0.0
+            work_p[i, a] = 0.0
+    n_hull_prev[0] = n_touch
+    return n_touch, STATUS_OK, -1

@@ -1,0 +1,736 @@
+"""The moored ship: 3-DOF horizontal dynamics, spread/turret/rigid mooring and thrusters.
+
+Frames: world x, y horizontal, z up; the ship's body frame has x' to the bow, y' to port,
+z' up, origin at the hull's reference point (midship, centreline, z = 0). The pose is
+eta = (x, y, psi) [m, m, rad] (psi the yaw of x' from world +x, not wrapped), the velocity
+nu = (u, v, r) [m/s, m/s, rad/s] in the body frame. Heave, roll and pitch stay fixed.
+
+Equations of motion (Fossen 2011, *Handbook of Marine Craft Hydrodynamics and Motion
+Control*, eqs. 6.88-6.92 and section 10.3, the 3-DOF horizontal-plane model with a
+constant irrotational current, centre of gravity at the origin, x_g = 0):
+
+    M_RB nu' + C_RB(nu) nu + M_A nu_r' + C_A(nu_r) nu_r + D(nu_r) nu_r = tau
+    eta' = R(psi) nu
+
+with nu_r = nu - nu_c the velocity relative to the current nu_c = R(psi)^T V_c (so that
+nu_c' = (r v_c, -r u_c, 0)), and
+
+    M_RB = diag(m, m, I_zz),  M_A = diag(a_11, a_22, a_66) (added mass, surge/sway/yaw),
+    C_RB(nu) nu = (-m r v, m r u, 0),
+    C_A(nu_r) nu_r = (-a_22 v_r r, a_11 u_r r, 0)  (the Munk moment replaced, see below),
+    D(nu_r) nu_r = ((X_|u|u |u_r| + d_11) u_r, (Y_|v|v |v_r| + d_22) v_r,
+                    -N_c(u_r, v_r) + (N_r V_r + N_|r|r |r| + d_66) r),
+    tau = tau_thrust + tau_mooring + tau_ice.
+
+The mass matrix is diagonal in the body frame (no sway-yaw coupling: x_g = 0 and a
+fore-aft symmetric hull).
+
+Current (relative-flow) loads. Fossen's full C_A(nu_r) nu_r has the yaw component
+(a_22 - a_11) u_r v_r, the ideal-fluid Munk moment. In a real (viscous) flow it is largely
+cancelled by the lift and vortex shedding of the hull (Faltinsen 1990 ch. 6; Newman 1977
+*Marine Hydrodynamics* ch. 4), and it alone would hold a turret-moored ship at a
+steady tan(delta) = (a_22 - a_11) / (x_turret Y_|v|v) ~ 1.35, i.e. ~54 deg off the current
+at any speed. Mooring and DP practice (OCIMF 1994 *Prediction of Wind and Current Loads on
+VLCCs*; UFC 4-159-03 section 4-5; Faltinsen 1990 ch. 6; Fossen 2011 section 8.3)
+instead take the steady current load from coefficient curves in the relative current
+angle beta (body frame, the direction the relative flow comes from, 0 = from the bow,
+90 deg = from port: nu_r = V_r (cos beta, sin beta), V_r = |nu_r|):
+
+    X_c = 1/2 rho_w B T V_r^2 C_X(beta),     C_X = -C_x cos beta |cos beta|,
+    Y_c = 1/2 rho_w L T V_r^2 C_Y(beta),     C_Y = -C_y sin beta |sin beta|,
+    N_c = 1/2 rho_w L^2 T V_r^2 C_N(beta),   C_N = C_Y(beta) x_cp(beta) / L,
+    x_cp(beta) = c_cp L cos beta,
+
+i.e. X_c = -X_|u|u |u_r| u_r and Y_c = -Y_|v|v |v_r| v_r (the cross-flow terms above,
+unchanged), and the yaw moment N_c = x_cp Y_c = -c_cp L Y_|v|v (u_r / V_r) |v_r| v_r (0 at
+V_r = 0) replaces the Munk moment. x_cp is the centre of lateral pressure: c_cp L ahead of
+midship in a head-on oblique flow, moving aft to midship for beam flow and to c_cp L abaft
+it for a stern-on flow; the moment turns the hull broadside (destabilising, the sign of the
+Munk moment), as measured on free hulls. This is the form of UFC 4-159-03's current yaw
+moment (eqs. 24-25: M_xyc = F_yc e_c, the eccentricity ratio e_c / L linear in the current
+angle, ahead of midship head-on, near 0 beam-on, abaft stern-on), written smooth in beta.
+Default c_cp = 0.2 (current_moment_arm); for comparison the linear-derivative centre of
+pressure N'_v / Y'_v of Clarke, Gedling and Hine 1983 ("The application of manoeuvring
+criteria in hull design using linear theory", *Trans. RINA* 125: Y'_v = -pi (T/L)^2 (1 +
+0.40 C_B B/T), N'_v = -pi (T/L)^2 (0.5 + 2.4 T/L)) is 0.28 L for the paper's hull (L, B, T
+= 55, 25, 5 m, C_B = 0.79). The peak of C_N is then |C_N| = 0.385 c_cp C_y = 0.046 at beta
+= 55 deg, against 0.325 sin beta cos beta (peak 0.16) for the Munk moment of the default
+added masses (a_22 - a_11 = 0.45 m): the viscous moment is ~30 % of the ideal-fluid one.
+With the centre of pressure at most c_cp L ahead, a turret at x_t > c_cp L (default 0.4 L)
+lies ahead of it at every beta: the current's sway force, acting aft of the turret, turns
+the bow into the current (weathervaning), with the yaw moment about the turret (c_cp L cos
+beta - x_t) Y_c. Without current the same loads act on the ship's motion through still
+water. The cross-flow C_Y has no linear (lift) part, so the restoring moment near beta = 0
+is quadratic in beta.
+
+Lift yaw damping. The hull in a relative flow V_r also damps yaw rate linearly (the lift of
+its ends): N = -N_r V_r r with N_r = -1/2 rho_w L^4 N'_r, N'_r = -pi (T/L)^2 (1/4 +
+0.039 B/T - 0.56 B/L) (Clarke et al. 1983, as quoted by Fossen 2011 section 7.1; the prime
+system r' = r L / V_r, N' = N / (1/2 rho_w L^3 V_r^2)); -0.0049 for the paper's hull, i.e.
+N_r = 2.3e7 kg m (at 0.4 m/s 9.3e6 N m s, ~7 d_66). Fossen's C_A has no yaw-rate term in
+yaw, so this is not counted twice. Without it the ideal-fluid sway force of the rotating
+hull in the current ((a_22 - a_11) U r at rest in a current U, from C_A and M_A nu_c')
+drives a growing yaw-sway oscillation of the turret-moored ship (period ~37 s, growth rate
+~0.0045 U / (1 m/s) per s: fishtailing); with it the linearised turret mooring is stable at
+0.4-2 m/s.
+
+Quadratic damping (cross-flow drag principle, Fossen 2011 section 6.4, Faltinsen 1990
+*Sea Loads on Ships and Offshore Structures* ch. 7):
+
+    X_|u|u = 1/2 rho_w C_x B T,   Y_|v|v = 1/2 rho_w C_y L T,
+    N_|r|r = 1/2 rho_w C_y T int_{-L/2}^{L/2} |x| x^2 dx = 1/2 rho_w C_y T L^4 / 32.
+
+Default C_x = 0.13 (on B T): form drag 0.1 B T plus ITTC-1957 skin friction
+C_f = 0.075 / (log10 Re - 2)^2 = 0.0027 at 0.4 m/s (Re = 1.8e7) on the wetted surface
+S ~ 1.7 L T + V / T = 1560 m^2 (the longitudinal current load model of UFC 4-159-03,
+*Design: Moorings*, 2005, section 4-7). Default C_y = 0.6: UFC 4-159-03's lateral current
+coefficient C_yc = C_0 + (C_1 - C_0) (T/d)^2 with C_0 = 0.22 L^2 A_m / (B V) = 0.56 (deep
+water) and C_1 = 3.2, at T/d = 5/60. These are estimates, not model-test values.
+Linear damping d_ii = M_ii / T_lin (T_lin = 1000 s: 0.5 % of critical in surge on the
+default mooring) stands for skin friction and wave-drift damping at low speed, where the
+quadratic law vanishes (Fossen 2011 section 6.4: linear damping dominates at low speed).
+
+Mooring: taut elastic lines from fairleads (z = 0) to anchors on the sea bed (z = -h); a
+line of length l = sqrt(|A - F|_h^2 + h^2) has the tension T = max(0, T_0 + k (l - l_0))
+(no compression), l_0 the length at the station; its horizontal component
+T (A - F)_h / l acts on the hull at the fairlead (force and yaw moment about the
+reference point). Linearised about the station, one line of horizontal direction e and
+elevation phi adds K = (k cos^2 phi + T_0/l sin^2 phi) e e^T + T_0/l (I - e e^T) to the
+horizontal stiffness (the elastic stretch along the line plus the geometric stiffness of
+the pretension). "spread": lines from the hull's four corners at +-45 deg and +-135 deg;
+"turret": all lines on a turret at x' = turret_offset (free to rotate, so the lines pass
+no moment through it: the ship weathervanes); "rigid": the ship is held at its station
+(the paper's fixed hull), the lines report their pretension.
+
+Thrusters: the realised thrust tau_t (body frame, surge force, sway force, yaw moment)
+moves towards command * capacity at capacity / ramp_time per second (a rate limit).
+
+Time stepping, per DEM substep dt: thrust ramp; forces at the old pose; nu += dt M^-1 f
+(M = M_RB + M_A); eta += dt R(psi_old) nu_new (semi-implicit, symplectic Euler).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple
+
+import numpy as np
+from numba import njit
+
+from ..checks import integer, real_in
+
+KIND_SPREAD = 0
+KIND_TURRET = 1
+KIND_RIGID = 2
+KIND_DP = 3
+_KINDS = {"spread": KIND_SPREAD, "turret": KIND_TURRET, "rigid": KIND_RIGID, "dp": KIND_DP}
+SPREAD_FAN = math.radians(5.0)  # angle between neighbouring lines of one corner's bundle
+
+
+@dataclass(frozen=True)
+class MooringParams:
+    """Taut-line mooring.
+
+    Attributes:
+        kind: "spread" (4 corner lines; n_lines a multiple of 4, bundles fanned 5 deg
+            apart), "turret" (all lines on a bow turret, evenly spaced, n_lines >= 3),
+            "rigid" (ship held fixed) or "dp" (no lines: dynamic positioning by the
+            thrusters alone, as the DP vessel of the DYPIC model tests in managed ice at
+            HSVA; the line parameters are unused, the watch circle holds).
+        n_lines: number of lines (unused for "dp").
+        anchor_radius: horizontal distance from each fairlead to its anchor [m] (300).
+        water_depth: depth h of the anchors below the fairleads [m] (60).
+        pretension: line tension T_0 at the station [N] (200 kN).
+        stiffness: axial stiffness k of each line, dT / dl [N/m] (30 kN/m).
+        breaking_load: minimum breaking load [N] (600 kN); exceedance is reported, the
+            line keeps holding.
+        turret_offset: turret position along x' from midship [m]; None = 0.4 L.
+        fairlead_x: spread fairleads at x' = +-fairlead_x [m]; None = 0.4 L.
+        fairlead_y: spread fairleads at y' = +-fairlead_y [m]; None = B / 2.
+        watch_circle: allowed horizontal offset from the station [m] (5); reported only.
+    """
+
+    kind: str = "spread"
+    n_lines: int = 4
+    anchor_radius: float = 300.0
+    water_depth: float = 60.0
+    pretension: float = 200.0e3
+    stiffness: float = 30.0e3
+    breaking_load: float = 600.0e3
+    turret_offset: float | None = None
+    fairlead_x: float | None = None
+    fairlead_y: float | None = None
+    watch_circle: float = 5.0
+
+    def __post_init__(self) -> None:
+        if self.kind not in _KINDS:
+            raise ValueError(f"mooring.kind must be one of {tuple(_KINDS)}, got {self.kind!r}")
+        n = integer("mooring.n_lines", self.n_lines, 1)
+        if self.kind == "spread" and n % 4 != 0:
+            raise ValueError(f"mooring.n_lines must be a multiple of 4 for 'spread', got {n}")
+        if self.kind == "turret" and n < 3:
+            raise ValueError(f"mooring.n_lines must be >= 3 for 'turret', got {n}")
+        real_in("mooring.anchor_radius", self.anchor_radius, 0.0, lo_open=True)
+        real_in("mooring.water_depth", self.water_depth, 0.0, lo_open=True)
+        real_in("mooring.pretension", self.pretension, 0.0, lo_open=True)
+        real_in("mooring.stiffness", self.stiffness, 0.0)
+        real_in("mooring.breaking_load", self.breaking_load, self.pretension, lo_open=True)
+        real_in("mooring.watch_circle", self.watch_circle, 0.0, lo_open=True)
+        for name in ("turret_offset", "fairlead_x"):
+            v = getattr(self, name)
+            if v is not None:
+                real_in(f"mooring.{name}", v, -math.inf, lo_open=True)
+        if self.fairlead_y is not None:
+            real_in("mooring.fairlead_y", self.fairlead_y, 0.0)
+
+    @property
+    def free_heading(self) -> bool:
+        """Whether the ship may take any heading: turret (it weathervanes) or dp (no lines)."""
+        return self.kind in ("turret", "dp")
+
+    @property
+    def line_count(self) -> int:
+        """The number of lines laid (0 for "dp")."""
+        return 0 if self.kind == "dp" else int(self.n_lines)
+
+
+@dataclass(frozen=True)
+class ThrusterParams:
+    """Thruster capacities (body frame, at the reference point) and rate limit.
+
+    Attributes:
+        max_surge: surge force capacity [N] (300 kN; ~2 x 2 MW azimuth thrusters at
+            ~75 kN/MW bollard pull).
+        max_sway: sway force capacity [N] (150 kN, tunnel thrusters + azimuths).
+        max_yaw: yaw moment capacity [N m] (3 MN m: 150 kN at +-20 m).
+        ramp_time: time from zero to full thrust [s] (5); 0 = instantaneous.
+    """
+
+    max_surge: float = 300.0e3
+    max_sway: float = 150.0e3
+    max_yaw: float = 3.0e6
+    ramp_time: float = 5.0
+
+    def __post_init__(self) -> None:
+        real_in("thrusters.max_surge", self.max_surge, 0.0)
+        real_in("thrusters.max_sway", self.max_sway, 0.0)
+        real_in("thrusters.max_yaw", self.max_yaw, 0.0)
+        real_in("thrusters.ramp_time", self.ramp_time, 0.0)
+
+    @property
+    def capacity(self) -> np.ndarray:
+        """(3,) capacities [N, N, N m]."""
+        return np.array([self.max_surge, self.max_sway, self.max_yaw], dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class VesselParams:
+    """The ship's rigid-body, added-mass and damping properties, mooring and thrusters.
+
+    Attributes:
+        mass: rigid-body mass m [kg]; None = rho_w x the hull's displacement volume below
+            z = 0 (5.60e6 kg for the paper's hull at 5 m draft).
+        izz: yaw moment of inertia I_zz [kg m^2]; None = m (0.25 L)^2 (yaw radius of
+            gyration 0.25 L, the usual ship value, Fossen 2011 section 7.1 / ITTC).
+        added_mass_surge: a_11 / m (0.05).
+        added_mass_sway: a_22 / m (0.5).
+        added_inertia_yaw: a_66 / I_zz (0.3).
+        surge_drag_coef: C_x of X_|u|u = 1/2 rho_w C_x B T (0.13, see the module notes).
+        sway_drag_coef: cross-flow C_y of Y_|v|v = 1/2 rho_w C_y L T and
+            N_|r|r = 1/2 rho_w C_y T L^4 / 32 (0.6).
+        current_moment_arm: c_cp, the centre of lateral pressure x_cp = c_cp L cos beta
+            ahead of midship of the current yaw moment N_c = x_cp Y_c (0.2, in [0, 0.5];
+            see the module notes).
+        yaw_lift_damping: c_r = -N'_r >= 0 of the lift yaw damping
+            N = -1/2 rho_w L^4 c_r V_r r (V_r the relative flow speed [m/s]); None =
+            Clarke et al. 1983, pi (T/L)^2 (1/4 + 0.039 B/T - 0.56 B/L) (floored
+            at 0).
+        linear_damping_time: T_lin of the linear damping d_ii = M_ii / T_lin [s] (1000);
+            inf = none.
+        mooring: the mooring.
+        thrusters: the thrusters.
+    """
+
+    mass: float | None = None
+    izz: float | None = None
+    added_mass_surge: float = 0.05
+    added_mass_sway: float = 0.5
+    added_inertia_yaw: float = 0.3
+    surge_drag_coef: float = 0.13
+    sway_drag_coef: float = 0.6
+    current_moment_arm: float = 0.2
+    yaw_lift_damping: float | None = None
+    linear_damping_time: float = 1000.0
+    mooring: MooringParams = field(default_factory=MooringParams)
+    thrusters: ThrusterParams = field(default_factory=ThrusterParams)
+
+    def __post_init__(self) -> None:
+        if self.mass is not None:
+            real_in("vessel.mass", self.mass, 0.0, lo_open=True)
+        if self.izz is not None:
+            real_in("vessel.izz", self.izz, 0.0, lo_open=True)
+        for name in ("added_mass_surge", "added_mass_sway", "added_inertia_yaw"):
+            real_in(f"vessel.{name}", getattr(self, name), 0.0, 10.0)
+        real_in("vessel.surge_drag_coef", self.surge_drag_coef, 0.0)
+        real_in("vessel.sway_drag_coef", self.sway_drag_coef, 0.0)
+        real_in("vessel.current_moment_arm", self.current_moment_arm, 0.0, 0.5)
+        if self.yaw_lift_damping is not None:
+            real_in("vessel.yaw_lift_damping", self.yaw_lift_damping, 0.0)
+        t = self.linear_damping_time
+        if not (isinstance(t, (int, float)) and not isinstance(t, bool) and t > 0) or t != t:
+            raise ValueError(
+                f"vessel.linear_damping_time must be a number in (0, inf] [s], got {t!r}"
+            )
+        if not isinstance(self.mooring, MooringParams):
+            raise ValueError(f"vessel.mooring must be a MooringParams, got {self.mooring!r}")
+        if not isinstance(self.thrusters, ThrusterParams):
+            raise ValueError(f"vessel.thrusters must be a ThrusterParams, got {self.thrusters!r}")
+
+
+class VesselKernelParams(NamedTuple):
+    """Constants of :func:`vessel_substep` (SI).
+
+    Attributes:
+        kind: KIND_SPREAD, KIND_TURRET, KIND_RIGID or KIND_DP.
+        mass: rigid-body mass m [kg]. a11, a22: surge and sway added mass [kg].
+        m11, m22, m66: M_RB + M_A diagonal [kg, kg, kg m^2].
+        xuu, yvv: [kg/m]; nrr: [kg m^2]: quadratic damping coefficients.
+        ncp: c_cp L Y_|v|v [kg] of the current yaw moment
+            N_c = -ncp (u_r / V_r) |v_r| v_r.
+        nrv: N_r [kg m] of the lift yaw damping -N_r V_r r.
+        d11, d22: [kg/s]; d66: [kg m^2/s]: linear damping.
+        pretension, stiffness, depth: T_0 [N], k [N/m], h [m].
+        capacity: (3,) thrust capacities [N, N, N m]; rate: (3,) capacity / ramp_time
+            [N/s, N/s, N m/s] (inf: instantaneous).
+    """
+
+    kind: int
+    mass: float
+    a11: float
+    a22: float
+    m11: float
+    m22: float
+    m66: float
+    xuu: float
+    yvv: float
+    nrr: float
+    ncp: float
+    nrv: float
+    d11: float
+    d22: float
+    d66: float
+    pretension: float
+    stiffness: float
+    depth: float
+    capacity: np.ndarray
+    rate: np.ndarray
+
+
+class VesselState(NamedTuple):
+    """The ship's state arrays (updated in place by :func:`vessel_substep`).
+
+    Attributes:
+        eta: (3,) pose x, y [m], psi [rad] (world; psi not wrapped).
+        nu: (3,) body velocities u, v [m/s], r [rad/s].
+        thrust: (3,) realised thrust, body frame [N, N, N m].
+        command: (3,) thrust command in [-1, 1] (fraction of capacity).
+        tension: (n_lines,) line tensions of the last substep [N].
+        peak_tension: (n_lines,) largest tension so far [N].
+        station: (3,) the pose the mooring was laid for [m, m, rad].
+        anchors: (n_lines, 2) anchor positions, world x, y [m] (at z = -h).
+        fairleads: (n_lines, 2) fairlead positions, body x', y' [m] (at z = 0).
+        length0: (n_lines,) line lengths at the station [m].
+    """
+
+    eta: np.ndarray
+    nu: np.ndarray
+    thrust: np.ndarray
+    command: np.ndarray
+    tension: np.ndarray
+    peak_tension: np.ndarray
+    station: np.ndarray
+    anchors: np.ndarray
+    fairleads: np.ndarray
+    length0: np.ndarray
+
+
+# ---------------------------------------------------------------------------- kernels
+@njit(cache=True)
+def mooring_load(
+    eta: np.ndarray,
+    anchors: np.ndarray,
+    fairleads: np.ndarray,
+    length0: np.ndarray,
+    pretension: float,
+    stiffness: float,
+    depth: float,
+    tension: np.ndarray,
+) -> tuple[float, float, float]:
+    """Horizontal mooring force and yaw moment on the ship at the pose ``eta``.
+
+    Each line runs from its fairlead F (body (x', y'), z = 0) to its anchor A (world, z =
+    -depth); its length l = sqrt((A_x - F_x)^2 + (A_y - F_y)^2 + depth^2) and tension
+    T = max(0, T_0 + k (l - l_0)) (taut elastic line, no compression).
+
+    Args:
+        eta: (3,) pose x, y [m], psi [rad].
+        anchors: (n, 2) world anchor positions [m].
+        fairleads: (n, 2) body fairlead positions [m].
+        length0: (n,) line lengths at the station [m].
+        pretension, stiffness, depth: T_0 [N], k [N/m], h [m].
+        tension: (n,) output, the line tensions [N].
+
+    Returns:
+        (F_x, F_y) world [N] and M_z about the reference point [N m].
+    """
+    c = np.cos(eta[2])
+    s = np.sin(eta[2])
+    fx = 0.0
+    fy = 0.0
+    mz = 0.0
+    for k in range(anchors.shape[0]):
+        ax = c * fairleads[k, 0] - s * fairleads[k, 1]
+        ay = s * fairleads[k, 0] + c * fairleads[k, 1]
+        dx = anchors[k, 0] - (eta[0] + ax)
+        dy = anchors[k, 1] - (eta[1] + ay)
+        ln = np.sqrt(dx * dx + dy * dy + depth * depth)
+        t = pretension + stiffness * (ln - length0[k])
+        if t < 0.0:
+            t = 0.0
+        tension[k] = t
+        hx = t * dx / ln
+        hy = t * dy / ln
+        fx += hx
+        fy += hy
+        mz += ax * hy - ay * hx
+    return fx, fy, mz
+
+
+@njit(cache=True)
+def vessel_substep(
+    state: VesselState,
+    vprm: VesselKernelParams,
+    hull_load: np.ndarray,
+    current: np.ndarray,
+    dt: float,
+) -> None:
+    """Advance the ship by one DEM substep, in place (see the module notes).
+
+    Args:
+        state: the vessel state (eta, nu, thrust, tension, peak_tension updated).
+        vprm: the constants.
+        hull_load: (6,) ice force (3,) [N] and moment (3,) [N m] about the reference
+            point, world frame; F_x, F_y and M_z drive the ship.
+        current: (3,) uniform current, world [m/s] (z ignored).
+        dt: time step [s].
+    """
+    th = state.thrust
+    for a in range(3):
+        target = state.command[a] * vprm.capacity[a]
+        step = vprm.rate[a] * dt
+        diff = target - th[a]
+        if diff > step:
+            th[a] += step
+        elif diff < -step:
+            th[a] -= step
+        else:
+            th[a] = target
+    if vprm.kind == KIND_RIGID:
+        for k in range(state.tension.shape[0]):
+            state.tension[k] = vprm.pretension
+            if vprm.pretension > state.peak_tension[k]:
+                state.peak_tension[k] = vprm.pretension
+        return
+    eta = state.eta
+    nu = state.nu
+    fx, fy, mz = mooring_load(
+        eta,
+        state.anchors,
+        state.fairleads,
+        state.length0,
+        vprm.pretension,
+        vprm.stiffness,
+        vprm.depth,
+        state.tension,
+    )
+    for k in range(state.tension.shape[0]):
+        if state.tension[k] > state.peak_tension[k]:
+            state.peak_tension[k] = state.tension[k]
+    fx += hull_load[0]
+    fy += hull_load[1]
+    mz += hull_load[5]
+    c = np.cos(eta[2])
+    s = np.sin(eta[2])
+    u, v, r = nu[0], nu[1], nu[2]
+    uc = c * current[0] + s * current[1]
+    vc = -s * current[0] + c * current[1]
+    ur = u - uc
+    vr = v - vc
+    m, a11, a22 = vprm.mass, vprm.a11, vprm.a22
+    # tau (body) - C_RB(nu) nu - C_A(nu_r) nu_r - D(nu_r) nu_r + M_A nu_c'
+    fu = c * fx + s * fy + th[0]
+    fu += m * r * v + a22 * vr * r + a11 * r * vc
+    fu -= (vprm.xuu * abs(ur) + vprm.d11) * ur
+    fv = -s * fx + c * fy + th[1]
+    fv += -m * r * u - a11 * ur * r - a22 * r * uc
+    fv -= (vprm.yvv * abs(vr) + vprm.d22) * vr
+    fr = mz + th[2]
+    vrel = np.sqrt(ur * ur + vr * vr)
+    if vrel > 0.0:  # N_c = x_cp Y_c, x_cp = c_cp L u_r / V_r (replaces the Munk moment)
+        fr -= vprm.ncp * (ur / vrel) * abs(vr) * vr
+    fr -= vprm.nrv * vrel * r
+    fr -= (vprm.nrr * abs(r) + vprm.d66) * r
+    u += dt * fu / vprm.m11
+    v += dt * fv / vprm.m22
+    r += dt * fr / vprm.m66
+    nu[0] = u
+    nu[1] = v
+    nu[2] = r
+    eta[0] += dt * (c * u - s * v)
+    eta[1] += dt * (s * u + c * v)
+    eta[2] += dt * r
+
+
+# ---------------------------------------------------------------------------- builders
+def _dimensions(geometry: Any) -> tuple[float, float, float, float]:
+    """Length, beam, draft [m] and displacement volume [m^3] of a built hull."""
+    return (
+        float(geometry.length),
+        float(geometry.beam),
+        float(geometry.draft),
+        float(geometry.displacement_volume),
+    )
+
+
+def vessel_kernel_params(vp: VesselParams, geometry: Any, rho_w: float) -> VesselKernelParams:
+    """The kernel constants of ``vp`` for a built hull (``sim.ship.hull.HullGeometry``).
+
+    Args:
+        vp: the vessel parameters.
+        geometry: the hull (length, beam, draft, displacement_volume are used).
+        rho_w: water density [kg/m^3].
+    """
+    length, beam, draft, volume = _dimensions(geometry)
+    m = rho_w * volume if vp.mass is None else float(vp.mass)
+    izz = m * (0.25 * length) ** 2 if vp.izz is None else float(vp.izz)
+    a11 = vp.added_mass_surge * m
+    a22 = vp.added_mass_sway * m
+    a66 = vp.added_inertia_yaw * izz
+    m11, m22, m66 = m + a11, m + a22, izz + a66
+    t_lin = float(vp.linear_damping_time)
+    if vp.yaw_lift_damping is None:  # Clarke et al. 1983: -N'_r
+        tl = draft / length
+        nr_lift = max(math.pi * tl * tl * (0.25 + 0.039 * beam / draft - 0.56 * beam / length), 0.0)
+    else:
+        nr_lift = float(vp.yaw_lift_damping)
+    cap = vp.thrusters.capacity
+    ramp = float(vp.thrusters.ramp_time)
+    rate = cap / ramp if ramp > 0.0 else np.full(3, np.inf)
+    mo = vp.mooring
+    return VesselKernelParams(
+        kind=_KINDS[mo.kind],
+        mass=float(m),
+        a11=float(a11),
+        a22=float(a22),
+        m11=float(m11),
+        m22=float(m22),
+        m66=float(m66),
+        xuu=float(0.5 * rho_w * vp.surge_drag_coef * beam * draft),
+        yvv=float(0.5 * rho_w * vp.sway_drag_coef * length * draft),
+        nrr=float(0.5 * rho_w * vp.sway_drag_coef * draft * length**4 / 32.0),
+        ncp=float(
+            vp.current_moment_arm * length * 0.5 * rho_w * vp.sway_drag_coef * length * draft
+        ),
+        nrv=float(0.5 * rho_w * length**4 * nr_lift),
+        d11=float(m11 / t_lin),
+        d22=float(m22 / t_lin),
+        d66=float(m66 / t_lin),
+        pretension=float(mo.pretension),
+        stiffness=float(mo.stiffness),
+        depth=float(mo.water_depth),
+        capacity=np.ascontiguousarray(cap, dtype=np.float64),
+        rate=np.ascontiguousarray(rate, dtype=np.float64),
+    )
+
+
+def mooring_layout(mo: MooringParams, geometry: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Body fairleads (n, 2) [m] and the lines' horizontal directions (n,) [rad, body].
+
+    Spread: n/4 lines per hull corner (+-fairlead_x, +-fairlead_y), fanned SPREAD_FAN apart
+    about the corner's diagonal (+-45 deg, +-135 deg from the bow). Turret (and rigid, whose
+    lines are laid as a spread but never move): see :class:`MooringParams`.
+    """
+    length, beam, _, _ = _dimensions(geometry)
+    n = mo.line_count
+    if n == 0:  # dynamic positioning: no lines
+        return np.zeros((0, 2)), np.zeros(0)
+    if mo.kind == "turret":
+        xt = 0.4 * length if mo.turret_offset is None else float(mo.turret_offset)
+        fair = np.zeros((n, 2))
+        fair[:, 0] = xt
+        ang = 0.25 * math.pi + 2.0 * math.pi * np.arange(n) / n
+        return fair, ang
+    fx = 0.4 * length if mo.fairlead_x is None else float(mo.fairlead_x)
+    fy = 0.5 * beam if mo.fairlead_y is None else float(mo.fairlead_y)
+    per = max(n // 4, 1)
+    fair = np.zeros((n, 2))
+    ang = np.zeros(n)
+    k = 0
+    for sx, sy in ((1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)):
+        base = math.atan2(sy, sx)
+        for j in range(per):
+            if k >= n:
+                break
+            fair[k] = (sx * fx, sy * fy)
+            ang[k] = base + (j - 0.5 * (per - 1)) * SPREAD_FAN
+            k += 1
+    return fair, ang
+
+
+def make_vessel_state(vp: VesselParams, geometry: Any, station: np.ndarray) -> VesselState:
+    """The vessel at rest at ``station`` (3,) [x, y, psi], its mooring laid in equilibrium.
+
+    Each anchor lies ``anchor_radius`` out from its fairlead along the line's direction
+    (rotated by the station heading), ``water_depth`` below it; l_0 = sqrt(R_a^2 + h^2).
+    """
+    mo = vp.mooring
+    st = np.array(station, dtype=np.float64).reshape(3)
+    fair, ang = mooring_layout(mo, geometry)
+    n = fair.shape[0]
+    c, s = math.cos(st[2]), math.sin(st[2])
+    anchors = np.empty((n, 2))
+    for k in range(n):
+        wx = st[0] + c * fair[k, 0] - s * fair[k, 1]
+        wy = st[1] + s * fair[k, 0] + c * fair[k, 1]
+        anchors[k, 0] = wx + mo.anchor_radius * math.cos(st[2] + ang[k])
+        anchors[k, 1] = wy + mo.anchor_radius * math.sin(st[2] + ang[k])
+    # the lengths as the kernel measures them, so the station tension is T_0 to round-off
+    length0 = np.empty(n)
+    for k in range(n):
+        wx = st[0] + c * fair[k, 0] - s * fair[k, 1]
+        wy = st[1] + s * fair[k, 0] + c * fair[k, 1]
+        dx, dy = anchors[k, 0] - wx, anchors[k, 1] - wy
+        length0[k] = math.sqrt(dx * dx + dy * dy + mo.water_depth**2)
+    tension = np.full(n, float(mo.pretension))
+    return VesselState(
+        eta=st.copy(),
+        nu=np.zeros(3),
+        thrust=np.zeros(3),
+        command=np.zeros(3),
+        tension=tension,
+        peak_tension=tension.copy(),
+        station=st.copy(),
+        anchors=anchors,
+        fairleads=np.ascontiguousarray(fair),
+        length0=length0,
+    )
+
+
+def dummy_vessel() -> tuple[VesselState, VesselKernelParams]:
+    """Placeholders of the kernel's types for a world without a vessel."""
+    z3 = np.zeros(3)
+    st = VesselState(
+        eta=z3.copy(),
+        nu=z3.copy(),
+        thrust=z3.copy(),
+        command=z3.copy(),
+        tension=np.zeros(1),
+        peak_tension=np.zeros(1),
+        station=z3.copy(),
+        anchors=np.zeros((1, 2)),
+        fairleads=np.zeros((1, 2)),
+        length0=np.ones(1),
+    )
+    kp = VesselKernelParams(
+        kind=KIND_RIGID,
+        mass=1.0,
+        a11=0.0,
+        a22=0.0,
+        m11=1.0,
+        m22=1.0,
+        m66=1.0,
+        xuu=0.0,
+        yvv=0.0,
+        nrr=0.0,
+        ncp=0.0,
+        nrv=0.0,
+        d11=0.0,
+        d22=0.0,
+        d66=0.0,
+        pretension=0.0,
+        stiffness=0.0,
+        depth=1.0,
+        capacity=np.zeros(3),
+        rate=np.zeros(3),
+    )
+    return st, kp
+
+
+# ---------------------------------------------------------------------------- analysis
+def mooring_stiffness(state: VesselState, vprm: VesselKernelParams, step: float = 1e-3) -> Any:
+    """Linearised mooring stiffness (3, 3) at the current pose, body frame.
+
+    K[i, j] = -d tau_i / d xi_j by central differences, with xi = (surge, sway, yaw)
+    displacements in the body frame at the pose and tau = (X, Y, N) the mooring load in the
+    body frame [N/m, N/rad, N m/m, N m/rad].
+
+    Args:
+        state: the vessel state (its eta is the linearisation point; not modified).
+        vprm: the constants.
+        step: finite-difference step [m] (and [rad] / 30 m for yaw).
+    """
+    eta0 = state.eta.copy()
+    c, s = math.cos(eta0[2]), math.sin(eta0[2])
+    tens = np.empty(state.anchors.shape[0])
+
+    def load(xi: np.ndarray) -> np.ndarray:
+        e = eta0 + np.array([c * xi[0] - s * xi[1], s * xi[0] + c * xi[1], xi[2]])
+        fx, fy, mz = mooring_load(
+            e,
+            state.anchors,
+            state.fairleads,
+            state.length0,
+            vprm.pretension,
+            vprm.stiffness,
+            vprm.depth,
+            tens,
+        )
+        cc, ss = math.cos(e[2]), math.sin(e[2])
+        return np.array([cc * fx + ss * fy, -ss * fx + cc * fy, mz])
+
+    K = np.empty((3, 3))
+    hs = np.array([step, step, step / 30.0])
+    for j in range(3):
+        d = np.zeros(3)
+        d[j] = hs[j]
+        K[:, j] = -(load(d) - load(-d)) / (2.0 * hs[j])
+    return K
+
+
+def natural_periods(state: VesselState, vprm: VesselKernelParams) -> np.ndarray:
+    """Undamped natural periods (3,) [s] of the surge-, sway- and yaw-dominated modes.
+
+    The eigenvalues omega^2 of M^-1 K (K the linearised mooring stiffness of
+    :func:`mooring_stiffness`, M = M_RB + M_A), each mode assigned to the degree of freedom
+    that dominates its kinetic energy; period 2 pi / omega, inf for a mode without
+    stiffness (the turret's free weathervaning) and for "rigid". For the symmetric spread,
+    K is diagonal and the periods are 2 pi sqrt(M_ii / K_ii).
+    """
+    if vprm.kind == KIND_RIGID:
+        return np.full(3, np.inf)
+    K = mooring_stiffness(state, vprm)
+    K = 0.5 * (K + K.T)
+    sq = np.sqrt(np.array([vprm.m11, vprm.m22, vprm.m66]))
+    w2, vec = np.linalg.eigh(K / np.outer(sq, sq))
+    out = np.full(3, np.inf)
+    taken = np.zeros(3, dtype=bool)
+    for j in np.argsort(-w2):
+        e = vec[:, j] ** 2
+        e[taken] = -1.0
+        i = int(np.argmax(e))
+        taken[i] = True
+        scale = max(abs(float(w2.max())), 1e-300)
+        if w2[j] > 1e-9 * scale:
+            out[i] = 2.0 * np.pi / np.sqrt(w2[j])
+    return out

@@ -1,0 +1,687 @@
+"""The world's step: the one place that knows the order of the kernels.
+
+Per DEM step:
+  1. core normals from the quaternions;
+  2. broad phase: a Verlet neighbour list (pairs within R_o,i + R_o,j + skin; built on a
+     two-level grid when the floes are unequal, :func:`sim.contact.broadphase.neighbour_grid`),
+     rebuilt only when some floe has moved half the skin relative to the common drift
+     since the last build (:func:`sim.contact.broadphase.displacement_bound`); it holds a superset
+     of the overlapping pairs in the same (i, j) order, so the contact sums are those of a
+     list rebuilt every step, bitwise. On buffer overflow return before any state changes, so
+     that the caller can grow the buffers and repeat the step bitwise. With a hull, a
+     floe-hull list (the floes within reach + skin of each hull disk,
+     :func:`sim.contact.broadphase.hull_pairs`), rebuilt when a floe and a disk may have closed
+     the skin (:func:`_hull_list`): a superset of the floes within reach, each floe's
+     overlaps summed in disk order, so bitwise the sums of a search every step;
+  3. hydrodynamics (buoyancy, drag force and moment, immersed volume for added mass);
+  4. floe-floe contacts (narrow phase, forces, history merge), in three passes: each
+     pair's force to a record, the contact list compacted, each floe's sum gathered in
+     the order of the sorted list (:func:`sim.contact.forces.floe_floe_contacts`);
+  5. floe-hull contacts (one combined contact per floe) and the hull's ice load;
+  6. integration (gravity, added mass, exact free rotation after the torque kick);
+  7. periodic wrap, history swap (the two contact lists trade roles, no copy); the hull:
+     with a free vessel (``has_vessel`` and a "spread" or "turret" mooring)
+     :func:`sim.ship.vessel.vessel_substep` advances the ship under this step's ice load and
+     the hull disks follow its pose; otherwise the prescribed motion (a rigid mooring
+     only ramps the thrusters); the load record;
+  8. every ``check_every`` steps: NaN/Inf and kinetic-energy blow-up checks.
+
+With ``StepParams.parallel`` the per-floe and per-pair kernels of 1, 3, 4 and 6 run on
+numba's threads (:mod:`sim.step.parallel`), bitwise the same results for any thread count.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from ..contact.broadphase import (
+    build_cells,
+    build_level_cells,
+    displacement_bound,
+    floe_pairs,
+    hull_pairs,
+    index_pairs,
+    max_displacement,
+    wrap_periodic,
+)
+from ..contact.forces import (
+    STATUS_CELL_OVERFLOW,
+    STATUS_ENERGY,
+    STATUS_HULL_OVERFLOW,
+    STATUS_NONFINITE,
+    STATUS_OK,
+    STATUS_OVERFLOW,
+    compact_pairs,
+    floe_floe_contacts,
+    floe_hull_contacts,
+)
+from ..ice.hydro import HydroTable, drag_total_into, hydro_span
+from ..rotation import normals_into, quat_mul_wxyz, quat_rotate_xyz, yaw_quat_into
+from ..ship.vessel import KIND_RIGID, VesselKernelParams, VesselState, vessel_substep
+from .integrate import integrate_span, kinetic_energy
+from .parallel import (
+    displacement_bound_par,
+    gather_pair_forces_par,
+    hydro_loads_par,
+    integrate_floes_par,
+    n_blocks,
+    normals_into_par,
+    pair_forces_par,
+)
+
+# The layout of a load row (one a DEM step), (name, width), the one definition: hull ice
+# force Fx Fy Fz [N] and moment Mx My Mz [N m] (world, about the reference point) | water
+# drag on the floes x y z [N] | contacts | vessel: eta x y [m] psi [rad] | nu u v [m/s]
+# r [rad/s] | realised thrust X Y [N] N [N m] | largest line tension [N] (the vessel's
+# columns are zero without one). The names are the fields of sim.step.driver.LoadHistory.
+LOAD_LAYOUT = (
+    ("force", 3),
+    ("moment", 3),
+    ("drag", 3),
+    ("n_contacts", 1),
+    ("eta", 3),
+    ("nu", 3),
+    ("thrust", 3),
+    ("max_tension", 1),
+)
+
+
+def _load_slices() -> dict[str, slice | int]:
+    out: dict[str, slice | int] = {}
+    start = 0
+    for name, width in LOAD_LAYOUT:
+        out[name] = start if width == 1 else slice(start, start + width)
+        start += width
+    return out
+
+
+LOAD_SLICES = _load_slices()
+"""Column of each load-row entry by name: a slice (3 columns) or an index (1 column)."""
+LOAD_COLUMNS = sum(w for _, w in LOAD_LAYOUT)
+# first columns, for the kernel (compile-time integer constants)
+COL_FORCE = LOAD_SLICES["force"].start
+COL_MOMENT = LOAD_SLICES["moment"].start
+COL_DRAG = LOAD_SLICES["drag"].start
+COL_CONTACTS = LOAD_SLICES["n_contacts"]
+COL_ETA = LOAD_SLICES["eta"].start
+COL_NU = LOAD_SLICES["nu"].start
+COL_THRUST = LOAD_SLICES["thrust"].start
+COL_TENSION = LOAD_SLICES["max_tension"]
+
+
+class Floes(NamedTuple):
+    """Floe state (structure of arrays), world frame.
+
+    Attributes:
+        pos: (n, 3) centres [m]. quat: (n, 4) orientations (w, x, y, z), body -> world.
+        vel: (n, 3) velocities [m/s]. omega: (n, 3) angular velocities [rad/s].
+    """
+
+    pos: np.ndarray
+    quat: np.ndarray
+    vel: np.ndarray
+    omega: np.ndarray
+
+
+class FloeProps(NamedTuple):
+    """Per-floe constants of the world step.
+
+    mass (n,) [kg], inertia (n, 2) (I_1, I_3) [kg m^2], core_radius, dil_radius and
+    outer_radius (n,) [m], kind (n,) int64 index of the hydro table.
+    """
+
+    mass: np.ndarray
+    inertia: np.ndarray
+    core_radius: np.ndarray
+    dil_radius: np.ndarray
+    outer_radius: np.ndarray
+    kind: np.ndarray
+
+
+class Buffers(NamedTuple):
+    """Contact lists (fixed capacity), histories and scratch arrays.
+
+    ``n_prev`` (1,) holds the length of the previous contact list (prev_i, prev_j, prev_ft);
+    ``hull_ft`` (n, 3) the floe-hull tangential histories [N]; ``hull_prev`` (n,) the floes
+    touching the hull after the last step (``n_hull_prev`` (1,) of them, sorted), a superset
+    of the floes with a non-zero ``hull_ft`` row. Neighbour list: ``pair_i``, ``pair_j``
+    hold it, ``nl_ref`` (n, 3) the centres at its build [m], ``nl_cell_start`` and
+    ``nl_floes`` the cell lists of its build grid (:func:`sim.contact.broadphase.build_level_cells`:
+    n entries plus the large floes' footprints), ``nl_info`` (3,) int64 [valid (0: rebuild at the
+    next step), builds so far, pairs in the list]; whoever moves, reorders or replaces
+    floes or pair buffers outside the step sets ``nl_info[0] = 0``. ``nl_counts`` (2,)
+    int64: the work of the last build (:func:`sim.contact.broadphase.floe_pairs` ``counts``).
+    ``par_i_start``, ``par_j_start`` (n + 1,) and ``par_j_pairs`` (capacity,): the list's
+    index by floe; ``par_code``, ``par_delta`` (capacity,) and ``par_record`` (capacity,
+    PAIR_RECORD) the per-pair results of the floe-floe pass 1; ``par_drag`` (n, 3) the floes' drag
+    (:func:`sim.contact.forces.floe_floe_contacts`, :mod:`sim.step.parallel`). Floe-hull list
+    (:func:`_hull_list`): ``hp_start`` (m + 1,) and ``hp_floes`` (capacity,) int64 the
+    floes of each hull disk, ``hp_ref`` (n, 3) the floe centres, ``hp_ref_c`` (m, 3) the
+    disk centres and ``hp_ref_o`` (3,) the hull's reference point at its build [m],
+    ``hp_info`` (3,) int64 [valid, builds so far, pairs]. Floes or a hull moved outside
+    the step need nothing (the check measures the displacements from the stored build
+    positions); whoever reorders or replaces the floes sets ``hp_info[0] = 0``.
+    """
+
+    pair_i: np.ndarray
+    pair_j: np.ndarray
+    prev_i: np.ndarray
+    prev_j: np.ndarray
+    prev_ft: np.ndarray
+    new_i: np.ndarray
+    new_j: np.ndarray
+    new_ft: np.ndarray
+    n_prev: np.ndarray
+    hull_ft: np.ndarray
+    cell_of: np.ndarray
+    cell_start: np.ndarray
+    cell_floes: np.ndarray
+    normals: np.ndarray
+    force: np.ndarray
+    torque: np.ndarray
+    v_sub: np.ndarray
+    work_w: np.ndarray
+    work_n: np.ndarray
+    work_p: np.ndarray
+    work_d: np.ndarray
+    touched: np.ndarray
+    hull_prev: np.ndarray
+    n_hull_prev: np.ndarray
+    nl_ref: np.ndarray
+    nl_cell_start: np.ndarray
+    nl_floes: np.ndarray
+    nl_info: np.ndarray
+    nl_counts: np.ndarray
+    par_i_start: np.ndarray
+    par_j_start: np.ndarray
+    par_j_pairs: np.ndarray
+    par_code: np.ndarray
+    par_delta: np.ndarray
+    par_record: np.ndarray
+    par_drag: np.ndarray
+    hp_start: np.ndarray
+    hp_floes: np.ndarray
+    hp_ref: np.ndarray
+    hp_ref_c: np.ndarray
+    hp_ref_o: np.ndarray
+    hp_info: np.ndarray
+
+
+class Hull(NamedTuple):
+    """A rigid hull of dilated disks and its motion (prescribed, or the vessel's).
+
+    Attributes:
+        body_c, body_n: (m, 3) disk centres [m] and normals in the hull frame.
+        core, dil: (m,) disk R and r [m].
+        ref: (3,) world position of the reference point (midship, centreline, z = 0) [m].
+        quat: (4,) orientation, hull -> world.
+        vel: (3,) velocity of the reference point [m/s]; omega: (3,) angular velocity
+            [rad/s] (prescribed, or set from the vessel's nu each step).
+        world_c, world_n: (m, 3) disk centres and normals in the world frame (derived).
+    """
+
+    body_c: np.ndarray
+    body_n: np.ndarray
+    core: np.ndarray
+    dil: np.ndarray
+    ref: np.ndarray
+    quat: np.ndarray
+    vel: np.ndarray
+    omega: np.ndarray
+    world_c: np.ndarray
+    world_n: np.ndarray
+
+
+class StepParams(NamedTuple):
+    """Scalars of the step: time step, domain, grid, contact, water, checks and flags.
+
+    ``max_outer_radius``: the largest floe bounding radius R + r [m] (hull search reach).
+    ``has_vessel``: the hull is a ship of :mod:`sim.ship.vessel` (thrusters and mooring step
+    with the world; with a "spread" or "turret" mooring it moves under the ice load).
+    ``skin``: neighbour-list skin [m]; its build grid
+    (:func:`sim.contact.broadphase.neighbour_grid`):
+    ``nl_split`` the largest outer radius of a small floe [m], ``nlx``, ``nly`` the fine
+    cells (no smaller than 2 nl_split + skin), ``nbx``, ``nby`` the coarse cells of the
+    larger floes (no smaller than 2 max R_o + skin; 0, 0: one level). ``parallel``: the
+    per-floe and per-pair kernels run on numba's threads (:mod:`sim.step.parallel`; bitwise the
+    serial results).
+    """
+
+    dt: float
+    length: float
+    width: float
+    ncx: int
+    ncy: int
+    kn: float
+    kt: float
+    mu: float
+    mu_hull: float
+    zeta: float
+    rho_w: float
+    gravity: float
+    drag_coef: float
+    added_mass_coef: float
+    ke_max: float
+    check_every: int
+    max_outer_radius: float
+    has_hull: bool
+    has_vessel: bool
+    skin: float
+    nl_split: float
+    nlx: int
+    nly: int
+    nbx: int
+    nby: int
+    parallel: bool
+
+
+@njit(cache=True)
+def place_hull(hull: Hull) -> None:
+    """Compute the hull disks' world centres and normals from its pose, in place."""
+    q, bc, bn = hull.quat, hull.body_c, hull.body_n
+    for k in range(bc.shape[0]):
+        # scalars: a (3,) array per disk and call cost an allocation (~5 us per step)
+        cx, cy, cz = quat_rotate_xyz(q, bc[k, 0], bc[k, 1], bc[k, 2])
+        nx, ny, nz = quat_rotate_xyz(q, bn[k, 0], bn[k, 1], bn[k, 2])
+        hull.world_c[k, 0] = hull.ref[0] + cx
+        hull.world_c[k, 1] = hull.ref[1] + cy
+        hull.world_c[k, 2] = hull.ref[2] + cz
+        hull.world_n[k, 0] = nx
+        hull.world_n[k, 1] = ny
+        hull.world_n[k, 2] = nz
+
+
+@njit(cache=True)
+def _settle_history(
+    buf: Buffers, flip: bool, status: int, steps: int, bad: int
+) -> tuple[int, int, int]:
+    """Leave the contact history in ``buf.prev_*`` and pass the step result through.
+
+    The previous/new contact lists trade roles each step instead of being copied; after an
+    odd number of trades (``flip``) the history lives in ``buf.new_*`` and is moved back.
+    """
+    if flip:
+        for k in range(buf.n_prev[0]):
+            buf.prev_i[k] = buf.new_i[k]
+            buf.prev_j[k] = buf.new_j[k]
+            for a in range(3):
+                buf.prev_ft[k, a] = buf.new_ft[k, a]
+    return status, steps, bad
+
+
+@njit(cache=True)
+def _store_rows(src: np.ndarray, dst: np.ndarray) -> None:
+    """Copy (k, 3) rows into ``dst`` in place: a list's positions at its build [m]."""
+    for i in range(src.shape[0]):
+        for a in range(3):
+            dst[i, a] = src[i, a]
+
+
+@njit(cache=True)
+def _neighbour_list(
+    floes: Floes,
+    props: FloeProps,
+    buf: Buffers,
+    prm: StepParams,
+    scratch: np.ndarray,
+    part: np.ndarray,
+) -> tuple[int, int]:
+    """The step's candidate floe pairs: the neighbour list, rebuilt when due.
+
+    Rebuilt when invalid or when the displacement bound b since the last build reaches
+    0.49 skin (2 b < skin keeps every overlapping pair listed; the 2 % spares round-off).
+    ``scratch`` (3,) receives the half ranges of the displacements [m]; ``part``
+    (:func:`sim.step.parallel.n_blocks` (n), 6) is the threaded check's scratch (unused, and
+    may be empty, when ``prm.parallel`` is False).
+
+    Returns:
+        (STATUS_OK, number of pairs in ``buf.pair_i``, ``buf.pair_j``), or on overflow
+        (STATUS_OVERFLOW, pairs needed) or (STATUS_CELL_OVERFLOW, cell entries needed in
+        ``buf.nl_floes``); the list is then marked invalid.
+    """
+    pos = floes.pos
+    if buf.nl_info[0] == 1:
+        if prm.parallel:
+            b = displacement_bound_par(pos, buf.nl_ref, prm.length, prm.width, scratch, part)
+        else:
+            b = displacement_bound(pos, buf.nl_ref, prm.length, prm.width, scratch)
+        if b < 0.49 * prm.skin:
+            return STATUS_OK, buf.nl_info[2]
+    n_entries = build_level_cells(
+        pos, props.outer_radius, prm.skin, prm.nl_split, prm.length, prm.width, prm.nlx,
+        prm.nly, prm.nbx, prm.nby, buf.cell_of, buf.nl_cell_start, buf.nl_floes,
+    )  # fmt: skip
+    if n_entries < 0:
+        buf.nl_info[0] = 0
+        return STATUS_CELL_OVERFLOW, -n_entries
+    n_pairs = floe_pairs(
+        pos, props.outer_radius, prm.skin, prm.nl_split, prm.length, prm.width, prm.nlx,
+        prm.nly, prm.nbx, prm.nby, buf.cell_of, buf.nl_cell_start, buf.nl_floes, buf.pair_i,
+        buf.pair_j, buf.nl_counts,
+    )  # fmt: skip
+    if n_pairs < 0:
+        buf.nl_info[0] = 0
+        return STATUS_OVERFLOW, -n_pairs
+    _store_rows(pos, buf.nl_ref)
+    index_pairs(
+        buf.pair_i, buf.pair_j, n_pairs, pos.shape[0], buf.par_i_start, buf.par_j_start,
+        buf.par_j_pairs,
+    )  # fmt: skip
+    buf.nl_info[0] = 1
+    buf.nl_info[1] += 1
+    buf.nl_info[2] = n_pairs
+    return STATUS_OK, n_pairs
+
+
+@njit(cache=True)
+def _hull_list(
+    floes: Floes, props: FloeProps, buf: Buffers, hull: Hull, prm: StepParams
+) -> tuple[int, int]:
+    """The step's floe-hull candidates: the floe-hull list, rebuilt when due.
+
+    Kept while d_f + d_h < 0.98 skin, d_f the largest floe displacement and d_h the largest
+    hull-disk displacement since the build (a pair's distance changed by at most their
+    sum; the 2 % spares round-off), and while d_f + d_o stays below the room that the
+    hull's reach about its reference point (moved d_o since the build), the largest floe
+    and the skin leave to half the domain: then a floe within reach now had, at the
+    build, the same periodic image nearest the reference point. Otherwise rebuilt with
+    the skin as margin (margin 0, and invalid at once, when the room is below the skin).
+
+    Returns:
+        (STATUS_OK, pairs), or (STATUS_HULL_OVERFLOW, pairs needed) with the list invalid.
+    """
+    pos = floes.pos
+    m = hull.world_c.shape[0]
+    ex = 0.0
+    ey = 0.0
+    for h in range(m):
+        rad = hull.core[h] + hull.dil[h]
+        ex = max(ex, abs(hull.world_c[h, 0] - hull.ref[0]) + rad)
+        ey = max(ey, abs(hull.world_c[h, 1] - hull.ref[1]) + rad)
+    room = min(0.5 * prm.length - ex, 0.5 * prm.width - ey) - prm.max_outer_radius - prm.skin
+    if buf.hp_info[0] == 1:
+        d_f = max_displacement(pos, buf.hp_ref, prm.length, prm.width)
+        d_h2 = 0.0
+        for h in range(m):
+            d2 = 0.0
+            for a in range(3):
+                d2 += (hull.world_c[h, a] - buf.hp_ref_c[h, a]) ** 2
+            d_h2 = max(d_h2, d2)
+        d_o = np.sqrt((hull.ref[0] - buf.hp_ref_o[0]) ** 2 + (hull.ref[1] - buf.hp_ref_o[1]) ** 2)
+        if d_f + np.sqrt(d_h2) < 0.98 * prm.skin and d_f + d_o < room:
+            return STATUS_OK, buf.hp_info[2]
+    keep = room > prm.skin
+    build_cells(
+        pos, prm.length, prm.width, prm.ncx, prm.ncy, buf.cell_of, buf.cell_start, buf.cell_floes
+    )
+    n_pairs = hull_pairs(
+        pos, props.outer_radius, prm.max_outer_radius, prm.skin if keep else 0.0, prm.length,
+        prm.width, prm.ncx, prm.ncy, buf.cell_start, buf.cell_floes, hull.world_c, hull.core,
+        hull.dil, hull.ref, buf.hp_start, buf.hp_floes,
+    )  # fmt: skip
+    if n_pairs < 0:
+        buf.hp_info[0] = 0
+        return STATUS_HULL_OVERFLOW, -n_pairs
+    _store_rows(pos, buf.hp_ref)
+    _store_rows(hull.world_c, buf.hp_ref_c)
+    for a in range(3):
+        buf.hp_ref_o[a] = hull.ref[a]
+    buf.hp_info[0] = 1 if keep and prm.skin > 0.0 else 0
+    buf.hp_info[1] += 1
+    buf.hp_info[2] = n_pairs
+    return STATUS_OK, n_pairs
+
+
+@njit(cache=True)
+def world_step(
+    n_steps: int,
+    floes: Floes,
+    props: FloeProps,
+    buf: Buffers,
+    hull: Hull,
+    prm: StepParams,
+    table: HydroTable,
+    current: np.ndarray,
+    current_accel: np.ndarray,
+    loads: np.ndarray,
+    stats: np.ndarray,
+    vessel: VesselState,
+    vprm: VesselKernelParams,
+) -> tuple[int, int, int]:
+    """Advance the world by up to ``n_steps`` DEM steps.
+
+    Args:
+        n_steps: steps to take.
+        floes, props, buf, hull, prm: state, constants, buffers, hull and scalars.
+        table: the hydrodynamic table (:class:`sim.ice.hydro.HydroTable`).
+        current: (3,) current [m/s] (z = 0).
+        current_accel: (3,) dV_w/dt applied in the first step only [m/s^2] (the current
+            changed since the last call).
+        loads: (n_steps, LOAD_COLUMNS) output per step: hull ice force (3,) [N], moment
+            (3,) [N m], total drag on the floes (3,) [N], number of contacts; with a vessel
+            also its pose eta (3,) [m, m, rad], body velocity nu (3,) [m/s, m/s, rad/s],
+            realised thrust (3,) [N, N, N m] and the largest line tension [N] at the end
+            of the step (zeros without a vessel).
+        stats: (4,) running maxima [floe overlap [m], overlap / (r_i + r_j), hull overlap
+            [m], kinetic energy [J]].
+        vessel, vprm: the ship's state and constants (:mod:`sim.ship.vessel`; placeholders
+            when ``prm.has_vessel`` is False).
+
+    Returns:
+        (status, steps completed, offending floe or -1); status 0 ok, 1 pair buffer
+        overflow (the step was not taken; the third entry: pairs needed), 2 NaN/Inf, 3
+        interpenetration, 4 energy blow-up, 5 overflow of the neighbour list's cell entries
+        ``buf.nl_floes`` (not taken; entries needed), 6 overflow of the floe-hull list
+        ``buf.hp_floes`` (not taken; pairs needed).
+    """
+    pos = floes.pos
+    n = pos.shape[0]
+    zero3 = np.zeros(3)
+    hull_load = np.zeros(6)
+    free_vessel = prm.has_hull and prm.has_vessel and vprm.kind != KIND_RIGID
+    prev_i, prev_j, prev_ft = buf.prev_i, buf.prev_j, buf.prev_ft
+    new_i, new_j, new_ft = buf.new_i, buf.new_j, buf.new_ft
+    flip = False
+    disp = np.empty(3)
+    drag = np.empty(3)  # the floes' total drag, each step
+    part = np.empty((n_blocks(n) if prm.parallel else 0, 6))  # the threaded check's ranges
+    for step in range(n_steps):
+        if prm.parallel:
+            normals_into_par(floes.quat, buf.normals)
+        else:
+            normals_into(floes.quat, buf.normals)
+        status, n_pairs = _neighbour_list(floes, props, buf, prm, disp, part)
+        if status != STATUS_OK:
+            return _settle_history(buf, flip, status, step, n_pairs)
+        n_hp = 0
+        if prm.has_hull:
+            status, n_hp = _hull_list(floes, props, buf, hull, prm)
+            if status != STATUS_OK:
+                return _settle_history(buf, flip, status, step, n_hp)
+        # hydrodynamics first: it overwrites the force/torque accumulators
+        tb = table
+        if prm.parallel:
+            hydro_loads_par(
+                pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0, tb.dh,
+                tb.dalpha, tb.vma, tb.rot_len, prm.rho_w, prm.gravity, prm.drag_coef,
+                buf.force, buf.torque, buf.v_sub, buf.par_drag,
+            )  # fmt: skip
+        else:
+            hydro_span(
+                0, n, pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0,
+                tb.dh, tb.dalpha, tb.vma, tb.rot_len, prm.rho_w, prm.gravity,
+                prm.drag_coef, buf.force, buf.torque, buf.v_sub, buf.par_drag,
+            )  # fmt: skip
+        drag_total_into(buf.par_drag, n, drag)
+        if prm.parallel:
+            pair_forces_par(
+                pos, buf.normals, floes.vel, floes.omega, props.core_radius, props.dil_radius,
+                props.outer_radius, props.mass, prm.length, prm.width, buf.pair_i, buf.pair_j,
+                n_pairs, prev_i, prev_j, prev_ft, buf.n_prev[0], prm.kn, prm.kt, prm.mu,
+                prm.zeta, prm.dt, buf.par_code, buf.par_delta, buf.par_record,
+            )  # fmt: skip
+            n_new, status, bad = compact_pairs(
+                buf.pair_i, buf.pair_j, n_pairs, buf.par_code, buf.par_delta, buf.par_record,
+                props.dil_radius, new_i, new_j, new_ft, stats,
+            )  # fmt: skip
+            if status == STATUS_OK:
+                gather_pair_forces_par(
+                    buf.par_code, buf.par_record, buf.par_i_start, buf.par_j_start,
+                    buf.par_j_pairs, buf.force, buf.torque,
+                )  # fmt: skip
+        else:
+            n_new, status, bad = floe_floe_contacts(
+                pos, buf.normals, floes.vel, floes.omega, props.core_radius, props.dil_radius,
+                props.outer_radius, props.mass, prm.length, prm.width, buf.pair_i, buf.pair_j,
+                n_pairs, buf.par_i_start, buf.par_j_start, buf.par_j_pairs, prev_i, prev_j,
+                prev_ft, buf.n_prev[0], prm.kn, prm.kt, prm.mu, prm.zeta, prm.dt,
+                buf.par_code, buf.par_delta, buf.par_record, new_i, new_j, new_ft, buf.force,
+                buf.torque, stats,
+            )  # fmt: skip
+        if status != STATUS_OK:
+            return _settle_history(buf, flip, status, step, bad)
+        hull_load[:] = 0.0
+        n_hull = 0
+        if prm.has_hull:
+            n_hull, status, bad = floe_hull_contacts(
+                pos,
+                buf.normals,
+                floes.vel,
+                floes.omega,
+                props.core_radius,
+                props.dil_radius,
+                props.outer_radius,
+                props.mass,
+                prm.length,
+                prm.width,
+                buf.hp_start,
+                buf.hp_floes,
+                hull.world_c,
+                hull.world_n,
+                hull.core,
+                hull.dil,
+                hull.ref,
+                hull.vel,
+                hull.omega,
+                buf.hull_ft,
+                prm.kn,
+                prm.kt,
+                prm.mu_hull,
+                prm.zeta,
+                prm.dt,
+                buf.work_w,
+                buf.work_n,
+                buf.work_p,
+                buf.work_d,
+                buf.touched,
+                buf.hull_prev,
+                buf.n_hull_prev,
+                buf.force,
+                buf.torque,
+                hull_load,
+                stats,
+            )
+            if status != STATUS_OK:
+                return _settle_history(buf, flip, status, step, bad)
+        acc = current_accel if step == 0 else zero3
+        if prm.parallel:
+            integrate_floes_par(
+                pos, floes.quat, floes.vel, floes.omega, buf.normals, props.mass,
+                props.inertia, buf.force, buf.torque, buf.v_sub, prm.added_mass_coef,
+                prm.rho_w, acc, prm.gravity, prm.dt, prm.length, prm.width,
+            )  # fmt: skip
+        else:
+            integrate_span(
+                0, n, pos, floes.quat, floes.vel, floes.omega, buf.normals, props.mass,
+                props.inertia, buf.force, buf.torque, buf.v_sub, prm.added_mass_coef,
+                prm.rho_w, acc, prm.gravity, prm.dt,
+            )  # fmt: skip
+            wrap_periodic(pos, prm.length, prm.width)
+        # this step's contacts become the history of the next (swap, no copy)
+        prev_i, new_i = new_i, prev_i
+        prev_j, new_j = new_j, prev_j
+        prev_ft, new_ft = new_ft, prev_ft
+        flip = not flip
+        buf.n_prev[0] = n_new
+        if prm.has_vessel:
+            vessel_substep(vessel, vprm, hull_load, current, prm.dt)
+        if free_vessel:
+            # the hull disks follow the ship: pose and rigid-body velocity of the reference
+            eta = vessel.eta
+            nu = vessel.nu
+            c = np.cos(eta[2])
+            s = np.sin(eta[2])
+            hull.ref[0] = eta[0]
+            hull.ref[1] = eta[1]
+            yaw_quat_into(eta[2], hull.quat)
+            hull.vel[0] = c * nu[0] - s * nu[1]
+            hull.vel[1] = s * nu[0] + c * nu[1]
+            hull.vel[2] = 0.0
+            hull.omega[0] = 0.0
+            hull.omega[1] = 0.0
+            hull.omega[2] = nu[2]
+            place_hull(hull)
+        elif prm.has_hull:
+            wl = np.sqrt(hull.omega[0] ** 2 + hull.omega[1] ** 2 + hull.omega[2] ** 2)
+            moving = wl > 0.0
+            for a in range(3):
+                if hull.vel[a] != 0.0:
+                    moving = True
+                hull.ref[a] += prm.dt * hull.vel[a]
+            if wl > 0.0:
+                # turned by wl dt about omega / wl: q <- (cos(wl dt / 2), sin(wl dt / 2) axis) q
+                sh = np.sin(0.5 * (wl * prm.dt))
+                q0, q1, q2, q3 = quat_mul_wxyz(
+                    np.cos(0.5 * (wl * prm.dt)),
+                    hull.omega[0] / wl * sh,
+                    hull.omega[1] / wl * sh,
+                    hull.omega[2] / wl * sh,
+                    hull.quat,
+                )
+                s = np.sqrt(q0**2 + q1**2 + q2**2 + q3**2)
+                hull.quat[0] = q0 / s
+                hull.quat[1] = q1 / s
+                hull.quat[2] = q2 / s
+                hull.quat[3] = q3 / s
+            if moving:
+                place_hull(hull)
+        for a in range(6):  # force then moment
+            loads[step, COL_FORCE + a] = hull_load[a]
+        for a in range(3):
+            loads[step, COL_DRAG + a] = drag[a]
+        loads[step, COL_CONTACTS] = n_new + n_hull
+        if prm.has_vessel:
+            tmax = 0.0
+            for k in range(vessel.tension.shape[0]):
+                if vessel.tension[k] > tmax:
+                    tmax = vessel.tension[k]
+            for a in range(3):
+                loads[step, COL_ETA + a] = vessel.eta[a]
+                loads[step, COL_NU + a] = vessel.nu[a]
+                loads[step, COL_THRUST + a] = vessel.thrust[a]
+            loads[step, COL_TENSION] = tmax
+        if (step + 1) % prm.check_every == 0 or step == n_steps - 1:
+            for i in range(n):
+                for a in range(3):
+                    if not (np.isfinite(pos[i, a]) and np.isfinite(floes.vel[i, a])):
+                        return _settle_history(buf, flip, STATUS_NONFINITE, step + 1, i)
+                    if not np.isfinite(floes.omega[i, a]):
+                        return _settle_history(buf, flip, STATUS_NONFINITE, step + 1, i)
+            ke = kinetic_energy(floes.vel, floes.omega, buf.normals, props.mass, props.inertia)
+            if ke > stats[3]:
+                stats[3] = ke
+            if ke > prm.ke_max:
+                worst = 0
+                emax = -1.0
+                for i in range(n):
+                    e = props.mass[i] * (
+                        floes.vel[i, 0] ** 2 + floes.vel[i, 1] ** 2 + floes.vel[i, 2] ** 2
+                    )
+                    if e > emax:
+                        emax = e
+                        worst = i
+                return _settle_history(buf, flip, STATUS_ENERGY, step + 1, worst)
+    return _settle_history(buf, flip, STATUS_OK, n_steps, -1)

@@ -1,0 +1,177 @@
+"""Writers of run outputs: load CSV, summary JSON, plots (like the paper's Figs. 6-7), VTK.
+
+matplotlib is imported lazily inside the plotting functions, so that ``sim`` itself needs
+only numpy and numba.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..step.driver import LoadHistory, Simulation
+from .loads import peak_statistics
+
+AXES = ("x", "y", "z")
+
+
+def write_ice_force_csv(path: str | Path, hist: LoadHistory) -> None:
+    """Write ``t_s, Fx_N, Fy_N, Fz_N, Mx_Nm, My_Nm, Mz_Nm`` per DEM step."""
+    data = np.column_stack([hist.t, hist.force, hist.moment])
+    np.savetxt(
+        path,
+        data,
+        delimiter=",",
+        header="t_s,Fx_N,Fy_N,Fz_N,Mx_Nm,My_Nm,Mz_Nm",
+        comments="",
+        fmt=["%.6f"] + ["%.9e"] * 6,
+    )
+
+
+def summary(
+    hist: LoadHistory, sim: Simulation, wall_s: float, seed: int | None, window: float = 30.0
+) -> dict[str, Any]:
+    """The run's summary: load statistics in kN and run facts (keys of ``summary.json``)."""
+    st = peak_statistics(hist.t, hist.force, window=window)
+
+    def kn(v: np.ndarray) -> dict[str, float]:
+        return {a: float(x) / 1e3 for a, x in zip(AXES, v, strict=True)}
+
+    duration = float(hist.t[-1] - hist.t[0] + sim.dt) if len(hist.t) else 0.0
+    return {
+        "F_max_kN": kn(st.F_max),
+        "F_window_peak_mean_kN": kn(st.F_window_peak_mean),
+        "F_mean_kN": kn(st.F_mean),
+        "F_std_kN": kn(st.F_std),
+        "n_windows": st.n_windows,
+        "window_s": window,
+        "n_floes": sim.n_floes,
+        "duration_s": duration,
+        "dt_s": sim.dt,
+        "seed": seed,
+        "wall_s": float(wall_s),
+        "realtime_factor": duration / wall_s if wall_s > 0 else math.inf,
+        "max_overlap_m": sim.max_overlap,
+        "max_floe_overlap_m": sim.max_floe_overlap,
+        "max_hull_overlap_m": sim.max_hull_overlap,
+        "mean_contacts": float(np.mean(hist.n_contacts)) if len(hist.t) else 0.0,
+    }
+
+
+def write_summary_json(path: str | Path, data: dict[str, Any]) -> None:
+    """Write a summary dict as indented JSON."""
+    Path(path).write_text(json.dumps(data, indent=2) + "\n")
+
+
+def plot_force_history(path: str | Path, hist: LoadHistory, title: str = "") -> None:
+    """Ice force on the hull, x, y, z against time (like the paper's Fig. 7)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axs = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    for k, ax in enumerate(axs):
+        ax.plot(hist.t, hist.force[:, k] / 1e3, lw=0.5)
+        ax.set_ylabel(f"F{AXES[k]} [kN]")
+        ax.grid(alpha=0.3)
+    axs[-1].set_xlabel("t [s]")
+    if title:
+        axs[0].set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_snapshot(path: str | Path, sim: Simulation) -> None:
+    """Plan and side view of floes and hull at the current time (like the paper's Fig. 6)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle
+
+    sc = sim.scenario
+    L, W = sc.domain.length, sc.domain.width
+    pos = sim.positions
+    outer = sc.ice.core_radius + sc.ice.dilation_radius
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 6.5), gridspec_kw={"height_ratios": [W, 30]})
+    patches = [Circle((p[0], p[1]), outer) for p in pos]
+    coll = PatchCollection(patches, cmap="coolwarm", edgecolor="k", linewidth=0.2)
+    coll.set_array(pos[:, 2])
+    coll.set_clim(-1.0, 1.0)
+    ax1.add_collection(coll)
+    if sim.hull_geometry is not None:
+        wl = sim.hull_waterline_world()
+        ax1.fill(wl[:, 0], wl[:, 1], color="0.4", zorder=3)
+        hc, _, hr, hd = sim.hull_disks_world()
+        ax2.scatter(hc[:, 0], hc[:, 2], s=4, color="0.3", label="hull disk centres")
+    ax1.set_xlim(0, L)
+    ax1.set_ylim(0, W)
+    ax1.set_aspect("equal")
+    ax1.set_title(f"t = {sim.t:.0f} s, {sim.n_floes} floes")
+    ax1.set_xlabel("x [m]")
+    ax1.set_ylabel("y [m]")
+    fig.colorbar(coll, ax=ax1, label="floe centre z [m]", shrink=0.8)
+    ax2.scatter(pos[:, 0], pos[:, 2], s=3, c="tab:blue")
+    ax2.axhline(0.0, color="tab:cyan", lw=0.8)
+    ax2.set_xlim(0, L)
+    ax2.set_ylim(-12, 6)
+    ax2.set_xlabel("x [m]")
+    ax2.set_ylabel("z [m]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_states(directory: str | Path, sim: Simulation) -> tuple[Path, Path]:
+    """Write the floe states at the current time as legacy VTK (ParaView) and CSV.
+
+    The VTK file holds the floe centres as points with point data: normal (unit core
+    normal), velocity [m/s], angular_velocity [rad/s], and the scalars core_radius and
+    dilation_radius [m]; a ParaView glyph of a cylinder oriented by ``normal`` shows the floes.
+
+    Returns:
+        (vtk path, csv path).
+    """
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    tag = f"{sim.t:09.3f}".replace(".", "_")
+    pos, vel, om, nrm = sim.positions, sim.velocities, sim.angular_velocities, sim.normals
+    n = len(pos)
+    sc = sim.scenario
+    vtk = d / f"floes_{tag}.vtk"
+    lines = [
+        "# vtk DataFile Version 3.0",
+        f"PackIceShip floes t={sim.t:.3f} s",
+        "ASCII",
+        "DATASET POLYDATA",
+        f"POINTS {n} double",
+    ]
+    lines += [f"{p[0]:.6f} {p[1]:.6f} {p[2]:.6f}" for p in pos]
+    lines += [f"VERTICES {n} {2 * n}"] + [f"1 {i}" for i in range(n)]
+    lines += [f"POINT_DATA {n}"]
+    for name, arr in (("normal", nrm), ("velocity", vel), ("angular_velocity", om)):
+        lines += [f"VECTORS {name} double"] + [f"{a[0]:.6e} {a[1]:.6e} {a[2]:.6e}" for a in arr]
+    for name, val in (
+        ("core_radius", sc.ice.core_radius),
+        ("dilation_radius", sc.ice.dilation_radius),
+    ):
+        lines += [f"SCALARS {name} double 1", "LOOKUP_TABLE default"] + [f"{val:.6f}"] * n
+    vtk.write_text("\n".join(lines) + "\n")
+    csv = d / f"floes_{tag}.csv"
+    q = sim.orientations
+    np.savetxt(
+        csv,
+        np.column_stack([np.arange(n), pos, q, vel, om]),
+        delimiter=",",
+        header="id,x_m,y_m,z_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps,wx_radps,wy_radps,wz_radps",
+        comments="",
+        fmt=["%d"] + ["%.9e"] * 13,
+    )
+    return vtk, csv
