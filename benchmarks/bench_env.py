@@ -34,15 +34,10 @@ import time
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
+from iceship_env.conditions import paper_conditions  # noqa: E402 (after the thread count)
+
 # the paper's conditions on the default 200 m x 100 m domain
-NOMINAL = {
-    "current_speed": 0.4,
-    "current_direction": 0.0,
-    "drift_turn_rate": 0.0,
-    "thickness": 0.6,
-    "floe_diameter": 5.0,
-    "concentration": 0.7,
-}
+NOMINAL = paper_conditions()
 
 WARM = r"""
 import os, time

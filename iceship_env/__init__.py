@@ -12,7 +12,8 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 from gymnasium.envs.registration import register, registry  # noqa: E402
 
-from .env import CONDITION_KEYS, Conditions, PackIceShipEnv  # noqa: E402
+from .conditions import CONDITION_KEYS, Conditions  # noqa: E402
+from .env import PackIceShipEnv  # noqa: E402
 from .observation import OBS_FIELDS, observation_table  # noqa: E402
 from .reward import DEFAULT_REWARD_WEIGHTS, REWARD_TERMS  # noqa: E402
 

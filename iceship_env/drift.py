@@ -13,8 +13,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.checks import is_real, real_in
-
 
 @dataclass
 class Drift:
@@ -66,50 +64,6 @@ class Drift:
         self.direction = float(min(max(d, lo), hi))
 
 
-def check_range(
-    name: str, value: object, lo: float, hi: float, lo_open: bool = False
-) -> float | tuple[float, float]:
-    """Check a fixed number or a (lo, hi) range of an episode setting against its bounds.
-
-    Args:
-        name: the parameter's name in the message.
-        value: a number or a pair (lo, hi) with lo <= hi.
-        lo, hi: the bounds every value must lie in.
-        lo_open: exclude ``lo``.
-
-    Returns:
-        the float, or the (lo, hi) pair of floats.
-
-    Raises:
-        ValueError: naming ``name`` and the bounds.
-    """
-    if is_real(value, numpy_scalars=True):
-        return real_in(name, value, lo, hi, lo_open=lo_open, numpy_scalars=True)
-    if isinstance(value, (str, bytes)) or np.shape(value) != (2,):
-        raise ValueError(f"{name} must be a number or a (lo, hi) pair, got {value!r}")
-    a = real_in(f"{name}[0]", value[0], lo, hi, lo_open=lo_open, numpy_scalars=True)  # type: ignore[index]
-    b = real_in(f"{name}[1]", value[1], lo, hi, lo_open=lo_open, numpy_scalars=True)  # type: ignore[index]
-    if b < a:
-        raise ValueError(f"{name} must be (lo, hi) with lo <= hi, got {value!r}")
-    return a, b
-
-
-def check_choices(name: str, value: object, lo: float, hi: float) -> float | tuple[float, ...]:
-    """Check a fixed number > lo or a non-empty tuple of them (each at most ``hi``).
-
-    Raises:
-        ValueError: naming ``name`` and the bounds.
-    """
-    if is_real(value, numpy_scalars=True):
-        return real_in(name, value, lo, hi, lo_open=True, numpy_scalars=True)
-    if isinstance(value, (str, bytes)) or np.ndim(value) != 1 or len(value) == 0:  # type: ignore[arg-type]
-        raise ValueError(f"{name} must be a number or a non-empty tuple of numbers, got {value!r}")
-    return tuple(
-        real_in(f"{name}[{k}]", v, lo, hi, lo_open=True, numpy_scalars=True)
-        for k, v in enumerate(value)  # type: ignore[arg-type]
-    )
-
-
 def max_abs_sin(lo: float, hi: float) -> float:
     """The largest |sin(a)| over the directions a in [lo, hi] [rad]."""
     k = math.ceil((lo - 0.5 * math.pi) / math.pi)  # a multiple of pi/2 with sin = +-1 inside?
@@ -142,35 +96,3 @@ def check_directions(name: str, lo: float, hi: float, length: float, width: floa
             f"domain {length:g} m x {width:g} m holds: |direction| <= {a_max:.4g} deg "
             "(|sin| <= width / length; widen the domain)"
         )
-
-
-def draw(
-    rng: np.random.Generator,
-    value_or_range: float | tuple[float, float],
-) -> float:
-    """Draw a float uniformly from a (lo, hi) range, or return a fixed number.
-
-    Args:
-        rng: the environment's generator (``env.np_random``).
-        value_or_range: a number (fixed) or a (lo, hi) pair.
-    """
-    if isinstance(value_or_range, (int, float)):
-        return float(value_or_range)
-    lo, hi = (float(v) for v in value_or_range)
-    if hi < lo:
-        raise ValueError(f"range must be (lo, hi) with lo <= hi, got {value_or_range!r}")
-    if hi == lo:
-        return lo
-    return float(rng.uniform(lo, hi))
-
-
-def choose(rng: np.random.Generator, choices: float | tuple[float, ...]) -> float:
-    """Pick one value uniformly from a tuple of choices, or return a fixed number."""
-    if isinstance(choices, (int, float)):
-        return float(choices)
-    c = tuple(float(v) for v in choices)
-    if not c:
-        raise ValueError("choices must not be empty")
-    if len(c) == 1:
-        return c[0]
-    return c[int(rng.integers(len(c)))]

@@ -24,63 +24,21 @@ from . import drift as drift_mod
 from . import observation as obs_mod
 from . import presets as presets_mod
 from . import reward as reward_mod
+from .conditions import (
+    CONDITION_BOUNDS,
+    CONDITION_KEYS,
+    Conditions,
+    check_choices,
+    check_range,
+    choose,
+    draw,
+    paper_conditions,
+)
 from .termination import termination_reason
 from .vessel_io import ShipIO, ship_limits
 
 MOORINGS = ("spread", "turret", "rigid", "dp")
 SCENARIOS = ("random", "paper")
-CONDITION_KEYS = (
-    "current_speed",
-    "current_direction",
-    "drift_turn_rate",
-    "thickness",
-    "floe_diameter",
-    "concentration",
-)
-
-# the values an episode's conditions may take (ranges, choices and reset options): (lo, hi)
-CONDITION_BOUNDS: dict[str, tuple[float, float]] = {
-    "current_speed": (0.0, 5.0),  # [m/s]; sea-ice drift is below ~1 m/s
-    "current_direction": (-math.pi, math.pi),  # [rad] from +x
-    "drift_turn_rate": (-0.01, 0.01),  # [rad/s]: at most a full turn in 10.5 min
-    "thickness": (0.0, math.inf),  # [m], > 0
-    "floe_diameter": (0.0, math.inf),  # [m], > 0
-    "concentration": (0.0, sim.params.HEX_PACKING_LIMIT),  # > 0
-}
-
-
-@dataclass(frozen=True)
-class Conditions:
-    """The ice and drift of an episode (drawn at ``reset``; ``reset(options=...)`` fixes any).
-
-    Attributes:
-        current_speed: current (ice drift) speed [m/s].
-        current_direction: initial direction of the current from world +x [rad].
-        drift_turn_rate: rate of turn of the current's direction [rad/s].
-        thickness: ice thickness H [m] (a floe distribution: the floes' mean).
-        floe_diameter: floe diameter D [m] (a floe distribution: the floes' mean).
-        concentration: ice concentration (areal fraction of the open water) [-].
-        floe_distribution: for a heterogeneous field, what was drawn: ``n_floes``,
-            ``class_counts`` (per ``sim.IceParams.class_radii`` class), ``diameters_m`` and
-            ``thicknesses_m`` of the classes, ``largest_diameter_m``, the size law's
-            ``d_min_m``, ``d_max_m``, ``alpha``, the bands' ``band_spacing_m`` and
-            ``band_contrast``; None for floes of one size.
-    """
-
-    current_speed: float
-    current_direction: float
-    drift_turn_rate: float
-    thickness: float
-    floe_diameter: float
-    concentration: float
-    floe_distribution: dict[str, Any] | None = None
-
-    def as_dict(self) -> dict[str, Any]:
-        """The conditions as a plain dict (floats; ``floe_distribution`` when drawn)."""
-        d: dict[str, Any] = {k: float(getattr(self, k)) for k in CONDITION_KEYS}
-        if self.floe_distribution is not None:
-            d["floe_distribution"] = dict(self.floe_distribution)
-        return d
 
 
 PAPER_DEM_DT = 0.005  # [s] the reference case's DEM step (docs/paper.md), kept for "paper"
@@ -402,24 +360,24 @@ class PackIceShipEnv(gym.Env):
                     "terminate_radius (or None, or math.inf)", terminate_radius, True
                 )
         ranges = {
-            "current_speed": drift_mod.check_range(
+            "current_speed": check_range(
                 "current_speed_range", current_speed_range, *CONDITION_BOUNDS["current_speed"]
             ),
-            "current_direction": drift_mod.check_range(
+            "current_direction": check_range(
                 "current_direction_range",
                 current_direction_range,
                 *CONDITION_BOUNDS["current_direction"],
             ),
-            "drift_turn_rate": drift_mod.check_range(
+            "drift_turn_rate": check_range(
                 "drift_turn_rate_range", drift_turn_rate_range, *CONDITION_BOUNDS["drift_turn_rate"]
             ),
-            "thickness": drift_mod.check_choices(
+            "thickness": check_choices(
                 "thickness_choices", thickness_choices, *CONDITION_BOUNDS["thickness"]
             ),
-            "floe_diameter": drift_mod.check_choices(
+            "floe_diameter": check_choices(
                 "floe_diameter_choices", floe_diameter_choices, *CONDITION_BOUNDS["floe_diameter"]
             ),
-            "concentration": drift_mod.check_range(
+            "concentration": check_range(
                 "concentration_range",
                 concentration_range,
                 *CONDITION_BOUNDS["concentration"],
@@ -431,7 +389,7 @@ class PackIceShipEnv(gym.Env):
         if drift_direction_limits is None:
             limits = (c_lo, c_hi)
         else:
-            lim = drift_mod.check_range(
+            lim = check_range(
                 "drift_direction_limits",
                 drift_direction_limits,
                 *CONDITION_BOUNDS["current_direction"],
@@ -574,22 +532,15 @@ class PackIceShipEnv(gym.Env):
     def _draw_conditions(self, options: Mapping[str, Any]) -> Conditions:
         rng = self.np_random
         drawn = {
-            "current_speed": drift_mod.draw(rng, self.ranges["current_speed"]),
-            "current_direction": drift_mod.draw(rng, self.ranges["current_direction"]),
-            "drift_turn_rate": drift_mod.draw(rng, self.ranges["drift_turn_rate"]),
-            "thickness": drift_mod.choose(rng, self.ranges["thickness"]),
-            "floe_diameter": drift_mod.choose(rng, self.ranges["floe_diameter"]),
-            "concentration": drift_mod.draw(rng, self.ranges["concentration"]),
+            "current_speed": draw(rng, self.ranges["current_speed"]),
+            "current_direction": draw(rng, self.ranges["current_direction"]),
+            "drift_turn_rate": draw(rng, self.ranges["drift_turn_rate"]),
+            "thickness": choose(rng, self.ranges["thickness"]),
+            "floe_diameter": choose(rng, self.ranges["floe_diameter"]),
+            "concentration": draw(rng, self.ranges["concentration"]),
         }
         if self.scenario_name == "paper":
-            drawn = {
-                "current_speed": 0.4,
-                "current_direction": 0.0,
-                "drift_turn_rate": 0.0,
-                "thickness": 0.6,
-                "floe_diameter": 5.0,
-                "concentration": 0.70,
-            }
+            drawn = paper_conditions()
         for k, v in options.items():
             if k not in CONDITION_KEYS:
                 continue

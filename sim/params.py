@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from types import MappingProxyType
 
 import numpy as np
 
@@ -19,6 +20,11 @@ from .checks import integer, is_real, nonneg, positive, real_in
 GRAVITY = 9.81  # [m/s^2]
 MAX_CHECK_EVERY = 1000  # largest SolverParams.check_every [steps] (5 s at the 5 ms step)
 HEX_PACKING_LIMIT = math.pi / (2.0 * math.sqrt(3.0))  # densest packing of equal circles, 0.9069
+# the conditions of the paper's moored-ship reference case (Ji et al. 2013, section 3): ice
+# thickness H [m], drift speed along +x [m/s], concentration [-], floe diameter D [m]
+PAPER_CONDITIONS = MappingProxyType(
+    {"thickness": 0.6, "speed": 0.4, "concentration": 0.70, "floe_diameter": 5.0}
+)
 
 
 @dataclass(frozen=True)
@@ -489,10 +495,10 @@ class Scenario:
     @classmethod
     def paper_reference(
         cls,
-        thickness: float = 0.6,
-        speed: float = 0.4,
-        concentration: float = 0.70,
-        floe_diameter: float = 5.0,
+        thickness: float = PAPER_CONDITIONS["thickness"],
+        speed: float = PAPER_CONDITIONS["speed"],
+        concentration: float = PAPER_CONDITIONS["concentration"],
+        floe_diameter: float = PAPER_CONDITIONS["floe_diameter"],
         variant: str = "text",
         hull: bool = True,
         dt: float = 0.005,

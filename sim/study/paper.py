@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from ..checks import integer, nonneg, positive, real_in
-from ..params import DomainParams, Scenario
+from ..params import PAPER_CONDITIONS, ContactParams, DomainParams, Scenario
 from ..ship.hull import BOW_FORMS, HullParams
 from ..step.driver import LoadHistory, Simulation
 
@@ -42,13 +42,7 @@ SWEEP_DEFAULTS = {
 # the paper's reference case (section 3), the one point where it gives numbers: the study
 # parameter's value there [SI: m, m/s, -, m, N/m] and F_max, F'_max (x) [kN]
 PAPER_X_LOADS_KN = (155.1, 87.2)
-PAPER_REFERENCE_CASE = {
-    "thickness": 0.6,
-    "speed": 0.4,
-    "concentration": 0.7,
-    "floe_diameter": 5.0,
-    "normal_stiffness": 587e3,
-}
+PAPER_REFERENCE_CASE = {**PAPER_CONDITIONS, "normal_stiffness": ContactParams().normal_stiffness}
 # what a sweep table without a column ran with: the columns came after these options, and
 # before them every run used the stem bow and the floe-floe friction
 LEGACY_SWEEP_SETUP = {"bow_form": "stem", "hull_friction": 0.35}
