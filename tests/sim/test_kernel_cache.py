@@ -18,16 +18,26 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_digest_changes_with_any_source_file(tmp_path):
-    for p in (ROOT / "sim").glob("*.py"):
-        shutil.copy(p, tmp_path / p.name)
-    d0 = kernel_cache.source_digest(tmp_path)
-    assert kernel_cache.source_digest(tmp_path) == d0  # deterministic
-    with open(tmp_path / "rotation.py", "a") as fh:
+    shutil.copytree(ROOT / "sim", tmp_path / "sim", ignore=shutil.ignore_patterns("__pycache__"))
+    tree = tmp_path / "sim"
+    d0 = kernel_cache.source_digest(tree)
+    assert kernel_cache.source_digest(tree) == d0  # deterministic
+    assert d0 == kernel_cache.source_digest()  # the copy digests as the package does
+    with open(tree / "rotation.py", "a") as fh:
         fh.write("\n# an edit\n")
-    d1 = kernel_cache.source_digest(tmp_path)
+    d1 = kernel_cache.source_digest(tree)
     assert d1 != d0
-    (tmp_path / "new_module.py").write_text("")
-    assert kernel_cache.source_digest(tmp_path) not in (d0, d1)
+    # a kernel in a subpackage, imported by the step of another one
+    with open(tree / "contact" / "geometry.py", "a") as fh:
+        fh.write("\n# an edit\n")
+    d2 = kernel_cache.source_digest(tree)
+    assert d2 not in (d0, d1)
+    (tree / "step" / "new_module.py").write_text("")
+    d3 = kernel_cache.source_digest(tree)
+    assert d3 not in (d0, d1, d2)
+    # the same file under another subpackage is another tree
+    (tree / "step" / "new_module.py").rename(tree / "ship" / "new_module.py")
+    assert kernel_cache.source_digest(tree) not in (d0, d1, d2, d3)
 
 
 def test_kernels_cache_under_the_keyed_directory():
