@@ -26,6 +26,9 @@ from typing import Any
 
 import numpy as np
 
+from .checkpoints import vecnormalize_candidates
+from .extras import require_sb3
+
 #: The per-episode metrics (and the keys of the mean).
 METRIC_KEYS = (
     "max_offset_m",
@@ -188,40 +191,6 @@ class SB3Agent:
         }
 
 
-def vecnormalize_candidates(model: Path) -> list[Path]:
-    """Where a model's VecNormalize statistics may be, in the order they are tried.
-
-    ``<stem>_vecnormalize.pkl``; a checkpoint ``<prefix>_<n>_steps.zip``'s own
-    ``<prefix>_vecnormalize_<n>_steps.pkl`` (SB3's ``CheckpointCallback``); ``vecnormalize.pkl``.
-    """
-    c = [model.with_name(model.stem + "_vecnormalize.pkl")]
-    ck = checkpoint_parts(model)
-    if ck is not None:
-        c.append(checkpoint_file(model.parent, ck[0], "vecnormalize", ck[1]))
-    c.append(model.with_name("vecnormalize.pkl"))
-    return c
-
-
-def checkpoint_parts(path: Path) -> tuple[str, int] | None:
-    """(prefix, steps) of a ``CheckpointCallback`` file ``<prefix>_<steps>_steps.*``, or None."""
-    parts = path.stem.split("_")
-    if len(parts) >= 3 and parts[-1] == "steps" and parts[-2].isdigit():
-        return "_".join(parts[:-2]), int(parts[-2])
-    return None
-
-
-def checkpoint_file(directory: Path, prefix: str, kind: str, steps: int) -> Path:
-    """A checkpoint's companion file: ``<prefix>_<kind>_<steps>_steps.pkl`` (SB3's naming).
-
-    Args:
-        directory: the checkpoints' directory.
-        prefix: the checkpoints' name prefix (the algo).
-        kind: ``"vecnormalize"`` or ``"replay_buffer"``.
-        steps: the checkpoint's env steps.
-    """
-    return directory / f"{prefix}_{kind}_{steps}_steps.pkl"
-
-
 #: The file that marks a directory as an RLlib checkpoint.
 RLLIB_CHECKPOINT_FILE = "rllib_checkpoint.json"
 
@@ -280,8 +249,6 @@ class RLlibAgent:
 
 def load_sb3_model(path: Path) -> Any:
     """Load an SB3 model, the algo from ``config.json`` beside it or by trying SAC/PPO/TD3."""
-    from .train import require_sb3
-
     sb3 = require_sb3()
 
     algos = {"sac": sb3.SAC, "ppo": sb3.PPO, "td3": sb3.TD3}

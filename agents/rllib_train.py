@@ -25,7 +25,8 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from .train import TrainConfig, _env_kwargs, _has
+from .extras import has_module
+from .train import TrainConfig
 
 #: The name the env is registered under in Ray's registry (the Gymnasium id).
 RLLIB_ENV = "PackIceShip-v0"
@@ -85,7 +86,7 @@ def build_ppo_config(cfg: TrainConfig) -> Any:
     runners = int(cfg.n_envs)
     return (
         PPOConfig()
-        .environment(RLLIB_ENV, env_config=_env_kwargs(cfg))
+        .environment(RLLIB_ENV, env_config=cfg.make_kwargs())
         .framework("torch")
         .env_runners(
             num_env_runners=runners,
@@ -158,7 +159,7 @@ def train_rllib(cfg: TrainConfig, address: str | None = None) -> dict[str, Any]:
     out.mkdir(parents=True, exist_ok=True)
     (out / "checkpoints").mkdir(exist_ok=True)
     writer = None
-    if cfg.tensorboard and _has("tensorboard"):
+    if cfg.tensorboard and has_module("tensorboard"):
         from torch.utils.tensorboard import SummaryWriter
 
         writer = SummaryWriter(str(out / "tb" / "ppo"))
@@ -172,7 +173,7 @@ def train_rllib(cfg: TrainConfig, address: str | None = None) -> dict[str, Any]:
             "backend": "rllib",
             "address": address,
             "env_id": RLLIB_ENV,
-            "env_kwargs_full": {k: repr(v) for k, v in _env_kwargs(cfg).items()},
+            "env_kwargs_full": {k: repr(v) for k, v in cfg.make_kwargs().items()},
             "hyperparams_full": hp,
             "ray_version": ray.__version__,
             "python": platform.python_version(),

@@ -22,6 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from .checkpoints import checkpoint_file, checkpoint_parts, vecnormalize_candidates
+from .extras import has_module, require_sb3
 from .residual import DEFAULT_RESIDUAL_SCALE
 
 ALGOS = ("sac", "ppo", "td3")
@@ -115,11 +117,19 @@ class TrainConfig:
         """The condition preset of the training env (the env's default: "moderate")."""
         return str(self.env_kwargs.get("preset") or "moderate")
 
+    def make_kwargs(self) -> dict[str, Any]:
+        """The ``gym.make`` keyword arguments of the training env (mooring, time limit, ...)."""
+        kw = {"mooring": self.mooring, "max_episode_steps": int(self.max_episode_steps)}
+        kw.update(self.env_kwargs)
+        return kw
 
-def _env_kwargs(cfg: TrainConfig) -> dict[str, Any]:
-    kw = {"mooring": cfg.mooring, "max_episode_steps": int(cfg.max_episode_steps)}
-    kw.update(cfg.env_kwargs)
-    return kw
+    def wrap_kwargs(self) -> dict[str, Any]:
+        """The :func:`agents.residual.wrap_env` keyword arguments (residual, frame stack)."""
+        return {
+            "residual": self.residual,
+            "residual_scale": float(self.residual_scale),
+            "frame_stack": int(self.frame_stack),
+        }
 
 
 def _worker_init() -> None:
@@ -161,40 +171,6 @@ class _EnvFactory:
         kw = dict(self.kwargs)
         kw.update(extra)
         return wrap_env(gym.make("PackIceShip-v0", **kw), **self.wrap)
-
-
-def _wrap_kwargs(cfg: TrainConfig) -> dict[str, Any]:
-    return {
-        "residual": cfg.residual,
-        "residual_scale": float(cfg.residual_scale),
-        "frame_stack": int(cfg.frame_stack),
-    }
-
-
-class MissingExtraError(ImportError, ValueError):
-    """A package of an optional extra is not installed (a ValueError too: the CLI's exit 2)."""
-
-
-def require_sb3() -> Any:
-    """The ``stable_baselines3`` module, or a message naming the extra that installs it.
-
-    Raises:
-        MissingExtraError: stable-baselines3 (or torch) is missing: ``pip install -e .[train]``.
-    """
-    try:
-        import stable_baselines3 as sb3
-    except ImportError as e:
-        raise MissingExtraError(
-            f"training and SB3 models need the 'train' extra ({e.name or e}): "
-            "pip install -e .[train]  (stable-baselines3, torch, tensorboard, rich)"
-        ) from None
-    return sb3
-
-
-def _has(mod: str) -> bool:
-    import importlib.util
-
-    return importlib.util.find_spec(mod) is not None
 
 
 def check_config(cfg: TrainConfig) -> None:
@@ -251,8 +227,6 @@ def latest_checkpoint(run_dir: str | Path) -> dict[str, Any] | None:
     ``CheckpointCallback`` names them ``<algo>_<steps>_steps.zip``,
     ``<algo>_vecnormalize_<steps>_steps.pkl`` and ``<algo>_replay_buffer_<steps>_steps.pkl``.
     """
-    from .evaluate import checkpoint_file, checkpoint_parts
-
     ck = Path(run_dir) / "checkpoints"
     best = None
     for z in ck.glob("*_steps.zip"):
@@ -344,7 +318,7 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
     env_seed = check_training_seed(cfg.seed + done, cfg.n_envs)
     monitor = out / "monitor" if not done else out / "monitor" / f"from_{done}"
     monitor.mkdir(parents=True, exist_ok=True)
-    env_fn = make_env_fn(_env_kwargs(cfg), _wrap_kwargs(cfg))
+    env_fn = make_env_fn(cfg.make_kwargs(), cfg.wrap_kwargs())
     vec_cls = SubprocVecEnv if cfg.n_envs > 1 else DummyVecEnv
     vec_kw = {"start_method": "spawn"} if cfg.n_envs > 1 else None
     raw = make_vec_env(
@@ -368,7 +342,7 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
         from stable_baselines3.common.noise import NormalActionNoise
 
         hp["action_noise"] = NormalActionNoise(np.zeros(3), 0.1 * np.ones(3))
-    tb = str(out / "tb") if cfg.tensorboard and _has("tensorboard") else None
+    tb = str(out / "tb") if cfg.tensorboard and has_module("tensorboard") else None
     if resume_from:
         model = algo_cls.load(
             str(resume_from["model"]), env=venv, device="cpu", tensorboard_log=tb,
@@ -392,7 +366,7 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
     config.update(
         {
             "env_id": "PackIceShip-v0",
-            "env_kwargs_full": {k: repr(v) for k, v in _env_kwargs(cfg).items()},
+            "env_kwargs_full": {k: repr(v) for k, v in cfg.make_kwargs().items()},
             "hyperparams_full": {k: repr(v) for k, v in hp.items()},
             "validation_seeds": _validation_seeds(cfg),
             "vec_env": vec_cls.__name__,
@@ -423,7 +397,7 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
     callbacks.append(
         _progress_callback(out, t0, wall0, progress, every, done)
     )  # after the checkpoint
-    bar = cfg.progress_bar and _has("tqdm") and _has("rich")
+    bar = cfg.progress_bar and has_module("tqdm") and has_module("rich")
     model.learn(
         total_timesteps=int(cfg.timesteps - done),
         callback=CallbackList(callbacks),
@@ -496,8 +470,6 @@ def _record_progress(out: Path, progress: list[list[float]], steps: int, wall: f
 
 def _prune_replay_buffers(ck: Path) -> None:
     """Keep the newest replay buffer of the checkpoints only (each is tens of MB)."""
-    from .evaluate import checkpoint_parts
-
     bufs = sorted(ck.glob("*_replay_buffer_*_steps.pkl"), key=lambda p: checkpoint_parts(p)[1])
     for p in bufs[:-1]:
         p.unlink(missing_ok=True)
@@ -595,7 +567,7 @@ class ValidationCallback:
         self.cfg, self.train_env, self.out, self.eval_freq = cfg, train_env, out, eval_freq
         self.t0, self.wall0 = t0, wall0
         self.seeds = _validation_seeds(cfg)
-        self.env = make_env_fn(_env_kwargs(cfg), _wrap_kwargs(cfg))()
+        self.env = make_env_fn(cfg.make_kwargs(), cfg.wrap_kwargs())()
         self.path = out / "eval" / "evaluations.npz"
         self.log: dict[str, list] = {k: [] for k in EVAL_KEYS}
         if done and self.path.exists():
@@ -822,7 +794,7 @@ def export_policy(model: str | Path, out: str | Path, card: str | None = None) -
     """Copy a trained policy into a directory that ``SB3Agent`` loads (e.g. ``agents/pretrained``).
 
     Written: ``model.zip``, ``vecnormalize.pkl`` (the statistics the model was trained
-    with, :func:`agents.evaluate.vecnormalize_candidates`), ``config.json`` (its run's
+    with, :func:`agents.checkpoints.vecnormalize_candidates`), ``config.json`` (its run's
     configuration: the residual and frame stack that make up its input; for a run's best
     model also ``model_validation``, the steps and validation returns it was kept at) and,
     if given, ``README.md`` (``card``: what it is and how it scores).
@@ -836,8 +808,6 @@ def export_policy(model: str | Path, out: str | Path, card: str | None = None) -
     Returns:
         The written model's path.
     """
-    from .evaluate import vecnormalize_candidates
-
     src = Path(model)
     if not src.is_file():
         raise ValueError(f"model: no file {src}")

@@ -99,7 +99,8 @@ class HullParams:
         n_disks: total number of disks (paper: 103); the side rows take what the bow, stern
             and keel rows leave, which must be an even number >= 4 (wedge: what the keel row
             leaves, an even number >= 12, shared by the two layers' loops). Fewer disks give
-            deeper scallops between them; :func:`hull_report` measures the gaps.
+            deeper scallops between them; :func:`sim.study.hull_report.hull_report`
+            measures the gaps.
         disk_core_radius: core radius R of every hull disk [m] (paper: 3).
         disk_dilation_radius: dilation radius r of every hull disk [m] (paper: 4).
         bow_disks: disks across the bow, >= 2 (5); stem form only.
@@ -985,22 +986,3 @@ def hull_to_world(
     centres[:, 0] += position[0]
     centres[:, 1] += position[1]
     return centres, geometry.normals @ rot.T
-
-
-# the hull's measurement and report live in sim.study.hull_report; importable from here as well
-_REPORT_NAMES = (
-    "designed_signed_distance",
-    "designed_surface_samples",
-    "surface_deviation",
-    "hull_report",
-    "plot_hull",
-    "main_hull_report",
-)
-
-
-def __getattr__(name: str) -> object:
-    if name in _REPORT_NAMES:
-        from ..study import hull_report
-
-        return getattr(hull_report, name)
-    raise AttributeError(f"module 'sim.ship.hull' has no attribute {name!r}")

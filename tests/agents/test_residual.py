@@ -191,12 +191,12 @@ def test_validation_episodes_are_fixed(tmp_path, sb3):
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from agents.train import _env_kwargs, _wrap_kwargs, make_env_fn, validation_callback
+    from agents.train import make_env_fn, validation_callback
 
     cfg = _cfg(tmp_path, residual=None, frame_stack=1)
     (tmp_path / "eval").mkdir()
     (tmp_path / "best").mkdir()
-    venv = VecNormalize(make_vec_env(make_env_fn(_env_kwargs(cfg), _wrap_kwargs(cfg)), seed=0))
+    venv = VecNormalize(make_vec_env(make_env_fn(cfg.make_kwargs(), cfg.wrap_kwargs()), seed=0))
     model = sb3.PPO("MlpPolicy", venv, n_steps=32, batch_size=16, seed=0, device="cpu",
                     policy_kwargs={"net_arch": [8, 8]})  # fmt: skip
     from stable_baselines3.common.logger import configure

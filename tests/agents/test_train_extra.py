@@ -4,7 +4,7 @@ import builtins
 
 import pytest
 
-from agents.train import MissingExtraError, require_sb3
+from agents.extras import MissingExtraError, require_sb3
 
 
 def test_missing_sb3_names_the_extra(monkeypatch):
