@@ -102,7 +102,8 @@ NONNEG = real(0.0)
 SEED = count(0)
 
 
-def _case_options(args: argparse.Namespace) -> Any:
+def case_options(args: argparse.Namespace) -> Any:
+    """The hull and domain options of the case flags (a :class:`sim.study.paper.CaseOptions`)."""
     from sim.study.paper import CaseOptions
 
     return CaseOptions(
@@ -113,12 +114,12 @@ def _case_options(args: argparse.Namespace) -> Any:
     )
 
 
-def _case_scenario(args: argparse.Namespace) -> Any:
+def case_scenario(args: argparse.Namespace) -> Any:
     """The scenario of the reproduce flags (:func:`sim.study.paper.case_scenario`)."""
     from sim.study import paper
 
     return paper.case_scenario(
-        _case_options(args),
+        case_options(args),
         thickness=args.thickness,
         speed=args.speed,
         concentration=args.concentration,
@@ -132,7 +133,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     """Run the moored-ship reference case and write its outputs (``sim.study.paper.reproduce``)."""
     from sim.study import paper
 
-    sc = _case_scenario(args)
+    sc = case_scenario(args)
     golden = None
     if args.write_golden is not None:
         golden = Path(args.write_golden) if args.write_golden else paper.project_golden_dir()
@@ -165,7 +166,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         seed=args.seed,
         duration=args.duration,
         dt=args.dt,
-        options=_case_options(args),
+        options=case_options(args),
         append=args.append,
         jobs=args.jobs,
         quiet=args.quiet,

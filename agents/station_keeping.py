@@ -251,11 +251,6 @@ class PassivePolicy:
 
 
 @dataclass
-class _AxisState:
-    integral: float = 0.0
-
-
-@dataclass
 class BaselineController:
     """Dynamic positioning from the observation: PID + ice-load feedforward + heading to drift.
 
@@ -377,13 +372,13 @@ class BaselineController:
             if sp > self.min_drift_speed:
                 # the ice comes from -drift: the bow turns by atan2(-dy, -dx) from now
                 target = e_head + math.atan2(-self._drift[1], -self._drift[0])
-                target = _wrap(target)
+                target = obs_mod.wrap_angle(target)
                 target = float(np.clip(target, -self.max_heading_offset, self.max_heading_offset))
                 step = self.heading_rate_limit * dt
                 self._psi_ref += float(np.clip(target - self._psi_ref, -step, step))
         else:
             self._psi_ref = 0.0
-        err = np.array([x[I_POS_X], x[I_POS_Y], _wrap(e_head - self._psi_ref)])
+        err = np.array([x[I_POS_X], x[I_POS_Y], obs_mod.wrap_angle(e_head - self._psi_ref)])
         # the derivative term damps the midship velocity (u, v, r), also for the turret: damping
         # the turret's sway rate v + x_t r instead couples the yaw rate into sway thrust and
         # measured worse (turret, 3 episodes from seed 4: max offset 1.58 m against 0.91 m)
@@ -461,10 +456,6 @@ class PIDController(BaselineController):
         }
         kw.update(kwargs)
         return cls(design_gains(plant, bandwidth), **kw)
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 POLICIES: Mapping[str, type] = {

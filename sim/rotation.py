@@ -75,24 +75,6 @@ def normals_into(quat: np.ndarray, out: np.ndarray) -> None:
 
 
 @njit(cache=True)
-def quat_normal(q: np.ndarray) -> np.ndarray:
-    """World-frame image (3,) of the body z' axis (a floe's core normal) under q (4,)."""
-    w, x, y, z = q[0], q[1], q[2], q[3]
-    out = np.empty(3)
-    out[0] = 2.0 * (x * z + w * y)
-    out[1] = 2.0 * (y * z - w * x)
-    out[2] = 1.0 - 2.0 * (x * x + y * y)
-    return out
-
-
-@njit(cache=True)
-def quat_normalize(q: np.ndarray) -> np.ndarray:
-    """Return q / |q| (4,)."""
-    s = np.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
-    return q / s
-
-
-@njit(cache=True)
 def yaw_quat_into(yaw: float, out: np.ndarray) -> None:
     """Write the quaternion (4,) of a rotation by ``yaw`` [rad] about world z into ``out``.
 

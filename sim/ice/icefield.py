@@ -50,6 +50,7 @@ import numpy as np
 
 from ..checks import integer, nonneg, positive
 from ..params import HEX_PACKING_LIMIT
+from ..polygon import as_polygon, polygon_area
 
 _SAFETY = 1.0e-9  # relative excess of the spacing over 2 floe_radius, absorbs rounding
 _CHUNK = 1 << 15  # point-edge pairs per vectorised block (cache sized)
@@ -57,20 +58,6 @@ _CHUNK = 1 << 15  # point-edge pairs per vectorised block (cache sized)
 
 # ---------------------------------------------------------------------------------------------
 # validation
-
-
-def _as_polygon(name: str, poly: object) -> np.ndarray:
-    try:
-        p = np.array(poly, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a (k, 2) array of polygon vertices [m]") from exc
-    if p.ndim != 2 or p.shape[1] != 2 or p.shape[0] < 3:
-        raise ValueError(
-            f"{name} must be a (k, 2) array of polygon vertices with k >= 3, got shape {p.shape}"
-        )
-    if not np.all(np.isfinite(p)):
-        raise ValueError(f"{name} must contain finite vertex coordinates")
-    return p
 
 
 def _as_points(points: object) -> np.ndarray:
@@ -82,20 +69,6 @@ def _as_points(points: object) -> np.ndarray:
 
 # ---------------------------------------------------------------------------------------------
 # polygon geometry
-
-
-def polygon_area(poly: np.ndarray) -> float:
-    """Signed area of a simple polygon by the shoelace formula [m^2].
-
-    Args:
-        poly: (k, 2) vertices [m], k >= 3, the last vertex joined to the first.
-
-    Returns:
-        The area, positive for counter-clockwise vertices and negative for clockwise ones.
-    """
-    p = _as_polygon("poly", poly)
-    x, y = p[:, 0], p[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
 
 
 def _signed_distance(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
@@ -134,7 +107,7 @@ def polygon_distance(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
         number test).
     """
     p = _as_points(points)
-    g = _as_polygon("poly", poly)
+    g = as_polygon("poly", poly)
     return _signed_distance(p, g)
 
 
@@ -351,7 +324,7 @@ def _setup(
     area_excl = 0.0
     poly = None
     if exclude is not None:
-        poly = _as_polygon("exclude", exclude)
+        poly = as_polygon("exclude", exclude)
         area_excl = polygon_area(poly)
         if area_excl <= 0.0:
             raise ValueError(

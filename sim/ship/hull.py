@@ -53,12 +53,13 @@ difference is the scalloping between disks, measured by
 :func:`sim.study.hull_report.surface_deviation`.
 
 This module builds the hull; :mod:`sim.study.hull_report` measures it against the designed
-surface and writes its report and picture (its public names are importable from here too).
+surface and reports the numbers.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -66,6 +67,7 @@ import numpy as np
 from numba import njit
 
 from ..checks import integer, positive
+from ..polygon import polygon_area
 
 SEA_WATER_DENSITY = 1025.0  # [kg/m^3]
 GROUP_NAMES = ("bottom", "top", "keel", "bow", "stern")
@@ -169,7 +171,7 @@ class HullParams:
             integer("hull.stern_disks", self.stern_disks, 2)
         integer("hull.keel_disks", self.keel_disks, 0)
         # the layout checks the rest (spacings, length budget)
-        _layout(self)
+        hull_layout(self)
 
     @property
     def row_offset(self) -> float:
@@ -183,7 +185,9 @@ class HullParams:
         return r - self.draft, self.depth - self.draft - r
 
 
-class _Layout(NamedTuple):
+class HullLayout(NamedTuple):
+    """Where a design puts its disks (:func:`hull_layout`): body frame, metres, radians."""
+
     centres: np.ndarray
     normals: np.ndarray
     group: np.ndarray
@@ -212,8 +216,12 @@ def _spaced(a: float, b: float, n: int) -> np.ndarray:
     return np.linspace(a, b, n)
 
 
-def _layout(p: HullParams) -> _Layout:
-    """Disk positions of the design (raises ValueError when the parameters cannot be met)."""
+def hull_layout(p: HullParams) -> HullLayout:
+    """The disk positions and the planes, rows and ends of a design.
+
+    Raises:
+        ValueError: the parameters cannot be met.
+    """
     return _layout_wedge(p) if p.bow_form == "wedge" else _layout_stem(p)
 
 
@@ -238,7 +246,7 @@ def _check_spacing(checks: list[tuple[str, float]], two_r: float) -> None:
             )
 
 
-def _layout_stem(p: HullParams) -> _Layout:
+def _layout_stem(p: HullParams) -> HullLayout:
     frame = _frame(p)
     R, r, w, z_bot, z_top = (frame[k] for k in ("R", "r", "w", "z_bot", "z_top"))
     ab, ast = p.bow_angle, p.stern_angle
@@ -300,7 +308,7 @@ def _layout_stem(p: HullParams) -> _Layout:
         cs.append((x_stern - R * math.cos(ast), v, z_bot + R * math.sin(ast)))
         ns.append(np.array([-math.sin(ast), 0.0, -math.cos(ast)]))
         gs.append(4)
-    return _Layout(
+    return HullLayout(
         centres=np.array(cs, dtype=np.float64),
         normals=np.array(ns, dtype=np.float64),
         group=np.array(gs, dtype=np.int64),
@@ -363,7 +371,7 @@ def _keel_gap_error(w: float, R: float, span: float) -> ValueError:
     )
 
 
-def _layout_wedge(p: HullParams) -> _Layout:
+def _layout_wedge(p: HullParams) -> HullLayout:
     frame = _frame(p)
     R, r, w, z_bot, z_top = (frame[k] for k in ("R", "r", "w", "z_bot", "z_top"))
     ab, ast = p.bow_angle, p.stern_angle
@@ -418,7 +426,7 @@ def _layout_wedge(p: HullParams) -> _Layout:
         cs.append((x, 0.0, z_bot))
         gs.append(2)
     c = np.array(cs, dtype=np.float64)
-    return _Layout(
+    return HullLayout(
         centres=c,
         normals=np.tile(np.array([0.0, 0.0, 1.0]), (c.shape[0], 1)),
         group=np.array(gs, dtype=np.int64),
@@ -739,10 +747,19 @@ def _disk_extents(c: np.ndarray, n: np.ndarray, R: np.ndarray, r: np.ndarray) ->
     return R[:, None] * np.sqrt(np.clip(1.0 - n * n, 0.0, None)) + r[:, None]
 
 
-def _trace_inward(sdf, origins: np.ndarray, dirs: np.ndarray, t0: float) -> np.ndarray:  # noqa: ANN001
+def trace_inward(
+    sdf: Callable[[np.ndarray], np.ndarray], origins: np.ndarray, dirs: np.ndarray, t0: float
+) -> np.ndarray:
     """Outermost crossing along rays origin + t dir, t from t0 down (sphere tracing).
 
-    ``sdf`` must be the exact distance outside. Returns t (nan where no crossing with t >= 0).
+    Args:
+        sdf: signed distance (k,) [m] of points (k, 3), exact outside the surface.
+        origins: (n, 3) ray origins [m].
+        dirs: (n, 3) unit ray directions.
+        t0: the start, the largest t [m].
+
+    Returns:
+        (n,) t of the crossing [m], nan where there is none with t >= 0.
     """
     t = np.full(origins.shape[0], float(t0))
     active = np.ones(origins.shape[0], dtype=bool)
@@ -760,20 +777,21 @@ def _trace_inward(sdf, origins: np.ndarray, dirs: np.ndarray, t0: float) -> np.n
     return t
 
 
-def _section_outline(sdf, z: float, radius: float, n_rays: int) -> np.ndarray:  # noqa: ANN001
-    """Counter-clockwise outline of a horizontal section (rays from the z' axis)."""
+def section_outline(
+    sdf: Callable[[np.ndarray], np.ndarray], z: float, radius: float, n_rays: int
+) -> np.ndarray:
+    """Counter-clockwise outline (k, 2) [m] of the horizontal section at height ``z`` [m].
+
+    Traced by ``n_rays`` rays from the z' axis inwards from ``radius`` + 1 m (``sdf`` as in
+    :func:`trace_inward`); rays that find no surface are left out.
+    """
     phi = np.linspace(0.0, 2.0 * np.pi, n_rays, endpoint=False)
     dirs = np.stack([np.cos(phi), np.sin(phi), np.zeros_like(phi)], axis=1)
     origins = np.zeros((n_rays, 3))
     origins[:, 2] = z
-    t = _trace_inward(sdf, origins, dirs, radius + 1.0)
+    t = trace_inward(sdf, origins, dirs, radius + 1.0)
     ok = np.isfinite(t)
     return (origins + t[:, None] * dirs)[ok, :2]
-
-
-def _polygon_area(poly: np.ndarray) -> float:
-    x, y = poly[:, 0], poly[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
 
 def end_slope(
@@ -806,7 +824,7 @@ def end_slope(
     origins[:, 2] = zs
     dirs = np.zeros((zs.size, 3))
     dirs[:, 0] = sign
-    t = _trace_inward(
+    t = trace_inward(
         lambda q: hull_signed_distance(q, geometry), origins, dirs, geometry.bounding_radius + 1
     )
     if not np.all(np.isfinite(t)):
@@ -837,7 +855,7 @@ def waterline_entrance(geometry: HullGeometry, end: str = "bow") -> float:
     return geometry.bow_entrance if end == "bow" else geometry.stern_entrance
 
 
-def _convex_hull(poly: np.ndarray) -> np.ndarray:
+def convex_hull(poly: np.ndarray) -> np.ndarray:
     """Vertex indices of the convex hull of points (k, 2), counter-clockwise (Andrew)."""
     order = np.lexsort((poly[:, 1], poly[:, 0]))
 
@@ -866,7 +884,7 @@ def _outline_entrances(outline: np.ndarray) -> tuple[float, float]:
     Over the scallops between disks the hull runs from crest to crest, i.e. along the
     flank's common tangent, so the angle does not depend on the number of disks.
     """
-    hull = outline[_convex_hull(outline)]
+    hull = outline[convex_hull(outline)]
     e = np.roll(hull, -1, axis=0) - hull  # counter-clockwise edges
     length = np.hypot(e[:, 0], e[:, 1])
     angle = np.arctan2(np.abs(e[:, 1]), np.abs(e[:, 0]))
@@ -904,7 +922,7 @@ def build_hull(
     p = HullParams() if params is None else params
     positive("grid_spacing", grid_spacing)
     positive("waterline_spacing", waterline_spacing)
-    lay = _layout(p)
+    lay = hull_layout(p)
     m = lay.centres.shape[0]
     if m != p.n_disks:  # pragma: no cover - the layout allocates exactly n_disks
         raise ValueError(f"hull.n_disks = {p.n_disks} could not be met: built {m} disks")
@@ -951,7 +969,7 @@ def build_hull(
     X, Y = np.meshgrid(gx, gy, indexing="ij")
     below, _, _, _, _ = union_vertical_extent(np.stack([X.ravel(), Y.ravel()], axis=1), geo)
     volume = float(below.sum() * hs * hs)
-    dense = _section_outline(lambda q: hull_signed_distance(q, geo), 0.0, bounding, 8192)
+    dense = section_outline(lambda q: hull_signed_distance(q, geo), 0.0, bounding, 8192)
     seg = np.linalg.norm(np.diff(np.vstack([dense, dense[:1]]), axis=0), axis=1)
     s_arc = np.concatenate([[0.0], np.cumsum(seg)[:-1]])
     n_wl = max(8, int(round(s_arc[-1] / waterline_spacing)))
@@ -959,7 +977,7 @@ def build_hull(
     geo = geo._replace(
         depth=depth,
         waterline=np.ascontiguousarray(dense[pick]),
-        waterplane_area=abs(_polygon_area(dense)),
+        waterplane_area=abs(polygon_area(dense)),
         displacement_volume=volume,
     )
     bow_entrance, stern_entrance = _outline_entrances(dense)

@@ -30,8 +30,9 @@ from ..contact.forces import (
 from ..errors import SimulationError
 from ..ice import floe, hydro
 from ..ice.floe_distribution import draw_floes, pack_floes
-from ..ice.icefield import generate_ice_field, polygon_area
+from ..ice.icefield import generate_ice_field
 from ..params import Scenario
+from ..polygon import polygon_area
 from ..rotation import normals_into, quat_from_yaw, yaw_of_quat
 from ..ship.vessel import (
     KIND_RIGID,

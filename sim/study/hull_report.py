@@ -22,14 +22,14 @@ from ..ship.hull import (
     PIECE_NAMES,
     SEA_WATER_DENSITY,
     HullGeometry,
+    HullLayout,
     HullParams,
-    _convex_hull,
-    _Layout,
-    _layout,
-    _section_outline,
-    _trace_inward,
     build_hull,
+    convex_hull,
+    hull_layout,
     hull_signed_distance,
+    section_outline,
+    trace_inward,
     union_vertical_extent,
     waterline_entrance,
 )
@@ -51,7 +51,7 @@ def _segment_closest(x, y, a, b):  # noqa: ANN001, ANN202
     return a[0] + t * ex, a[1] + t * ey
 
 
-def _wedge_closest(points: np.ndarray, lay: _Layout) -> np.ndarray:
+def _wedge_closest(points: np.ndarray, lay: HullLayout) -> np.ndarray:
     """Closest points (N, 4, 3) of the wedge design's ideal core, in the slot of its piece.
 
     The ideal core is the centre hexagon (tips and shoulders of the side rows) grown by R in
@@ -93,7 +93,7 @@ def _wedge_closest(points: np.ndarray, lay: _Layout) -> np.ndarray:
     return out
 
 
-def _designed_closest(points: np.ndarray, lay: _Layout) -> np.ndarray:
+def _designed_closest(points: np.ndarray, lay: HullLayout) -> np.ndarray:
     """Closest points (N, 4, 3) of the four ideal cores (midbody, deck, bow, stern)."""
     if lay.form == "wedge":
         return _wedge_closest(points, lay)
@@ -146,11 +146,11 @@ def designed_signed_distance(
         signed distance (N,) [m], outward unit normal (N, 3) of the nearest piece, index (N,)
         of that piece in ``PIECE_NAMES``.
     """
-    lay = _layout(HullParams() if params is None else params)
+    lay = hull_layout(HullParams() if params is None else params)
     return _designed_sdf(points, lay)
 
 
-def _designed_sdf(points: np.ndarray, lay: _Layout) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _designed_sdf(points: np.ndarray, lay: HullLayout) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     k = _designed_closest(p, lay)
     dv = p[:, None, :] - k
@@ -190,13 +190,13 @@ def designed_surface_samples(
     nz = max(1, int(round((z1 - z0) / spacing))) + 1
     radius = 0.5 * math.hypot(p.length, p.beam) + p.depth
     pts = []
-    lay = _layout(p)
+    lay = hull_layout(p)
 
     def sdf(q: np.ndarray) -> np.ndarray:
         return _designed_sdf(q, lay)[0]
 
     for z in np.linspace(z0, z1, nz):
-        poly = _section_outline(sdf, float(z), radius, 8192)
+        poly = section_outline(sdf, float(z), radius, 8192)
         if poly.shape[0] < 3:
             continue
         closed = np.vstack([poly, poly[:1]])
@@ -240,7 +240,7 @@ def surface_deviation(
     nrm = np.asarray(normals, dtype=np.float64).reshape(-1, 3)
     inside = hull_signed_distance(pts + reach * nrm, geometry) <= 0.0
     origin = pts - reach * nrm  # the march starts at origin + 2 reach * normal
-    t = _trace_inward(lambda q: hull_signed_distance(q, geometry), origin, nrm, 2.0 * reach)
+    t = trace_inward(lambda q: hull_signed_distance(q, geometry), origin, nrm, 2.0 * reach)
     dev = t - reach
     dev[~np.isfinite(dev)] = -np.inf
     dev[inside] = reach
@@ -251,7 +251,7 @@ def surface_deviation(
 def _concavity(poly: np.ndarray) -> float:
     """Deepest pocket of a simple polygon: max distance of a vertex to its convex hull [m]."""
     n = poly.shape[0]
-    hull_idx = np.sort(_convex_hull(poly))
+    hull_idx = np.sort(convex_hull(poly))
     worst = 0.0
     for i0, i1 in zip(hull_idx, np.roll(hull_idx, -1), strict=True):
         j = np.arange(i0, i1 if i1 > i0 else i1 + n) % n
@@ -290,7 +290,7 @@ def hull_report(
         groove along the deck's centreline.
     """
     p = geometry.params
-    lay = _layout(p)
+    lay = hull_layout(p)
     pts, nrm, piece = designed_surface_samples(p, band, spacing)
     dev = surface_deviation(pts, nrm, geometry)
     per_piece = {
@@ -381,7 +381,7 @@ def plot_hull(geometry: HullGeometry, path: str | os.PathLike) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    lay = _layout(geometry.params)
+    lay = hull_layout(geometry.params)
     c, n, R, r = geometry.centres, geometry.normals, geometry.core_radius, geometry.dilation_radius
     colours = ["tab:blue", "tab:green", "tab:purple", "tab:red", "tab:orange"]
     half_l = 0.5 * geometry.length + 2.0

@@ -252,7 +252,7 @@ NUMBER_TEXT = st.one_of(
 @given(flag=st.sampled_from(CASE_FLAGS), text=NUMBER_TEXT)
 def test_property_case_flags(flag, text, capsys):
     # every value either exits 2 naming the flag or gives a scenario that builds
-    from agents.cli import _case_scenario, build_parser
+    from agents.cli import build_parser, case_scenario
 
     try:
         args = build_parser().parse_args(["reproduce", flag, text])
@@ -261,7 +261,7 @@ def test_property_case_flags(flag, text, capsys):
         assert flag in capsys.readouterr().err
         return
     try:
-        _case_scenario(args)
+        case_scenario(args)
     except ValueError as e:  # a value the scenario refuses: named there
         name = flag.lstrip("-").replace("-", "_").replace("_deg", "")
         # or the time step whose stability limit the value moves (thin ice: light floes)

@@ -13,7 +13,7 @@ from sim.contact.broadphase import (
 )
 from sim.contact.forces import contact_force
 from sim.ice.floe import floe_inertia, floe_mass, floe_volume
-from sim.rotation import quat_normal, quat_rotate, quat_rotate_xyz
+from sim.rotation import normal_of, quat_rotate, quat_rotate_xyz
 from sim.step.integrate import angular_momentum, free_rotation, integrate_floes, kinetic_energy
 
 
@@ -95,7 +95,7 @@ def test_free_rotation_conserves_L_energy_and_norm(rng):
     i1, i3 = floe_inertia(R, r, rho)
     q = _random_quat(rng)
     w = rng.normal(size=3)
-    L0 = angular_momentum(w, quat_normal(q), i1, i3)
+    L0 = angular_momentum(w, np.array(normal_of(*q)), i1, i3)
     e0 = 0.5 * w @ L0
     pos = np.zeros((1, 3))
     quat = q[None].copy()
@@ -105,7 +105,7 @@ def test_free_rotation_conserves_L_energy_and_norm(rng):
     inertia = np.array([[i1, i3]])
     z = np.zeros((1, 3))
     for _ in range(2000):
-        nrm = quat_normal(quat[0])[None]
+        nrm = np.array(normal_of(*quat[0]))[None]
         integrate_floes(
             pos,
             quat,
@@ -123,7 +123,7 @@ def test_free_rotation_conserves_L_energy_and_norm(rng):
             0.0,
             0.01,
         )
-    nrm = quat_normal(quat[0])
+    nrm = np.array(normal_of(*quat[0]))
     L1 = angular_momentum(omega[0], nrm, i1, i3)
     assert np.allclose(L1, L0, rtol=0, atol=1e-10 * np.linalg.norm(L0))
     assert 0.5 * omega[0] @ L1 == pytest.approx(e0, rel=1e-11)
@@ -155,7 +155,7 @@ def test_free_rotation_matches_euler_equations(rng):
     T = 3.0
     sol = solve_ivp(rhs, (0, T), np.concatenate([wb, Rm.ravel()]), rtol=1e-12, atol=1e-12)
     R_ref = sol.y[3:, -1].reshape(3, 3)
-    L = angular_momentum(w_world, quat_normal(q), i1, i3)
+    L = angular_momentum(w_world, np.array(normal_of(*q)), i1, i3)
     q1 = q.copy()
     n = 300
     for _ in range(n):

@@ -8,7 +8,8 @@ from scipy import integrate, optimize
 
 import sim
 from sim.ice.floe import floe_mass
-from sim.ice.icefield import polygon_area, polygon_distance
+from sim.ice.icefield import polygon_distance
+from sim.polygon import polygon_area
 from sim.ship.hull import HullParams
 
 DIST = sim.FloeDistribution(d_min=5.0, d_max=12.0, size_classes=2, thicknesses=(0.6, 1.2))

@@ -14,9 +14,9 @@ from sim.ice.icefield import (
     generate_ice_field,
     max_concentration,
     points_outside_polygon,
-    polygon_area,
     polygon_distance,
 )
+from sim.polygon import polygon_area
 
 L, W, R = 200.0, 70.0, 2.5
 MARGIN = 0.5
