@@ -175,7 +175,7 @@ def benchmark(
     from iceship_env.seeds import BENCHMARK_EPISODES, benchmark_seeds
     from sim.checks import integer, positive
     from sim.study.backends import map_cases
-    from sim.study.paper import writable_dir
+    from sim.study.outputs import writable_dir
 
     episodes = integer("episodes", episodes, 1)
     if episodes > BENCHMARK_EPISODES:

@@ -189,7 +189,7 @@ def cmd_hull(args: argparse.Namespace) -> int:
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     """Evaluate agents on seeded episodes (the same ice and drift for each agent)."""
-    from sim.study.paper import writable_dir
+    from sim.study.outputs import writable_dir
 
     from .evaluate import EvalConfig, evaluate, format_table
 
@@ -252,7 +252,7 @@ def _agent_dir(agent: str) -> str:
 
 def cmd_train(args: argparse.Namespace) -> int:
     """Train an agent on PackIceShip-v0: SB3 (agents.train) or RLlib PPO (agents.rllib_train)."""
-    from sim.study.paper import writable_dir
+    from sim.study.outputs import writable_dir
 
     from .train import TrainConfig, train
 

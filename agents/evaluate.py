@@ -529,12 +529,10 @@ def plot_histories(out: Path, hists: Sequence[dict[str, np.ndarray]], title: str
 
     The mooring centre is midship, or the turret for a turret mooring (what the env measures).
     """
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(5, 5))
+    fig = Figure(figsize=(5, 5))
+    ax = fig.subplots()
     for k, h in enumerate(hists):
         ax.plot(h["dx"], h["dy"], lw=0.8, label=f"ep {k}")
     ax.plot(0, 0, "k+")
@@ -558,9 +556,9 @@ def plot_histories(out: Path, hists: Sequence[dict[str, np.ndarray]], title: str
         ax.legend(fontsize=6, loc="upper right")
     fig.tight_layout()
     fig.savefig(out / "trajectory.png", dpi=110)
-    plt.close(fig)
 
-    fig, axs = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    fig = Figure(figsize=(8, 7))
+    axs = fig.subplots(3, 1, sharex=True)
     for h in hists:
         axs[0].plot(h["t"], h["ice_force"] / 1e3, lw=0.7)
         axs[1].plot(h["t"], h["tension_max"] / 1e3, lw=0.7)
@@ -574,7 +572,6 @@ def plot_histories(out: Path, hists: Sequence[dict[str, np.ndarray]], title: str
     axs[0].set_title(f"{title}: ice force, line tension, offset")
     fig.tight_layout()
     fig.savefig(out / "loads.png", dpi=110)
-    plt.close(fig)
 
 
 def trajectory_half_width(hists: Sequence[dict[str, np.ndarray]]) -> float:

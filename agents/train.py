@@ -677,12 +677,10 @@ def load_evaluations(run_dir: str | Path) -> dict[str, np.ndarray]:
 
 def plot_learning_curve(out: Path) -> Path:
     """learning_curve.png: training returns (Monitor) and the fixed validation, vs env steps."""
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig = Figure(figsize=(7, 4))
+    ax = fig.subplots()
     st, ret = _monitor_episodes(Path(out))
     if ret.size:
         ax.plot(st, ret, ".", ms=3, alpha=0.5, label="training episodes (Monitor)")
@@ -704,7 +702,6 @@ def plot_learning_curve(out: Path) -> Path:
     fig.tight_layout()
     p = Path(out) / "learning_curve.png"
     fig.savefig(p, dpi=110)
-    plt.close(fig)
     return p
 
 
@@ -756,12 +753,10 @@ def plot_learning_curves(
         path: the PNG to write.
         reference: label -> a horizontal line (e.g. the baseline's validation return).
     """
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axs = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    fig = Figure(figsize=(11, 4))
+    axs = fig.subplots(1, 2, sharey=True)
     for label, dirs in groups.items():
         c = learning_curves(list(dirs))
         n = len(dirs)
@@ -786,7 +781,6 @@ def plot_learning_curves(
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(p, dpi=110)
-    plt.close(fig)
     return p
 
 

@@ -4,7 +4,8 @@ Every ``.py`` under sim/, iceship_env/ and agents/ is parsed with ``ast``; each 
 statement, at any depth (inside functions and methods too), is an edge from its module to
 the project module it names: ``from pkg import name`` names the submodule ``pkg.name`` when
 there is one, else ``pkg``; relative imports are resolved against the importing module's
-package. The graph must have no cycle.
+package. The graph must have no cycle. Nor does any of these modules call
+``matplotlib.use``: the library draws on ``Figure`` objects and leaves the backend alone.
 """
 
 from __future__ import annotations
@@ -110,3 +111,41 @@ def test_the_graph_sees_function_level_and_relative_imports(tmp_path):
     assert graph["pkg.sub.c"] == {"pkg.a", "pkg.sub.b", "pkg.sub"}
     assert find_cycle(graph) == ["pkg.a", "pkg.sub.b", "pkg.a"]
     assert find_cycle({"x": {"y"}, "y": set()}) is None
+
+
+def matplotlib_use_lines(source: str) -> list[int]:
+    """Lines that call ``matplotlib.use`` (under any alias, or imported by name)."""
+    tree = ast.parse(source)
+    aliases = {"matplotlib"}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            aliases |= {a.asname or a.name for a in node.names if a.name == "matplotlib"}
+    lines = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module == "matplotlib":
+            lines += [node.lineno for a in node.names if a.name == "use"]
+        elif (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Attribute)
+            and node.func.attr == "use"
+            and isinstance(node.func.value, ast.Name)
+            and node.func.value.id in aliases
+        ):
+            lines.append(node.lineno)
+    return lines
+
+
+def test_no_module_switches_the_matplotlib_backend():
+    found = [
+        f"{path.relative_to(ROOT)}:{line}"
+        for path in project_modules(ROOT, PACKAGES).values()
+        for line in matplotlib_use_lines(path.read_text(encoding="utf-8"))
+    ]
+    assert not found, f"matplotlib.use called in {found}: draw on a Figure instead"
+
+
+def test_the_matplotlib_use_finder():
+    assert matplotlib_use_lines("import matplotlib\nmatplotlib.use('Agg')\n") == [2]
+    assert matplotlib_use_lines("import matplotlib as mpl\n\ndef f():\n    mpl.use('Agg')\n") == [4]
+    assert matplotlib_use_lines("from matplotlib import use\n") == [1]
+    assert matplotlib_use_lines("from matplotlib.figure import Figure\nFigure().use = 1\n") == []

@@ -2,16 +2,15 @@
 
 The designed (continuous) hull surface of :mod:`sim.ship.hull`'s parameters and the union of its
 disks compared: signed distances and samples of the designed surface, the deviation of the
-union from it, the report of the built hull's dimensions and measured angles
-(``hull.json``) and its picture (``hull.png``). Body frame as in :mod:`sim.ship.hull` (midship,
-centreline, waterline; x' bow, y' port, z' up), metres.
+union from it, and the report of the built hull's dimensions and measured angles
+(``hull.json``; written with its picture by :func:`sim.study.paper.main_hull_report`). Body
+frame as in :mod:`sim.ship.hull` (midship, centreline, waterline; x' bow, y' port, z' up),
+metres.
 """
 
 from __future__ import annotations
 
-import json
 import math
-import os
 from dataclasses import asdict
 
 import numpy as np
@@ -24,7 +23,6 @@ from ..ship.hull import (
     HullGeometry,
     HullLayout,
     HullParams,
-    build_hull,
     convex_hull,
     hull_layout,
     hull_signed_distance,
@@ -364,146 +362,3 @@ def hull_report(
         "bottom_max_gap": float(np.nanmax(zl) - keel),
         "bottom_columns_split": int(np.sum(nint != 1)),
     }
-
-
-def plot_hull(geometry: HullGeometry, path: str | os.PathLike) -> None:
-    """Top view, side view and midship section of the hull, to a PNG.
-
-    Disk outlines (cores solid, dilated outlines thin), the union's waterline (top view),
-    its profiles at y' = 0 and y' = w (side view) and the waterline z' = 0.
-
-    Args:
-        geometry: the hull.
-        path: output file.
-    """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    lay = hull_layout(geometry.params)
-    c, n, R, r = geometry.centres, geometry.normals, geometry.core_radius, geometry.dilation_radius
-    colours = ["tab:blue", "tab:green", "tab:purple", "tab:red", "tab:orange"]
-    half_l = 0.5 * geometry.length + 2.0
-    half_b = 0.5 * geometry.beam + 2.0
-    fig = plt.figure(figsize=(12, 9.5))
-    gs = fig.add_gridspec(3, 3, height_ratios=[half_b * 2, 15, 15])
-    ax_top = fig.add_subplot(gs[0, :])
-    ax_side = fig.add_subplot(gs[1, :])
-    ax_sec = fig.add_subplot(gs[2, 0])
-    ax_txt = fig.add_subplot(gs[2, 1:])
-    th = np.linspace(0, 2 * np.pi, 121)
-    for k in range(geometry.n_disks):
-        col = colours[int(geometry.group[k])]
-        # in-plane axes of the core
-        nk = n[k]
-        a = np.cross(nk, [0.0, 1.0, 0.0] if abs(nk[1]) < 0.9 else [1.0, 0.0, 0.0])
-        a /= np.linalg.norm(a)
-        b = np.cross(nk, a)
-        rim = c[k] + R[k] * (np.outer(np.cos(th), a) + np.outer(np.sin(th), b))
-        ax_top.plot(rim[:, 0], rim[:, 1], color=col, lw=0.6)
-        if abs(nk[2]) > 0.999:
-            ax_top.plot(
-                c[k, 0] + (R[k] + r[k]) * np.cos(th),
-                c[k, 1] + (R[k] + r[k]) * np.sin(th),
-                color=col,
-                lw=0.3,
-                alpha=0.5,
-            )
-        # side view: the core seen edge-on (normals in the x'-z' plane)
-        e = np.cross(nk, [0.0, 1.0, 0.0])
-        e /= np.linalg.norm(e)
-        seg = c[k] + np.outer([-R[k], R[k]], e)
-        ax_side.plot(seg[:, 0], seg[:, 2], color=col, lw=1.2)
-    wl = geometry.waterline
-    ax_top.fill(wl[:, 0], wl[:, 1], color="0.75", alpha=0.5, zorder=0, label="waterline z'=0")
-    ax_top.plot(*np.vstack([wl, wl[:1]]).T, color="k", lw=1.0)
-    ax_top.set_aspect("equal")
-    ax_top.set_xlim(-half_l, half_l)
-    ax_top.set_ylim(-half_b, half_b)
-    ax_top.set_xlabel("x' [m] (bow to the right)")
-    ax_top.set_ylabel("y' [m]")
-    ax_top.set_title(
-        f"{geometry.n_disks} disks, R = {R[0]:g} m, r = {r[0]:g} m: top view "
-        "(cores; dilated outlines of the horizontal disks; union's waterline)"
-    )
-    for k, name in enumerate(GROUP_NAMES):
-        ax_top.plot([], [], color=colours[k], label=name)
-    ax_top.legend(loc="upper left", fontsize=7, ncol=6)
-    # side view: union profile at y' = 0 and y' = w, from the SDF on a grid
-    gx = np.linspace(-half_l, half_l, 560)
-    gz = np.linspace(-7.0, geometry.height_overall - geometry.draft + 1.0, 150)
-    X, Z = np.meshgrid(gx, gz)
-    for yv, ls in ((0.0, "-"), (lay.w, "--")):
-        P = np.stack([X, np.full_like(X, yv), Z], axis=-1)
-        S = hull_signed_distance(P, geometry)
-        ax_side.contour(X, Z, S, levels=[0.0], colors="k", linewidths=1.0, linestyles=ls)
-    P = np.stack([X, np.zeros_like(X), Z], axis=-1).reshape(-1, 3)
-    S = _designed_sdf(P, lay)[0].reshape(X.shape)
-    ax_side.contour(X, Z, S, levels=[0.0], colors="tab:gray", linewidths=0.8, linestyles=":")
-    ax_side.axhline(0.0, color="tab:cyan", lw=1.0)
-    ax_side.axhspan(-3.0, 2.0, color="tab:cyan", alpha=0.08)
-    ax_side.set_aspect("equal")
-    ax_side.set_xlim(-half_l, half_l)
-    ax_side.set_xlabel("x' [m]")
-    ax_side.set_ylabel("z' [m]")
-    ax_side.set_title(
-        f"side view: cores edge-on; union at y'=0 (solid), y'={lay.w:g} m (dashed); "
-        f"design (dotted); bow {math.degrees(geometry.bow_slope):.1f} deg; ice band -3..2 m"
-    )
-    gy = np.linspace(-half_b, half_b, 260)
-    Y, Z2 = np.meshgrid(gy, gz)
-    P = np.stack([np.zeros_like(Y), Y, Z2], axis=-1)
-    ax_sec.contourf(Y, Z2, hull_signed_distance(P, geometry), levels=[-100, 0], colors=["0.7"])
-    ax_sec.axhline(0.0, color="tab:cyan", lw=1.0)
-    ax_sec.set_aspect("equal")
-    ax_sec.set_xlabel("y' [m]")
-    ax_sec.set_ylabel("z' [m]")
-    ax_sec.set_title("midship section x' = 0", fontsize=9)
-    ax_txt.axis("off")
-    ax_txt.text(
-        0.0,
-        1.0,
-        "\n".join(
-            [
-                f"length {geometry.length:.2f} m, beam {geometry.beam:.2f} m, "
-                f"moulded depth {geometry.depth:.2f} m",
-                f"height overall {geometry.height_overall:.2f} m, draft {geometry.draft:.2f} m",
-                f"waterplane area {geometry.waterplane_area:.1f} m^2",
-                f"displacement {geometry.displacement_volume:.0f} m^3 "
-                f"= {geometry.displacement_volume * SEA_WATER_DENSITY / 1e3:.0f} t (1025 kg/m^3)",
-                f"bow slope {math.degrees(geometry.bow_slope):.2f} deg, "
-                f"stern slope {math.degrees(geometry.stern_slope):.2f} deg",
-                f"bounding radius {geometry.bounding_radius:.2f} m",
-            ]
-            + [
-                f"bow form {lay.form}: waterline entrance "
-                f"{math.degrees(waterline_entrance(geometry, 'bow')):.2f} deg (bow), "
-                f"{math.degrees(waterline_entrance(geometry, 'stern')):.2f} deg (stern)"
-            ]
-        ),
-        va="top",
-        family="monospace",
-        fontsize=9,
-    )
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
-def main_hull_report(out_dir: str | os.PathLike, params: HullParams | None = None) -> dict:
-    """Build the hull, write ``hull.png`` and ``hull.json`` to ``out_dir``; return the report.
-
-    Args:
-        out_dir: output directory (created).
-        params: the design (default: the paper's hull).
-    """
-    os.makedirs(out_dir, exist_ok=True)
-    geo = build_hull(params)
-    rep = hull_report(geo)
-    png = os.path.join(os.fspath(out_dir), "hull.png")
-    plot_hull(geo, png)
-    rep["picture"] = png
-    with open(os.path.join(os.fspath(out_dir), "hull.json"), "w", encoding="utf-8") as f:
-        json.dump(rep, f, indent=2)
-    return rep

@@ -1,4 +1,4 @@
-"""Statistics of hull ice-load records, as in Ji et al. (2013), section 3.
+"""Statistics of hull ice-load records, as in Ji et al. (2013), section 3, and the paper's.
 
 The 600 s record is split into 30 s windows (N = 20): F_max is the peak of |F| per
 component over the whole record, F'_max the mean over the windows of each window's peak.
@@ -9,6 +9,14 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+
+from ..params import PAPER_CONDITIONS, ContactParams
+
+AXES = ("x", "y", "z")  # the components of a load
+# the paper's reference case (section 3), the one point where it gives numbers: the study
+# parameter's value there [SI: m, m/s, -, m, N/m] and F_max, F'_max (x) [kN]
+PAPER_X_LOADS_KN = (155.1, 87.2)
+PAPER_REFERENCE_CASE = {**PAPER_CONDITIONS, "normal_stiffness": ContactParams().normal_stiffness}
 
 
 class PeakStatistics(NamedTuple):
@@ -113,3 +121,8 @@ def submerged_floes(
     nz = np.clip(np.asarray(normals, dtype=np.float64)[:, 2], -1.0, 1.0)
     top = pos[:, 2] + dilation_radius + core_radius * np.sqrt(1.0 - nz * nz)
     return top < 0.0
+
+
+def sample_sd(x: list[float]) -> float:
+    """Sample standard deviation (ddof = 1); 0 for a single value."""
+    return float(np.std(x, ddof=1)) if len(x) > 1 else 0.0

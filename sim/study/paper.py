@@ -4,8 +4,9 @@ The physics behind ``iceship reproduce``, ``iceship sweep`` and ``iceship hull``
 scenario from the command-line options, the reference run with its outputs (load record
 ``ice_force.csv``, ``summary.json``, the Fig. 6 and Fig. 7 pictures, floe states), the golden
 load records that the tests compare with, and the Fig. 8 parameter study (``sweep.csv``, one
-row a run, merged across runs, and its plot). Core dependencies only (numpy, numba,
-matplotlib, tqdm); an optional backend for the study's cases (Ray) is imported where used.
+row a run, merged across runs, and its plot), the hull report (``hull.json``, ``hull.png``).
+Core dependencies only (numpy, numba, matplotlib, tqdm); the pictures are drawn by
+:mod:`sim.study.plots`; an optional backend for the study's cases (Ray) is imported where used.
 
 Loads are in the world frame (z up, water surface z = 0) [N, N m] as in :mod:`sim.study.loads`.
 """
@@ -26,9 +27,13 @@ from typing import Any
 import numpy as np
 
 from ..checks import integer, nonneg, positive, real_in
-from ..params import PAPER_CONDITIONS, ContactParams, DomainParams, Scenario
-from ..ship.hull import BOW_FORMS, HullParams
+from ..params import DomainParams, Scenario
+from ..ship.hull import BOW_FORMS, HullParams, build_hull
 from ..step.driver import LoadHistory, Simulation
+from .hull_report import hull_report
+from .loads import sample_sd
+from .outputs import writable_dir
+from .plots import plot_force_history, plot_hull, plot_snapshot, plot_sweep
 
 SNAPSHOT_TIMES = (0.0, 60.0, 180.0, 600.0)  # the pictures of Fig. 6 [s]
 GOLDEN_DURATIONS = (20.0, 600.0)  # the golden records: a short one for every run, the full one
@@ -39,10 +44,6 @@ SWEEP_DEFAULTS = {
     "floe_diameter": [5.0, 6.0, 7.0, 8.0],
     "normal_stiffness": [293.5e3, 587e3, 1174e3],
 }
-# the paper's reference case (section 3), the one point where it gives numbers: the study
-# parameter's value there [SI: m, m/s, -, m, N/m] and F_max, F'_max (x) [kN]
-PAPER_X_LOADS_KN = (155.1, 87.2)
-PAPER_REFERENCE_CASE = {**PAPER_CONDITIONS, "normal_stiffness": ContactParams().normal_stiffness}
 # what a sweep table without a column ran with: the columns came after these options, and
 # before them every run used the stem bow and the floe-floe friction
 LEGACY_SWEEP_SETUP = {"bow_form": "stem", "hull_friction": 0.35}
@@ -239,26 +240,6 @@ def write_golden(
 # --- the reference run --------------------------------------------------------------------
 
 
-def writable_dir(path: str | Path, flag: str = "--out") -> Path:
-    """Check that ``path`` is, or can be made, a writable directory; make it.
-
-    Raises:
-        ValueError: naming ``flag``, when ``path`` is a file, lies under a file, or cannot
-            be written.
-    """
-    p = Path(path)
-    for q in (p, *p.parents):
-        if q.exists() and not q.is_dir():
-            raise ValueError(f"{flag} {str(p)!r}: {str(q)!r} is a file, not a directory")
-    try:
-        p.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise ValueError(f"{flag} {str(p)!r} cannot be made: {e.strerror}") from None
-    if not os.access(p, os.W_OK | os.X_OK):
-        raise ValueError(f"{flag} {str(p)!r} is not writable")
-    return p
-
-
 def reproduce(
     sc: Scenario,
     out: str | Path,
@@ -292,7 +273,7 @@ def reproduce(
     """
     from tqdm.auto import tqdm
 
-    from ..study import report
+    from . import report
 
     seed = integer("seed", seed, 0)
     duration = positive("duration", duration, numpy_scalars=True)
@@ -322,7 +303,7 @@ def reproduce(
     rows = []
     t0 = time.perf_counter()
     if plots and 0.0 in snaps:
-        report.plot_snapshot(out / "snapshot_0s.png", s)
+        plot_snapshot(out / "snapshot_0s.png", s)
     if states_every:
         report.write_states(out / "states", s)
     # chunk the run at snapshot and state-writing times (the record does not depend on it)
@@ -338,7 +319,7 @@ def reproduce(
         rows.append(seg)
         bar.update(seg.t[-1] - bar.n if len(seg.t) else 0)
         if plots and any(abs(m - t) < 1e-6 for t in snaps):
-            report.plot_snapshot(out / f"snapshot_{int(round(m))}s.png", s)
+            plot_snapshot(out / f"snapshot_{int(round(m))}s.png", s)
         if states_every and abs(m / states_every - round(m / states_every)) < 1e-6:
             report.write_states(out / "states", s)
     bar.close()
@@ -351,7 +332,7 @@ def reproduce(
     summ["sha256_full_rate"] = history_digest(hist)
     report.write_summary_json(out / "summary.json", summ)
     if plots:
-        report.plot_force_history(out / "force_history.png", hist, title="Ice force on the hull")
+        plot_force_history(out / "force_history.png", hist, title="Ice force on the hull")
     if golden is not None:
         summ["golden_records"] = [
             str(p) for p in write_golden(hist, sc.solver.dt, seed, golden_dir, golden)
@@ -509,11 +490,6 @@ def write_sweep_csv(path: str | Path, rows: list[dict]) -> None:
     tmp.replace(path)  # a reader never sees half a table
 
 
-def sample_sd(x: list[float]) -> float:
-    """Sample standard deviation (ddof = 1); 0 for a single value."""
-    return float(np.std(x, ddof=1)) if len(x) > 1 else 0.0
-
-
 def sweep(
     param: str,
     out: str | Path,
@@ -621,37 +597,8 @@ def format_sweep(param: str, results: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def plot_sweep(path: str | Path, param: str, results: list[dict]) -> None:
-    """Fig. 8: F_max and F'_max (x) against the parameter, mean ± sd over the seeds [kN]."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    vals = sorted({r["value"] for r in results})
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for key, label in (("F_max_x_kN", "F_max"), ("F_window_peak_mean_x_kN", "F'_max")):
-        m = [np.mean([r[key] for r in results if r["value"] == v]) for v in vals]
-        sd = [sample_sd([r[key] for r in results if r["value"] == v]) for v in vals]
-        ax.errorbar(vals, m, yerr=sd, marker="o", capsize=3, label=label)
-    ref = PAPER_REFERENCE_CASE.get(param)
-    if ref is not None and abs(results[0].get("bow_angle_deg", 52.0) - 52.0) < 1e-6:
-        # the paper's point (its hull friction is not given; either reading of its 52 deg bow)
-        ax.plot([ref, ref], PAPER_X_LOADS_KN, "k*", ms=10, label="paper, reference case")
-    ax.set_xlabel(param)
-    ax.set_ylabel("x ice force [kN]")
-    ax.set_title(f"bow: {results[0].get('bow_form', '')}")
-    ax.grid(alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
 def hull(out: str | Path, options: CaseOptions | None = None) -> dict[str, Any]:
     """Write the hull report (``hull.json``) and its top/side picture for these options."""
-    from .hull_report import main_hull_report
-
     o = options or CaseOptions()
     kw: dict[str, Any] = {}
     if o.bow_form is not None:
@@ -659,3 +606,21 @@ def hull(out: str | Path, options: CaseOptions | None = None) -> dict[str, Any]:
     if o.bow_angle_deg is not None:
         kw["bow_angle"] = math.radians(o.bow_angle_deg)
     return main_hull_report(writable_dir(out), HullParams(**kw))
+
+
+def main_hull_report(out_dir: str | os.PathLike, params: HullParams | None = None) -> dict:
+    """Build the hull, write ``hull.png`` and ``hull.json`` to ``out_dir``; return the report.
+
+    Args:
+        out_dir: output directory (created).
+        params: the design (default: the paper's hull).
+    """
+    os.makedirs(out_dir, exist_ok=True)
+    geo = build_hull(params)
+    rep = hull_report(geo)
+    png = os.path.join(os.fspath(out_dir), "hull.png")
+    plot_hull(geo, png)
+    rep["picture"] = png
+    with open(os.path.join(os.fspath(out_dir), "hull.json"), "w", encoding="utf-8") as f:
+        json.dump(rep, f, indent=2)
+    return rep

@@ -1,7 +1,6 @@
-"""Writers of run outputs: load CSV, summary JSON, plots (like the paper's Figs. 6-7), VTK.
+"""Writers of run outputs: load CSV, summary JSON, floe states (VTK, CSV).
 
-matplotlib is imported lazily inside the plotting functions, so that ``sim`` itself needs
-only numpy and numba.
+The run's pictures (the paper's Figs. 6-7) are drawn by :mod:`sim.study.plots`.
 """
 
 from __future__ import annotations
@@ -14,9 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..step.driver import LoadHistory, Simulation
-from .loads import peak_statistics
-
-AXES = ("x", "y", "z")
+from .loads import AXES, peak_statistics
 
 
 def write_ice_force_csv(path: str | Path, hist: LoadHistory) -> None:
@@ -65,68 +62,6 @@ def summary(
 def write_summary_json(path: str | Path, data: dict[str, Any]) -> None:
     """Write a summary dict as indented JSON."""
     Path(path).write_text(json.dumps(data, indent=2) + "\n")
-
-
-def plot_force_history(path: str | Path, hist: LoadHistory, title: str = "") -> None:
-    """Ice force on the hull, x, y, z against time (like the paper's Fig. 7)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axs = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
-    for k, ax in enumerate(axs):
-        ax.plot(hist.t, hist.force[:, k] / 1e3, lw=0.5)
-        ax.set_ylabel(f"F{AXES[k]} [kN]")
-        ax.grid(alpha=0.3)
-    axs[-1].set_xlabel("t [s]")
-    if title:
-        axs[0].set_title(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
-def plot_snapshot(path: str | Path, sim: Simulation) -> None:
-    """Plan and side view of floes and hull at the current time (like the paper's Fig. 6)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.collections import PatchCollection
-    from matplotlib.patches import Circle
-
-    sc = sim.scenario
-    L, W = sc.domain.length, sc.domain.width
-    pos = sim.positions
-    outer = sc.ice.core_radius + sc.ice.dilation_radius
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 6.5), gridspec_kw={"height_ratios": [W, 30]})
-    patches = [Circle((p[0], p[1]), outer) for p in pos]
-    coll = PatchCollection(patches, cmap="coolwarm", edgecolor="k", linewidth=0.2)
-    coll.set_array(pos[:, 2])
-    coll.set_clim(-1.0, 1.0)
-    ax1.add_collection(coll)
-    if sim.hull_geometry is not None:
-        wl = sim.hull_waterline_world()
-        ax1.fill(wl[:, 0], wl[:, 1], color="0.4", zorder=3)
-        hc, _, hr, hd = sim.hull_disks_world()
-        ax2.scatter(hc[:, 0], hc[:, 2], s=4, color="0.3", label="hull disk centres")
-    ax1.set_xlim(0, L)
-    ax1.set_ylim(0, W)
-    ax1.set_aspect("equal")
-    ax1.set_title(f"t = {sim.t:.0f} s, {sim.n_floes} floes")
-    ax1.set_xlabel("x [m]")
-    ax1.set_ylabel("y [m]")
-    fig.colorbar(coll, ax=ax1, label="floe centre z [m]", shrink=0.8)
-    ax2.scatter(pos[:, 0], pos[:, 2], s=3, c="tab:blue")
-    ax2.axhline(0.0, color="tab:cyan", lw=0.8)
-    ax2.set_xlim(0, L)
-    ax2.set_ylim(-12, 6)
-    ax2.set_xlabel("x [m]")
-    ax2.set_ylabel("z [m]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def write_states(directory: str | Path, sim: Simulation) -> tuple[Path, Path]:

@@ -20,9 +20,9 @@ from sim.study.hull_report import (
     designed_signed_distance,
     designed_surface_samples,
     hull_report,
-    main_hull_report,
     surface_deviation,
 )
+from sim.study.paper import main_hull_report
 
 STEM = HullParams(bow_form="stem")  # the profile reading; the default is the wedge
 TOL_GAP = 0.3  # [m] allowed deviation of the union from the designed surface

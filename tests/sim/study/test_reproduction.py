@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 import sim
-from sim.study import paper
+from sim.study import outputs, paper
 
 GOLDEN_DIR = Path(__file__).resolve().parents[2] / "golden"
 
@@ -113,8 +113,8 @@ def test_writable_dir(tmp_path):
     f.write_text("x")
     for bad in (f, f / "below"):
         with pytest.raises(ValueError, match="--out .* is a file"):
-            paper.writable_dir(bad)
-    assert paper.writable_dir(tmp_path / "a" / "b").is_dir()
+            outputs.writable_dir(bad)
+    assert outputs.writable_dir(tmp_path / "a" / "b").is_dir()
 
 
 def _row(value, seed, **kw):
