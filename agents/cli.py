@@ -404,10 +404,8 @@ def _add_hull_domain_args(p: argparse.ArgumentParser) -> None:
     )
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``iceship``."""
-    p = argparse.ArgumentParser(prog="iceship", description=__doc__.splitlines()[0])
-    sub = p.add_subparsers(dest="cmd", required=True)
+def add_reproduce_parser(sub: Any) -> argparse.ArgumentParser:
+    """Add ``iceship reproduce`` (the moored-ship reference case) to the subparsers ``sub``."""
     r = sub.add_parser("reproduce", help="the paper's moored-ship reference case")
     _add_case_args(r)
     r.add_argument("--seed", type=SEED, default=0)
@@ -432,6 +430,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--no-plots", action="store_true")
     r.add_argument("--quiet", action="store_true")
     r.set_defaults(func=cmd_reproduce)
+    return r
+
+
+def add_sweep_parser(sub: Any) -> argparse.ArgumentParser:
+    """Add ``iceship sweep`` (the parameter study) to the subparsers ``sub``."""
     s = sub.add_parser("sweep", help="the paper's parameter study (Fig. 8)")
     s.add_argument("--param", required=True, choices=list(SWEEP_PARAMS))
     s.add_argument("--values", type=real(), nargs="+")
@@ -461,10 +464,20 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument("--quiet", action="store_true")
     s.set_defaults(func=cmd_sweep)
+    return s
+
+
+def add_hull_parser(sub: Any) -> argparse.ArgumentParser:
+    """Add ``iceship hull`` (the hull report) to the subparsers ``sub``."""
     h = sub.add_parser("hull", help="hull design report and picture")
     h.add_argument("--out", default="runs/hull")
     _add_bow_args(h)
     h.set_defaults(func=cmd_hull)
+    return h
+
+
+def add_evaluate_parser(sub: Any) -> argparse.ArgumentParser:
+    """Add ``iceship evaluate`` (the agents' evaluation) to the subparsers ``sub``."""
     e = sub.add_parser("evaluate", help="evaluate station-keeping agents on seeded episodes")
     e.add_argument(
         "--agent",
@@ -507,6 +520,11 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     e.add_argument("--quiet", action="store_true")
     e.set_defaults(func=cmd_evaluate)
+    return e
+
+
+def add_train_parser(sub: Any) -> argparse.ArgumentParser:
+    """Add ``iceship train`` (SB3 or RLlib training, or a resumed run) to the subparsers ``sub``."""
     t = sub.add_parser("train", help="train an RL agent (SB3 SAC, PPO, TD3; RLlib PPO)")
     t.add_argument(
         "--backend",
@@ -581,6 +599,11 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--no-progress-bar", action="store_true")
     t.add_argument("--verbose", type=count(0), default=0)
     t.set_defaults(func=cmd_train)
+    return t
+
+
+def add_curves_parser(sub: Any) -> argparse.ArgumentParser:
+    """Add ``iceship curves`` (learning curves of run groups) to the subparsers ``sub``."""
     c = sub.add_parser("curves", help="learning curves over training seeds (PNG)")
     c.add_argument(
         "--group",
@@ -598,6 +621,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     c.add_argument("--out", default="learning_curves.png", help="the PNG to write")
     c.set_defaults(func=cmd_curves)
+    return c
+
+
+def add_benchmark_parser(sub: Any) -> argparse.ArgumentParser:
+    """Add ``iceship benchmark`` (the fixed evaluation protocol) to the subparsers ``sub``."""
     b = sub.add_parser("benchmark", help="the fixed evaluation protocol (benchmark.json)")
     b.add_argument("--agent", nargs="+", default=["baseline"], help="agents, as for evaluate")
     b.add_argument("--preset", choices=[*PRESETS, "all"], default="all")
@@ -609,6 +637,27 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--out", default="runs/benchmark")
     b.add_argument("--quiet", action="store_true")
     b.set_defaults(func=cmd_benchmark)
+    return b
+
+
+#: The subcommands' parser builders, in the order of ``iceship --help``.
+COMMAND_PARSERS = (
+    add_reproduce_parser,
+    add_sweep_parser,
+    add_hull_parser,
+    add_evaluate_parser,
+    add_train_parser,
+    add_curves_parser,
+    add_benchmark_parser,
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``iceship``: a subparser per command (:data:`COMMAND_PARSERS`)."""
+    p = argparse.ArgumentParser(prog="iceship", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="cmd", required=True)
+    for add in COMMAND_PARSERS:
+        add(sub)
     return p
 
 

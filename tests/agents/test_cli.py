@@ -279,3 +279,17 @@ def test_resume_and_curves_errors_exit_2(capsys, tmp_path):
     assert "--group" in capsys.readouterr().err
     assert main(["train", "--backend", "rllib", "--residual", "baseline",
                  "--out", str(tmp_path / "r")]) == 2  # fmt: skip
+
+
+def test_a_parser_builder_per_command():
+    import argparse
+
+    from agents.cli import COMMAND_PARSERS, build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    assert [f.__name__ for f in COMMAND_PARSERS] == [f"add_{c}_parser" for c in sub.choices]
+    for add in COMMAND_PARSERS:  # each builds its command alone, with its handler
+        one = argparse.ArgumentParser().add_subparsers(dest="cmd")
+        p = add(one)
+        name = add.__name__[len("add_") : -len("_parser")]
+        assert list(one.choices) == [name] and p.get_default("func").__name__ == f"cmd_{name}"
