@@ -131,7 +131,8 @@ def plant_from_env(env: Any) -> PlantModel:
     if vp is None:  # the paper's fixed hull: nothing moves; any sane gains do
         return PlantModel.default()
     from sim import WaterParams
-    from sim.ship.vessel import make_vessel_state, mooring_stiffness, vessel_kernel_params
+    from sim.ship.mooring import mooring_stiffness
+    from sim.ship.vessel import make_vessel_state, vessel_kernel_params
 
     s = getattr(u, "sim", None)
     geometry = getattr(s, "hull_geometry", None) if s is not None else None

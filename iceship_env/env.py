@@ -506,7 +506,8 @@ class PackIceShipEnv(gym.Env):
 
     def _vessel_params(self, mooring: Any, vessel: Any) -> Any:
         """The scenario's VesselParams (None: no vessel model, the hull is held fixed)."""
-        from sim.ship.vessel import MooringParams, VesselParams
+        from sim.ship.mooring import MooringParams
+        from sim.ship.vessel import VesselParams
 
         if self.scenario_name == "paper" and mooring == "rigid" and vessel is None:
             return None  # exactly the paper's reference case (prescribed, fixed hull)

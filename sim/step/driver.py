@@ -34,8 +34,8 @@ from ..ice.icefield import generate_ice_field
 from ..params import Scenario
 from ..polygon import polygon_area
 from ..rotation import normals_into, quat_from_yaw, yaw_of_quat
+from ..ship.mooring import KIND_RIGID
 from ..ship.vessel import (
-    KIND_RIGID,
     VesselState,
     dummy_vessel,
     make_vessel_state,

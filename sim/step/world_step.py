@@ -60,7 +60,8 @@ from ..contact.forces import (
 )
 from ..ice.hydro import HydroTable, drag_total_into, hydro_span
 from ..rotation import normals_into, quat_mul_wxyz, quat_rotate_xyz, yaw_quat_into
-from ..ship.vessel import KIND_RIGID, VesselKernelParams, VesselState, vessel_substep
+from ..ship.mooring import KIND_RIGID
+from ..ship.vessel import VesselKernelParams, VesselState, vessel_substep
 from .integrate import integrate_span, kinetic_energy
 from .parallel import (
     displacement_bound_par,

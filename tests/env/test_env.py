@@ -165,7 +165,7 @@ def test_render_rgb_array(small_kwargs):
 
 
 def test_termination_without_mooring(small_kwargs):
-    from sim.ship.vessel import MooringParams
+    from sim.ship.mooring import MooringParams
 
     loose = MooringParams(kind="spread", pretension=1.0, stiffness=0.0)
     env = PackIceShipEnv(mooring=loose, **dict(small_kwargs, concentration_range=0.6))
@@ -183,7 +183,7 @@ def test_termination_without_mooring(small_kwargs):
 
 
 def test_termination_on_line_break(small_kwargs):
-    from sim.ship.vessel import MooringParams
+    from sim.ship.mooring import MooringParams
 
     weak = MooringParams(kind="spread", breaking_load=200.5e3)  # pretension 200 kN
     env = PackIceShipEnv(mooring=weak, **small_kwargs)

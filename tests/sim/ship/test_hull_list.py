@@ -15,6 +15,7 @@ from sim.contact.broadphase import (
     min_image_xy,
 )
 from sim.ship import vessel as V
+from sim.ship.mooring import MooringParams
 
 
 def _brute_pairs(pos, outer, c, core, dil, ref, length, width, margin):
@@ -88,7 +89,7 @@ def test_max_displacement_is_the_largest_min_image_displacement():
 def _moored(skin, mooring="spread", current=(0.5, 0.15)):
     """The paper's field drifting at an angle onto a free, moored ship (it moves and yaws)."""
     sc = sim.Scenario.paper_reference(dt=0.01).replace(
-        vessel=V.VesselParams(mooring=V.MooringParams(kind=mooring)),
+        vessel=V.VesselParams(mooring=MooringParams(kind=mooring)),
         water=sim.WaterParams(current=current),
         solver=sim.SolverParams(dt=0.01, neighbour_skin=skin),
     )

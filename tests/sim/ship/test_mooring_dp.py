@@ -9,11 +9,12 @@ import pytest
 import sim
 from sim.ship import vessel as V
 from sim.ship.hull import HullParams, build_hull
+from sim.ship.mooring import MooringParams, mooring_stiffness
 
 
 def _dp_sim(current=(0.0, 0.0), dt=0.02):
     sc = sim.Scenario.paper_reference(dt=dt).replace(
-        vessel=V.VesselParams(mooring=V.MooringParams(kind="dp")),
+        vessel=V.VesselParams(mooring=MooringParams(kind="dp")),
         water=sim.WaterParams(current=current),
         n_floes=0,
     )
@@ -21,19 +22,19 @@ def _dp_sim(current=(0.0, 0.0), dt=0.02):
 
 
 def test_dp_has_no_lines_and_no_stiffness():
-    mo = V.MooringParams(kind="dp")
+    mo = MooringParams(kind="dp")
     assert mo.free_heading and mo.line_count == 0
-    assert V.MooringParams(kind="turret", n_lines=3).free_heading
-    assert not V.MooringParams().free_heading
+    assert MooringParams(kind="turret", n_lines=3).free_heading
+    assert not MooringParams().free_heading
     geo = build_hull(HullParams())
     vp = V.VesselParams(mooring=mo)
     kp = V.vessel_kernel_params(vp, geo, 1025.0)
     st = V.make_vessel_state(vp, geo, np.array([100.0, 35.0, math.pi]))
     assert st.anchors.shape == (0, 2) and st.tension.shape == (0,)
-    assert np.array_equal(V.mooring_stiffness(st, kp), np.zeros((3, 3)))
+    assert np.array_equal(mooring_stiffness(st, kp), np.zeros((3, 3)))
     assert np.all(np.isinf(V.natural_periods(st, kp)))
     with pytest.raises(ValueError, match="mooring.kind"):
-        V.MooringParams(kind="anchor")
+        MooringParams(kind="anchor")
 
 
 def test_dp_ship_stays_where_it_is_put_and_drifts_with_the_current():

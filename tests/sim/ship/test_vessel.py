@@ -12,6 +12,8 @@ import sim
 from sim.ice.hydro import level_draft
 from sim.ship import vessel as V
 from sim.ship.hull import HullParams, build_hull
+from sim.ship.mooring import MooringParams, mooring_load, mooring_stiffness
+from sim.ship.thrusters import ThrusterParams
 
 RHO_W = 1025.0
 
@@ -22,7 +24,7 @@ def geometry():
 
 
 def kernel(geometry, kind="spread", **kw):
-    vp = V.VesselParams(mooring=V.MooringParams(kind=kind), **kw)
+    vp = V.VesselParams(mooring=MooringParams(kind=kind), **kw)
     kp = V.vessel_kernel_params(vp, geometry, RHO_W)
     st = V.make_vessel_state(vp, geometry, np.array([100.0, 35.0, math.pi]))
     return vp, kp, st
@@ -30,7 +32,7 @@ def kernel(geometry, kind="spread", **kw):
 
 def load_at(st, kp, eta):
     t = np.empty(st.anchors.shape[0])
-    f = V.mooring_load(
+    f = mooring_load(
         np.asarray(eta, float), st.anchors, st.fairleads, st.length0, kp.pretension,
         kp.stiffness, kp.depth, t,
     )  # fmt: skip
@@ -61,7 +63,7 @@ def test_mooring_station_restoring_and_stiffness(geometry):
         eta[axis] += 0.05
         f, _ = load_at(st, kp, eta)
         assert f[axis] < 0  # opposes the offset
-    K = V.mooring_stiffness(st, kp)
+    K = mooring_stiffness(st, kp)
     kxx = analytic_kxx(vp.mooring)
     assert kxx == pytest.approx(59.05e3, rel=1e-3)
     assert K[0, 0] == pytest.approx(kxx, rel=1e-6)
@@ -138,18 +140,18 @@ def test_thrust_command_api():
     with pytest.raises(ValueError, match="vessel"):
         sim.Scenario.paper_reference(hull=False).replace(vessel=V.VesselParams())
     with pytest.raises(ValueError, match="mooring.kind"):
-        V.MooringParams(kind="anchor")
+        MooringParams(kind="anchor")
     with pytest.raises(ValueError, match="mooring.breaking_load"):
-        V.MooringParams(breaking_load=100e3)
+        MooringParams(breaking_load=100e3)
     with pytest.raises(ValueError, match="thrusters.ramp_time"):
-        V.ThrusterParams(ramp_time=-1.0)
+        ThrusterParams(ramp_time=-1.0)
     with pytest.raises(ValueError, match="vessel.added_mass_sway"):
         V.VesselParams(added_mass_sway=-0.1)
 
 
 def test_rigid_is_bitwise_the_fixed_hull():
     base = sim.Scenario.paper_reference(speed=1.0)
-    rigid = base.replace(vessel=V.VesselParams(mooring=V.MooringParams(kind="rigid")))
+    rigid = base.replace(vessel=V.VesselParams(mooring=MooringParams(kind="rigid")))
     a = sim.Simulation(base, seed=1)
     b = sim.Simulation(rigid, seed=1)
     b.set_thrust_command([1.0, 1.0, 1.0])  # held: thrust cannot move it
@@ -227,7 +229,7 @@ def current_release(kind, angle_deg=30.0, speed=0.4, dt=0.03):
     """A ship at its station (heading pi) in a current from angle_deg off its bow."""
     a = math.radians(angle_deg)
     sc = no_ice_scenario(
-        V.VesselParams(mooring=V.MooringParams(kind=kind)),
+        V.VesselParams(mooring=MooringParams(kind=kind)),
         current=(speed * math.cos(a), speed * math.sin(a)),
         dt=dt,
     )
@@ -260,7 +262,7 @@ def test_spread_holds_its_heading_in_an_oblique_current():
 
 def ice_push(kind, n_rows=2):
     sc = sim.Scenario.paper_reference().replace(
-        vessel=V.VesselParams(mooring=V.MooringParams(kind=kind)),
+        vessel=V.VesselParams(mooring=MooringParams(kind=kind)),
         water=sim.WaterParams(current=(0.4, 0.0)),
     )
     R, r = sc.ice.core_radius, sc.ice.dilation_radius
@@ -292,7 +294,7 @@ def test_ice_pushes_the_moored_ship():
 
 def test_determinism_and_restore_with_vessel():
     sc = sim.Scenario.paper_reference(concentration=0.3).replace(
-        vessel=V.VesselParams(mooring=V.MooringParams(kind="turret"))
+        vessel=V.VesselParams(mooring=MooringParams(kind="turret"))
     )
     a = sim.Simulation(sc, seed=4)
     b = sim.Simulation(sc, seed=4)
