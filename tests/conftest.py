@@ -17,3 +17,14 @@ for _k, _v in LOCAL_RAY_ENV.items():
 @pytest.fixture(scope="session")
 def rng():
     return np.random.default_rng(12345)
+
+
+@pytest.fixture
+def other_backend():
+    """A matplotlib backend other than the default Agg for the test (the old one restored)."""
+    import matplotlib
+
+    old = matplotlib.get_backend()
+    matplotlib.use("svg")
+    yield "svg"
+    matplotlib.use(old)

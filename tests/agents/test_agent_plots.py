@@ -2,19 +2,9 @@
 
 import matplotlib
 import numpy as np
-import pytest
 
 from agents.evaluate import plot_histories
 from agents.train import EVAL_KEYS, plot_learning_curve, plot_learning_curves
-
-
-@pytest.fixture
-def other_backend():
-    """A backend other than the default Agg for the test's duration (restored after)."""
-    old = matplotlib.get_backend()
-    matplotlib.use("svg")
-    yield "svg"
-    matplotlib.use(old)
 
 
 def _history(n: int = 30) -> dict:

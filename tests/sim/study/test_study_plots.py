@@ -2,20 +2,10 @@
 
 import matplotlib
 import numpy as np
-import pytest
 
 from sim.ship.hull import HullParams, build_hull
 from sim.step.driver import LoadHistory
 from sim.study import plots
-
-
-@pytest.fixture
-def other_backend():
-    """A backend other than the default Agg for the test's duration (restored after)."""
-    old = matplotlib.get_backend()
-    matplotlib.use("svg")
-    yield "svg"
-    matplotlib.use(old)
 
 
 def _history(m: int = 50) -> LoadHistory:
