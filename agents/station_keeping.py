@@ -131,7 +131,8 @@ def plant_from_env(env: Any) -> PlantModel:
     if vp is None:  # the paper's fixed hull: nothing moves; any sane gains do
         return PlantModel.default()
     from sim import WaterParams
-    from sim.ship.vessel import make_vessel_state, mooring_stiffness, vessel_kernel_params
+    from sim.ship.mooring import mooring_stiffness
+    from sim.ship.vessel import make_vessel_state, vessel_kernel_params
 
     s = getattr(u, "sim", None)
     geometry = getattr(s, "hull_geometry", None) if s is not None else None
@@ -248,11 +249,6 @@ class PassivePolicy:
     def from_env(cls, env: Any) -> PassivePolicy:
         """The passive policy (the env is not needed)."""
         return cls()
-
-
-@dataclass
-class _AxisState:
-    integral: float = 0.0
 
 
 @dataclass
@@ -377,13 +373,13 @@ class BaselineController:
             if sp > self.min_drift_speed:
                 # the ice comes from -drift: the bow turns by atan2(-dy, -dx) from now
                 target = e_head + math.atan2(-self._drift[1], -self._drift[0])
-                target = _wrap(target)
+                target = obs_mod.wrap_angle(target)
                 target = float(np.clip(target, -self.max_heading_offset, self.max_heading_offset))
                 step = self.heading_rate_limit * dt
                 self._psi_ref += float(np.clip(target - self._psi_ref, -step, step))
         else:
             self._psi_ref = 0.0
-        err = np.array([x[I_POS_X], x[I_POS_Y], _wrap(e_head - self._psi_ref)])
+        err = np.array([x[I_POS_X], x[I_POS_Y], obs_mod.wrap_angle(e_head - self._psi_ref)])
         # the derivative term damps the midship velocity (u, v, r), also for the turret: damping
         # the turret's sway rate v + x_t r instead couples the yaw rate into sway thrust and
         # measured worse (turret, 3 episodes from seed 4: max offset 1.58 m against 0.91 m)
@@ -461,10 +457,6 @@ class PIDController(BaselineController):
         }
         kw.update(kwargs)
         return cls(design_gains(plant, bandwidth), **kw)
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 POLICIES: Mapping[str, type] = {

@@ -252,7 +252,7 @@ NUMBER_TEXT = st.one_of(
 @given(flag=st.sampled_from(CASE_FLAGS), text=NUMBER_TEXT)
 def test_property_case_flags(flag, text, capsys):
     # every value either exits 2 naming the flag or gives a scenario that builds
-    from agents.cli import _case_scenario, build_parser
+    from agents.cli import build_parser, case_scenario
 
     try:
         args = build_parser().parse_args(["reproduce", flag, text])
@@ -261,7 +261,7 @@ def test_property_case_flags(flag, text, capsys):
         assert flag in capsys.readouterr().err
         return
     try:
-        _case_scenario(args)
+        case_scenario(args)
     except ValueError as e:  # a value the scenario refuses: named there
         name = flag.lstrip("-").replace("-", "_").replace("_deg", "")
         # or the time step whose stability limit the value moves (thin ice: light floes)
@@ -279,3 +279,17 @@ def test_resume_and_curves_errors_exit_2(capsys, tmp_path):
     assert "--group" in capsys.readouterr().err
     assert main(["train", "--backend", "rllib", "--residual", "baseline",
                  "--out", str(tmp_path / "r")]) == 2  # fmt: skip
+
+
+def test_a_parser_builder_per_command():
+    import argparse
+
+    from agents.cli import COMMAND_PARSERS, build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    assert [f.__name__ for f in COMMAND_PARSERS] == [f"add_{c}_parser" for c in sub.choices]
+    for add in COMMAND_PARSERS:  # each builds its command alone, with its handler
+        one = argparse.ArgumentParser().add_subparsers(dest="cmd")
+        p = add(one)
+        name = add.__name__[len("add_") : -len("_parser")]
+        assert list(one.choices) == [name] and p.get_default("func").__name__ == f"cmd_{name}"
