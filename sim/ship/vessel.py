@@ -355,6 +355,44 @@ class VesselState(NamedTuple):
     length0: np.ndarray
 
 
+@dataclass(frozen=True)
+class VesselSnapshot:
+    """Copies of a ship's state at one instant (``sim.Simulation.vessel_state``).
+
+    World frame (x, y horizontal, z up) unless noted; body frame x' to the bow, y' to port.
+
+    Attributes:
+        eta: (3,) pose x, y [m], psi [rad] (world; psi not wrapped).
+        nu: (3,) body velocities u, v [m/s], r [rad/s].
+        thrust: (3,) realised thrust, body [N, N, N m].
+        command: (3,) thrust command in [-1, 1] (fraction of capacity).
+        tension: (n_lines,) line tensions of the last substep [N] (empty without lines).
+        peak_tension: (n_lines,) largest tension so far [N].
+        broken: (n_lines,) bool, peak tension above the breaking load.
+        station: (3,) the pose the mooring was laid for [m, m, rad].
+        offset_vector: (2,) horizontal displacement of the mooring centre (midship; the
+            turret for "turret") from its station position, periodic minimum image [m].
+        offset: length of ``offset_vector`` [m], to compare with the watch circle.
+        mooring_centre_world: (2,) where the mooring centre is now, world x, y [m].
+        anchors_world: (n_lines, 2) anchor positions, world x, y [m].
+        fairleads_world: (n_lines, 2) fairlead positions, world x, y [m].
+    """
+
+    eta: np.ndarray
+    nu: np.ndarray
+    thrust: np.ndarray
+    command: np.ndarray
+    tension: np.ndarray
+    peak_tension: np.ndarray
+    broken: np.ndarray
+    station: np.ndarray
+    offset_vector: np.ndarray
+    offset: float
+    mooring_centre_world: np.ndarray
+    anchors_world: np.ndarray
+    fairleads_world: np.ndarray
+
+
 # ---------------------------------------------------------------------------- kernels
 @njit(cache=True)
 def mooring_load(

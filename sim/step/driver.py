@@ -35,6 +35,7 @@ from ..params import Scenario
 from ..rotation import normals_into, quat_from_yaw, yaw_of_quat
 from ..ship.vessel import (
     KIND_RIGID,
+    VesselSnapshot,
     VesselState,
     dummy_vessel,
     make_vessel_state,
@@ -883,18 +884,15 @@ class Simulation:
             raise ValueError(f"command must be finite, got {cmd!r}")
         ves.command[:] = np.clip(cmd, -1.0, 1.0)
 
-    def vessel_state(self) -> dict[str, Any]:
-        """Copies of the vessel's state (world frame unless noted).
+    def vessel_state(self) -> VesselSnapshot:
+        """Copies of the vessel's state (:class:`sim.ship.vessel.VesselSnapshot`).
 
-        Keys: eta (3,) [m, m, rad]; nu (3,) body [m/s, m/s, rad/s]; thrust (3,) realised,
-        body [N, N, N m]; command (3,) in [-1, 1]; tension (n_lines,) [N]; peak_tension
-        (n_lines,) [N]; broken (n_lines,) bool, peak tension above the breaking load;
-        station (3,); offset_vector (2,): horizontal displacement of the mooring centre
-        (midship; the turret for "turret") from its station position, periodic minimum
-        image [m]; offset: its length [m], to compare with :attr:`watch_circle`;
-        mooring_centre_world (2,): where that centre is now [m];
-        anchors_world
-        (n_lines, 2) [m]; fairleads_world (n_lines, 2) [m].
+        World frame unless noted: eta (3,) [m, m, rad]; nu (3,) body [m/s, m/s, rad/s];
+        thrust (3,) realised, body [N, N, N m]; command (3,) in [-1, 1]; tension and
+        peak_tension (n_lines,) [N]; broken (n_lines,); station (3,); offset_vector (2,)
+        [m] and offset [m] of the mooring centre (midship; the turret for "turret") from its
+        station (periodic minimum image), to compare with :attr:`watch_circle`;
+        mooring_centre_world (2,) [m]; anchors_world and fairleads_world (n_lines, 2) [m].
 
         Raises:
             RuntimeError: no vessel.
@@ -908,21 +906,21 @@ class Simulation:
         )
         brk = self.scenario.vessel.mooring.breaking_load
         off = self._mooring_offset_vector()
-        return {
-            "eta": eta.copy(),
-            "nu": ves.nu.copy(),
-            "thrust": ves.thrust.copy(),
-            "command": ves.command.copy(),
-            "tension": ves.tension.copy(),
-            "peak_tension": ves.peak_tension.copy(),
-            "broken": ves.peak_tension > brk,
-            "station": ves.station.copy(),
-            "offset_vector": off,
-            "mooring_centre_world": self._mooring_centre(eta),
-            "offset": float(math.hypot(off[0], off[1])),
-            "anchors_world": ves.anchors.copy(),
-            "fairleads_world": fw,
-        }
+        return VesselSnapshot(
+            eta=eta.copy(),
+            nu=ves.nu.copy(),
+            thrust=ves.thrust.copy(),
+            command=ves.command.copy(),
+            tension=ves.tension.copy(),
+            peak_tension=ves.peak_tension.copy(),
+            broken=ves.peak_tension > brk,
+            station=ves.station.copy(),
+            offset_vector=off,
+            offset=float(math.hypot(off[0], off[1])),
+            mooring_centre_world=self._mooring_centre(eta),
+            anchors_world=ves.anchors.copy(),
+            fairleads_world=fw,
+        )
 
     def _mooring_centre_x(self) -> float:
         """Body x coordinate x' of the mooring centre [m]: 0 (midship), the turret for "turret"."""

@@ -111,7 +111,7 @@ def test_step_with_the_list_is_bitwise_a_search_every_step(mooring):
     assert int(b._buf.hp_info[1]) == steps  # skin 0: a search every step
     assert 1 < int(a._buf.hp_info[1]) < steps / 5  # the list is kept for many steps
     assert fa == fb
-    assert np.abs(a.vessel_state()["offset_vector"]).max() > 0.01  # the ship moved
+    assert np.abs(a.vessel_state().offset_vector).max() > 0.01  # the ship moved
 
 
 def test_overflow_grows_the_list_and_repeats_the_step():

@@ -38,7 +38,7 @@ def test_dp_has_no_lines_and_no_stiffness():
 
 def test_dp_ship_stays_where_it_is_put_and_drifts_with_the_current():
     s = _dp_sim()
-    st = s.vessel_state()["station"]
+    st = s.vessel_state().station
     s.set_hull_motion(position=st[:2] + [1.0, 0.0])
     h = s.run(60.0)
     # no lines: no restoring force, the 1 m offset stays (a moored ship swings back)
@@ -54,7 +54,7 @@ def test_dp_ship_stays_where_it_is_put_and_drifts_with_the_current():
 
 def test_dp_thrust_holds_the_ship_against_the_current():
     s = _dp_sim(current=(0.3, 0.0))
-    st = s.vessel_state()["station"]
+    st = s.vessel_state().station
     # heading pi: the bow (+x') faces -x, into the current; full ahead pushes along -x
     s.set_thrust_command(np.array([1.0, 0.0, 0.0]))
     h = s.run(120.0)

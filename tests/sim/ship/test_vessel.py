@@ -2,6 +2,7 @@
 loads, turret weathervaning (steady push and current), ice pushing the ship, determinism
 and restore."""
 
+import dataclasses
 import math
 import pickle
 
@@ -86,9 +87,9 @@ def test_no_compression_and_breaking_flag(geometry):
 def test_free_decay_surge_period(geometry):
     vp = V.VesselParams()
     s = sim.Simulation(no_ice_scenario(vp), positions=np.zeros((0, 3)))
-    st = s.vessel_state()["station"]
+    st = s.vessel_state().station
     s.set_hull_motion(position=st[:2] + [1.0, 0.0])
-    assert s.vessel_state()["offset"] == pytest.approx(1.0)
+    assert s.vessel_state().offset == pytest.approx(1.0)
     h = s.run(140.0)
     x = h.eta[:, 0] - st[0]
     assert np.abs(h.eta[:, 1] - st[1]).max() < 1e-6  # symmetric: no sway, no yaw
@@ -122,7 +123,7 @@ def test_thruster_ramp(geometry):
 def test_thrust_command_api():
     s = sim.Simulation(no_ice_scenario(V.VesselParams()), positions=np.zeros((0, 3)))
     s.set_thrust_command([2.0, -0.5, -3.0])
-    assert np.array_equal(s.vessel_state()["command"], [1.0, -0.5, -1.0])
+    assert np.array_equal(s.vessel_state().command, [1.0, -0.5, -1.0])
     with pytest.raises(ValueError, match="command"):
         s.set_thrust_command([np.nan, 0, 0])
     with pytest.raises(ValueError, match="command"):
@@ -161,7 +162,7 @@ def test_rigid_is_bitwise_the_fixed_hull():
     assert np.array_equal(a.positions, b.positions)
     assert np.array_equal(a.velocities, b.velocities)
     assert all(np.array_equal(x, y) for x, y in zip(a.hull_pose, b.hull_pose, strict=True))
-    assert np.array_equal(hb.eta[-1], b.vessel_state()["station"])
+    assert np.array_equal(hb.eta[-1], b.vessel_state().station)
     assert np.all(hb.max_tension == 200e3) and hb.thrust[-1, 0] > 0
 
 
@@ -236,7 +237,7 @@ def current_release(kind, angle_deg=30.0, speed=0.4, dt=0.03):
 
 def test_turret_weathervanes_into_the_current():
     s = current_release("turret")
-    psi0 = s.vessel_state()["station"][2]
+    psi0 = s.vessel_state().station[2]
     h = s.run(900.0)
     err = np.degrees(h.eta[:, 2] - psi0) - 30.0  # heading error from the weathervaned pi + 30
     at = {t: abs(err[np.searchsorted(h.t, t) - 1]) for t in (100, 300, 450, 600, 900)}
@@ -250,11 +251,11 @@ def test_turret_weathervanes_into_the_current():
 
 def test_spread_holds_its_heading_in_an_oblique_current():
     s = current_release("spread")
-    psi0 = s.vessel_state()["station"][2]
+    psi0 = s.vessel_state().station[2]
     h = s.run(600.0)
     dpsi = np.degrees(h.eta[:, 2] - psi0)
     assert np.abs(dpsi).max() < 0.5  # held by its yaw stiffness, 30 deg off the current
-    off = np.hypot(*(h.eta[-1, :2] - s.vessel_state()["station"][:2]))
+    off = np.hypot(*(h.eta[-1, :2] - s.vessel_state().station[:2]))
     assert off < 0.5
 
 
@@ -274,7 +275,7 @@ def ice_push(kind, n_rows=2):
 
 def test_ice_pushes_the_moored_ship():
     s = ice_push("spread")
-    x0 = s.vessel_state()["station"][0]
+    x0 = s.vessel_state().station[0]
     h = s.run(12.0)
     assert h.force[:, 0].max() > 0  # the floes hit the bow, pushing along +x
     dx = h.eta[:, 0] - x0
@@ -300,15 +301,16 @@ def test_determinism_and_restore_with_vessel():
         x.set_thrust_command([0.3, -0.2, 0.5])
         x.run(1.5)
     assert np.array_equal(a.positions, b.positions)
-    assert np.array_equal(a.vessel_state()["eta"], b.vessel_state()["eta"])
+    assert np.array_equal(a.vessel_state().eta, b.vessel_state().eta)
     c = sim.Simulation.from_state(sc, a.get_state())
     d = pickle.loads(pickle.dumps(a))
     ha, hc, hd = a.run(1.5), c.run(1.5), d.run(1.5)
-    assert np.abs(ha.eta[-1] - a.vessel_state()["station"]).max() > 0  # it moved
+    assert np.abs(ha.eta[-1] - a.vessel_state().station).max() > 0  # it moved
     for x, h in ((c, hc), (d, hd)):
         assert np.array_equal(a.positions, x.positions)
         assert np.array_equal(a.velocities, x.velocities)
         for f in ha._fields:
             assert np.array_equal(getattr(ha, f), getattr(h, f)), f
-        for k, v in a.vessel_state().items():
-            assert np.array_equal(v, x.vessel_state()[k]), k
+        va, vx = a.vessel_state(), x.vessel_state()
+        for f in dataclasses.fields(va):
+            assert np.array_equal(getattr(va, f.name), getattr(vx, f.name)), f.name
