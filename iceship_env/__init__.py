@@ -13,8 +13,10 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 from gymnasium.envs.registration import register, registry  # noqa: E402
 
 from .conditions import CONDITION_KEYS, Conditions  # noqa: E402
+from .config import EnvConfig  # noqa: E402
 from .env import PackIceShipEnv  # noqa: E402
 from .observation import OBS_FIELDS, observation_table  # noqa: E402
+from .record import StepRecord  # noqa: E402
 from .reward import DEFAULT_REWARD_WEIGHTS, REWARD_TERMS  # noqa: E402
 
 ENV_ID = "PackIceShip-v0"
@@ -40,7 +42,9 @@ __all__ = [
     "MAX_EPISODE_STEPS",
     "OBS_FIELDS",
     "REWARD_TERMS",
+    "StepRecord",
     "Conditions",
+    "EnvConfig",
     "PackIceShipEnv",
     "observation_table",
     "register_envs",

@@ -1,98 +1,78 @@
 """PackIceShip-v0: station keeping of a moored, thruster-assisted ship in drifting pack ice.
 
-See :class:`PackIceShipEnv`.
+See :class:`PackIceShipEnv`. Its ``step`` is a fixed sequence of overridable methods (the
+HighwayEnv pattern): :meth:`~PackIceShipEnv._apply_action`, :meth:`~PackIceShipEnv._advance`,
+:meth:`~PackIceShipEnv._measure` (one :class:`~iceship_env.record.StepRecord` of the step,
+which every later stage reads), :meth:`~PackIceShipEnv._observation`,
+:meth:`~PackIceShipEnv._termination_reason`, :meth:`~PackIceShipEnv._reward_terms` and
+:meth:`~PackIceShipEnv._info`; the spaces (:meth:`~PackIceShipEnv._action_space`,
+:meth:`~PackIceShipEnv._observation_space`, the layout :attr:`PackIceShipEnv.OBS_FIELDS`)
+and the reset's conditions (:meth:`~PackIceShipEnv._draw_conditions`,
+:meth:`~PackIceShipEnv._scenario`) are hooks too. A new task is a subclass that overrides
+them, without copying ``step`` or ``reset``.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
-from typing import Any, SupportsFloat
+from dataclasses import replace
+from typing import Any, SupportsFloat, TypeVar
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
 import sim
-from sim.checks import integer, is_real, positive, real_in
+from sim.checks import real_in
 from sim.rotation import yaw_of_quat
 from sim.ship.hull import HullParams
-from sim.step.capacity import check_field_memory, check_hull_fits, planned_floes
+from sim.step.world_step import LOAD_COLUMNS
 
 from . import drift as drift_mod
 from . import observation as obs_mod
-from . import presets as presets_mod
 from . import reward as reward_mod
 from .conditions import (
     CONDITION_BOUNDS,
     CONDITION_KEYS,
     Conditions,
-    check_choices,
-    check_range,
     choose,
     draw,
     paper_conditions,
 )
+from .config import (
+    DEFAULT_DEM_DT_MAX,
+    MOORINGS,
+    PAPER_DEM_DT,
+    SCENARIOS,
+    EnvConfig,
+    default_dem_dt,
+    lightest_time_step_limit,
+)
+from .record import StepRecord, step_record
 from .termination import termination_reason
 from .vessel_io import ShipIO, ship_limits
 
-MOORINGS = ("spread", "turret", "rigid", "dp")
-SCENARIOS = ("random", "paper")
+__all__ = [
+    "CONDITION_BOUNDS",
+    "DEFAULT_DEM_DT_MAX",
+    "MOORINGS",
+    "PAPER_DEM_DT",
+    "SCENARIOS",
+    "EnvConfig",
+    "PackIceShipEnv",
+    "StepRecord",
+    "checked_action",
+    "default_dem_dt",
+    "lightest_time_step_limit",
+    "with_observation_table",
+]
 
-
-PAPER_DEM_DT = 0.005  # [s] the reference case's DEM step (docs/paper.md), kept for "paper"
-# [s] the coarsest default DEM step: single- and ten-floe bow impacts agree within 0.23 %
-# with 10 ms (0.4 and 0.6 m floes), 20 seeds of the 600 s reference case give F_max, F'_max
-# and mean F_x within 1.6 standard errors of 5 ms, and the env benchmark's 27 cells agree
-# with 10 ms (docs/performance.md, "The env's DEM step"; docs/benchmark.md)
-DEFAULT_DEM_DT_MAX = 0.02
-
-
-def lightest_time_step_limit(
-    thickness: float | tuple[float, ...],
-    floe_diameter: float | tuple[float, ...],
-    distribution: sim.FloeDistribution | None = None,
-) -> float:
-    """The DEM step limit [s] of the lightest floes an env can draw (T_c,min / 10).
-
-    Args:
-        thickness: the thickness choices [m] (one value or a tuple).
-        floe_diameter: the floe diameter choices [m] (one value or a tuple).
-        distribution: a heterogeneous field (then its classes bind, not the choices).
-
-    Returns:
-        min over the fields of ``sim.ice_time_step_limit`` [s].
-    """
-    contact = sim.ContactParams()
-    if distribution is not None:
-        return sim.ice_time_step_limit(sim.IceParams(distribution=distribution), contact)
-    return min(
-        sim.ice_time_step_limit(sim.IceParams(thickness=float(h), floe_diameter=float(d)), contact)
-        for h in np.atleast_1d(thickness)
-        for d in np.atleast_1d(floe_diameter)
-    )
-
-
-def default_dem_dt(control_dt: float, dt_limit: float, dt_max: float = DEFAULT_DEM_DT_MAX) -> float:
-    """The coarsest DEM step [s] that divides the control step and is at most min(dt_max, dt_limit).
-
-    Args:
-        control_dt: control step [s].
-        dt_limit: the stability limit of the floes [s] (:func:`lightest_time_step_limit`).
-        dt_max: the coarsest step admitted by the convergence checks [s].
-
-    Returns:
-        control_dt / n [s], n the smallest integer with control_dt / n <= min(dt_max, dt_limit).
-    """
-    n = math.ceil(control_dt / min(dt_max, dt_limit) * (1.0 - 1e-12))
-    return control_dt / max(n, 1)
+_E = TypeVar("_E", bound=type)
 
 
 def _with_field(c: Conditions, s: sim.Simulation) -> Conditions:
     """The conditions with what a heterogeneous field drew (means and class counts)."""
-    from dataclasses import replace
-
     ice = s.scenario.ice
     dist = ice.distribution
     core, dil = ice.class_radii()
@@ -118,21 +98,59 @@ def _with_field(c: Conditions, s: sim.Simulation) -> Conditions:
     )
 
 
-@dataclass
-class _StepRecord:
-    """What the last control step measured (kept for the observation, info and render)."""
+def checked_action(action: Any, n: int) -> np.ndarray:
+    """An action as (n,) float64 clipped to [-1, 1] (Gymnasium convention).
 
-    rows: np.ndarray
-    f_mean: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    m_mean: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    f_peak: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    m_peak: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    f_world_mean: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    f_h_peak: float = 0.0
-    tension_max: float = 0.0
-    n_contacts: int = 0
+    Args:
+        action: n real numbers (any array shape of n elements).
+        n: the action's size.
+
+    Raises:
+        ValueError: not real numbers, not n of them, or NaN.
+    """
+    raw = np.asarray(action)
+    if raw.dtype.kind not in "iuf":
+        raise ValueError(f"action must be real numbers, got dtype {raw.dtype}")
+    a = np.asarray(raw, dtype=np.float64)
+    if a.shape != (n,):
+        a = a.reshape(-1)
+        if a.shape != (n,):
+            raise ValueError(f"action must have shape ({n},), got {np.shape(action)}")
+    if np.any(np.isnan(a)):
+        raise ValueError(f"action contains NaN: {action!r}")
+    return np.clip(a, -1.0, 1.0)
 
 
+def with_observation_table(cls: _E) -> _E:
+    """Class decorator: fill ``{observation_table}`` in the docstring from ``cls.OBS_FIELDS``.
+
+    The table (:func:`iceship_env.observation.text_table`, with the default scales) is put
+    as an indented literal block in place of the placeholder's line.
+    """
+    doc = cls.__doc__ or ""
+    key = "{observation_table}"
+    if key in doc:
+        line = next(x for x in doc.splitlines() if key in x)
+        indent = line[: len(line) - len(line.lstrip())]
+        table = obs_mod.text_table(cls.OBS_FIELDS, obs_mod.scale_table(*ship_limits(None)))
+        cls.__doc__ = doc.replace(line, "\n".join(indent + x for x in table.splitlines()))
+    return cls
+
+
+class _Setting:
+    """A read-only attribute of the env that is the setting of the same name in its config."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = "scenario" if name == "scenario_name" else name
+
+    def __get__(self, env: Any, owner: type | None = None) -> Any:
+        return self if env is None else getattr(env.config, self.name)
+
+    def __set__(self, env: Any, value: Any) -> None:
+        raise AttributeError(f"{self.name!r} is a setting of the env's config: make a new env")
+
+
+@with_observation_table
 class PackIceShipEnv(gym.Env):
     """Station keeping of a ship in drifting pack ice (3-D DEM of the floes, 3-DOF ship).
 
@@ -148,32 +166,11 @@ class PackIceShipEnv(gym.Env):
     are clipped (Gymnasium convention); NaN raises ``ValueError``.
 
     **Observation**: ``Box(low, high, (20 + radar_sectors,), float32)``, each entry the
-    physical value divided by its scale and clipped to its bounds (default scales in
-    brackets; ship frame: x to the bow, y to port)::
+    physical value divided by its scale and clipped to its bounds; the layout is
+    :attr:`OBS_FIELDS` (default scales in brackets; ship frame: x to the bow, y to port;
+    the radar's sectors counter-clockwise from sector 0, centred on the bow)::
 
-        idx  name          meaning                                  unit  scale
-        0    pos_err_x     position error (ship - station), ship x  m     watch_circle (5)
-        1    pos_err_y     position error (ship - station), ship y  m     watch_circle (5)
-        2    heading_err   heading - station heading, wrapped       rad   pi
-        3    u             surge velocity (body)                    m/s   velocity_scale (0.5)
-        4    v             sway velocity (body)                     m/s   velocity_scale (0.5)
-        5    r             yaw rate                                 rad/s yaw_rate_scale (0.05)
-        6    ice_fx_mean   hull ice force, ship x, step mean        N     ice_force_scale (1e5)
-        7    ice_fy_mean   hull ice force, ship y, step mean        N     ice_force_scale (1e5)
-        8    ice_fz_mean   hull ice force, z, step mean             N     ice_force_scale (1e5)
-        9    ice_mz_mean   hull ice yaw moment, step mean           N m   ice_moment_scale (1e6)
-        10   ice_fx_peak   peak |ice force, ship x| over the step   N     ice_force_scale
-        11   ice_fy_peak   peak |ice force, ship y| over the step   N     ice_force_scale
-        12   ice_fz_peak   peak |ice force, z| over the step        N     ice_force_scale
-        13   ice_mz_peak   peak |ice yaw moment| over the step      N m   ice_moment_scale
-        14   thrust_surge  realised surge thrust, end of step       N     max_surge (3e5)
-        15   thrust_sway   realised sway thrust, end of step        N     max_sway (1.5e5)
-        16   thrust_yaw    realised yaw thrust moment, end of step  N m   max_yaw (3e6)
-        17   tension_max   largest line tension over the step       N     breaking_load (6e5)
-        18   drift_rel_x   measured ice drift rel. to ship, ship x  m/s   drift_scale (1)
-        19   drift_rel_y   measured ice drift rel. to ship, ship y  m/s   drift_scale (1)
-        20+k radar_k       ice concentration, sector k (0 centred   -     1
-                           on the bow, counter-clockwise)
+        {observation_table}
 
     Bounds: [-10, 10] for signed entries, [0, 10] for peaks and tension, [-1, 1] for the
     heading, [-1.5, 1.5] for thrust, [0, 1] for the radar. The ice loads are the hull rows
@@ -258,6 +255,32 @@ class PackIceShipEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}
+    #: The observation layout (the default 8 radar sectors; ``radar_sectors`` sets their
+    #: number): a subclass replaces it, with the quantities of its step record.
+    OBS_FIELDS: tuple[obs_mod.ObsField, ...] = obs_mod.OBS_FIELDS
+
+    # the validated settings (``self.config``), read-only
+    scenario_name = _Setting()
+    preset = _Setting()
+    floe_distribution = _Setting()
+    domain = _Setting()
+    ranges = _Setting()
+    drift_direction_limits = _Setting()
+    dem_dt = _Setting()
+    dem_dt_auto = _Setting()
+    substeps = _Setting()
+    dt = _Setting()
+    radar_radius = _Setting()
+    radar_sectors = _Setting()
+    reward_weights = _Setting()
+    terminate_radius = _Setting()
+    return_load_history = _Setting()
+    render_size = _Setting()
+    vessel_params = _Setting()
+    hull_params = _Setting()
+    capacity = _Setting()
+    watch_circle = _Setting()
+    breaking_load = _Setting()
 
     def __init__(
         self,
@@ -289,247 +312,43 @@ class PackIceShipEnv(gym.Env):
         hull: HullParams | None = None,
         preset: str | None = None,
     ) -> None:
-        if scenario not in SCENARIOS:
-            raise ValueError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
-        if preset is not None and scenario == "paper":
-            raise ValueError(
-                "preset applies to scenario='random': scenario='paper' is the paper's own "
-                f"case (got preset={preset!r}); drop one of them"
-            )
-        self.preset = presets_mod.DEFAULT_PRESET if preset is None else preset
-        pr = presets_mod.preset(self.preset)
-        given = {
-            "domain": domain,
-            "current_speed_range": current_speed_range,
-            "current_direction_range": current_direction_range,
-            "drift_turn_rate_range": drift_turn_rate_range,
-            "thickness_choices": thickness_choices,
-            "floe_diameter_choices": floe_diameter_choices,
-            "concentration_range": concentration_range,
-            "drift_direction_limits": drift_direction_limits,
-        }
-        kw = {**pr.kwargs(), **{k: v for k, v in given.items() if v is not None}}
-        drift_direction_limits = kw["drift_direction_limits"]
-        domain = kw["domain"]
-        current_speed_range = kw["current_speed_range"]
-        current_direction_range = kw["current_direction_range"]
-        drift_turn_rate_range = kw["drift_turn_rate_range"]
-        thickness_choices = kw["thickness_choices"]
-        floe_diameter_choices = kw["floe_diameter_choices"]
-        concentration_range = kw["concentration_range"]
-        # floes of one size asked for explicitly replace the preset's distribution
-        one_size = thickness_choices is given["thickness_choices"] or (
-            floe_diameter_choices is given["floe_diameter_choices"]
-        )
-        self.floe_distribution = None if one_size else pr.floe_distribution
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode must be None or one of {self.metadata['render_modes']}, "
-                f"got {render_mode!r}"
-            )
-        positive("control_dt", control_dt, numpy_scalars=True)
-        if dem_dt is not None:
-            positive("dem_dt", dem_dt, numpy_scalars=True)
-        for name, v in (
-            ("ice_force_scale", ice_force_scale),
-            ("ice_moment_scale", ice_moment_scale),
-            ("velocity_scale", velocity_scale),
-            ("yaw_rate_scale", yaw_rate_scale),
-            ("drift_scale", drift_scale),
-            ("radar_radius", radar_radius),
-        ):
-            positive(name, v, numpy_scalars=True)
-        integer("radar_sectors", radar_sectors, 1)
-        if isinstance(domain, (str, bytes)) or np.shape(domain) != (2,):
-            raise ValueError(f"domain must be (length, width) [m], got {domain!r}")
-        domain = (
-            positive("domain[0] (length)", domain[0], numpy_scalars=True),
-            positive("domain[1] (width)", domain[1], numpy_scalars=True),
-        )
-        if isinstance(render_size, (str, bytes)) or np.shape(render_size) != (2,):
-            raise ValueError(f"render_size must be (width, height) [px], got {render_size!r}")
-        render_size = (
-            integer("render_size[0] (width)", render_size[0], 1),
-            integer("render_size[1] (height)", render_size[1], 1),
-        )
-        if terminate_radius is not None:
-            if is_real(terminate_radius, numpy_scalars=True) and terminate_radius == math.inf:
-                terminate_radius = math.inf
-            else:
-                terminate_radius = positive(
-                    "terminate_radius (or None, or math.inf)", terminate_radius, True
-                )
-        ranges = {
-            "current_speed": check_range(
-                "current_speed_range", current_speed_range, *CONDITION_BOUNDS["current_speed"]
-            ),
-            "current_direction": check_range(
-                "current_direction_range",
-                current_direction_range,
-                *CONDITION_BOUNDS["current_direction"],
-            ),
-            "drift_turn_rate": check_range(
-                "drift_turn_rate_range", drift_turn_rate_range, *CONDITION_BOUNDS["drift_turn_rate"]
-            ),
-            "thickness": check_choices(
-                "thickness_choices", thickness_choices, *CONDITION_BOUNDS["thickness"]
-            ),
-            "floe_diameter": check_choices(
-                "floe_diameter_choices", floe_diameter_choices, *CONDITION_BOUNDS["floe_diameter"]
-            ),
-            "concentration": check_range(
-                "concentration_range",
-                concentration_range,
-                *CONDITION_BOUNDS["concentration"],
-                lo_open=True,
-            ),
-        }
-        cdr = ranges["current_direction"]
-        c_lo, c_hi = (cdr, cdr) if isinstance(cdr, float) else cdr
-        if drift_direction_limits is None:
-            limits = (c_lo, c_hi)
-        else:
-            lim = check_range(
-                "drift_direction_limits",
-                drift_direction_limits,
-                *CONDITION_BOUNDS["current_direction"],
-            )
-            limits = (lim, lim) if isinstance(lim, float) else lim
-            if not (limits[0] <= c_lo and c_hi <= limits[1]):
-                raise ValueError(
-                    f"drift_direction_limits {limits} must hold current_direction_range "
-                    f"({c_lo}, {c_hi}) [rad]"
-                )
-        self.drift_direction_limits = (float(limits[0]), float(limits[1]))
-        self.scenario_name = scenario
-        self.dem_dt_auto = dem_dt is None
-        if dem_dt is None:
-            dem_dt = (
-                PAPER_DEM_DT
-                if scenario == "paper"
-                else default_dem_dt(
-                    float(control_dt),
-                    lightest_time_step_limit(
-                        ranges["thickness"], ranges["floe_diameter"], self.floe_distribution
-                    ),
-                )
-            )
-        substeps = control_dt / dem_dt
-        if abs(substeps - round(substeps)) >= 1e-9:
-            raise ValueError(
-                f"control_dt ({control_dt} s) must be a positive integer multiple of dem_dt "
-                f"({dem_dt} s)"
-            )
-        self.substeps = int(round(substeps))
-        self.dem_dt = float(dem_dt)
-        self.dt = self.substeps * self.dem_dt
-        self.domain = (float(domain[0]), float(domain[1]))
-        self.ranges: dict[str, Any] = ranges
-        self.radar_radius = float(radar_radius)
-        self.radar_sectors = int(radar_sectors)
-        self.reward_weights = reward_mod.reward_weights(reward_weights)
-        self.return_load_history = bool(return_load_history)
-        self.render_mode = render_mode
-        self.render_size = (int(render_size[0]), int(render_size[1]))
-        self.vessel_params = self._vessel_params(mooring, vessel)
-        if hull is not None and not isinstance(hull, HullParams):
-            raise ValueError(
-                f"hull must be a sim.ship.hull.HullParams or None, got {type(hull).__name__}"
-            )
-        self.hull_params = HullParams() if hull is None else hull
-        self._check_domain()
-
+        settings = {k: v for k, v in locals().items() if k != "self"}
+        self.config = EnvConfig.build(render_modes=self.metadata["render_modes"], **settings)
+        self.render_mode = self.config.render_mode
         # scales (known before the first reset, so the spaces are fixed)
-        capacity, watch, breaking = ship_limits(self.vessel_params)
-        self.watch_circle = watch
-        self.breaking_load = breaking
-        self.capacity = capacity
-        self.terminate_radius = watch if terminate_radius is None else terminate_radius
-        self.scales = obs_mod.scale_table(
-            capacity,
-            watch,
-            breaking,
-            velocity_scale=float(velocity_scale),
-            yaw_rate_scale=float(yaw_rate_scale),
-            ice_force_scale=float(ice_force_scale),
-            ice_moment_scale=float(ice_moment_scale),
-            drift_scale=float(drift_scale),
-        )
-        self.obs_fields = obs_mod.obs_fields(self.radar_sectors)
+        self.scales = self.config.scales
+        self.obs_fields = obs_mod.with_radar_sectors(self.OBS_FIELDS, self.config.radar_sectors)
         self._obs_scale = np.array([self.scales[f.scale] for f in self.obs_fields])
-        low, high = obs_mod.bounds(self.radar_sectors)
-        self._obs_low, self._obs_high = low, high
-        self.observation_space = spaces.Box(low, high, dtype=np.float32)
-        self.action_space = spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
+        self._obs_low, self._obs_high = obs_mod.bounds(self.obs_fields)
+        self.observation_space = self._observation_space()
+        self.action_space = self._action_space()
 
         self.sim: sim.Simulation | None = None
         self.ship: ShipIO | None = None
         self.conditions: Conditions | None = None
         self.drift: drift_mod.Drift | None = None
         self.sim_seed: int | None = None
+        self.last_step: StepRecord | None = None  # the record of the last reset or step
         self._radar: obs_mod.IceRadar | None = None
-        self._record: _StepRecord | None = None
-        self._obs: np.ndarray | None = None
         self._renderer: Any = None
         self._ended_on_error = False  # the episode ended on sim_error: reset() first
 
-    # ------------------------------------------------------------------ set-up
-    def _check_domain(self) -> None:
-        """Refuse at construction a domain the hull, the field or the drift do not fit."""
-        if self.scenario_name == "paper":
-            ref = sim.Scenario.paper_reference()
-            length, width = ref.domain.length, ref.domain.width
-            diameters: tuple[float, ...] = (ref.ice.floe_diameter,)
-            conc_max = ref.ice.concentration
-        else:
-            length, width = self.domain
-            d = self.ranges["floe_diameter"]
-            diameters = (d,) if isinstance(d, float) else d
-            c = self.ranges["concentration"]
-            conc_max = c if isinstance(c, float) else c[1]
-            lo, hi = self.drift_direction_limits  # the widest the drift turns to
-            drift_mod.check_directions(
-                "current_direction_range (or drift_direction_limits)", lo, hi, length, width
-            )
-        check_field_memory(
-            planned_floes(length, width, 0.5 * min(diameters), conc_max, None), "domain"
-        )
-        vp = self.vessel_params
-        can_turn = vp is not None and vp.mooring.free_heading  # turret, dp: any heading
-        check_hull_fits(
-            sim.step.driver.hull_geometry(self.hull_params),
-            None if can_turn else math.pi,
-            length,
-            width,
-            0.5 * max(diameters),
-        )
+    # ------------------------------------------------------------------ hooks: spaces
+    def _action_space(self) -> spaces.Space:
+        """The action space: surge, sway, yaw command in [-1, 1] (see :meth:`_apply_action`)."""
+        return spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
 
-    def _vessel_params(self, mooring: Any, vessel: Any) -> Any:
-        """The scenario's VesselParams (None: no vessel model, the hull is held fixed)."""
-        from sim.ship.vessel import MooringParams, VesselParams
+    def _observation_space(self) -> spaces.Space:
+        """The observation space: the bounds of :attr:`obs_fields`."""
+        return spaces.Box(self._obs_low, self._obs_high, dtype=np.float32)
 
-        if self.scenario_name == "paper" and mooring == "rigid" and vessel is None:
-            return None  # exactly the paper's reference case (prescribed, fixed hull)
-        vp = VesselParams() if vessel is None else vessel
-        if mooring is None:
-            return vp
-        if isinstance(mooring, str):
-            if mooring not in MOORINGS:
-                raise ValueError(f"mooring must be one of {MOORINGS}, got {mooring!r}")
-            mo = MooringParams(kind=mooring)
-            if vessel is not None:
-                from dataclasses import replace
-
-                mo = replace(vessel.mooring, kind=mooring)
-        elif isinstance(mooring, MooringParams):
-            mo = mooring
-        else:
-            raise ValueError(f"mooring must be a name or MooringParams, got {mooring!r}")
-        from dataclasses import replace
-
-        return replace(vp, mooring=mo)
-
+    # ------------------------------------------------------------------ hooks: reset
     def _draw_conditions(self, options: Mapping[str, Any]) -> Conditions:
+        """The episode's conditions: drawn from ``self.np_random``, fixed by ``options``.
+
+        Every condition is drawn, in the order of :data:`CONDITION_KEYS` (so ``options`` do
+        not shift the stream); an option replaces its draw (checked against its bounds).
+        """
         rng = self.np_random
         drawn = {
             "current_speed": draw(rng, self.ranges["current_speed"]),
@@ -567,6 +386,7 @@ class PackIceShipEnv(gym.Env):
         return Conditions(**drawn)
 
     def _scenario(self, c: Conditions) -> sim.Scenario:
+        """The ``sim.Scenario`` of the episode's conditions."""
         lim = lightest_time_step_limit(c.thickness, c.floe_diameter, self.floe_distribution)
         if self.dem_dt > lim:
             how = " (chosen from thickness_choices and floe_diameter_choices)" * self.dem_dt_auto
@@ -609,6 +429,32 @@ class PackIceShipEnv(gym.Env):
             sc = sc.replace(vessel=self.vessel_params)
         return sc
 
+    def _drift(self, c: Conditions, options: Mapping[str, Any]) -> drift_mod.Drift:
+        """The episode's turning drift (its limits widened to hold a fixed direction)."""
+        rng_dir = self.drift_direction_limits
+        if self.scenario_name == "paper" or "current_direction" in options:
+            lo = min(rng_dir[0], c.current_direction)
+            hi = max(rng_dir[1], c.current_direction)
+            rng_dir = (lo, hi)
+        return drift_mod.Drift(c.current_speed, c.current_direction, c.drift_turn_rate, rng_dir)
+
+    def _make_radar(self, s: sim.Simulation) -> obs_mod.IceRadar:
+        """The ice radar around the hull of ``s`` (each floe's own area for a distribution)."""
+        sc = s.scenario
+        ref, q = s.hull_pose
+        wl_ship = obs_mod.world_to_ship(s.hull_waterline_world() - ref[:2], yaw_of_quat(q))
+        if self.floe_distribution is None:
+            floe_area: Any = math.pi * (0.5 * sc.ice.floe_diameter) ** 2
+        else:  # each floe's own plan area, in the order of s.positions
+            floe_area = 0.25 * math.pi * s.floe_diameters**2
+        return obs_mod.IceRadar(
+            self.radar_radius,
+            self.radar_sectors,
+            wl_ship,
+            floe_area,
+            (sc.domain.length, sc.domain.width),
+        )
+
     # ------------------------------------------------------------------ gym API
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -633,43 +479,19 @@ class PackIceShipEnv(gym.Env):
         self._ended_on_error = False
         self.sim_seed = int(seed) if seed is not None else int(self.np_random.integers(2**31 - 1))
         self.conditions = c
-        sc = self._scenario(c)
-        s = sim.Simulation(sc, seed=self.sim_seed)
+        s = sim.Simulation(self._scenario(c), seed=self.sim_seed)
         if self.floe_distribution is not None:  # the field drawn: its sizes and thicknesses
             c = _with_field(c, s)
             self.conditions = c
         self.sim = s
         self.ship = ShipIO(s)
-        rng_dir = self.drift_direction_limits
-        if self.scenario_name == "paper" or "current_direction" in options:
-            lo = min(rng_dir[0], c.current_direction)
-            hi = max(rng_dir[1], c.current_direction)
-            rng_dir = (lo, hi)
-        self.drift = drift_mod.Drift(
-            c.current_speed, c.current_direction, c.drift_turn_rate, rng_dir
-        )
-        ref, q = s.hull_pose
-        psi = yaw_of_quat(q)
-        wl = s.hull_waterline_world()
-        d = wl - ref[:2]
-        wl_ship = obs_mod.world_to_ship(d, psi)
-        if self.floe_distribution is None:
-            floe_area: Any = math.pi * (0.5 * sc.ice.floe_diameter) ** 2
-        else:  # each floe's own plan area, in the order of s.positions
-            floe_area = 0.25 * math.pi * s.floe_diameters**2
-        self._radar = obs_mod.IceRadar(
-            self.radar_radius,
-            self.radar_sectors,
-            wl_ship,
-            floe_area,
-            (sc.domain.length, sc.domain.width),
-        )
-        self._record = _StepRecord(rows=np.zeros((0, int(sim.step.world_step.LOAD_COLUMNS))))
+        self.drift = self._drift(c, options)
+        self._radar = self._make_radar(s)
         self.ship.command(np.zeros(3))
-        snap = self.ship.snapshot()
-        self._record.tension_max = float(snap.tension.max()) if snap.tension.size else 0.0
-        obs = self._observation(snap)
-        info = self._info(snap, None, None)
+        rec = self._measure(np.zeros((0, LOAD_COLUMNS)), None)
+        self.last_step = rec
+        obs = self._observation(rec)
+        info = self._info(rec, None, None)
         info["conditions"] = c.as_dict()
         info["sim_seed"] = self.sim_seed
         if self.render_mode == "human":
@@ -679,7 +501,12 @@ class PackIceShipEnv(gym.Env):
     def step(
         self, action: np.ndarray
     ) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
-        """Apply the thrust command for one control step (``substeps`` DEM steps).
+        """Apply the action for one control step (``substeps`` DEM steps).
+
+        The fixed sequence of hooks: :meth:`_apply_action`, :meth:`_advance`, :meth:`_measure`
+        (the step's one record, ``self.last_step``), :meth:`_observation`,
+        :meth:`_termination_reason` (a simulation failure is always "sim_error"),
+        :meth:`_reward_terms` (the reward is their sum) and :meth:`_info`.
 
         Args:
             action: (3,) surge, sway, yaw command in [-1, 1] (clipped; NaN is an error).
@@ -694,52 +521,16 @@ class PackIceShipEnv(gym.Env):
                 "the episode ended on a simulation failure (termination_reason 'sim_error'): "
                 "call reset() before step()"
             )
-        raw = np.asarray(action)
-        if raw.dtype.kind not in "iuf":
-            raise ValueError(f"action must be real numbers, got dtype {raw.dtype}")
-        a = np.asarray(raw, dtype=np.float64)
-        if a.shape != (3,):
-            a = a.reshape(-1)
-            if a.shape != (3,):
-                raise ValueError(f"action must have shape (3,), got {np.shape(action)}")
-        if np.any(np.isnan(a)):
-            raise ValueError(f"action contains NaN: {action!r}")
-        cmd = np.clip(a, -1.0, 1.0)
-        self.ship.command(cmd)
-        cur = self.drift.velocity
-        if not np.array_equal(cur, self.sim.current):
-            self.sim.set_current(cur)
-        error = None
-        try:
-            rows = self.sim.step(self.substeps)
-        except sim.SimulationError as e:
-            error = str(e)
-            rows = np.zeros((0, int(sim.step.world_step.LOAD_COLUMNS)))
-        self.drift.advance(self.dt)
-        snap = self.ship.snapshot()
-        self._measure(rows, snap)
-        obs = self._observation(snap)
-        offset, head_err = self._errors(snap)
-        reason = termination_reason(
-            offset, self.terminate_radius, self._record.tension_max, self.breaking_load
-        )
-        if error is not None:
-            reason = "sim_error"
+        self._apply_action(action)
+        rows, error = self._advance()
+        rec = self._measure(rows, error)
+        self.last_step = rec
+        obs = self._observation(rec)
+        reason = "sim_error" if error is not None else self._termination_reason(rec)
         terminated = reason is not None
-        terms = reward_mod.reward_terms(
-            self.reward_weights,
-            offset,
-            self.watch_circle,
-            head_err,
-            float(np.mean(cmd * cmd)),
-            self._record.f_h_peak,
-            self.scales["ice_force_scale"],
-            self._record.tension_max,
-            self.breaking_load,
-            terminated,
-        )
+        terms = self._reward_terms(rec, terminated)
         reward = reward_mod.total(terms)
-        info = self._info(snap, terms, reason)
+        info = self._info(rec, terms, reason)
         if error is not None:
             info["sim_error"] = error
             self._ended_on_error = True
@@ -749,105 +540,98 @@ class PackIceShipEnv(gym.Env):
             self.render()
         return obs, reward, bool(terminated), False, info
 
-    # ------------------------------------------------------------------ measurements
-    def _measure(self, rows: np.ndarray, snap: Any) -> None:
-        rec = _StepRecord(rows=rows)
-        if rows.shape[0]:
-            c = sim.step.world_step.LOAD_SLICES
-            fw = rows[:, c["force"]]
-            mw = rows[:, c["moment"]]
-            if self.ship.has_vessel:
-                psi = rows[:, c["eta"]][:, 2]
-            else:
-                psi = np.full(rows.shape[0], snap.eta[2])
-            # into the ship frame, each substep with its heading (one cos, sin for both)
-            co, si = np.cos(psi), np.sin(psi)
-            fs = np.empty_like(fw)
-            fs[:, 0], fs[:, 1] = obs_mod.rotate_to_ship(fw[:, 0], fw[:, 1], co, si)
-            fs[:, 2] = fw[:, 2]
-            ms = np.empty_like(mw)
-            ms[:, 0], ms[:, 1] = obs_mod.rotate_to_ship(mw[:, 0], mw[:, 1], co, si)
-            ms[:, 2] = mw[:, 2]
-            rec.f_mean = fs.mean(axis=0)
-            rec.m_mean = ms.mean(axis=0)
-            rec.f_peak = np.abs(fs).max(axis=0)
-            rec.m_peak = np.abs(ms).max(axis=0)
-            rec.f_world_mean = fw.mean(axis=0)
-            rec.f_h_peak = float(np.sqrt(fw[:, 0] ** 2 + fw[:, 1] ** 2).max())
-            rec.n_contacts = int(rows[-1, c["n_contacts"]])
-        if rows.shape[0] and self.ship.has_vessel:
-            rec.tension_max = float(rows[:, sim.step.world_step.LOAD_SLICES["max_tension"]].max())
-        else:
-            rec.tension_max = float(snap.tension.max()) if snap.tension.size else 0.0
-        self._record = rec
+    # ------------------------------------------------------------------ hooks: step
+    def _apply_action(self, action: Any) -> None:
+        """Map the action to the thrust command: (3,) surge, sway, yaw in [-1, 1], clipped."""
+        self.ship.command(checked_action(action, 3))
 
-    def _errors(self, snap: Any) -> tuple[float, float]:
-        # the mooring centre's offset: midship, or the turret about which the ship turns
-        d = snap.offset_vector
-        return float(math.hypot(d[0], d[1])), obs_mod.wrap_angle(
-            float(snap.eta[2] - snap.station[2])
+    def _advance(self) -> tuple[np.ndarray, str | None]:
+        """Advance the simulation over the control step and turn the drift.
+
+        Returns:
+            (the step's load rows (substeps, LOAD_COLUMNS), world frame, or none after a
+            failure; the failure's message or None).
+        """
+        cur = self.drift.velocity
+        if not np.array_equal(cur, self.sim.current):
+            self.sim.set_current(cur)
+        error = None
+        try:
+            rows = self.sim.step(self.substeps)
+        except sim.SimulationError as e:
+            error = str(e)
+            rows = np.zeros((0, LOAD_COLUMNS))
+        self.drift.advance(self.dt)
+        return rows, error
+
+    def _measure(self, rows: np.ndarray, error: str | None) -> StepRecord:
+        """The record of the control step (the ship's state now, the rows' loads, sensors).
+
+        Args:
+            rows: (k, LOAD_COLUMNS) the step's load rows (k = 0 at reset).
+            error: the simulation's failure in this step, or None.
+        """
+        return step_record(
+            t=float(self.sim.t),
+            state=self.ship.state(),
+            rows=rows,
+            has_vessel=self.ship.has_vessel,
+            radar=self._radar,
+            floe_xy=self.sim.positions[:, :2],
+            floe_vel=self.sim.velocities,
+            sim_current=self.sim.current,
+            current=self.drift.velocity,
+            sim_error=error,
         )
 
-    def _observation(self, snap: Any) -> np.ndarray:
-        rec = self._record
-        psi = float(snap.eta[2])
-        err = obs_mod.world_to_ship(snap.offset_vector, psi)
-        head = obs_mod.wrap_angle(float(snap.eta[2] - snap.station[2]))
-        pos = self.sim.positions
-        vel = self.sim.velocities
-        radar, ice_v = self._radar.scan(pos[:, :2], vel, snap.eta[:2], psi)
-        if ice_v is None:
-            ice_v = self.sim.current
-        ship_v = np.array(
-            [
-                math.cos(psi) * snap.nu[0] - math.sin(psi) * snap.nu[1],
-                math.sin(psi) * snap.nu[0] + math.cos(psi) * snap.nu[1],
-            ]
+    def _observation(self, rec: StepRecord) -> np.ndarray:
+        """The observation of a record: :attr:`obs_fields` read from it by name, scaled."""
+        obs = obs_mod.assemble(self.obs_fields, rec, self._obs_scale, self._obs_low, self._obs_high)
+        return np.nan_to_num(obs, nan=0.0)
+
+    def _termination_reason(self, rec: StepRecord) -> str | None:
+        """Why the episode ends after this step ("excursion", "line_break"), or None."""
+        return termination_reason(
+            rec.offset, self.terminate_radius, rec.tension_max, self.breaking_load
         )
-        rel = obs_mod.world_to_ship(ice_v - ship_v, psi)
-        raw = np.concatenate(
-            [
-                err,
-                [head],
-                snap.nu,
-                rec.f_mean,
-                [rec.m_mean[2]],
-                rec.f_peak,
-                [rec.m_peak[2]],
-                snap.thrust,
-                [rec.tension_max],
-                rel,
-                radar,
-            ]
+
+    def _reward_terms(self, rec: StepRecord, terminated: bool) -> dict[str, float]:
+        """The named reward terms of the step (:mod:`iceship_env.reward`), summed to the reward."""
+        return reward_mod.reward_terms(
+            self.reward_weights,
+            rec.offset,
+            self.watch_circle,
+            rec.heading_error,
+            float(np.mean(rec.command * rec.command)),
+            rec.ice_force_h_peak,
+            self.scales["ice_force_scale"],
+            rec.tension_max,
+            self.breaking_load,
+            terminated,
         )
-        obs = np.clip(raw / self._obs_scale, self._obs_low, self._obs_high).astype(np.float32)
-        obs = np.nan_to_num(obs, nan=0.0)
-        self._obs = obs
-        return obs
 
     def _info(
-        self, snap: Any, terms: dict[str, float] | None, reason: str | None
+        self, rec: StepRecord, terms: dict[str, float] | None, reason: str | None
     ) -> dict[str, Any]:
-        rec = self._record
-        offset, head = self._errors(snap)
+        """The info dict of a record (copies: the caller may change them)."""
         return {
-            "t": float(self.sim.t),
-            "ice_force": rec.f_mean.copy(),
-            "ice_moment": rec.m_mean.copy(),
-            "ice_force_peak": rec.f_peak.copy(),
-            "ice_moment_peak": rec.m_peak.copy(),
-            "ice_force_world": rec.f_world_mean.copy(),
-            "line_tensions": snap.tension.copy(),
+            "t": rec.t,
+            "ice_force": rec.ice_force.copy(),
+            "ice_moment": rec.ice_moment.copy(),
+            "ice_force_peak": rec.ice_force_peak.copy(),
+            "ice_moment_peak": rec.ice_moment_peak.copy(),
+            "ice_force_world": rec.ice_force_world.copy(),
+            "line_tensions": rec.tension.copy(),
             "tension_max": float(rec.tension_max),
             "n_contacts": int(rec.n_contacts),
-            "offset": offset,
-            "offset_vector": np.array(snap.offset_vector, dtype=np.float64),
-            "heading_error": head,
-            "eta": snap.eta.copy(),
-            "nu": snap.nu.copy(),
-            "thrust": snap.thrust.copy(),
-            "command": snap.command.copy(),
-            "current": self.drift.velocity if self.drift is not None else np.zeros(2),
+            "offset": rec.offset,
+            "offset_vector": np.array(rec.offset_vector, dtype=np.float64),
+            "heading_error": rec.heading_error,
+            "eta": rec.eta.copy(),
+            "nu": rec.nu.copy(),
+            "thrust": rec.thrust.copy(),
+            "command": rec.command.copy(),
+            "current": rec.current.copy(),
             "reward_terms": dict(terms) if terms is not None else {},
             "termination_reason": reason,
         }

@@ -2,7 +2,9 @@
 
 Every entry is a physical value divided by its scale and clipped to the entry's bounds
 (``obs = clip(value / scale, low, high)``), as float32. The layout (index, meaning, unit,
-scale) is :data:`OBS_FIELDS`; :func:`observation_table` renders it as Markdown.
+scale, and the quantity of the env's step record each entry reads) is :data:`OBS_FIELDS`;
+:func:`assemble` builds the vector from it by name, :func:`observation_table` renders it as
+Markdown and :func:`text_table` as the plain text of the env's docstring.
 
 Ship frame: x forward (towards the bow), y to port, z up; a world vector ``w`` is ``R(psi)^T w``
 in the ship frame, with ``psi`` the heading (yaw of the bow axis from world +x) [rad].
@@ -11,7 +13,8 @@ in the ship frame, with ``psi`` the heading (yaw of the bow axis from world +x) 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -39,6 +42,9 @@ class ObsField:
         scale: the config key or value the physical value is divided by.
         low: lower bound of the scaled entry.
         high: upper bound of the scaled entry.
+        quantity: the attribute of the step record (``iceship_env.record.StepRecord``)
+            that holds the physical value.
+        index: the component of that attribute (None: a scalar).
     """
 
     name: str
@@ -47,53 +53,65 @@ class ObsField:
     scale: str
     low: float = -OBS_CLIP
     high: float = OBS_CLIP
+    quantity: str = field(default="", kw_only=True)
+    index: int | None = field(default=None, kw_only=True)
+
+    def value(self, record: Any) -> float:
+        """The physical value of this entry in ``record`` (unscaled, unclipped)."""
+        q = getattr(record, self.quantity)
+        return q if self.index is None else q[self.index]
 
 
-def _fields(n_sectors: int) -> tuple[ObsField, ...]:
+def _fixed_fields() -> tuple[ObsField, ...]:
     c = OBS_CLIP
-    f = [
+    return (
         ObsField("pos_err_x", "mooring-centre error (ship - station), ship-frame x (surge)", "m",
-                 "watch_circle"),
+                 "watch_circle", quantity="pos_err", index=0),
         ObsField("pos_err_y", "mooring-centre error (ship - station), ship-frame y (sway)", "m",
-                 "watch_circle"),
+                 "watch_circle", quantity="pos_err", index=1),
         ObsField("heading_err", "heading error psi - psi_station, wrapped to [-pi, pi]", "rad",
-                 "pi", -1.0, 1.0),
-        ObsField("u", "surge velocity (body)", "m/s", "velocity_scale"),
-        ObsField("v", "sway velocity (body)", "m/s", "velocity_scale"),
-        ObsField("r", "yaw rate", "rad/s", "yaw_rate_scale"),
+                 "pi", -1.0, 1.0, quantity="heading_error"),
+        ObsField("u", "surge velocity (body)", "m/s", "velocity_scale", quantity="nu", index=0),
+        ObsField("v", "sway velocity (body)", "m/s", "velocity_scale", quantity="nu", index=1),
+        ObsField("r", "yaw rate", "rad/s", "yaw_rate_scale", quantity="nu", index=2),
         ObsField("ice_fx_mean", "hull ice force, ship x, mean over the control step", "N",
-                 "ice_force_scale"),
+                 "ice_force_scale", quantity="ice_force", index=0),
         ObsField("ice_fy_mean", "hull ice force, ship y, mean over the control step", "N",
-                 "ice_force_scale"),
+                 "ice_force_scale", quantity="ice_force", index=1),
         ObsField("ice_fz_mean", "hull ice force, z, mean over the control step", "N",
-                 "ice_force_scale"),
+                 "ice_force_scale", quantity="ice_force", index=2),
         ObsField("ice_mz_mean", "hull ice yaw moment about the reference point, mean", "N m",
-                 "ice_moment_scale"),
+                 "ice_moment_scale", quantity="ice_moment", index=2),
         ObsField("ice_fx_peak", "peak |ice force, ship x| over the control step", "N",
-                 "ice_force_scale", 0.0, c),
+                 "ice_force_scale", 0.0, c, quantity="ice_force_peak", index=0),
         ObsField("ice_fy_peak", "peak |ice force, ship y| over the control step", "N",
-                 "ice_force_scale", 0.0, c),
+                 "ice_force_scale", 0.0, c, quantity="ice_force_peak", index=1),
         ObsField("ice_fz_peak", "peak |ice force, z| over the control step", "N",
-                 "ice_force_scale", 0.0, c),
+                 "ice_force_scale", 0.0, c, quantity="ice_force_peak", index=2),
         ObsField("ice_mz_peak", "peak |ice yaw moment| over the control step", "N m",
-                 "ice_moment_scale", 0.0, c),
+                 "ice_moment_scale", 0.0, c, quantity="ice_moment_peak", index=2),
         ObsField("thrust_surge", "realised surge thrust (body), end of step", "N", "max_surge",
-                 -1.5, 1.5),
+                 -1.5, 1.5, quantity="thrust", index=0),
         ObsField("thrust_sway", "realised sway thrust (body), end of step", "N", "max_sway",
-                 -1.5, 1.5),
+                 -1.5, 1.5, quantity="thrust", index=1),
         ObsField("thrust_yaw", "realised yaw thrust moment, end of step", "N m", "max_yaw",
-                 -1.5, 1.5),
+                 -1.5, 1.5, quantity="thrust", index=2),
         ObsField("tension_max", "largest mooring line tension over the control step", "N",
-                 "breaking_load", 0.0, c),
+                 "breaking_load", 0.0, c, quantity="tension_max"),
         ObsField("drift_rel_x", "measured ice drift relative to the ship, ship x", "m/s",
-                 "drift_scale"),
+                 "drift_scale", quantity="drift_rel", index=0),
         ObsField("drift_rel_y", "measured ice drift relative to the ship, ship y", "m/s",
-                 "drift_scale"),
-    ]  # fmt: skip
+                 "drift_scale", quantity="drift_rel", index=1),
+    )  # fmt: skip
+
+
+def radar_fields(n_sectors: int) -> tuple[ObsField, ...]:
+    """The ``n_sectors`` entries ``radar_k`` of the ice radar (record quantity ``radar``)."""
     width = 360.0 / n_sectors
+    out = []
     for k in range(n_sectors):
         lo = (k - 0.5) * width
-        f.append(
+        out.append(
             ObsField(
                 f"radar_{k}",
                 f"ice concentration, sector {k} ({lo:g} to {lo + width:g} deg from the bow, "
@@ -102,18 +120,53 @@ def _fields(n_sectors: int) -> tuple[ObsField, ...]:
                 "1",
                 0.0,
                 1.0,
+                quantity="radar",
+                index=k,
             )
         )
-    return tuple(f)
+    return tuple(out)
 
 
-OBS_FIELDS: tuple[ObsField, ...] = _fields(8)
+OBS_FIELDS: tuple[ObsField, ...] = _fixed_fields() + radar_fields(8)
 """Layout of the default observation (8 radar sectors)."""
 
 
+def with_radar_sectors(fields: tuple[ObsField, ...], n_sectors: int) -> tuple[ObsField, ...]:
+    """A layout with its radar entries (one block, quantity ``radar``) for ``n_sectors``.
+
+    A layout without radar entries is returned as it is.
+    """
+    at = [i for i, f in enumerate(fields) if f.quantity == "radar"]
+    if not at or len(at) == n_sectors:
+        return fields
+    return fields[: at[0]] + radar_fields(n_sectors) + fields[at[-1] + 1 :]
+
+
 def obs_fields(n_sectors: int = 8) -> tuple[ObsField, ...]:
-    """The observation layout for ``n_sectors`` radar sectors."""
-    return OBS_FIELDS if n_sectors == 8 else _fields(n_sectors)
+    """The default observation layout for ``n_sectors`` radar sectors."""
+    return with_radar_sectors(OBS_FIELDS, n_sectors)
+
+
+def assemble(
+    fields: tuple[ObsField, ...],
+    record: Any,
+    scale: np.ndarray,
+    low: np.ndarray,
+    high: np.ndarray,
+) -> np.ndarray:
+    """The observation of ``record``: every field's value, by name, divided and clipped.
+
+    Args:
+        fields: the layout (n entries).
+        record: the step record the fields' quantities are read from.
+        scale: (n,) the value of each field's scale key.
+        low, high: (n,) float32 bounds of the scaled entries.
+
+    Returns:
+        (n,) float32 ``clip(value / scale, low, high)``.
+    """
+    raw = np.array([f.value(record) for f in fields], dtype=np.float64)
+    return np.clip(raw / scale, low, high).astype(np.float32)
 
 
 def scale_table(
@@ -150,27 +203,53 @@ def index_of(name: str, fields: tuple[ObsField, ...] = OBS_FIELDS) -> int:
     raise ValueError(f"no observation entry {name!r}; known: {[f.name for f in fields]}")
 
 
-def observation_table(n_sectors: int = 8, scales: dict[str, float] | None = None) -> str:
+def _scale_text(f: ObsField, scales: dict[str, float] | None) -> str:
+    if scales and f.scale in scales and f.scale != f"{scales[f.scale]:g}":
+        return f"{f.scale} ({scales[f.scale]:g})"
+    return f.scale
+
+
+def observation_table(
+    n_sectors: int = 8,
+    scales: dict[str, float] | None = None,
+    fields: tuple[ObsField, ...] | None = None,
+) -> str:
     """The observation layout as a Markdown table (index, name, meaning, unit, scale, bounds).
 
     Args:
-        n_sectors: radar sectors.
+        n_sectors: radar sectors (of the default layout).
         scales: optional values of the scale keys, printed next to them.
+        fields: the layout (default: :func:`obs_fields` of ``n_sectors``).
     """
     rows = ["| index | name | meaning | unit | scale | bounds |", "|---|---|---|---|---|---|"]
-    for i, f in enumerate(obs_fields(n_sectors)):
-        sc = f.scale
-        if scales and f.scale in scales:
-            sc = f"{f.scale} ({scales[f.scale]:g})"
+    for i, f in enumerate(obs_fields(n_sectors) if fields is None else fields):
         rows.append(
-            f"| {i} | `{f.name}` | {f.meaning} | {f.unit} | {sc} | [{f.low:g}, {f.high:g}] |"
+            f"| {i} | `{f.name}` | {f.meaning} | {f.unit} | {_scale_text(f, scales)} | "
+            f"[{f.low:g}, {f.high:g}] |"
         )
     return "\n".join(rows)
 
 
-def bounds(n_sectors: int) -> tuple[np.ndarray, np.ndarray]:
-    """(low, high) float32 arrays of the scaled observation."""
-    fs = obs_fields(n_sectors)
+def text_table(fields: tuple[ObsField, ...], scales: dict[str, float] | None = None) -> str:
+    """The layout as an aligned plain-text table (idx, name, unit, scale, bounds, meaning).
+
+    Args:
+        fields: the layout.
+        scales: optional values of the scale keys, printed next to them.
+    """
+    cells = [("idx", "name", "unit", "scale", "bounds", "meaning")]
+    for i, f in enumerate(fields):
+        bounds = f"[{f.low:g}, {f.high:g}]"
+        cells.append((str(i), f.name, f.unit, _scale_text(f, scales), bounds, f.meaning))
+    widths = [max(len(row[k]) for row in cells) for k in range(5)]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(row[:5], widths, strict=True)) + "  " + row[5]
+             for row in cells]  # fmt: skip
+    return "\n".join(line.rstrip() for line in lines)
+
+
+def bounds(fields: int | tuple[ObsField, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) float32 arrays of the scaled observation of a layout (or of n sectors)."""
+    fs = obs_fields(fields) if isinstance(fields, int) else fields
     low = np.array([f.low for f in fs], dtype=np.float32)
     high = np.array([f.high for f in fs], dtype=np.float32)
     return low, high
@@ -221,7 +300,7 @@ class IceRadar:
             counter-clockwise.
         waterline_ship: (k, 2) hull waterline polygon in the ship frame [m] (or None).
         floe_area: plan area of every floe [m^2], or (n,) each floe's (a field of several
-            sizes, in the order of the positions given to :meth:`measure`).
+            sizes, in the order of the positions given to :meth:`scan`).
         domain: (length, width) of the periodic domain [m].
     """
 
@@ -263,27 +342,16 @@ class IceRadar:
         w = 2.0 * math.pi / self.n_sectors
         return (np.floor((ang + 0.5 * w) / w).astype(np.int64)) % self.n_sectors
 
-    def measure(self, floe_xy: np.ndarray, ref_xy: np.ndarray, psi: float) -> np.ndarray:
-        """(n_sectors,) concentrations in [0, 1].
-
-        Args:
-            floe_xy: (n, 2) floe centres, world [m].
-            ref_xy: (2,) hull reference point, world [m].
-            psi: heading [rad].
-        """
-        dx, dy, near = self._near(floe_xy, ref_xy)
-        return self._concentrations(dx, dy, near, psi)
-
-    def mean_velocity(
-        self, floe_xy: np.ndarray, floe_vel: np.ndarray, ref_xy: np.ndarray
-    ) -> np.ndarray | None:
-        """(2,) mean world velocity [m/s] of the floes within the radius, or None if none."""
-        return self._mean_velocity(floe_vel, self._near(floe_xy, ref_xy)[2])
-
     def scan(
         self, floe_xy: np.ndarray, floe_vel: np.ndarray, ref_xy: np.ndarray, psi: float
     ) -> tuple[np.ndarray, np.ndarray | None]:
-        """:meth:`measure` and :meth:`mean_velocity` at once (the offsets found once).
+        """The concentrations and the floes' mean velocity (the offsets found once).
+
+        Args:
+            floe_xy: (n, 2) floe centres, world [m].
+            floe_vel: (n, >= 2) floe velocities, world [m/s].
+            ref_xy: (2,) hull reference point, world [m].
+            psi: heading [rad].
 
         Returns:
             (concentrations (n_sectors,) in [0, 1], mean world velocity (2,) [m/s] or None).

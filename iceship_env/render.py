@@ -50,7 +50,9 @@ class Renderer:
         """Render the env's current state.
 
         Args:
-            env: the (unwrapped) environment after ``reset``.
+            env: the (unwrapped) environment after ``reset``: its public ``sim``,
+                ``last_step`` (the record of the last reset or step), ``watch_circle`` and
+                ``scales``.
 
         Returns:
             (H, W, 3) uint8 frame.
@@ -85,20 +87,19 @@ class Renderer:
             ax.add_collection(ec)
         wl = s.hull_waterline_world()
         ax.add_patch(Polygon(wl, closed=True, facecolor=(0.8, 0.2, 0.15), edgecolor="k", lw=1))
-        snap = env.ship.snapshot()
-        if snap.anchors.shape[0] and snap.fairleads.shape[0] == snap.anchors.shape[0]:
-            segs = np.stack([snap.fairleads, snap.anchors], axis=1)
+        rec = env.last_step
+        if rec.anchors.shape[0] and rec.fairleads.shape[0] == rec.anchors.shape[0]:
+            segs = np.stack([rec.fairleads, rec.anchors], axis=1)
             ax.add_collection(LineCollection(segs, colors="yellow", linewidths=1.0))
         # the watch circle around the mooring centre's station (the turret's, for "turret")
-        st = snap.centre - snap.offset_vector
+        st = rec.mooring_centre - rec.offset_vector
         ax.add_patch(Circle((st[0], st[1]), env.watch_circle, fill=False, ec="w", ls="--", lw=0.8))
-        rec = env._record
-        f = rec.f_world_mean if rec is not None else np.zeros(3)
+        f = rec.ice_force_world
         fmag = math.hypot(f[0], f[1])
         if fmag > 0:
             scale = 30.0 / max(fmag, env.scales["ice_force_scale"])
             ax.arrow(
-                snap.eta[0], snap.eta[1], f[0] * scale, f[1] * scale, width=0.8,
+                rec.eta[0], rec.eta[1], f[0] * scale, f[1] * scale, width=0.8,
                 color="orange", length_includes_head=True,
             )  # fmt: skip
         ax.text(

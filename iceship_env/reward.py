@@ -96,8 +96,11 @@ def reward_terms(
 
 
 def total(terms: Mapping[str, float]) -> float:
-    """The reward: the Python sum of the terms in :data:`REWARD_TERMS` order."""
+    """The reward: the Python sum of the terms in their order (:data:`REWARD_TERMS` here).
+
+    A task's own terms (a subclass of the env) are summed in the order it gives them.
+    """
     r = 0.0
-    for k in REWARD_TERMS:
-        r += float(terms[k])
+    for v in terms.values():
+        r += float(v)
     return r

@@ -13,6 +13,7 @@ import iceship_env
 from iceship_env import PackIceShipEnv
 from iceship_env.drift import Drift
 from iceship_env.reward import REWARD_TERMS
+from sim.step.world_step import LOAD_COLUMNS
 
 
 def assert_same(a, b, path="info"):
@@ -221,8 +222,9 @@ def test_offset_is_measured_at_the_mooring_centre(small_kwargs, kind):
         st[1] + xt * (np.sin(st[2]) - np.sin(st[2] + a)),
         st[2] + a,
     ]
-    offset, head = env._errors(env.ship.snapshot())
-    obs = env._observation(env.ship.snapshot())
+    rec = env._measure(np.zeros((0, LOAD_COLUMNS)), None)
+    offset, head = rec.offset, rec.heading_error
+    obs = env._observation(rec)
     assert head == pytest.approx(a)
     midship = 2.0 * xt * np.sin(a / 2)
     if kind == "turret":

@@ -87,16 +87,22 @@ def test_severe_radar_counts_each_floes_own_area(severe):
     env, _, _ = severe
     s = env.sim
     ref, _ = s.hull_pose
+    vel = s.velocities
     # a sector's concentration is the sum of its floes' own areas over its open area
-    conc = env._radar.measure(s.positions[:, :2], ref[:2], math.pi)
+    conc, ice_v = env._radar.scan(s.positions[:, :2], vel, ref[:2], math.pi)
     area = 0.25 * math.pi * s.floe_diameters**2
     assert np.allclose(env._radar.floe_area, area)
     assert np.all((conc >= 0) & (conc <= 1)) and conc.max() > 0.3
-    # the observation's one-pass scan gives both readings bitwise
-    vel = s.velocities
-    both, ice_v = env._radar.scan(s.positions[:, :2], vel, ref[:2], math.pi)
-    np.testing.assert_array_equal(both, conc)
-    np.testing.assert_array_equal(ice_v, env._radar.mean_velocity(s.positions[:, :2], vel, ref[:2]))
+    # the same by hand: minimum image, the floes within the radius, their sectors
+    dom = s.scenario.domain
+    d = s.positions[:, :2] - ref[:2]
+    d -= np.round(d / [dom.length, dom.width]) * [dom.length, dom.width]
+    near = np.hypot(d[:, 0], d[:, 1]) <= env._radar.radius
+    ship = np.column_stack([-d[:, 0], -d[:, 1]])  # heading pi: ship x = -world x
+    sec = env._radar.sector_of(ship[near])
+    by_hand = np.bincount(sec, weights=area[near], minlength=env.radar_sectors)
+    np.testing.assert_allclose(conc, np.clip(by_hand / env._radar.open_area, 0, 1), rtol=1e-12)
+    np.testing.assert_allclose(ice_v, vel[near, :2].mean(axis=0), rtol=1e-12)
     # no floe within the radius: no velocity
     lone = IceRadar(10.0, 4, None, 1.0, (200.0, 100.0))
     conc0, v0 = lone.scan(np.array([[50.0, 0.0]]), np.ones((1, 3)), np.zeros(2), 0.0)
