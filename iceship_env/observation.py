@@ -56,6 +56,10 @@ class ObsField:
     quantity: str = field(default="", kw_only=True)
     index: int | None = field(default=None, kw_only=True)
 
+    def __post_init__(self) -> None:
+        if not self.quantity:
+            raise ValueError(f"ObsField {self.name!r}: quantity (the record attribute) is required")
+
     def value(self, record: Any) -> float:
         """The physical value of this entry in ``record`` (unscaled, unclipped)."""
         q = getattr(record, self.quantity)

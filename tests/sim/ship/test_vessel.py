@@ -84,6 +84,19 @@ def test_no_compression_and_breaking_flag(geometry):
     assert st.peak_tension.max() > vp.mooring.breaking_load
 
 
+def test_vessel_state_is_a_frozen_typed_record():
+    s = sim.Simulation(no_ice_scenario(V.VesselParams()), positions=np.zeros((0, 3)))
+    st = s.vessel_state()
+    assert isinstance(st, V.VesselSnapshot)
+    n = st.tension.shape[0]
+    assert n == 4 and st.anchors_world.shape == st.fairleads_world.shape == (n, 2)
+    assert st.eta.shape == st.nu.shape == st.station.shape == (3,) and type(st.offset) is float
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        st.offset = 1.0
+    st.eta[0] += 1.0  # a copy: the simulation's pose stays
+    assert s.vessel_state().eta[0] == st.eta[0] - 1.0
+
+
 def test_free_decay_surge_period(geometry):
     vp = V.VesselParams()
     s = sim.Simulation(no_ice_scenario(vp), positions=np.zeros((0, 3)))
