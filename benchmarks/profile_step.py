@@ -128,11 +128,9 @@ def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
     hydro = (0, n, f.pos, b.normals, f.vel, f.omega, p.kind, c._current, t.h0, t.dh)
     hydro += (t.dalpha, t.vma, t.rot_len, prm.rho_w, prm.gravity)
     hydro += (prm.drag_coef, b.force, b.torque, b.v_sub, b.par_drag)
-    ff = (f.pos, b.normals, f.vel, f.omega, p.core_radius, p.dil_radius, p.outer_radius)
-    ff += (p.mass, prm.length, prm.width, b.pair_i, b.pair_j, n_pairs, b.par_i_start)
-    ff += (b.par_j_start, b.par_j_pairs, b.prev_i, b.prev_j, b.prev_ft, int(b.n_prev[0]))
-    ff += (prm.kn, prm.kt, prm.mu, prm.zeta, prm.dt, b.par_code, b.par_delta, b.par_record)
-    ff += (b.new_i, b.new_j, b.new_ft, b.force, b.torque, c._stats)
+    prev = world.ContactList(b.prev_i, b.prev_j, b.prev_ft)
+    new = world.ContactList(b.new_i, b.new_j, b.new_ft)
+    ff = (f, p, b, prm, n_pairs, prev, new, c._stats)
     out = [
         ("broad rebuild", world.build_level_cells, cells),
         ("broad rebuild", world.floe_pairs, pairs),
@@ -151,12 +149,7 @@ def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
         hp += (b.hp_start, b.hp_floes)
         out.append(("hull rebuild", world.build_cells, hcells))
         out.append(("hull rebuild", world.hull_pairs, hp))
-        fh = (f.pos, b.normals, f.vel, f.omega, p.core_radius, p.dil_radius, p.outer_radius)
-        fh += (p.mass, prm.length, prm.width, b.hp_start, b.hp_floes)
-        fh += (h.world_c, h.world_n, h.core, h.dil, h.ref, h.vel)
-        fh += (h.omega, b.hull_ft, prm.kn, prm.kt, prm.mu_hull, prm.zeta, prm.dt, b.work_w)
-        fh += (b.work_n, b.work_p, b.work_d, b.touched, b.hull_prev, b.n_hull_prev)
-        fh += (b.force, b.torque, np.zeros(6), c._stats)
+        fh = (f, p, b, h, prm, np.zeros(6), c._stats)
         out.append(("floe-hull", world.floe_hull_contacts, fh))
     integ = (0, n, f.pos.copy(), f.quat.copy(), f.vel.copy(), f.omega.copy(), b.normals, p.mass)
     integ += (p.inertia, b.force, b.torque, b.v_sub, prm.added_mass_coef, prm.rho_w)

@@ -24,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..step.state import Buffers, ContactList, FloeProps, Floes, Hull, StepParams
 from .broadphase import min_image
 from .geometry import (
     contact_geometry_scalar,
@@ -208,20 +209,33 @@ PAIR_RECORD = 12
 
 @njit(cache=True)
 def pair_span(
-    k0, k1, pos, normals, vel, omega, core_radius, dil_radius, outer_radius, mass, length,
-    width, pair_i, pair_j, prev_i, prev_j, prev_ft, n_prev, kn, kt, mu, zeta, dt, code,
-    delta_out, record,
-):  # fmt: skip
+    k0: int,
+    k1: int,
+    floes: Floes,
+    props: FloeProps,
+    buf: Buffers,
+    prm: StepParams,
+    prev: ContactList,
+) -> None:
     """Pass 1 of the floe-floe contacts: geometry and force of candidate pairs k0 .. k1 - 1.
 
-    Each pair on its own (no accumulation): ``code[k]`` PAIR_APART, PAIR_CONTACT or
-    PAIR_INTERPENETRATING, ``delta_out[k]`` its overlap [m], ``record[k]`` (PAIR_RECORD)
-    its force and torques (contacts only). Pairs whose bounding spheres (R + r) do not
-    overlap are apart at once: the pairs the neighbour list holds within its skin cost only
-    this test, the others see exactly the arithmetic of a list rebuilt every step.
-    Scalars throughout: a row view (pos[i], ...) costs a reference-count round trip.
+    Each pair on its own (no accumulation): ``buf.par_code[k]`` PAIR_APART, PAIR_CONTACT or
+    PAIR_INTERPENETRATING, ``buf.par_delta[k]`` its overlap [m], ``buf.par_record[k]``
+    (PAIR_RECORD) its force and torques (contacts only). Pairs whose bounding spheres
+    (R + r) do not overlap are apart at once: the pairs the neighbour list holds within its
+    skin cost only this test, the others see exactly the arithmetic of a list rebuilt every
+    step. Scalars throughout: a row view (pos[i], ...) costs a reference-count round trip.
     Arguments as :func:`floe_floe_contacts`.
     """
+    pos, vel, omega = floes.pos, floes.vel, floes.omega
+    core_radius, dil_radius = props.core_radius, props.dil_radius
+    outer_radius, mass = props.outer_radius, props.mass
+    normals, pair_i, pair_j = buf.normals, buf.pair_i, buf.pair_j
+    code, delta_out, record = buf.par_code, buf.par_delta, buf.par_record
+    prev_i, prev_j, prev_ft = prev.i, prev.j, prev.ft
+    n_prev = buf.n_prev[0]
+    length, width = prm.length, prm.width
+    kn, kt, mu, zeta, dt = prm.kn, prm.kt, prm.mu, prm.zeta, prm.dt
     # the merge pointer into the previous (sorted) contact list, found for k0
     p = 0
     if k0 < k1:
@@ -315,23 +329,20 @@ def pair_span(
 
 @njit(cache=True)
 def compact_pairs(
-    pair_i: np.ndarray,
-    pair_j: np.ndarray,
+    props: FloeProps,
+    buf: Buffers,
     n_pairs: int,
-    code: np.ndarray,
-    delta: np.ndarray,
-    record: np.ndarray,
-    dil_radius: np.ndarray,
-    new_i: np.ndarray,
-    new_j: np.ndarray,
-    new_ft: np.ndarray,
+    new: ContactList,
     stats: np.ndarray,
 ) -> tuple[int, int, int]:
-    """The contact list and the overlap maxima of pass 1, in list order.
+    """The contact list ``new`` and the overlap maxima of pass 1, in list order.
 
     Returns:
         (number of contacts, status, offending floe or -1), as :func:`floe_floe_contacts`.
     """
+    pair_i, pair_j, dil_radius = buf.pair_i, buf.pair_j, props.dil_radius
+    code, delta, record = buf.par_code, buf.par_delta, buf.par_record
+    new_i, new_j, new_ft = new.i, new.j, new.ft
     n_new = 0
     for k in range(n_pairs):
         c = code[k]
@@ -357,25 +368,18 @@ def compact_pairs(
 
 
 @njit(cache=True)
-def gather_span(
-    x0: int,
-    x1: int,
-    code: np.ndarray,
-    record: np.ndarray,
-    i_start: np.ndarray,
-    j_start: np.ndarray,
-    j_pairs: np.ndarray,
-    force: np.ndarray,
-    torque: np.ndarray,
-) -> None:
+def gather_span(x0: int, x1: int, buf: Buffers) -> None:
     """Pass 2: add the pair forces and torques of floes x0 .. x1 - 1, each in list order.
 
     Floe x gets first the pairs (i, x), i < x, by increasing i, then the pairs (x, j) by
     increasing j: the order in which a loop over the (i, j)-sorted list adds them, so the
-    sums are bitwise those of that loop, however the floes are shared out.
-    ``i_start``, ``j_start``, ``j_pairs``: the list's index by floe
-    (:func:`sim.contact.broadphase.index_pairs`).
+    sums are bitwise those of that loop, however the floes are shared out. Reads pass 1's
+    ``buf.par_code``, ``buf.par_record`` and the list's index by floe ``buf.par_i_start``,
+    ``buf.par_j_start``, ``buf.par_j_pairs`` (:func:`sim.contact.broadphase.index_pairs`);
+    adds into ``buf.force``, ``buf.torque``.
     """
+    code, record, force, torque = buf.par_code, buf.par_record, buf.force, buf.torque
+    i_start, j_start, j_pairs = buf.par_i_start, buf.par_j_start, buf.par_j_pairs
     for x in range(x0, x1):
         f0 = force[x, 0]
         f1 = force[x, 1]
@@ -410,39 +414,13 @@ def gather_span(
 
 @njit(cache=True)
 def floe_floe_contacts(
-    pos: np.ndarray,
-    normals: np.ndarray,
-    vel: np.ndarray,
-    omega: np.ndarray,
-    core_radius: np.ndarray,
-    dil_radius: np.ndarray,
-    outer_radius: np.ndarray,
-    mass: np.ndarray,
-    length: float,
-    width: float,
-    pair_i: np.ndarray,
-    pair_j: np.ndarray,
+    floes: Floes,
+    props: FloeProps,
+    buf: Buffers,
+    prm: StepParams,
     n_pairs: int,
-    i_start: np.ndarray,
-    j_start: np.ndarray,
-    j_pairs: np.ndarray,
-    prev_i: np.ndarray,
-    prev_j: np.ndarray,
-    prev_ft: np.ndarray,
-    n_prev: int,
-    kn: float,
-    kt: float,
-    mu: float,
-    zeta: float,
-    dt: float,
-    code: np.ndarray,
-    delta: np.ndarray,
-    record: np.ndarray,
-    new_i: np.ndarray,
-    new_j: np.ndarray,
-    new_ft: np.ndarray,
-    force: np.ndarray,
-    torque: np.ndarray,
+    prev: ContactList,
+    new: ContactList,
     stats: np.ndarray,
 ) -> tuple[int, int, int]:
     """Narrow phase and forces of all candidate floe pairs; accumulates into force/torque.
@@ -451,33 +429,29 @@ def floe_floe_contacts(
     are those of one loop over the sorted list adding each pair's force to both floes.
 
     Args:
-        pos, normals, vel, omega: (n, 3) centres [m], core normals, velocities [m/s] and
-            world angular velocities [rad/s].
-        core_radius, dil_radius, outer_radius, mass: (n,) R [m], r [m], R + r [m], m [kg].
-        length, width: periodic domain [m].
-        pair_i, pair_j, n_pairs: candidate pairs from the broad phase (a superset of the
-            pairs whose bounding spheres overlap), sorted by (i, j).
-        i_start, j_start, j_pairs: their index by floe (:func:`sim.contact.broadphase.index_pairs`).
-        prev_i, prev_j, prev_ft, n_prev: last step's contacts and tangential forces [N].
-        kn, kt, mu, zeta, dt: contact law and time step.
-        code, delta, record: (capacity,), (capacity,), (capacity, PAIR_RECORD) scratch.
-        new_i, new_j, new_ft: outputs, this step's contacts (capacity >= n_pairs).
-        force, torque: (n, 3) accumulators [N], [N m].
+        floes: the floe state (centres [m], velocities [m/s], world angular velocities
+            [rad/s]).
+        props: floe constants (R, r, R + r [m], m [kg]).
+        buf: reads ``normals`` (n, 3) core normals, the candidate pairs ``pair_i``,
+            ``pair_j`` (a superset of the pairs whose bounding spheres overlap, sorted by
+            (i, j)), their index by floe ``par_i_start``, ``par_j_start``, ``par_j_pairs``
+            (:func:`sim.contact.broadphase.index_pairs`) and ``n_prev[0]``, the length of
+            ``prev``; scratch ``par_code``, ``par_delta``, ``par_record``; adds into the (n,
+            3) accumulators ``force`` [N] and ``torque`` [N m].
+        prm: periodic domain ``length``, ``width`` [m], contact law ``kn``, ``kt``, ``mu``,
+            ``zeta`` and time step ``dt``.
+        n_pairs: candidate pairs in ``buf.pair_i``, ``buf.pair_j``.
+        prev: last step's contacts and tangential forces [N] (``buf.n_prev[0]`` of them).
+        new: output, this step's contacts (capacity >= n_pairs); not ``prev``'s arrays.
         stats: (4,) running [max overlap [m], max overlap / (r_i + r_j), -, -].
 
     Returns:
         (number of contacts, status, index of the offending floe or -1).
     """
-    pair_span(
-        0, n_pairs, pos, normals, vel, omega, core_radius, dil_radius, outer_radius, mass,
-        length, width, pair_i, pair_j, prev_i, prev_j, prev_ft, n_prev, kn, kt, mu, zeta, dt,
-        code, delta, record,
-    )  # fmt: skip
-    n_new, status, bad = compact_pairs(
-        pair_i, pair_j, n_pairs, code, delta, record, dil_radius, new_i, new_j, new_ft, stats
-    )
+    pair_span(0, n_pairs, floes, props, buf, prm, prev)
+    n_new, status, bad = compact_pairs(props, buf, n_pairs, new, stats)
     if status == STATUS_OK:
-        gather_span(0, pos.shape[0], code, record, i_start, j_start, j_pairs, force, torque)
+        gather_span(0, floes.pos.shape[0], buf)
     return n_new, status, bad
 
 
@@ -501,75 +475,26 @@ def sort_indices(a: np.ndarray, n: int) -> None:
 
 
 @njit(cache=True)
-def floe_hull_contacts(
-    pos: np.ndarray,
-    normals: np.ndarray,
-    vel: np.ndarray,
-    omega: np.ndarray,
-    core_radius: np.ndarray,
-    dil_radius: np.ndarray,
-    outer_radius: np.ndarray,
-    mass: np.ndarray,
-    length: float,
-    width: float,
-    hp_start: np.ndarray,
-    hp_floes: np.ndarray,
-    hull_c: np.ndarray,
-    hull_n: np.ndarray,
-    hull_core: np.ndarray,
-    hull_dil: np.ndarray,
-    hull_ref: np.ndarray,
-    hull_vel: np.ndarray,
-    hull_omega: np.ndarray,
-    hull_ft: np.ndarray,
-    kn: float,
-    kt: float,
-    mu: float,
-    zeta: float,
-    dt: float,
-    work_w: np.ndarray,
-    work_n: np.ndarray,
-    work_p: np.ndarray,
-    work_d: np.ndarray,
-    touched: np.ndarray,
-    hull_prev: np.ndarray,
-    n_hull_prev: np.ndarray,
-    force: np.ndarray,
-    torque: np.ndarray,
-    hull_load: np.ndarray,
-    stats: np.ndarray,
+def _hull_overlaps(
+    floes: Floes, props: FloeProps, buf: Buffers, hull: Hull, prm: StepParams
 ) -> tuple[int, int, int]:
-    """Combined floe-hull contacts; accumulates floe forces and the hull's reaction.
+    """The floe-hull overlaps, summed per floe into the scratch of :func:`floe_hull_contacts`.
 
-    Args:
-        pos, normals, vel, omega: (n, 3) floe state (see :func:`floe_floe_contacts`).
-        core_radius, dil_radius, outer_radius, mass: (n,) floe properties.
-        length, width: periodic domain [m].
-        hp_start, hp_floes: the candidate floes of each hull disk (a superset of those
-            within reach: :func:`sim.contact.broadphase.hull_pairs`); each floe's overlaps are
-            summed in increasing disk order, so any superset gives the same sums.
-        hull_c, hull_n: (m, 3) world centres [m] and normals of the hull disks.
-        hull_core, hull_dil: (m,) their R and r [m].
-        hull_ref: (3,) hull reference point (midship, centreline, z = 0) [m].
-        hull_vel, hull_omega: (3,) hull velocity [m/s] and angular velocity [rad/s].
-        hull_ft: (n, 3) per-floe tangential force history against the hull [N], updated.
-        kn, kt, mu, zeta, dt: contact law (mu: hull friction) and time step.
-        work_w, work_d: (n,) scratch (sum of overlaps, largest overlap), zero on entry
-            and left zero.
-        work_n, work_p: (n, 3) scratch (weighted normal and point sums), zero on entry.
-        touched: (n,) int64 scratch.
-        hull_prev: (n,) int64, the floes touching the hull after the previous call, sorted
-            (``n_hull_prev[0]`` of them; updated). Every floe with a non-zero ``hull_ft``
-            row must be listed: only these can lose a history, so no O(n) reset is needed.
-        n_hull_prev: (1,) int64, the length of ``hull_prev`` (updated).
-        force, torque: (n, 3) floe accumulators [N], [N m].
-        hull_load: (6,) output: ice force on the hull (3,) [N] and moment (3,) [N m] about
-            ``hull_ref``, world frame.
-        stats: (4,) running [max overlap, max overlap / (r_i + r_j), max hull overlap, -].
+    Per touching floe: ``buf.work_w`` the sum of its overlaps [m], ``buf.work_d`` the
+    largest [m], ``buf.work_n`` and ``buf.work_p`` the overlap-weighted sums of the normals
+    and of the contact points relative to the floe centre [m^2]; ``buf.touched`` lists the
+    floes in the order found.
 
     Returns:
         (number of floes touching the hull, status, offending floe index or -1).
     """
+    pos, normals = floes.pos, buf.normals
+    core_radius, dil_radius, outer_radius = props.core_radius, props.dil_radius, props.outer_radius
+    hp_start, hp_floes, touched = buf.hp_start, buf.hp_floes, buf.touched
+    work_w, work_n, work_p, work_d = buf.work_w, buf.work_n, buf.work_p, buf.work_d
+    hull_c, hull_n, hull_core, hull_dil = hull.world_c, hull.world_n, hull.core, hull.dil
+    hull_ref = hull.ref
+    length, width = prm.length, prm.width
     n_touch = 0
     # scalars in the candidate loop: a row view costs a reference-count round trip
     for h in range(hull_c.shape[0]):
@@ -621,11 +546,34 @@ def floe_hull_contacts(
             work_p[i, 0] += delta * (px - cfx)
             work_p[i, 1] += delta * (py - cfy)
             work_p[i, 2] += delta * (pz - cfz)
-    # canonical order: by floe index
-    sort_indices(touched, n_touch)
-    tl = touched
-    hv = hull_vel.reshape((1, 3))
-    hw = hull_omega.reshape((1, 3))
+    return n_touch, STATUS_OK, -1
+
+
+@njit(cache=True)
+def _hull_forces(
+    floes: Floes,
+    props: FloeProps,
+    buf: Buffers,
+    hull: Hull,
+    prm: StepParams,
+    n_touch: int,
+    hull_load: np.ndarray,
+    stats: np.ndarray,
+) -> None:
+    """One combined contact per touching floe (``buf.touched[:n_touch]``, sorted).
+
+    From :func:`_hull_overlaps`' sums: depth the largest overlap, normal and point the
+    overlap-weighted means; adds the force to the floe's accumulators and its reaction to
+    ``hull_load``, updates ``buf.hull_ft``. Arguments as :func:`floe_hull_contacts`.
+    """
+    pos, vel, omega = floes.pos, floes.vel, floes.omega
+    mass, tl, hull_ft = props.mass, buf.touched, buf.hull_ft
+    work_w, work_n, work_p, work_d = buf.work_w, buf.work_n, buf.work_p, buf.work_d
+    force, torque, hull_ref = buf.force, buf.torque, hull.ref
+    length, width = prm.length, prm.width
+    kn, kt, mu, zeta, dt = prm.kn, prm.kt, prm.mu_hull, prm.zeta, prm.dt
+    hv = hull.vel.reshape((1, 3))
+    hw = hull.omega.reshape((1, 3))
     for q in range(n_touch):
         i = tl[q]
         w = work_w[i]
@@ -664,12 +612,21 @@ def floe_hull_contacts(
         hull_load[3] -= ahy * fz - ahz * fy
         hull_load[4] -= ahz * fx - ahx * fz
         hull_load[5] -= ahx * fy - ahy * fx
-    # floes that left the hull drop their history (only last step's list can hold one);
-    # scratch back to zero
+
+
+@njit(cache=True)
+def _hull_history(buf: Buffers, n_touch: int) -> None:
+    """Drop the histories of the floes that left the hull; the scratch back to zero.
+
+    Only last step's list ``buf.hull_prev`` can hold a floe with a history; this step's
+    touching floes ``buf.touched[:n_touch]`` become the new list.
+    """
+    tl, hull_ft, hull_prev = buf.touched, buf.hull_ft, buf.hull_prev
+    work_w, work_n, work_p, work_d = buf.work_w, buf.work_n, buf.work_p, buf.work_d
     for q in range(n_touch):
         i = tl[q]
         work_w[i] = -1.0  # mark as touching this step
-    for q in range(n_hull_prev[0]):
+    for q in range(buf.n_hull_prev[0]):
         i = hull_prev[q]
         if work_w[i] >= 0.0:
             hull_ft[i, 0] = 0.0
@@ -683,5 +640,52 @@ def floe_hull_contacts(
         for a in range(3):
             work_n[i, a] = 0.0
             work_p[i, a] = 0.0
-    n_hull_prev[0] = n_touch
+    buf.n_hull_prev[0] = n_touch
+
+
+@njit(cache=True)
+def floe_hull_contacts(
+    floes: Floes,
+    props: FloeProps,
+    buf: Buffers,
+    hull: Hull,
+    prm: StepParams,
+    hull_load: np.ndarray,
+    stats: np.ndarray,
+) -> tuple[int, int, int]:
+    """Combined floe-hull contacts; accumulates floe forces and the hull's reaction.
+
+    Args:
+        floes, props: the floe state and constants (see :func:`floe_floe_contacts`).
+        buf: reads ``normals`` and the candidate floes of each hull disk ``hp_start``,
+            ``hp_floes`` (a superset of those within reach:
+            :func:`sim.contact.broadphase.hull_pairs`; each floe's overlaps are summed in
+            increasing disk order, so any superset gives the same sums); updates
+            ``hull_ft`` (n, 3), the per-floe tangential force history against the hull
+            [N], and ``hull_prev`` (n,) int64, the floes touching the hull after the
+            previous call, sorted (``n_hull_prev[0]`` of them): every floe with a non-zero
+            ``hull_ft`` row must be listed (only these can lose a history, so no O(n)
+            reset is needed); scratch ``work_w``, ``work_d`` (n,) and ``work_n``,
+            ``work_p`` (n, 3), zero on entry and left zero, and ``touched`` (n,) int64;
+            adds into the floe accumulators ``force`` [N] and ``torque`` [N m].
+        hull: the hull disks' world centres ``world_c`` [m] and normals ``world_n``, their
+            R and r ``core``, ``dil`` [m], the reference point ``ref`` (midship,
+            centreline, z = 0) [m], its velocity ``vel`` [m/s] and angular velocity
+            ``omega`` [rad/s].
+        prm: periodic domain ``length``, ``width`` [m], contact law ``kn``, ``kt``,
+            ``mu_hull`` (hull friction), ``zeta`` and time step ``dt``.
+        hull_load: (6,) output: ice force on the hull (3,) [N] and moment (3,) [N m] about
+            ``hull.ref``, world frame.
+        stats: (4,) running [max overlap, max overlap / (r_i + r_j), max hull overlap, -].
+
+    Returns:
+        (number of floes touching the hull, status, offending floe index or -1).
+    """
+    n_touch, status, bad = _hull_overlaps(floes, props, buf, hull, prm)
+    if status != STATUS_OK:
+        return n_touch, status, bad
+    # canonical order: by floe index
+    sort_indices(buf.touched, n_touch)
+    _hull_forces(floes, props, buf, hull, prm, n_touch, hull_load, stats)
+    _hull_history(buf, n_touch)
     return n_touch, STATUS_OK, -1

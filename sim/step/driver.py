@@ -42,17 +42,8 @@ from ..ship.vessel import (
 )
 from .capacity import check_field_memory, check_hull_fits, planned_floes
 from .integrate import kinetic_energy
-from .world_step import (
-    LOAD_COLUMNS,
-    LOAD_SLICES,
-    Buffers,
-    FloeProps,
-    Floes,
-    Hull,
-    StepParams,
-    place_hull,
-    world_step,
-)
+from .state import Buffers, FloeProps, Floes, Hull, StepParams
+from .world_step import LOAD_COLUMNS, LOAD_SLICES, place_hull, world_step
 
 _TABLES: dict[tuple[float, float], Any] = {}
 _CHUNK = 200  # DEM steps per kernel call

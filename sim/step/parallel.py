@@ -25,6 +25,7 @@ from ..contact.forces import gather_span, pair_span
 from ..ice.hydro import hydro_span
 from ..rotation import normal_of
 from .integrate import integrate_span
+from .state import Buffers, ContactList, FloeProps, Floes, StepParams
 
 # floes (or pairs) per block of a threaded loop: one kernel call, whose array arguments
 # cost a reference-count round trip each, per block instead of per floe
@@ -121,25 +122,21 @@ def displacement_bound_par(
 
 @njit(cache=True, parallel=True)
 def pair_forces_par(
-    pos, normals, vel, omega, core_radius, dil_radius, outer_radius, mass, length, width,
-    pair_i, pair_j, n_pairs, prev_i, prev_j, prev_ft, n_prev, kn, kt, mu, zeta, dt, code,
-    delta, record,
-):  # fmt: skip
+    floes: Floes,
+    props: FloeProps,
+    buf: Buffers,
+    prm: StepParams,
+    prev: ContactList,
+    n_pairs: int,
+) -> None:
     """Threaded :func:`sim.contact.forces.pair_span` over all candidate pairs, in blocks."""
     for b in prange(n_blocks(n_pairs)):
-        pair_span(
-            b * BLOCK, min(n_pairs, (b + 1) * BLOCK), pos, normals, vel, omega, core_radius,
-            dil_radius, outer_radius, mass, length, width, pair_i, pair_j, prev_i, prev_j,
-            prev_ft, n_prev, kn, kt, mu, zeta, dt, code, delta, record,
-        )  # fmt: skip
+        pair_span(b * BLOCK, min(n_pairs, (b + 1) * BLOCK), floes, props, buf, prm, prev)
 
 
 @njit(cache=True, parallel=True)
-def gather_pair_forces_par(code, record, i_start, j_start, j_pairs, force, torque):
+def gather_pair_forces_par(buf: Buffers) -> None:
     """Threaded :func:`sim.contact.forces.gather_span` over all floes, in blocks."""
-    n = force.shape[0]
+    n = buf.force.shape[0]
     for b in prange(n_blocks(n)):
-        gather_span(
-            b * BLOCK, min(n, (b + 1) * BLOCK), code, record, i_start, j_start, j_pairs,
-            force, torque,
-        )  # fmt: skip
+        gather_span(b * BLOCK, min(n, (b + 1) * BLOCK), buf)

@@ -32,8 +32,6 @@ numba's threads (:mod:`sim.step.parallel`), bitwise the same results for any thr
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 from numba import njit
 
@@ -71,6 +69,7 @@ from .parallel import (
     normals_into_par,
     pair_forces_par,
 )
+from .state import Buffers, ContactList, FloeProps, Floes, Hull, StepParams
 
 # The layout of a load row (one a DEM step), (name, width), the one definition: hull ice
 # force Fx Fy Fz [N] and moment Mx My Mz [N m] (world, about the reference point) | water
@@ -110,172 +109,6 @@ COL_ETA = LOAD_SLICES["eta"].start
 COL_NU = LOAD_SLICES["nu"].start
 COL_THRUST = LOAD_SLICES["thrust"].start
 COL_TENSION = LOAD_SLICES["max_tension"]
-
-
-class Floes(NamedTuple):
-    """Floe state (structure of arrays), world frame.
-
-    Attributes:
-        pos: (n, 3) centres [m]. quat: (n, 4) orientations (w, x, y, z), body -> world.
-        vel: (n, 3) velocities [m/s]. omega: (n, 3) angular velocities [rad/s].
-    """
-
-    pos: np.ndarray
-    quat: np.ndarray
-    vel: np.ndarray
-    omega: np.ndarray
-
-
-class FloeProps(NamedTuple):
-    """Per-floe constants of the world step.
-
-    mass (n,) [kg], inertia (n, 2) (I_1, I_3) [kg m^2], core_radius, dil_radius and
-    outer_radius (n,) [m], kind (n,) int64 index of the hydro table.
-    """
-
-    mass: np.ndarray
-    inertia: np.ndarray
-    core_radius: np.ndarray
-    dil_radius: np.ndarray
-    outer_radius: np.ndarray
-    kind: np.ndarray
-
-
-class Buffers(NamedTuple):
-    """Contact lists (fixed capacity), histories and scratch arrays.
-
-    ``n_prev`` (1,) holds the length of the previous contact list (prev_i, prev_j, prev_ft);
-    ``hull_ft`` (n, 3) the floe-hull tangential histories [N]; ``hull_prev`` (n,) the floes
-    touching the hull after the last step (``n_hull_prev`` (1,) of them, sorted), a superset
-    of the floes with a non-zero ``hull_ft`` row. Neighbour list: ``pair_i``, ``pair_j``
-    hold it, ``nl_ref`` (n, 3) the centres at its build [m], ``nl_cell_start`` and
-    ``nl_floes`` the cell lists of its build grid (:func:`sim.contact.broadphase.build_level_cells`:
-    n entries plus the large floes' footprints), ``nl_info`` (3,) int64 [valid (0: rebuild at the
-    next step), builds so far, pairs in the list]; whoever moves, reorders or replaces
-    floes or pair buffers outside the step sets ``nl_info[0] = 0``. ``nl_counts`` (2,)
-    int64: the work of the last build (:func:`sim.contact.broadphase.floe_pairs` ``counts``).
-    ``par_i_start``, ``par_j_start`` (n + 1,) and ``par_j_pairs`` (capacity,): the list's
-    index by floe; ``par_code``, ``par_delta`` (capacity,) and ``par_record`` (capacity,
-    PAIR_RECORD) the per-pair results of the floe-floe pass 1; ``par_drag`` (n, 3) the floes' drag
-    (:func:`sim.contact.forces.floe_floe_contacts`, :mod:`sim.step.parallel`). Floe-hull list
-    (:func:`_hull_list`): ``hp_start`` (m + 1,) and ``hp_floes`` (capacity,) int64 the
-    floes of each hull disk, ``hp_ref`` (n, 3) the floe centres, ``hp_ref_c`` (m, 3) the
-    disk centres and ``hp_ref_o`` (3,) the hull's reference point at its build [m],
-    ``hp_info`` (3,) int64 [valid, builds so far, pairs]. Floes or a hull moved outside
-    the step need nothing (the check measures the displacements from the stored build
-    positions); whoever reorders or replaces the floes sets ``hp_info[0] = 0``.
-    """
-
-    pair_i: np.ndarray
-    pair_j: np.ndarray
-    prev_i: np.ndarray
-    prev_j: np.ndarray
-    prev_ft: np.ndarray
-    new_i: np.ndarray
-    new_j: np.ndarray
-    new_ft: np.ndarray
-    n_prev: np.ndarray
-    hull_ft: np.ndarray
-    cell_of: np.ndarray
-    cell_start: np.ndarray
-    cell_floes: np.ndarray
-    normals: np.ndarray
-    force: np.ndarray
-    torque: np.ndarray
-    v_sub: np.ndarray
-    work_w: np.ndarray
-    work_n: np.ndarray
-    work_p: np.ndarray
-    work_d: np.ndarray
-    touched: np.ndarray
-    hull_prev: np.ndarray
-    n_hull_prev: np.ndarray
-    nl_ref: np.ndarray
-    nl_cell_start: np.ndarray
-    nl_floes: np.ndarray
-    nl_info: np.ndarray
-    nl_counts: np.ndarray
-    par_i_start: np.ndarray
-    par_j_start: np.ndarray
-    par_j_pairs: np.ndarray
-    par_code: np.ndarray
-    par_delta: np.ndarray
-    par_record: np.ndarray
-    par_drag: np.ndarray
-    hp_start: np.ndarray
-    hp_floes: np.ndarray
-    hp_ref: np.ndarray
-    hp_ref_c: np.ndarray
-    hp_ref_o: np.ndarray
-    hp_info: np.ndarray
-
-
-class Hull(NamedTuple):
-    """A rigid hull of dilated disks and its motion (prescribed, or the vessel's).
-
-    Attributes:
-        body_c, body_n: (m, 3) disk centres [m] and normals in the hull frame.
-        core, dil: (m,) disk R and r [m].
-        ref: (3,) world position of the reference point (midship, centreline, z = 0) [m].
-        quat: (4,) orientation, hull -> world.
-        vel: (3,) velocity of the reference point [m/s]; omega: (3,) angular velocity
-            [rad/s] (prescribed, or set from the vessel's nu each step).
-        world_c, world_n: (m, 3) disk centres and normals in the world frame (derived).
-    """
-
-    body_c: np.ndarray
-    body_n: np.ndarray
-    core: np.ndarray
-    dil: np.ndarray
-    ref: np.ndarray
-    quat: np.ndarray
-    vel: np.ndarray
-    omega: np.ndarray
-    world_c: np.ndarray
-    world_n: np.ndarray
-
-
-class StepParams(NamedTuple):
-    """Scalars of the step: time step, domain, grid, contact, water, checks and flags.
-
-    ``max_outer_radius``: the largest floe bounding radius R + r [m] (hull search reach).
-    ``has_vessel``: the hull is a ship of :mod:`sim.ship.vessel` (thrusters and mooring step
-    with the world; with a "spread" or "turret" mooring it moves under the ice load).
-    ``skin``: neighbour-list skin [m]; its build grid
-    (:func:`sim.contact.broadphase.neighbour_grid`):
-    ``nl_split`` the largest outer radius of a small floe [m], ``nlx``, ``nly`` the fine
-    cells (no smaller than 2 nl_split + skin), ``nbx``, ``nby`` the coarse cells of the
-    larger floes (no smaller than 2 max R_o + skin; 0, 0: one level). ``parallel``: the
-    per-floe and per-pair kernels run on numba's threads (:mod:`sim.step.parallel`; bitwise the
-    serial results).
-    """
-
-    dt: float
-    length: float
-    width: float
-    ncx: int
-    ncy: int
-    kn: float
-    kt: float
-    mu: float
-    mu_hull: float
-    zeta: float
-    rho_w: float
-    gravity: float
-    drag_coef: float
-    added_mass_coef: float
-    ke_max: float
-    check_every: int
-    max_outer_radius: float
-    has_hull: bool
-    has_vessel: bool
-    skin: float
-    nl_split: float
-    nlx: int
-    nly: int
-    nbx: int
-    nby: int
-    parallel: bool
 
 
 @njit(cache=True)
@@ -482,8 +315,8 @@ def world_step(
     zero3 = np.zeros(3)
     hull_load = np.zeros(6)
     free_vessel = prm.has_hull and prm.has_vessel and vprm.kind != KIND_RIGID
-    prev_i, prev_j, prev_ft = buf.prev_i, buf.prev_j, buf.prev_ft
-    new_i, new_j, new_ft = buf.new_i, buf.new_j, buf.new_ft
+    prev = ContactList(buf.prev_i, buf.prev_j, buf.prev_ft)
+    new = ContactList(buf.new_i, buf.new_j, buf.new_ft)
     flip = False
     disp = np.empty(3)
     drag = np.empty(3)  # the floes' total drag, each step
@@ -517,73 +350,20 @@ def world_step(
             )  # fmt: skip
         drag_total_into(buf.par_drag, n, drag)
         if prm.parallel:
-            pair_forces_par(
-                pos, buf.normals, floes.vel, floes.omega, props.core_radius, props.dil_radius,
-                props.outer_radius, props.mass, prm.length, prm.width, buf.pair_i, buf.pair_j,
-                n_pairs, prev_i, prev_j, prev_ft, buf.n_prev[0], prm.kn, prm.kt, prm.mu,
-                prm.zeta, prm.dt, buf.par_code, buf.par_delta, buf.par_record,
-            )  # fmt: skip
-            n_new, status, bad = compact_pairs(
-                buf.pair_i, buf.pair_j, n_pairs, buf.par_code, buf.par_delta, buf.par_record,
-                props.dil_radius, new_i, new_j, new_ft, stats,
-            )  # fmt: skip
+            pair_forces_par(floes, props, buf, prm, prev, n_pairs)
+            n_new, status, bad = compact_pairs(props, buf, n_pairs, new, stats)
             if status == STATUS_OK:
-                gather_pair_forces_par(
-                    buf.par_code, buf.par_record, buf.par_i_start, buf.par_j_start,
-                    buf.par_j_pairs, buf.force, buf.torque,
-                )  # fmt: skip
+                gather_pair_forces_par(buf)
         else:
             n_new, status, bad = floe_floe_contacts(
-                pos, buf.normals, floes.vel, floes.omega, props.core_radius, props.dil_radius,
-                props.outer_radius, props.mass, prm.length, prm.width, buf.pair_i, buf.pair_j,
-                n_pairs, buf.par_i_start, buf.par_j_start, buf.par_j_pairs, prev_i, prev_j,
-                prev_ft, buf.n_prev[0], prm.kn, prm.kt, prm.mu, prm.zeta, prm.dt,
-                buf.par_code, buf.par_delta, buf.par_record, new_i, new_j, new_ft, buf.force,
-                buf.torque, stats,
-            )  # fmt: skip
+                floes, props, buf, prm, n_pairs, prev, new, stats
+            )
         if status != STATUS_OK:
             return _settle_history(buf, flip, status, step, bad)
         hull_load[:] = 0.0
         n_hull = 0
         if prm.has_hull:
-            n_hull, status, bad = floe_hull_contacts(
-                pos,
-                buf.normals,
-                floes.vel,
-                floes.omega,
-                props.core_radius,
-                props.dil_radius,
-                props.outer_radius,
-                props.mass,
-                prm.length,
-                prm.width,
-                buf.hp_start,
-                buf.hp_floes,
-                hull.world_c,
-                hull.world_n,
-                hull.core,
-                hull.dil,
-                hull.ref,
-                hull.vel,
-                hull.omega,
-                buf.hull_ft,
-                prm.kn,
-                prm.kt,
-                prm.mu_hull,
-                prm.zeta,
-                prm.dt,
-                buf.work_w,
-                buf.work_n,
-                buf.work_p,
-                buf.work_d,
-                buf.touched,
-                buf.hull_prev,
-                buf.n_hull_prev,
-                buf.force,
-                buf.torque,
-                hull_load,
-                stats,
-            )
+            n_hull, status, bad = floe_hull_contacts(floes, props, buf, hull, prm, hull_load, stats)
             if status != STATUS_OK:
                 return _settle_history(buf, flip, status, step, bad)
         acc = current_accel if step == 0 else zero3
@@ -601,9 +381,7 @@ def world_step(
             )  # fmt: skip
             wrap_periodic(pos, prm.length, prm.width)
         # this step's contacts become the history of the next (swap, no copy)
-        prev_i, new_i = new_i, prev_i
-        prev_j, new_j = new_j, prev_j
-        prev_ft, new_ft = new_ft, prev_ft
+        prev, new = new, prev
         flip = not flip
         buf.n_prev[0] = n_new
         if prm.has_vessel:

@@ -391,17 +391,16 @@ def test_hull_moment_is_the_sum_of_r_cross_f_over_the_contacts(rng):
         f.pos, p.outer_radius, pr.max_outer_radius, 0.0, pr.length, pr.width, pr.ncx, pr.ncy,
         b.cell_start, b.cell_floes, h.world_c, h.core, h.dil, h.ref, hp_start, hp_floes,
     ) > 0  # fmt: skip
-    normals = s._internal_normals()
     force, torque = np.zeros((n, 3)), np.zeros((n, 3))
     load, stats = np.zeros(6), np.zeros(4)
-    n_touch, status, _ = floe_hull_contacts(
-        f.pos, normals, f.vel, f.omega, p.core_radius, p.dil_radius, p.outer_radius,
-        p.mass, pr.length, pr.width, hp_start, hp_floes, h.world_c, h.world_n, h.core,
-        h.dil, h.ref, h.vel, h.omega,
-        np.zeros((n, 3)), pr.kn, pr.kt, pr.mu_hull, pr.zeta, pr.dt, np.zeros(n),
-        np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(n), np.zeros(n, np.int64),
-        np.zeros(n, np.int64), np.zeros(1, np.int64), force, torque, load, stats,
+    buf = b._replace(
+        hp_start=hp_start, hp_floes=hp_floes, normals=s._internal_normals(),
+        hull_ft=np.zeros((n, 3)), work_w=np.zeros(n), work_n=np.zeros((n, 3)),
+        work_p=np.zeros((n, 3)), work_d=np.zeros(n), touched=np.zeros(n, np.int64),
+        hull_prev=np.zeros(n, np.int64), n_hull_prev=np.zeros(1, np.int64), force=force,
+        torque=torque,
     )  # fmt: skip
+    n_touch, status, _ = floe_hull_contacts(f, p, buf, h, pr, load, stats)
     assert status == STATUS_OK and n_touch == n  # every floe touches the hull
     assert np.abs(force[:, 2]).max() > 0 and np.abs(torque).max() > 0
     d = min_image_xy(f.pos - h.ref, pr.length, pr.width)
