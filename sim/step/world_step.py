@@ -269,6 +269,196 @@ def _hull_list(
 
 
 @njit(cache=True)
+def _hydro(
+    floes: Floes,
+    props: FloeProps,
+    buf: Buffers,
+    prm: StepParams,
+    table: HydroTable,
+    current: np.ndarray,
+    drag: np.ndarray,
+) -> None:
+    """Buoyancy and drag of every floe: overwrites ``buf.force``, ``buf.torque``, ``buf.v_sub``.
+
+    ``drag`` (3,) receives the floes' total drag [N] (summed serially, in floe order).
+    """
+    pos, n, tb = floes.pos, floes.pos.shape[0], table
+    if prm.parallel:
+        hydro_loads_par(
+            pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0, tb.dh,
+            tb.dalpha, tb.vma, tb.rot_len, prm.rho_w, prm.gravity, prm.drag_coef,
+            buf.force, buf.torque, buf.v_sub, buf.par_drag,
+        )  # fmt: skip
+    else:
+        hydro_span(
+            0, n, pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0,
+            tb.dh, tb.dalpha, tb.vma, tb.rot_len, prm.rho_w, prm.gravity,
+            prm.drag_coef, buf.force, buf.torque, buf.v_sub, buf.par_drag,
+        )  # fmt: skip
+    drag_total_into(buf.par_drag, n, drag)
+
+
+@njit(cache=True)
+def _integrate(
+    floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams, current_accel: np.ndarray
+) -> None:
+    """The floes' 6-DOF update under the step's loads, then the periodic wrap.
+
+    ``current_accel``: (3,) dV_w/dt of the current [m/s^2].
+    """
+    if prm.parallel:
+        integrate_floes_par(
+            floes.pos, floes.quat, floes.vel, floes.omega, buf.normals, props.mass,
+            props.inertia, buf.force, buf.torque, buf.v_sub, prm.added_mass_coef,
+            prm.rho_w, current_accel, prm.gravity, prm.dt, prm.length, prm.width,
+        )  # fmt: skip
+    else:
+        integrate_span(
+            0, floes.pos.shape[0], floes.pos, floes.quat, floes.vel, floes.omega,
+            buf.normals, props.mass, props.inertia, buf.force, buf.torque, buf.v_sub,
+            prm.added_mass_coef, prm.rho_w, current_accel, prm.gravity, prm.dt,
+        )  # fmt: skip
+        wrap_periodic(floes.pos, prm.length, prm.width)
+
+
+@njit(cache=True)
+def _follow_vessel(hull: Hull, vessel: VesselState) -> None:
+    """The hull disks follow the ship: pose and rigid-body velocity of the reference point."""
+    eta = vessel.eta
+    nu = vessel.nu
+    c = np.cos(eta[2])
+    s = np.sin(eta[2])
+    hull.ref[0] = eta[0]
+    hull.ref[1] = eta[1]
+    yaw_quat_into(eta[2], hull.quat)
+    hull.vel[0] = c * nu[0] - s * nu[1]
+    hull.vel[1] = s * nu[0] + c * nu[1]
+    hull.vel[2] = 0.0
+    hull.omega[0] = 0.0
+    hull.omega[1] = 0.0
+    hull.omega[2] = nu[2]
+    place_hull(hull)
+
+
+@njit(cache=True)
+def _prescribed_motion(hull: Hull, dt: float) -> None:
+    """Advance the hull by its prescribed velocity and angular velocity over ``dt`` [s]."""
+    wl = np.sqrt(hull.omega[0] ** 2 + hull.omega[1] ** 2 + hull.omega[2] ** 2)
+    moving = wl > 0.0
+    for a in range(3):
+        if hull.vel[a] != 0.0:
+            moving = True
+        hull.ref[a] += dt * hull.vel[a]
+    if wl > 0.0:
+        # turned by wl dt about omega / wl: q <- (cos(wl dt / 2), sin(wl dt / 2) axis) q
+        sh = np.sin(0.5 * (wl * dt))
+        q0, q1, q2, q3 = quat_mul_wxyz(
+            np.cos(0.5 * (wl * dt)),
+            hull.omega[0] / wl * sh,
+            hull.omega[1] / wl * sh,
+            hull.omega[2] / wl * sh,
+            hull.quat,
+        )
+        s = np.sqrt(q0**2 + q1**2 + q2**2 + q3**2)
+        hull.quat[0] = q0 / s
+        hull.quat[1] = q1 / s
+        hull.quat[2] = q2 / s
+        hull.quat[3] = q3 / s
+    if moving:
+        place_hull(hull)
+
+
+@njit(cache=True)
+def _hull_kinematics(
+    hull: Hull,
+    vessel: VesselState,
+    vprm: VesselKernelParams,
+    hull_load: np.ndarray,
+    current: np.ndarray,
+    prm: StepParams,
+) -> None:
+    """The hull's motion over one step, after the step's contacts.
+
+    With a vessel (``prm.has_vessel``) :func:`sim.ship.vessel.vessel_substep` advances the
+    ship under ``hull_load`` (6,) [N, N m] and ``current`` (3,) [m/s]; a free one (a
+    "spread" or "turret" mooring) carries the hull disks with its pose. Otherwise (or
+    with a rigid mooring) the hull follows its prescribed motion.
+    """
+    if prm.has_vessel:
+        vessel_substep(vessel, vprm, hull_load, current, prm.dt)
+    if prm.has_hull and prm.has_vessel and vprm.kind != KIND_RIGID:
+        _follow_vessel(hull, vessel)
+    elif prm.has_hull:
+        _prescribed_motion(hull, prm.dt)
+
+
+@njit(cache=True)
+def _load_row(
+    loads: np.ndarray,
+    step: int,
+    hull_load: np.ndarray,
+    drag: np.ndarray,
+    n_contacts: int,
+    prm: StepParams,
+    vessel: VesselState,
+) -> None:
+    """Write row ``step`` of ``loads`` (:data:`LOAD_LAYOUT`) at the end of a step.
+
+    ``hull_load`` (6,): the hull's ice force [N] and moment [N m]; ``drag`` (3,): the
+    floes' total drag [N]; the vessel's pose, velocity, thrust and largest line tension
+    with ``prm.has_vessel`` (the columns are left as they are otherwise).
+    """
+    for a in range(6):  # force then moment
+        loads[step, COL_FORCE + a] = hull_load[a]
+    for a in range(3):
+        loads[step, COL_DRAG + a] = drag[a]
+    loads[step, COL_CONTACTS] = n_contacts
+    if prm.has_vessel:
+        tmax = 0.0
+        for k in range(vessel.tension.shape[0]):
+            if vessel.tension[k] > tmax:
+                tmax = vessel.tension[k]
+        for a in range(3):
+            loads[step, COL_ETA + a] = vessel.eta[a]
+            loads[step, COL_NU + a] = vessel.nu[a]
+            loads[step, COL_THRUST + a] = vessel.thrust[a]
+        loads[step, COL_TENSION] = tmax
+
+
+@njit(cache=True)
+def _check_floes(
+    floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams, stats: np.ndarray
+) -> tuple[int, int]:
+    """NaN/Inf and kinetic-energy checks of the floe state; ``stats[3]``: the running KE max.
+
+    Returns:
+        (STATUS_OK, -1), (STATUS_NONFINITE, the first non-finite floe) or (STATUS_ENERGY,
+        the floe of the largest m |v|^2).
+    """
+    pos, vel, omega = floes.pos, floes.vel, floes.omega
+    n = pos.shape[0]
+    for i in range(n):
+        for a in range(3):
+            if not (np.isfinite(pos[i, a]) and np.isfinite(vel[i, a])):
+                return STATUS_NONFINITE, i
+            if not np.isfinite(omega[i, a]):
+                return STATUS_NONFINITE, i
+    ke = kinetic_energy(vel, omega, buf.normals, props.mass, props.inertia)
+    if ke > stats[3]:
+        stats[3] = ke
+    if ke > prm.ke_max:
+        worst = 0
+        emax = -1.0
+        for i in range(n):
+            e = props.mass[i] * (vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
+            if e > emax:
+                emax = e
+                worst = i
+        return STATUS_ENERGY, worst
+    return STATUS_OK, -1
+
+
+@njit(cache=True)
 def world_step(
     n_steps: int,
     floes: Floes,
@@ -310,11 +500,9 @@ def world_step(
         ``buf.nl_floes`` (not taken; entries needed), 6 overflow of the floe-hull list
         ``buf.hp_floes`` (not taken; pairs needed).
     """
-    pos = floes.pos
-    n = pos.shape[0]
+    n = floes.pos.shape[0]
     zero3 = np.zeros(3)
     hull_load = np.zeros(6)
-    free_vessel = prm.has_hull and prm.has_vessel and vprm.kind != KIND_RIGID
     prev = ContactList(buf.prev_i, buf.prev_j, buf.prev_ft)
     new = ContactList(buf.new_i, buf.new_j, buf.new_ft)
     flip = False
@@ -335,20 +523,7 @@ def world_step(
             if status != STATUS_OK:
                 return _settle_history(buf, flip, status, step, n_hp)
         # hydrodynamics first: it overwrites the force/torque accumulators
-        tb = table
-        if prm.parallel:
-            hydro_loads_par(
-                pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0, tb.dh,
-                tb.dalpha, tb.vma, tb.rot_len, prm.rho_w, prm.gravity, prm.drag_coef,
-                buf.force, buf.torque, buf.v_sub, buf.par_drag,
-            )  # fmt: skip
-        else:
-            hydro_span(
-                0, n, pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0,
-                tb.dh, tb.dalpha, tb.vma, tb.rot_len, prm.rho_w, prm.gravity,
-                prm.drag_coef, buf.force, buf.torque, buf.v_sub, buf.par_drag,
-            )  # fmt: skip
-        drag_total_into(buf.par_drag, n, drag)
+        _hydro(floes, props, buf, prm, table, current, drag)
         if prm.parallel:
             pair_forces_par(floes, props, buf, prm, prev, n_pairs)
             n_new, status, bad = compact_pairs(props, buf, n_pairs, new, stats)
@@ -366,100 +541,15 @@ def world_step(
             n_hull, status, bad = floe_hull_contacts(floes, props, buf, hull, prm, hull_load, stats)
             if status != STATUS_OK:
                 return _settle_history(buf, flip, status, step, bad)
-        acc = current_accel if step == 0 else zero3
-        if prm.parallel:
-            integrate_floes_par(
-                pos, floes.quat, floes.vel, floes.omega, buf.normals, props.mass,
-                props.inertia, buf.force, buf.torque, buf.v_sub, prm.added_mass_coef,
-                prm.rho_w, acc, prm.gravity, prm.dt, prm.length, prm.width,
-            )  # fmt: skip
-        else:
-            integrate_span(
-                0, n, pos, floes.quat, floes.vel, floes.omega, buf.normals, props.mass,
-                props.inertia, buf.force, buf.torque, buf.v_sub, prm.added_mass_coef,
-                prm.rho_w, acc, prm.gravity, prm.dt,
-            )  # fmt: skip
-            wrap_periodic(pos, prm.length, prm.width)
+        _integrate(floes, props, buf, prm, current_accel if step == 0 else zero3)
         # this step's contacts become the history of the next (swap, no copy)
         prev, new = new, prev
         flip = not flip
         buf.n_prev[0] = n_new
-        if prm.has_vessel:
-            vessel_substep(vessel, vprm, hull_load, current, prm.dt)
-        if free_vessel:
-            # the hull disks follow the ship: pose and rigid-body velocity of the reference
-            eta = vessel.eta
-            nu = vessel.nu
-            c = np.cos(eta[2])
-            s = np.sin(eta[2])
-            hull.ref[0] = eta[0]
-            hull.ref[1] = eta[1]
-            yaw_quat_into(eta[2], hull.quat)
-            hull.vel[0] = c * nu[0] - s * nu[1]
-            hull.vel[1] = s * nu[0] + c * nu[1]
-            hull.vel[2] = 0.0
-            hull.omega[0] = 0.0
-            hull.omega[1] = 0.0
-            hull.omega[2] = nu[2]
-            place_hull(hull)
-        elif prm.has_hull:
-            wl = np.sqrt(hull.omega[0] ** 2 + hull.omega[1] ** 2 + hull.omega[2] ** 2)
-            moving = wl > 0.0
-            for a in range(3):
-                if hull.vel[a] != 0.0:
-                    moving = True
-                hull.ref[a] += prm.dt * hull.vel[a]
-            if wl > 0.0:
-                # turned by wl dt about omega / wl: q <- (cos(wl dt / 2), sin(wl dt / 2) axis) q
-                sh = np.sin(0.5 * (wl * prm.dt))
-                q0, q1, q2, q3 = quat_mul_wxyz(
-                    np.cos(0.5 * (wl * prm.dt)),
-                    hull.omega[0] / wl * sh,
-                    hull.omega[1] / wl * sh,
-                    hull.omega[2] / wl * sh,
-                    hull.quat,
-                )
-                s = np.sqrt(q0**2 + q1**2 + q2**2 + q3**2)
-                hull.quat[0] = q0 / s
-                hull.quat[1] = q1 / s
-                hull.quat[2] = q2 / s
-                hull.quat[3] = q3 / s
-            if moving:
-                place_hull(hull)
-        for a in range(6):  # force then moment
-            loads[step, COL_FORCE + a] = hull_load[a]
-        for a in range(3):
-            loads[step, COL_DRAG + a] = drag[a]
-        loads[step, COL_CONTACTS] = n_new + n_hull
-        if prm.has_vessel:
-            tmax = 0.0
-            for k in range(vessel.tension.shape[0]):
-                if vessel.tension[k] > tmax:
-                    tmax = vessel.tension[k]
-            for a in range(3):
-                loads[step, COL_ETA + a] = vessel.eta[a]
-                loads[step, COL_NU + a] = vessel.nu[a]
-                loads[step, COL_THRUST + a] = vessel.thrust[a]
-            loads[step, COL_TENSION] = tmax
+        _hull_kinematics(hull, vessel, vprm, hull_load, current, prm)
+        _load_row(loads, step, hull_load, drag, n_new + n_hull, prm, vessel)
         if (step + 1) % prm.check_every == 0 or step == n_steps - 1:
-            for i in range(n):
-                for a in range(3):
-                    if not (np.isfinite(pos[i, a]) and np.isfinite(floes.vel[i, a])):
-                        return _settle_history(buf, flip, STATUS_NONFINITE, step + 1, i)
-                    if not np.isfinite(floes.omega[i, a]):
-                        return _settle_history(buf, flip, STATUS_NONFINITE, step + 1, i)
-            ke = kinetic_energy(floes.vel, floes.omega, buf.normals, props.mass, props.inertia)
-            if ke > stats[3]:
-                stats[3] = ke
-            if ke > prm.ke_max:
-                worst = 0
-                emax = -1.0
-                for i in range(n):
-                    e = props.mass[i] * (
-                        floes.vel[i, 0] ** 2 + floes.vel[i, 1] ** 2 + floes.vel[i, 2] ** 2
-                    )
-                    if e > emax:
-                        emax = e
-                        worst = i
-                return _settle_history(buf, flip, STATUS_ENERGY, step + 1, worst)
+            status, bad = _check_floes(floes, props, buf, prm, stats)
+            if status != STATUS_OK:
+                return _settle_history(buf, flip, status, step + 1, bad)
     return _settle_history(buf, flip, STATUS_OK, n_steps, -1)
