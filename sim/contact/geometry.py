@@ -596,14 +596,14 @@ def _sample_dir(k: int) -> tuple[float, float]:
     return _SQRT_HALF, -_SQRT_HALF
 
 
-@numba.njit(cache=True)
-def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj):
-    """Minimal squared distance from the rim circle of disk i to the filled disk j.
+@numba.njit(cache=True, inline="always")
+def _in_plane_parts(cix, ciy, ciz, nix, niy, niz, cjx, cjy, cjz, njx, njy, njz):
+    """In-plane parts (plane i) of the centre offset c_j - c_i and of n_j.
 
-    Returns ``(F, p_i, p_j)``: F [m^2], the rim point of i and the closest point of disk j.
-    The planes must not be parallel (``n_j`` has a component in plane i).
+    Returns ``(w, q, |q|)``, each vector as 3 scalars; two Gram-Schmidt passes keep both in
+    plane i to round-off (one pass leaves an eps / |q| normal component in q: 1e-9 at
+    tilt 1e-7).
     """
-    # reference direction: towards c_j within plane i, else along n_j's in-plane part
     ex = cjx - cix
     ey = cjy - ciy
     ez = cjz - ciz
@@ -615,8 +615,7 @@ def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz,
     wx -= e2 * nix
     wy -= e2 * niy
     wz -= e2 * niz
-    # in-plane part q of n_j (|q| = sin tilt); two passes keep q in plane i to round-off
-    # relative to |q| (one pass leaves an eps / |q| normal component: 1e-9 at tilt 1e-7)
+    # in-plane part q of n_j (|q| = sin tilt)
     cn = njx * nix + njy * niy + njz * niz
     qx = njx - cn * nix
     qy = njy - cn * niy
@@ -626,51 +625,19 @@ def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz,
     qy -= cn * niy
     qz -= cn * niz
     qn = math.sqrt(qx * qx + qy * qy + qz * qz)
-    h0 = njx * (cix - cjx) + njy * (ciy - cjy) + njz * (ciz - cjz)
-    sg = -1.0 if h0 >= 0.0 else 1.0
-    if abs(h0) >= ri * qn:
-        # Certificate: the height above plane j, h0 + R_i q.u, keeps its sign along the circle
-        # and F >= h^2 >= h(u_a)^2 at the circle point u_a nearest the plane; if that point
-        # projects inside disk j, F(u_a) = h(u_a)^2 is the global minimum (face-rim contact).
-        k = sg * ri / qn
-        px = cix + k * qx
-        py = ciy + k * qy
-        pz = ciz + k * qz
-        h = njx * (px - cjx) + njy * (py - cjy) + njz * (pz - cjz)
-        bx = px - h * njx
-        by = py - h * njy
-        bz = pz - h * njz
-        rho2 = (bx - cjx) ** 2 + (by - cjy) ** 2 + (bz - cjz) ** 2
-        if rho2 <= rj * rj:
-            return h * h, px, py, pz, bx, by, bz
-    # circle i laterally clear of disk j (floes side by side): Newton from the facing point,
-    # certified by a lateral lower bound (the common near-coplanar rim-rim contact)
-    ok, fs, spx, spy, spz, sbx, sby, sbz = _circle_disk_apart(
-        cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj, h0
-    )
-    if ok:
-        return fs, spx, spy, spz, sbx, sby, sbz
-    wn = math.sqrt(wx * wx + wy * wy + wz * wz)
-    if wn > 1e-12 * (ri + rj):
-        ux, uy, uz = wx / wn, wy / wn, wz / wn
-    else:
-        ux, uy, uz = qx / qn, qy / qn, qz / qn
-    tx = niy * uz - niz * uy
-    ty = niz * ux - nix * uz
-    tz = nix * uy - niy * ux
-    # analytic candidate: the circle point nearest plane j (height h0 + R_i q.u along circle)
-    tha = math.atan2(sg * (qx * tx + qy * ty + qz * tz), sg * (qx * ux + qy * uy + qz * uz))
-    if tha < 0.0:
-        tha += _TWO_PI
-    cta = math.cos(tha)
-    sta = math.sin(tha)
-    fa = _cd_eval(
-        cta, sta, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj,
-    )[0]  # fmt: skip
-    ka = int(tha / (0.25 * math.pi))  # tha lies in the sample interval [ka, ka + 1]
-    if ka > 7:
-        ka = 7
-    # 8 trig-free samples, theta_k = k pi / 4; find the cyclic local minima
+    return wx, wy, wz, qx, qy, qz, qn
+
+
+@numba.njit(cache=True, inline="always")
+def _sampled_starts(
+    ka, fa, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj
+):  # fmt: skip
+    """Starts of the circle-disk refinement from 8 trig-free samples, theta_k = k pi / 4.
+
+    The two lowest cyclic local minima of the samples (``kb1``, ``kb2``; -1: none), and
+    whether the analytic candidate (F = ``fa`` in sample interval [``ka``, ``ka`` + 1])
+    replaces an adjacent sampled minimum, being no higher than both ends: (use_a, kb1, kb2).
+    """
     f0 = 0.0
     f1 = 0.0
     fprev2 = 0.0
@@ -717,11 +684,21 @@ def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz,
     if use_a:
         if kb1 == ka or kb1 == (ka + 1) % 8:
             kb1 = -1
-            best1 = np.inf
         if kb2 == ka or kb2 == (ka + 1) % 8:
             kb2 = -1
-            best2 = np.inf
-    # refine up to two starts (the best ones)
+    return use_a, kb1, kb2
+
+
+@numba.njit(cache=True, inline="always")
+def _refine_starts(
+    use_a, kb1, kb2, tha, cta, sta, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz,
+    cjx, cjy, cjz, njx, njy, njz, rj,
+):  # fmt: skip
+    """The lowest of up to two refined starts (:func:`_cd_refine`): ``(F, p_i, p_j)``.
+
+    The starts: the analytic candidate at ``tha`` (with ``use_a``), then the samples
+    ``kb1`` and ``kb2`` (-1: none).
+    """
     fbest = np.inf
     p_x = p_y = p_z = b_x = b_y = b_z = 0.0
     nstart = 0
@@ -749,6 +726,70 @@ def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz,
             fbest = fr
             p_x, p_y, p_z, b_x, b_y, b_z = qx_, qy_, qz_, ax_, ay_, az_
     return fbest, p_x, p_y, p_z, b_x, b_y, b_z
+
+
+@numba.njit(cache=True)
+def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj):
+    """Minimal squared distance from the rim circle of disk i to the filled disk j.
+
+    Returns ``(F, p_i, p_j)``: F [m^2], the rim point of i and the closest point of disk j.
+    The planes must not be parallel (``n_j`` has a component in plane i).
+    """
+    # reference direction w: towards c_j within plane i, else along n_j's in-plane part q
+    wx, wy, wz, qx, qy, qz, qn = _in_plane_parts(
+        cix, ciy, ciz, nix, niy, niz, cjx, cjy, cjz, njx, njy, njz
+    )
+    h0 = njx * (cix - cjx) + njy * (ciy - cjy) + njz * (ciz - cjz)
+    sg = -1.0 if h0 >= 0.0 else 1.0
+    if abs(h0) >= ri * qn:
+        # Certificate: the height above plane j, h0 + R_i q.u, keeps its sign along the circle
+        # and F >= h^2 >= h(u_a)^2 at the circle point u_a nearest the plane; if that point
+        # projects inside disk j, F(u_a) = h(u_a)^2 is the global minimum (face-rim contact).
+        k = sg * ri / qn
+        px = cix + k * qx
+        py = ciy + k * qy
+        pz = ciz + k * qz
+        h = njx * (px - cjx) + njy * (py - cjy) + njz * (pz - cjz)
+        bx = px - h * njx
+        by = py - h * njy
+        bz = pz - h * njz
+        rho2 = (bx - cjx) ** 2 + (by - cjy) ** 2 + (bz - cjz) ** 2
+        if rho2 <= rj * rj:
+            return h * h, px, py, pz, bx, by, bz
+    # circle i laterally clear of disk j (floes side by side): Newton from the facing point,
+    # certified by a lateral lower bound (the common near-coplanar rim-rim contact)
+    ok, fs, spx, spy, spz, sbx, sby, sbz = _circle_disk_apart(
+        cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj, h0
+    )
+    if ok:
+        return fs, spx, spy, spz, sbx, sby, sbz
+    wn = math.sqrt(wx * wx + wy * wy + wz * wz)
+    if wn > 1e-12 * (ri + rj):
+        ux, uy, uz = wx / wn, wy / wn, wz / wn
+    else:
+        ux, uy, uz = qx / qn, qy / qn, qz / qn
+    tx = niy * uz - niz * uy
+    ty = niz * ux - nix * uz
+    tz = nix * uy - niy * ux
+    # analytic candidate: the circle point nearest plane j (height h0 + R_i q.u along circle)
+    tha = math.atan2(sg * (qx * tx + qy * ty + qz * tz), sg * (qx * ux + qy * uy + qz * uz))
+    if tha < 0.0:
+        tha += _TWO_PI
+    cta = math.cos(tha)
+    sta = math.sin(tha)
+    fa = _cd_eval(
+        cta, sta, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj,
+    )[0]  # fmt: skip
+    ka = int(tha / (0.25 * math.pi))  # tha lies in the sample interval [ka, ka + 1]
+    if ka > 7:
+        ka = 7
+    use_a, kb1, kb2 = _sampled_starts(
+        ka, fa, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj
+    )
+    return _refine_starts(
+        use_a, kb1, kb2, tha, cta, sta, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz,
+        cjx, cjy, cjz, njx, njy, njz, rj,
+    )  # fmt: skip
 
 
 # ----------------------------------------------------------------------------------------------
@@ -1196,6 +1237,193 @@ def _region_centroid(x1, y1, r1, x2, y2, r2, gx, gy, kappa):
 
 
 @numba.njit(cache=True, inline="always")
+def _parallel_rim(c1x, c1y, c1z, n1x, n1y, n1z, R1, r1, c2x, c2y, c2z, n2x, n2y, n2z, R2, r2):
+    """Rim-type contact of disks in parallel planes side by side, in closed form.
+
+    Returns ``(found, delta, normal, point)``; ``found`` False (the rest zeros) unless the
+    disks are laterally clear (offset in the mean plane above R1 + R2) and apart: then the
+    general path would compute the same bits again, reusing the mean normal and offset.
+    """
+    d, p1x, p1y, p1z, p2x, p2y, p2z, inter, _, _, _, ell = _closest_parallel(
+        c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2,
+        n1x * n2x + n1y * n2y + n1z * n2z,
+    )  # fmt: skip
+    if not inter and ell > R1 + R2 and d > 0.0:
+        delta = r1 + r2 - d
+        rnx = (p1x - p2x) / d
+        rny = (p1y - p2y) / d
+        rnz = (p1z - p2z) / d
+        hr = r2 - 0.5 * delta
+        return True, delta, rnx, rny, rnz, p2x + hr * rnx, p2y + hr * rny, p2z + hr * rnz
+    return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+
+
+@numba.njit(cache=True, inline="always")
+def _intersect_normal(n1x, n1y, n1z, n2x, n2y, n2z, dcx, dcy, dcz, rsum):
+    """Normal of intersecting cores: the centre offset ``dc`` perpendicular to their line.
+
+    Fallback (offset along the line, or coincident centres): ``n2`` oriented towards c1.
+    ``rsum``: R1 + R2 + r1 + r2 [m], the scale of the degenerate-offset test.
+    """
+    crx = n1y * n2z - n1z * n2y
+    cry = n1z * n2x - n1x * n2z
+    crz = n1x * n2y - n1y * n2x
+    sn = math.sqrt(crx * crx + cry * cry + crz * crz)
+    vx, vy, vz = dcx, dcy, dcz
+    if sn > _PARALLEL_SIN:
+        ex = crx / sn
+        ey = cry / sn
+        ez = crz / sn
+        t = vx * ex + vy * ey + vz * ez
+        vx -= t * ex
+        vy -= t * ey
+        vz -= t * ez
+    vn = math.sqrt(vx * vx + vy * vy + vz * vz)
+    if vn > 1e-12 * rsum:
+        return vx / vn, vy / vn, vz / vn
+    sg = -1.0 if n2x * dcx + n2y * dcy + n2z * dcz < 0.0 else 1.0
+    return sg * n2x, sg * n2y, sg * n2z
+
+
+@numba.njit(cache=True, inline="always")
+def _mean_plane_basis(mx, my, mz, lx, ly, lz, ell, scale):
+    """Orthonormal basis (e1, e2) of the plane normal to m, e1 along the lateral offset l.
+
+    ``ell`` = |l|; below 1e-12 ``scale`` [m] e1 is built from the axis least along m.
+    """
+    if ell > 1e-12 * scale:
+        e1x, e1y, e1z = lx / ell, ly / ell, lz / ell
+    else:
+        if abs(mx) <= abs(my) and abs(mx) <= abs(mz):
+            ax, ay, az = 1.0, 0.0, 0.0
+        elif abs(my) <= abs(mz):
+            ax, ay, az = 0.0, 1.0, 0.0
+        else:
+            ax, ay, az = 0.0, 0.0, 1.0
+        t = ax * mx + ay * my + az * mz
+        e1x, e1y, e1z = ax - t * mx, ay - t * my, az - t * mz
+        en = math.sqrt(e1x * e1x + e1y * e1y + e1z * e1z)
+        e1x /= en
+        e1y /= en
+        e1z /= en
+    e2x = my * e1z - mz * e1y
+    e2y = mz * e1x - mx * e1z
+    e2z = mx * e1y - my * e1x
+    return e1x, e1y, e1z, e2x, e2y, e2z
+
+
+@numba.njit(cache=True, inline="always")
+def _face_centroid(
+    c1x, c1y, c1z, n1x, n1y, n1z, R1, r1, c2x, c2y, c2z, n2x, n2y, n2z, R2, r2,
+    mx, my, mz, e1x, e1y, e1z, e2x, e2y, e2z,
+):  # fmt: skip
+    """Face-type region of the lens where the core gap is below r1 + r2, and its point.
+
+    In the mean plane (normal m, oriented from body 2 to body 1, basis e1 e2) about
+    o = (c1 + c2) / 2. Returns ``(area [m^2], point (3 scalars) [m])``: the region's
+    centroid lifted to the middle of the overlap between the cores (zeros if area <= 0).
+    """
+    # 2-D centres about o = (c1 + c2) / 2
+    hx = 0.5 * (c1x - c2x)
+    hy = 0.5 * (c1y - c2y)
+    hz = 0.5 * (c1z - c2z)
+    x1 = hx * e1x + hy * e1y + hz * e1z
+    y1 = hx * e2x + hy * e2y + hz * e2z
+    # heights of the core planes above the mean plane: z_i(X) = al_i + be_i . X
+    nm1 = n1x * mx + n1y * my + n1z * mz
+    nm2 = n2x * mx + n2y * my + n2z * mz
+    al1 = (n1x * hx + n1y * hy + n1z * hz) / nm1
+    al2 = -(n2x * hx + n2y * hy + n2z * hz) / nm2
+    b1x = -(n1x * e1x + n1y * e1y + n1z * e1z) / nm1
+    b1y = -(n1x * e2x + n1y * e2y + n1z * e2z) / nm1
+    b2x = -(n2x * e1x + n2y * e1y + n2z * e1z) / nm2
+    b2y = -(n2x * e2x + n2y * e2y + n2z * e2z) / nm2
+    # gap z1 - z2 (m oriented from 2 to 1) below r1 + r2: G.X < kappa
+    gx = b1x - b2x
+    gy = b1y - b2y
+    kappa = r1 + r2 - (al1 - al2)
+    area, xc, yc = _region_centroid(x1, y1, R1, -x1, -y1, R2, gx, gy, kappa)
+    if area <= 0.0:
+        return area, 0.0, 0.0, 0.0
+    zc = 0.5 * (al1 + b1x * xc + b1y * yc + al2 + b2x * xc + b2y * yc) + 0.5 * (r2 - r1)
+    ox = 0.5 * (c1x + c2x)
+    oy = 0.5 * (c1y + c2y)
+    oz = 0.5 * (c1z + c2z)
+    fpx = ox + xc * e1x + yc * e2x + zc * mx
+    fpy = oy + xc * e1y + yc * e2y + zc * my
+    fpz = oz + xc * e1z + yc * e2z + zc * mz
+    return area, fpx, fpy, fpz
+
+
+@numba.njit(cache=True, inline="always")
+def _face_contact(
+    c1x, c1y, c1z, n1x, n1y, n1z, R1, r1, c2x, c2y, c2z, n2x, n2y, n2z, R2, r2,
+    delta, rnx, rny, rnz, rpx, rpy, rpz, mx, my, mz, wt,
+):  # fmt: skip
+    """The face-type contact, blended with the rim-type one (normal rn, point rp).
+
+    ``m``: the mean normal (unoriented); ``wt``: the tilt weight of the face-type
+    treatment (<= 0: none, >= 1: full). Returns the tuple of
+    :func:`contact_geometry_scalar`: rim-type where the projections' lens or the region
+    is empty.
+    """
+    dcx = c1x - c2x
+    dcy = c1y - c2y
+    dcz = c1z - c2z
+    # face-type: region of the projections' lens where the core gap is below r1 + r2
+    sc = dcx * mx + dcy * my + dcz * mz
+    lx = dcx - sc * mx
+    ly = dcy - sc * my
+    lz = dcz - sc * mz
+    ell = math.sqrt(lx * lx + ly * ly + lz * lz)
+    if ell >= R1 + R2 or wt <= 0.0:
+        return delta, rnx, rny, rnz, rpx, rpy, rpz, KIND_RIM, 0.0
+    if wt < 1.0:
+        wt = wt * wt * (3.0 - 2.0 * wt)
+    else:
+        wt = 1.0
+    # orientation of m from body 2 to body 1
+    pm = rnx * mx + rny * my + rnz * mz
+    if pm > 1e-12:
+        so = 1.0
+    elif pm < -1e-12:
+        so = -1.0
+    else:
+        so = -1.0 if sc < 0.0 else 1.0
+    mx *= so
+    my *= so
+    mz *= so
+    # basis (e1, e2) of the mean plane, e1 along the lateral centre offset
+    e1x, e1y, e1z, e2x, e2y, e2z = _mean_plane_basis(mx, my, mz, lx, ly, lz, ell, R1 + R2)
+    area, fpx, fpy, fpz = _face_centroid(
+        c1x, c1y, c1z, n1x, n1y, n1z, R1, r1, c2x, c2y, c2z, n2x, n2y, n2z, R2, r2,
+        mx, my, mz, e1x, e1y, e1z, e2x, e2y, e2z,
+    )  # fmt: skip
+    if area <= 0.0:
+        return delta, rnx, rny, rnz, rpx, rpy, rpz, KIND_RIM, 0.0
+    a0 = _BLEND_AREA_FACTOR * (r1 + r2) * (r1 + r2)
+    if area >= a0 and wt >= 1.0:
+        return delta, mx, my, mz, fpx, fpy, fpz, KIND_FACE, area
+    t = min(area / a0, 1.0)
+    w = t * t * (3.0 - 2.0 * t) * wt
+    nx = w * mx + (1.0 - w) * rnx
+    ny = w * my + (1.0 - w) * rny
+    nz = w * mz + (1.0 - w) * rnz
+    nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+    return (
+        delta,
+        nx / nn,
+        ny / nn,
+        nz / nn,
+        w * fpx + (1.0 - w) * rpx,
+        w * fpy + (1.0 - w) * rpy,
+        w * fpz + (1.0 - w) * rpz,
+        KIND_FACE,
+        area,
+    )
+
+
+@numba.njit(cache=True, inline="always")
 def contact_geometry_scalar(
     c1x: float,
     c1y: float,
@@ -1227,22 +1455,12 @@ def contact_geometry_scalar(
     crz = n1x * n2y - n1y * n2x
     if math.sqrt(crx * crx + cry * cry + crz * crz) <= _PARALLEL_SIN:  # as in _closest
         # Parallel disks side by side (level floes at their rims, the common case): the
-        # closed form gives the rim-type contact directly, reusing its mean normal and
-        # lateral offset (the general path below would compute the same bits again).
-        d, p1x, p1y, p1z, p2x, p2y, p2z, inter, _, _, _, ell = _closest_parallel(
-            c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2,
-            n1x * n2x + n1y * n2y + n1z * n2z,
-        )  # fmt: skip
-        if not inter and ell > R1 + R2 and d > 0.0:
-            delta = r1 + r2 - d
-            rnx = (p1x - p2x) / d
-            rny = (p1y - p2y) / d
-            rnz = (p1z - p2z) / d
-            hr = r2 - 0.5 * delta
-            return (
-                delta, rnx, rny, rnz, p2x + hr * rnx, p2y + hr * rny, p2z + hr * rnz,
-                KIND_RIM, 0.0,
-            )  # fmt: skip
+        # closed form gives the rim-type contact directly.
+        found, delta, rnx, rny, rnz, rpx, rpy, rpz = _parallel_rim(
+            c1x, c1y, c1z, n1x, n1y, n1z, R1, r1, c2x, c2y, c2z, n2x, n2y, n2z, R2, r2
+        )
+        if found:
+            return delta, rnx, rny, rnz, rpx, rpy, rpz, KIND_RIM, 0.0
     d, p1x, p1y, p1z, p2x, p2y, p2z, inter = _closest(
         c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2
     )
@@ -1251,25 +1469,9 @@ def contact_geometry_scalar(
     dcy = c1y - c2y
     dcz = c1z - c2z
     if inter:
-        crx = n1y * n2z - n1z * n2y
-        cry = n1z * n2x - n1x * n2z
-        crz = n1x * n2y - n1y * n2x
-        sn = math.sqrt(crx * crx + cry * cry + crz * crz)
-        vx, vy, vz = dcx, dcy, dcz
-        if sn > _PARALLEL_SIN:
-            ex = crx / sn
-            ey = cry / sn
-            ez = crz / sn
-            t = vx * ex + vy * ey + vz * ez
-            vx -= t * ex
-            vy -= t * ey
-            vz -= t * ez
-        vn = math.sqrt(vx * vx + vy * vy + vz * vz)
-        if vn > 1e-12 * (R1 + R2 + r1 + r2):
-            nx, ny, nz = vx / vn, vy / vn, vz / vn
-        else:
-            sg = -1.0 if n2x * dcx + n2y * dcy + n2z * dcz < 0.0 else 1.0
-            nx, ny, nz = sg * n2x, sg * n2y, sg * n2z
+        nx, ny, nz = _intersect_normal(
+            n1x, n1y, n1z, n2x, n2y, n2z, dcx, dcy, dcz, R1 + R2 + r1 + r2
+        )
         h = 0.5 * (r2 - r1)
         return delta, nx, ny, nz, p1x + h * nx, p1y + h * ny, p1z + h * nz, KIND_INTERSECT, 0.0
 
@@ -1313,100 +1515,10 @@ def contact_geometry_scalar(
         so = -1.0 if dcx * mx + dcy * my + dcz * mz < 0.0 else 1.0
         rnx, rny, rnz = so * mx, so * my, so * mz
     hr = r2 - 0.5 * delta
-    rpx = p2x + hr * rnx
-    rpy = p2y + hr * rny
-    rpz = p2z + hr * rnz
-    # face-type: region of the projections' lens where the core gap is below r1 + r2
-    sc = dcx * mx + dcy * my + dcz * mz
-    lx = dcx - sc * mx
-    ly = dcy - sc * my
-    lz = dcz - sc * mz
-    ell = math.sqrt(lx * lx + ly * ly + lz * lz)
-    if ell >= R1 + R2 or wt <= 0.0:
-        return delta, rnx, rny, rnz, rpx, rpy, rpz, KIND_RIM, 0.0
-    if wt < 1.0:
-        wt = wt * wt * (3.0 - 2.0 * wt)
-    else:
-        wt = 1.0
-    # orientation of m from body 2 to body 1
-    pm = rnx * mx + rny * my + rnz * mz
-    if pm > 1e-12:
-        so = 1.0
-    elif pm < -1e-12:
-        so = -1.0
-    else:
-        so = -1.0 if sc < 0.0 else 1.0
-    mx *= so
-    my *= so
-    mz *= so
-    # basis (e1, e2) of the mean plane, e1 along the lateral centre offset
-    if ell > 1e-12 * (R1 + R2):
-        e1x, e1y, e1z = lx / ell, ly / ell, lz / ell
-    else:
-        if abs(mx) <= abs(my) and abs(mx) <= abs(mz):
-            ax, ay, az = 1.0, 0.0, 0.0
-        elif abs(my) <= abs(mz):
-            ax, ay, az = 0.0, 1.0, 0.0
-        else:
-            ax, ay, az = 0.0, 0.0, 1.0
-        t = ax * mx + ay * my + az * mz
-        e1x, e1y, e1z = ax - t * mx, ay - t * my, az - t * mz
-        en = math.sqrt(e1x * e1x + e1y * e1y + e1z * e1z)
-        e1x /= en
-        e1y /= en
-        e1z /= en
-    e2x = my * e1z - mz * e1y
-    e2y = mz * e1x - mx * e1z
-    e2z = mx * e1y - my * e1x
-    # 2-D centres about o = (c1 + c2) / 2
-    hx = 0.5 * dcx
-    hy = 0.5 * dcy
-    hz = 0.5 * dcz
-    x1 = hx * e1x + hy * e1y + hz * e1z
-    y1 = hx * e2x + hy * e2y + hz * e2z
-    # heights of the core planes above the mean plane: z_i(X) = al_i + be_i . X
-    nm1 = n1x * mx + n1y * my + n1z * mz
-    nm2 = n2x * mx + n2y * my + n2z * mz
-    al1 = (n1x * hx + n1y * hy + n1z * hz) / nm1
-    al2 = -(n2x * hx + n2y * hy + n2z * hz) / nm2
-    b1x = -(n1x * e1x + n1y * e1y + n1z * e1z) / nm1
-    b1y = -(n1x * e2x + n1y * e2y + n1z * e2z) / nm1
-    b2x = -(n2x * e1x + n2y * e1y + n2z * e1z) / nm2
-    b2y = -(n2x * e2x + n2y * e2y + n2z * e2z) / nm2
-    # gap z1 - z2 (m oriented from 2 to 1) below r1 + r2: G.X < kappa
-    gx = b1x - b2x
-    gy = b1y - b2y
-    kappa = r1 + r2 - (al1 - al2)
-    area, xc, yc = _region_centroid(x1, y1, R1, -x1, -y1, R2, gx, gy, kappa)
-    if area <= 0.0:
-        return delta, rnx, rny, rnz, rpx, rpy, rpz, KIND_RIM, 0.0
-    zc = 0.5 * (al1 + b1x * xc + b1y * yc + al2 + b2x * xc + b2y * yc) + 0.5 * (r2 - r1)
-    ox = 0.5 * (c1x + c2x)
-    oy = 0.5 * (c1y + c2y)
-    oz = 0.5 * (c1z + c2z)
-    fpx = ox + xc * e1x + yc * e2x + zc * mx
-    fpy = oy + xc * e1y + yc * e2y + zc * my
-    fpz = oz + xc * e1z + yc * e2z + zc * mz
-    a0 = _BLEND_AREA_FACTOR * (r1 + r2) * (r1 + r2)
-    if area >= a0 and wt >= 1.0:
-        return delta, mx, my, mz, fpx, fpy, fpz, KIND_FACE, area
-    t = min(area / a0, 1.0)
-    w = t * t * (3.0 - 2.0 * t) * wt
-    nx = w * mx + (1.0 - w) * rnx
-    ny = w * my + (1.0 - w) * rny
-    nz = w * mz + (1.0 - w) * rnz
-    nn = math.sqrt(nx * nx + ny * ny + nz * nz)
-    return (
-        delta,
-        nx / nn,
-        ny / nn,
-        nz / nn,
-        w * fpx + (1.0 - w) * rpx,
-        w * fpy + (1.0 - w) * rpy,
-        w * fpz + (1.0 - w) * rpz,
-        KIND_FACE,
-        area,
-    )
+    return _face_contact(
+        c1x, c1y, c1z, n1x, n1y, n1z, R1, r1, c2x, c2y, c2z, n2x, n2y, n2z, R2, r2,
+        delta, rnx, rny, rnz, p2x + hr * rnx, p2y + hr * rny, p2z + hr * rnz, mx, my, mz, wt,
+    )  # fmt: skip
 
 
 @numba.njit(cache=True, inline="always")
