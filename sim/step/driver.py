@@ -194,6 +194,50 @@ def _floe_classes(value: Any, n: int, k: int) -> np.ndarray:
     return a.astype(np.int64)
 
 
+def _given_floes(
+    positions: Any, velocities: Any, floe_classes: Any, k: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The explicit floes, checked.
+
+    Returns:
+        (positions (n, 3) [m], velocities (n, 3) [m/s] (default zero), classes (n,) int64
+        among the ``k`` classes).
+    """
+    pos = _real_array("positions", positions)
+    if pos.ndim != 2 or pos.shape[1] != 3:
+        raise ValueError(f"positions must have shape (n, 3), got {pos.shape}")
+    if not np.all(np.isfinite(pos)):
+        raise ValueError("positions must be finite")
+    n = pos.shape[0]
+    vel = np.zeros((n, 3)) if velocities is None else _as_array("velocities", velocities, (n, 3))
+    return pos, vel, _floe_classes(floe_classes, n, k)
+
+
+def _initial_rotation(
+    orientations: Any, angular_velocities: Any, n: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The floes' initial orientations and angular velocities, checked.
+
+    Returns:
+        (orientations (n, 4) unit quaternions (default level; renormalised), angular
+        velocities (n, 3) world frame [rad/s] (default zero)).
+    """
+    quat = np.zeros((n, 4))
+    quat[:, 0] = 1.0
+    if orientations is not None:
+        quat = _as_array("orientations", orientations, (n, 4))
+        norms = np.linalg.norm(quat, axis=1)
+        if np.any(np.abs(norms - 1.0) > 1e-6):
+            raise ValueError("orientations must be unit quaternions (|q| = 1 within 1e-6)")
+        quat /= norms[:, None]
+    omega = (
+        np.zeros((n, 3))
+        if angular_velocities is None
+        else _as_array("angular_velocities", angular_velocities, (n, 3))
+    )
+    return quat, omega
+
+
 def scenario_fingerprint(scenario: Scenario) -> dict[str, str]:
     """Digests of the parts of a scenario a saved state is valid for (see ``from_state``).
 
@@ -252,7 +296,6 @@ class Simulation:
         self.scenario = scenario
         self.seed = seed
         ice, dom = scenario.ice, scenario.domain
-        dist = ice.distribution
         cls_core, cls_dil = ice.class_radii()  # (k,) per floe class; one without a distribution
         cls_outer = cls_core + cls_dil
         outer = float(cls_outer.max())  # the largest floe's reach
@@ -269,148 +312,25 @@ class Simulation:
                 ),
                 "domain",
             )  # fmt: skip
-        self.hull_geometry = None
-        hull_quat = np.array([1.0, 0.0, 0.0, 0.0])
-        hull_ref = np.zeros(3)
-        if scenario.hull is not None:
-            self.hull_geometry = hull_geometry(scenario.hull)
-            # a turret-moored ship weathervanes and a DP ship has no lines (any heading); a
-            # spread-moored one is held near its station heading, which step() checks
-            vp = scenario.vessel
-            can_turn = vp is not None and vp.mooring.free_heading
-            check_hull_fits(
-                self.hull_geometry,
-                None if can_turn else scenario.hull_heading,
-                dom.length,
-                dom.width,
-                outer,
-            )
-            if scenario.hull_position is None:
-                hull_ref[:2] = (0.5 * dom.length, 0.5 * dom.width)
-            else:
-                hull_ref[:2] = scenario.hull_position
-            hull_quat = quat_from_yaw(scenario.hull_heading)
-        self._hull = self._make_hull(hull_ref, hull_quat)
-
+        hull_ref, hull_quat = self._place_hull(outer)
         if positions is None:
             if floe_classes is not None:
                 raise ValueError("floe_classes needs explicit positions (a field draws its own)")
-            rng = np.random.default_rng(seed)
-            exclude = self.hull_waterline_world() if self.hull_geometry is not None else None
-            if dist is None:
-                xy = generate_ice_field(
-                    rng,
-                    dom.length,
-                    dom.width,
-                    outer,
-                    concentration=None if scenario.n_floes is not None else ice.concentration,
-                    n_floes=scenario.n_floes,
-                    exclude=exclude,
-                    exclude_margin=0.5,
-                )
-                cls = np.zeros(xy.shape[0], dtype=np.int64)
-            else:
-                if scenario.n_floes is not None:
-                    raise ValueError(
-                        "n_floes must be None with ice.distribution (the concentration sets "
-                        "the ice area)"
-                    )
-                excl_area = 0.0 if exclude is None else abs(polygon_area(exclude))
-                area = ice.concentration * (dom.length * dom.width - excl_area)
-                _, _, cls = draw_floes(rng, dist, area)
-                xy = pack_floes(
-                    rng, dom.length, dom.width, cls_outer[cls], dist, exclude, exclude_margin=0.5
-                )
-            n = xy.shape[0]
-            pos = np.zeros((n, 3))
-            pos[:, :2] = xy
-            pos[:, 2] = scenario.class_floe_heights()[cls]
-            vel = np.zeros((n, 3))
-            vel[:, :2] = scenario.water.current
-            if velocities is not None:
-                vel = _as_array("velocities", velocities, (n, 3))
+            pos, vel, cls = self._generated_floes(seed, outer, cls_outer, velocities)
         else:
-            pos = _real_array("positions", positions)
-            if pos.ndim != 2 or pos.shape[1] != 3:
-                raise ValueError(f"positions must have shape (n, 3), got {pos.shape}")
-            if not np.all(np.isfinite(pos)):
-                raise ValueError("positions must be finite")
-            n = pos.shape[0]
-            vel = (
-                np.zeros((n, 3))
-                if velocities is None
-                else _as_array("velocities", velocities, (n, 3))
-            )
-            cls = _floe_classes(floe_classes, n, cls_core.size)
-        quat = np.zeros((n, 4))
-        quat[:, 0] = 1.0
-        if orientations is not None:
-            quat = _as_array("orientations", orientations, (n, 4))
-            norms = np.linalg.norm(quat, axis=1)
-            if np.any(np.abs(norms - 1.0) > 1e-6):
-                raise ValueError("orientations must be unit quaternions (|q| = 1 within 1e-6)")
-            quat /= norms[:, None]
-        omega = (
-            np.zeros((n, 3))
-            if angular_velocities is None
-            else _as_array("angular_velocities", angular_velocities, (n, 3))
-        )
+            pos, vel, cls = _given_floes(positions, velocities, floe_classes, cls_core.size)
+        n = pos.shape[0]
+        quat, omega = _initial_rotation(orientations, angular_velocities, n)
         pos[:, 0] %= dom.length
         pos[:, 1] %= dom.width
         self._floes = Floes(pos, quat, vel, omega)
-        # the classes present: one hydrodynamic table each, stacked; a floe's kind indexes it
-        present = np.unique(cls) if n else np.zeros(1, dtype=np.int64)
-        self._class_of_kind = present
-        # several classes share one h node count (the smallest floe's at a <= 5 mm step: the
-        # same relative resolution for the larger ones, and one stack of equal tables)
-        n_h = None if dist is None else hydro.default_n_h(float(cls_outer.min()))
-        tables = [hydro_table(cls_core[k], cls_dil[k], n_h) for k in present]
-        self._table = tables[0] if len(tables) == 1 else hydro.stack_hydro_tables(tables)
-        kind = np.searchsorted(present, cls).astype(np.int64)
-        m = np.array([floe.floe_mass(cls_core[k], cls_dil[k], ice.density) for k in present])
-        ii = np.array([floe.floe_inertia(cls_core[k], cls_dil[k], ice.density) for k in present])
-        self._props = FloeProps(
-            mass=m[kind],
-            inertia=np.ascontiguousarray(ii.reshape(-1, 2)[kind]),
-            core_radius=cls_core[present][kind],
-            dil_radius=cls_dil[present][kind],
-            outer_radius=cls_outer[present][kind],
-            kind=kind,
-        )
-        ncx, ncy = grid_shape(dom.length, dom.width, 2.0 * outer)
-        sol, con, hyd = scenario.solver, scenario.contact, scenario.hydro
-        skin = float(sol.neighbour_skin)
+        self._set_floe_props(cls, cls_core, cls_dil, cls_outer)
+        skin = float(scenario.solver.neighbour_skin)
         # cells for the small floes, a coarse grid and footprints for the few large ones
         nlg = neighbour_grid(self._props.outer_radius, outer, dom.length, dom.width, skin)
-        self._prm = StepParams(
-            dt=float(sol.dt),
-            length=float(dom.length),
-            width=float(dom.width),
-            ncx=int(ncx),
-            ncy=int(ncy),
-            kn=float(con.normal_stiffness),
-            kt=float(con.tangential_stiffness),
-            mu=float(con.friction),
-            mu_hull=float(con.hull_mu),
-            zeta=float(con.damping_ratio),
-            rho_w=float(scenario.water.density),
-            gravity=float(hyd.gravity),
-            drag_coef=float(hyd.drag_coefficient),
-            added_mass_coef=float(hyd.added_mass_coefficient),
-            ke_max=float(sol.max_kinetic_energy_per_floe * max(n, 1)),
-            check_every=int(sol.check_every),
-            max_outer_radius=float(outer),
-            has_hull=self.hull_geometry is not None,
-            has_vessel=scenario.vessel is not None,
-            skin=skin,
-            nl_split=nlg.r_split,
-            nlx=nlg.ncx,
-            nly=nlg.ncy,
-            nbx=nlg.mcx,
-            nby=nlg.mcy,
-            parallel=bool(sol.parallel),
-        )
+        self._prm = self._step_params(n, outer, nlg)
         self._make_vessel(hull_ref, hull_quat)
+        sol = scenario.solver
         cap = int(sol.contact_capacity) or max(64, 4 * n)
         self._buf = self._make_buffers(n, cap, nlg.n_entries, self._hull.world_c.shape[0])
         self._current = np.array([*scenario.water.current, 0.0])
@@ -434,6 +354,161 @@ class Simulation:
             self._sort_steps = max(1, int(round(sol.sort_interval / sol.dt)))
 
     # ------------------------------------------------------------------ construction
+    def _place_hull(self, outer: float) -> tuple[np.ndarray, np.ndarray]:
+        """Set the hull geometry (None without a hull) and the hull at its start pose.
+
+        Args:
+            outer: the largest floe's bounding radius R + r [m] (the fit check's margin).
+
+        Returns:
+            (reference point (3,) [m], orientation (4,) hull -> world) of the start pose.
+        """
+        scenario, dom = self.scenario, self.scenario.domain
+        self.hull_geometry = None
+        hull_quat = np.array([1.0, 0.0, 0.0, 0.0])
+        hull_ref = np.zeros(3)
+        if scenario.hull is not None:
+            self.hull_geometry = hull_geometry(scenario.hull)
+            # a turret-moored ship weathervanes and a DP ship has no lines (any heading); a
+            # spread-moored one is held near its station heading, which step() checks
+            vp = scenario.vessel
+            can_turn = vp is not None and vp.mooring.free_heading
+            check_hull_fits(
+                self.hull_geometry,
+                None if can_turn else scenario.hull_heading,
+                dom.length,
+                dom.width,
+                outer,
+            )
+            if scenario.hull_position is None:
+                hull_ref[:2] = (0.5 * dom.length, 0.5 * dom.width)
+            else:
+                hull_ref[:2] = scenario.hull_position
+            hull_quat = quat_from_yaw(scenario.hull_heading)
+        self._hull = self._make_hull(hull_ref, hull_quat)
+        return hull_ref, hull_quat
+
+    def _generated_floes(
+        self, seed: int | None, outer: float, cls_outer: np.ndarray, velocities: Any
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The generated field outside the hull.
+
+        Floes of one size on a jittered lattice, or with ``ice.distribution`` drawn and
+        packed; level, at rest in the water, drifting with the current unless
+        ``velocities`` are given.
+
+        Returns:
+            (positions (n, 3) [m], velocities (n, 3) [m/s], classes (n,) int64).
+        """
+        scenario = self.scenario
+        ice, dom, dist = scenario.ice, scenario.domain, scenario.ice.distribution
+        rng = np.random.default_rng(seed)
+        exclude = self.hull_waterline_world() if self.hull_geometry is not None else None
+        if dist is None:
+            xy = generate_ice_field(
+                rng,
+                dom.length,
+                dom.width,
+                outer,
+                concentration=None if scenario.n_floes is not None else ice.concentration,
+                n_floes=scenario.n_floes,
+                exclude=exclude,
+                exclude_margin=0.5,
+            )
+            cls = np.zeros(xy.shape[0], dtype=np.int64)
+        else:
+            if scenario.n_floes is not None:
+                raise ValueError(
+                    "n_floes must be None with ice.distribution (the concentration sets "
+                    "the ice area)"
+                )
+            excl_area = 0.0 if exclude is None else abs(polygon_area(exclude))
+            area = ice.concentration * (dom.length * dom.width - excl_area)
+            _, _, cls = draw_floes(rng, dist, area)
+            xy = pack_floes(
+                rng, dom.length, dom.width, cls_outer[cls], dist, exclude, exclude_margin=0.5
+            )
+        n = xy.shape[0]
+        pos = np.zeros((n, 3))
+        pos[:, :2] = xy
+        pos[:, 2] = scenario.class_floe_heights()[cls]
+        vel = np.zeros((n, 3))
+        vel[:, :2] = scenario.water.current
+        if velocities is not None:
+            vel = _as_array("velocities", velocities, (n, 3))
+        return pos, vel, cls
+
+    def _set_floe_props(
+        self,
+        cls: np.ndarray,
+        cls_core: np.ndarray,
+        cls_dil: np.ndarray,
+        cls_outer: np.ndarray,
+    ) -> None:
+        """The floes' constants and the hydrodynamic tables of the classes present.
+
+        Args:
+            cls: (n,) int64 class of each floe.
+            cls_core, cls_dil, cls_outer: (k,) R, r and R + r of each class [m].
+        """
+        ice, dist = self.scenario.ice, self.scenario.ice.distribution
+        # the classes present: one hydrodynamic table each, stacked; a floe's kind indexes it
+        present = np.unique(cls) if cls.size else np.zeros(1, dtype=np.int64)
+        self._class_of_kind = present
+        # several classes share one h node count (the smallest floe's at a <= 5 mm step: the
+        # same relative resolution for the larger ones, and one stack of equal tables)
+        n_h = None if dist is None else hydro.default_n_h(float(cls_outer.min()))
+        tables = [hydro_table(cls_core[k], cls_dil[k], n_h) for k in present]
+        self._table = tables[0] if len(tables) == 1 else hydro.stack_hydro_tables(tables)
+        kind = np.searchsorted(present, cls).astype(np.int64)
+        m = np.array([floe.floe_mass(cls_core[k], cls_dil[k], ice.density) for k in present])
+        ii = np.array([floe.floe_inertia(cls_core[k], cls_dil[k], ice.density) for k in present])
+        self._props = FloeProps(
+            mass=m[kind],
+            inertia=np.ascontiguousarray(ii.reshape(-1, 2)[kind]),
+            core_radius=cls_core[present][kind],
+            dil_radius=cls_dil[present][kind],
+            outer_radius=cls_outer[present][kind],
+            kind=kind,
+        )
+
+    def _step_params(self, n: int, outer: float, nlg: Any) -> StepParams:
+        """The step's scalars for ``n`` floes of largest bounding radius ``outer`` [m].
+
+        ``nlg``: the neighbour list's grid (:func:`sim.contact.broadphase.neighbour_grid`).
+        """
+        scenario = self.scenario
+        dom, sol, con, hyd = scenario.domain, scenario.solver, scenario.contact, scenario.hydro
+        ncx, ncy = grid_shape(dom.length, dom.width, 2.0 * outer)
+        return StepParams(
+            dt=float(sol.dt),
+            length=float(dom.length),
+            width=float(dom.width),
+            ncx=int(ncx),
+            ncy=int(ncy),
+            kn=float(con.normal_stiffness),
+            kt=float(con.tangential_stiffness),
+            mu=float(con.friction),
+            mu_hull=float(con.hull_mu),
+            zeta=float(con.damping_ratio),
+            rho_w=float(scenario.water.density),
+            gravity=float(hyd.gravity),
+            drag_coef=float(hyd.drag_coefficient),
+            added_mass_coef=float(hyd.added_mass_coefficient),
+            ke_max=float(sol.max_kinetic_energy_per_floe * max(n, 1)),
+            check_every=int(sol.check_every),
+            max_outer_radius=float(outer),
+            has_hull=self.hull_geometry is not None,
+            has_vessel=scenario.vessel is not None,
+            skin=float(sol.neighbour_skin),
+            nl_split=nlg.r_split,
+            nlx=nlg.ncx,
+            nly=nlg.ncy,
+            nbx=nlg.mcx,
+            nby=nlg.mcy,
+            parallel=bool(sol.parallel),
+        )
+
     def _make_hull(self, ref: np.ndarray, quat: np.ndarray) -> Hull:
         g = self.hull_geometry
         if g is None:
