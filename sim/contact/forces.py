@@ -36,8 +36,8 @@ STATUS_OVERFLOW = 1
 STATUS_NONFINITE = 2
 STATUS_INTERPENETRATION = 3
 STATUS_ENERGY = 4
-STATUS_CELL_OVERFLOW = 5  # the neighbour list's cell entries (sim.step.world_step.Buffers.nl_floes)
-STATUS_HULL_OVERFLOW = 6  # the floe-hull list (sim.step.world_step.Buffers.hp_floes)
+STATUS_CELL_OVERFLOW = 5  # the neighbour list's cell entries (sim.step.state.Buffers.nl_floes)
+STATUS_HULL_OVERFLOW = 6  # the floe-hull list (sim.step.state.Buffers.hp_floes)
 
 
 @njit(cache=True, inline="always")

@@ -13,21 +13,29 @@ Per DEM step:
      :func:`sim.contact.broadphase.hull_pairs`), rebuilt when a floe and a disk may have closed
      the skin (:func:`_hull_list`): a superset of the floes within reach, each floe's
      overlaps summed in disk order, so bitwise the sums of a search every step;
-  3. hydrodynamics (buoyancy, drag force and moment, immersed volume for added mass);
+  3. hydrodynamics (buoyancy, drag force and moment, immersed volume for added mass,
+     :func:`_hydro`);
   4. floe-floe contacts (narrow phase, forces, history merge), in three passes: each
      pair's force to a record, the contact list compacted, each floe's sum gathered in
      the order of the sorted list (:func:`sim.contact.forces.floe_floe_contacts`);
   5. floe-hull contacts (one combined contact per floe) and the hull's ice load;
-  6. integration (gravity, added mass, exact free rotation after the torque kick);
+  6. integration (gravity, added mass, exact free rotation after the torque kick,
+     :func:`_integrate`);
   7. periodic wrap, history swap (the two contact lists trade roles, no copy); the hull:
      with a free vessel (``has_vessel`` and a "spread" or "turret" mooring)
      :func:`sim.ship.vessel.vessel_substep` advances the ship under this step's ice load and
      the hull disks follow its pose; otherwise the prescribed motion (a rigid mooring
-     only ramps the thrusters); the load record;
-  8. every ``check_every`` steps: NaN/Inf and kinetic-energy blow-up checks.
+     only ramps the thrusters) (:func:`_hull_kinematics`); the load record
+     (:func:`_load_row`);
+  8. every ``check_every`` steps: NaN/Inf and kinetic-energy blow-up checks
+     (:func:`_check_floes`).
 
 With ``StepParams.parallel`` the per-floe and per-pair kernels of 1, 3, 4 and 6 run on
 numba's threads (:mod:`sim.step.parallel`), bitwise the same results for any thread count.
+
+The kernels take the step's structures whole (:mod:`sim.step.state`: ``Floes``,
+``FloeProps``, ``Buffers``, ``Hull``, ``StepParams``, also importable from here, and a
+``ContactList`` for each of the previous and new contact lists, which trade roles).
 """
 
 from __future__ import annotations
