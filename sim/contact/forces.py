@@ -474,7 +474,9 @@ def sort_indices(a: np.ndarray, n: int) -> None:
         a[m + 1] = v
 
 
-@njit(cache=True)
+# the parts of floe_hull_contacts are inlined into it: a call would cost a reference-count
+# round trip for each array of its structure arguments (~60), 1 us per step
+@njit(cache=True, inline="always")
 def _hull_overlaps(
     floes: Floes, props: FloeProps, buf: Buffers, hull: Hull, prm: StepParams
 ) -> tuple[int, int, int]:
@@ -549,7 +551,7 @@ def _hull_overlaps(
     return n_touch, STATUS_OK, -1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _hull_forces(
     floes: Floes,
     props: FloeProps,
@@ -614,7 +616,7 @@ def _hull_forces(
         hull_load[5] -= ahx * fy - ahy * fx
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _hull_history(buf: Buffers, n_touch: int) -> None:
     """Drop the histories of the floes that left the hull; the scratch back to zero.
 

@@ -35,7 +35,11 @@ numba's threads (:mod:`sim.step.parallel`), bitwise the same results for any thr
 
 The kernels take the step's structures whole (:mod:`sim.step.state`: ``Floes``,
 ``FloeProps``, ``Buffers``, ``Hull``, ``StepParams``, also importable from here, and a
-``ContactList`` for each of the previous and new contact lists, which trade roles).
+``ContactList`` for each of the previous and new contact lists, which trade roles). The
+step's own helpers are inlined (``inline="always"``): a call costs a reference-count round
+trip for every array of its structure arguments (~50 with ``Buffers``); called, they made
+the reference case's step ~10 % slower (~4 us per step), inlined the counts are pruned.
+Inlining changes no floating-point operation.
 """
 
 from __future__ import annotations
@@ -276,7 +280,7 @@ def _hull_list(
     return STATUS_OK, n_pairs
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _hydro(
     floes: Floes,
     props: FloeProps,
@@ -306,7 +310,7 @@ def _hydro(
     drag_total_into(buf.par_drag, n, drag)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _integrate(
     floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams, current_accel: np.ndarray
 ) -> None:
@@ -329,7 +333,7 @@ def _integrate(
         wrap_periodic(floes.pos, prm.length, prm.width)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _follow_vessel(hull: Hull, vessel: VesselState) -> None:
     """The hull disks follow the ship: pose and rigid-body velocity of the reference point."""
     eta = vessel.eta
@@ -348,7 +352,7 @@ def _follow_vessel(hull: Hull, vessel: VesselState) -> None:
     place_hull(hull)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _prescribed_motion(hull: Hull, dt: float) -> None:
     """Advance the hull by its prescribed velocity and angular velocity over ``dt`` [s]."""
     wl = np.sqrt(hull.omega[0] ** 2 + hull.omega[1] ** 2 + hull.omega[2] ** 2)
@@ -376,7 +380,7 @@ def _prescribed_motion(hull: Hull, dt: float) -> None:
         place_hull(hull)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _hull_kinematics(
     hull: Hull,
     vessel: VesselState,
@@ -400,7 +404,7 @@ def _hull_kinematics(
         _prescribed_motion(hull, prm.dt)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _load_row(
     loads: np.ndarray,
     step: int,
@@ -433,7 +437,7 @@ def _load_row(
         loads[step, COL_TENSION] = tmax
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _check_floes(
     floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams, stats: np.ndarray
 ) -> tuple[int, int]:
