@@ -38,8 +38,8 @@ import bench_dem  # noqa: E402
 import profile_step  # noqa: E402
 
 import sim  # noqa: E402
+from sim.contact import geometry as g  # noqa: E402
 from sim.contact.broadphase import min_image  # noqa: E402
-from sim.contact.forces import geometry as g  # noqa: E402
 
 
 def exact_pairs(s: sim.Simulation) -> np.ndarray:
