@@ -474,8 +474,8 @@ def sort_indices(a: np.ndarray, n: int) -> None:
         a[m + 1] = v
 
 
-# the parts of floe_hull_contacts are inlined into it: a call would cost a reference-count
-# round trip for each array of its structure arguments (~60), 1 us per step
+# the parts of floe_hull_contacts are inlined into it: a call would pay for each array of
+# its structure arguments (~60), ~1 us per step
 @njit(cache=True, inline="always")
 def _hull_overlaps(
     floes: Floes, props: FloeProps, buf: Buffers, hull: Hull, prm: StepParams

@@ -36,10 +36,10 @@ numba's threads (:mod:`sim.step.parallel`), bitwise the same results for any thr
 The kernels take the step's structures whole (:mod:`sim.step.state`: ``Floes``,
 ``FloeProps``, ``Buffers``, ``Hull``, ``StepParams``, also importable from here, and a
 ``ContactList`` for each of the previous and new contact lists, which trade roles). The
-step's own helpers are inlined (``inline="always"``): a call costs a reference-count round
-trip for every array of its structure arguments (~50 with ``Buffers``); called, they made
-the reference case's step ~10 % slower (~4 us per step), inlined the counts are pruned.
-Inlining changes no floating-point operation.
+step's own helpers are inlined (``inline="always"``): a call pays for every array of its
+structure arguments (~50 with ``Buffers``: reference counts, descriptors), and called, they
+made the reference case's step ~10 % slower (~4 us per step). Inlining changes no
+floating-point operation.
 """
 
 from __future__ import annotations
