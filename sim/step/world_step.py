@@ -13,26 +13,36 @@ Per DEM step:
      :func:`sim.contact.broadphase.hull_pairs`), rebuilt when a floe and a disk may have closed
      the skin (:func:`_hull_list`): a superset of the floes within reach, each floe's
      overlaps summed in disk order, so bitwise the sums of a search every step;
-  3. hydrodynamics (buoyancy, drag force and moment, immersed volume for added mass);
+  3. hydrodynamics (buoyancy, drag force and moment, immersed volume for added mass,
+     :func:`_hydro`);
   4. floe-floe contacts (narrow phase, forces, history merge), in three passes: each
      pair's force to a record, the contact list compacted, each floe's sum gathered in
      the order of the sorted list (:func:`sim.contact.forces.floe_floe_contacts`);
   5. floe-hull contacts (one combined contact per floe) and the hull's ice load;
-  6. integration (gravity, added mass, exact free rotation after the torque kick);
+  6. integration (gravity, added mass, exact free rotation after the torque kick,
+     :func:`_integrate`);
   7. periodic wrap, history swap (the two contact lists trade roles, no copy); the hull:
      with a free vessel (``has_vessel`` and a "spread" or "turret" mooring)
      :func:`sim.ship.vessel.vessel_substep` advances the ship under this step's ice load and
      the hull disks follow its pose; otherwise the prescribed motion (a rigid mooring
-     only ramps the thrusters); the load record;
-  8. every ``check_every`` steps: NaN/Inf and kinetic-energy blow-up checks.
+     only ramps the thrusters) (:func:`_hull_kinematics`); the load record
+     (:func:`_load_row`);
+  8. every ``check_every`` steps: NaN/Inf and kinetic-energy blow-up checks
+     (:func:`_check_floes`).
 
 With ``StepParams.parallel`` the per-floe and per-pair kernels of 1, 3, 4 and 6 run on
 numba's threads (:mod:`sim.step.parallel`), bitwise the same results for any thread count.
+
+The kernels take the step's structures whole (:mod:`sim.step.state`: ``Floes``,
+``FloeProps``, ``Buffers``, ``Hull``, ``StepParams``, also importable from here, and a
+``ContactList`` for each of the previous and new contact lists, which trade roles). The
+step's own helpers are inlined (``inline="always"``): a call pays for every array of its
+structure arguments (~50 with ``Buffers``: reference counts, descriptors), and called, they
+made the reference case's step ~10 % slower (~4 us per step). Inlining changes no
+floating-point operation.
 """
 
 from __future__ import annotations
-
-from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -72,6 +82,7 @@ from .parallel import (
     normals_into_par,
     pair_forces_par,
 )
+from .state import Buffers, ContactList, FloeProps, Floes, Hull, StepParams
 
 # The layout of a load row (one a DEM step), (name, width), the one definition: hull ice
 # force Fx Fy Fz [N] and moment Mx My Mz [N m] (world, about the reference point) | water
@@ -111,172 +122,6 @@ COL_ETA = LOAD_SLICES["eta"].start
 COL_NU = LOAD_SLICES["nu"].start
 COL_THRUST = LOAD_SLICES["thrust"].start
 COL_TENSION = LOAD_SLICES["max_tension"]
-
-
-class Floes(NamedTuple):
-    """Floe state (structure of arrays), world frame.
-
-    Attributes:
-        pos: (n, 3) centres [m]. quat: (n, 4) orientations (w, x, y, z), body -> world.
-        vel: (n, 3) velocities [m/s]. omega: (n, 3) angular velocities [rad/s].
-    """
-
-    pos: np.ndarray
-    quat: np.ndarray
-    vel: np.ndarray
-    omega: np.ndarray
-
-
-class FloeProps(NamedTuple):
-    """Per-floe constants of the world step.
-
-    mass (n,) [kg], inertia (n, 2) (I_1, I_3) [kg m^2], core_radius, dil_radius and
-    outer_radius (n,) [m], kind (n,) int64 index of the hydro table.
-    """
-
-    mass: np.ndarray
-    inertia: np.ndarray
-    core_radius: np.ndarray
-    dil_radius: np.ndarray
-    outer_radius: np.ndarray
-    kind: np.ndarray
-
-
-class Buffers(NamedTuple):
-    """Contact lists (fixed capacity), histories and scratch arrays.
-
-    ``n_prev`` (1,) holds the length of the previous contact list (prev_i, prev_j, prev_ft);
-    ``hull_ft`` (n, 3) the floe-hull tangential histories [N]; ``hull_prev`` (n,) the floes
-    touching the hull after the last step (``n_hull_prev`` (1,) of them, sorted), a superset
-    of the floes with a non-zero ``hull_ft`` row. Neighbour list: ``pair_i``, ``pair_j``
-    hold it, ``nl_ref`` (n, 3) the centres at its build [m], ``nl_cell_start`` and
-    ``nl_floes`` the cell lists of its build grid (:func:`sim.contact.broadphase.build_level_cells`:
-    n entries plus the large floes' footprints), ``nl_info`` (3,) int64 [valid (0: rebuild at the
-    next step), builds so far, pairs in the list]; whoever moves, reorders or replaces
-    floes or pair buffers outside the step sets ``nl_info[0] = 0``. ``nl_counts`` (2,)
-    int64: the work of the last build (:func:`sim.contact.broadphase.floe_pairs` ``counts``).
-    ``par_i_start``, ``par_j_start`` (n + 1,) and ``par_j_pairs`` (capacity,): the list's
-    index by floe; ``par_code``, ``par_delta`` (capacity,) and ``par_record`` (capacity,
-    PAIR_RECORD) the per-pair results of the floe-floe pass 1; ``par_drag`` (n, 3) the floes' drag
-    (:func:`sim.contact.forces.floe_floe_contacts`, :mod:`sim.step.parallel`). Floe-hull list
-    (:func:`_hull_list`): ``hp_start`` (m + 1,) and ``hp_floes`` (capacity,) int64 the
-    floes of each hull disk, ``hp_ref`` (n, 3) the floe centres, ``hp_ref_c`` (m, 3) the
-    disk centres and ``hp_ref_o`` (3,) the hull's reference point at its build [m],
-    ``hp_info`` (3,) int64 [valid, builds so far, pairs]. Floes or a hull moved outside
-    the step need nothing (the check measures the displacements from the stored build
-    positions); whoever reorders or replaces the floes sets ``hp_info[0] = 0``.
-    """
-
-    pair_i: np.ndarray
-    pair_j: np.ndarray
-    prev_i: np.ndarray
-    prev_j: np.ndarray
-    prev_ft: np.ndarray
-    new_i: np.ndarray
-    new_j: np.ndarray
-    new_ft: np.ndarray
-    n_prev: np.ndarray
-    hull_ft: np.ndarray
-    cell_of: np.ndarray
-    cell_start: np.ndarray
-    cell_floes: np.ndarray
-    normals: np.ndarray
-    force: np.ndarray
-    torque: np.ndarray
-    v_sub: np.ndarray
-    work_w: np.ndarray
-    work_n: np.ndarray
-    work_p: np.ndarray
-    work_d: np.ndarray
-    touched: np.ndarray
-    hull_prev: np.ndarray
-    n_hull_prev: np.ndarray
-    nl_ref: np.ndarray
-    nl_cell_start: np.ndarray
-    nl_floes: np.ndarray
-    nl_info: np.ndarray
-    nl_counts: np.ndarray
-    par_i_start: np.ndarray
-    par_j_start: np.ndarray
-    par_j_pairs: np.ndarray
-    par_code: np.ndarray
-    par_delta: np.ndarray
-    par_record: np.ndarray
-    par_drag: np.ndarray
-    hp_start: np.ndarray
-    hp_floes: np.ndarray
-    hp_ref: np.ndarray
-    hp_ref_c: np.ndarray
-    hp_ref_o: np.ndarray
-    hp_info: np.ndarray
-
-
-class Hull(NamedTuple):
-    """A rigid hull of dilated disks and its motion (prescribed, or the vessel's).
-
-    Attributes:
-        body_c, body_n: (m, 3) disk centres [m] and normals in the hull frame.
-        core, dil: (m,) disk R and r [m].
-        ref: (3,) world position of the reference point (midship, centreline, z = 0) [m].
-        quat: (4,) orientation, hull -> world.
-        vel: (3,) velocity of the reference point [m/s]; omega: (3,) angular velocity
-            [rad/s] (prescribed, or set from the vessel's nu each step).
-        world_c, world_n: (m, 3) disk centres and normals in the world frame (derived).
-    """
-
-    body_c: np.ndarray
-    body_n: np.ndarray
-    core: np.ndarray
-    dil: np.ndarray
-    ref: np.ndarray
-    quat: np.ndarray
-    vel: np.ndarray
-    omega: np.ndarray
-    world_c: np.ndarray
-    world_n: np.ndarray
-
-
-class StepParams(NamedTuple):
-    """Scalars of the step: time step, domain, grid, contact, water, checks and flags.
-
-    ``max_outer_radius``: the largest floe bounding radius R + r [m] (hull search reach).
-    ``has_vessel``: the hull is a ship of :mod:`sim.ship.vessel` (thrusters and mooring step
-    with the world; with a "spread" or "turret" mooring it moves under the ice load).
-    ``skin``: neighbour-list skin [m]; its build grid
-    (:func:`sim.contact.broadphase.neighbour_grid`):
-    ``nl_split`` the largest outer radius of a small floe [m], ``nlx``, ``nly`` the fine
-    cells (no smaller than 2 nl_split + skin), ``nbx``, ``nby`` the coarse cells of the
-    larger floes (no smaller than 2 max R_o + skin; 0, 0: one level). ``parallel``: the
-    per-floe and per-pair kernels run on numba's threads (:mod:`sim.step.parallel`; bitwise the
-    serial results).
-    """
-
-    dt: float
-    length: float
-    width: float
-    ncx: int
-    ncy: int
-    kn: float
-    kt: float
-    mu: float
-    mu_hull: float
-    zeta: float
-    rho_w: float
-    gravity: float
-    drag_coef: float
-    added_mass_coef: float
-    ke_max: float
-    check_every: int
-    max_outer_radius: float
-    has_hull: bool
-    has_vessel: bool
-    skin: float
-    nl_split: float
-    nlx: int
-    nly: int
-    nbx: int
-    nby: int
-    parallel: bool
 
 
 @njit(cache=True)
@@ -436,6 +281,196 @@ def _hull_list(
     return STATUS_OK, n_pairs
 
 
+@njit(cache=True, inline="always")
+def _hydro(
+    floes: Floes,
+    props: FloeProps,
+    buf: Buffers,
+    prm: StepParams,
+    table: HydroTable,
+    current: np.ndarray,
+    drag: np.ndarray,
+) -> None:
+    """Buoyancy and drag of every floe: overwrites ``buf.force``, ``buf.torque``, ``buf.v_sub``.
+
+    ``drag`` (3,) receives the floes' total drag [N] (summed serially, in floe order).
+    """
+    pos, n, tb = floes.pos, floes.pos.shape[0], table
+    if prm.parallel:
+        hydro_loads_par(
+            pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0, tb.dh,
+            tb.dalpha, tb.vma, tb.rot_len, prm.rho_w, prm.gravity, prm.drag_coef,
+            buf.force, buf.torque, buf.v_sub, buf.par_drag,
+        )  # fmt: skip
+    else:
+        hydro_span(
+            0, n, pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0,
+            tb.dh, tb.dalpha, tb.vma, tb.rot_len, prm.rho_w, prm.gravity,
+            prm.drag_coef, buf.force, buf.torque, buf.v_sub, buf.par_drag,
+        )  # fmt: skip
+    drag_total_into(buf.par_drag, n, drag)
+
+
+@njit(cache=True, inline="always")
+def _integrate(
+    floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams, current_accel: np.ndarray
+) -> None:
+    """The floes' 6-DOF update under the step's loads, then the periodic wrap.
+
+    ``current_accel``: (3,) dV_w/dt of the current [m/s^2].
+    """
+    if prm.parallel:
+        integrate_floes_par(
+            floes.pos, floes.quat, floes.vel, floes.omega, buf.normals, props.mass,
+            props.inertia, buf.force, buf.torque, buf.v_sub, prm.added_mass_coef,
+            prm.rho_w, current_accel, prm.gravity, prm.dt, prm.length, prm.width,
+        )  # fmt: skip
+    else:
+        integrate_span(
+            0, floes.pos.shape[0], floes.pos, floes.quat, floes.vel, floes.omega,
+            buf.normals, props.mass, props.inertia, buf.force, buf.torque, buf.v_sub,
+            prm.added_mass_coef, prm.rho_w, current_accel, prm.gravity, prm.dt,
+        )  # fmt: skip
+        wrap_periodic(floes.pos, prm.length, prm.width)
+
+
+@njit(cache=True, inline="always")
+def _follow_vessel(hull: Hull, vessel: VesselState) -> None:
+    """The hull disks follow the ship: pose and rigid-body velocity of the reference point."""
+    eta = vessel.eta
+    nu = vessel.nu
+    c = np.cos(eta[2])
+    s = np.sin(eta[2])
+    hull.ref[0] = eta[0]
+    hull.ref[1] = eta[1]
+    yaw_quat_into(eta[2], hull.quat)
+    hull.vel[0] = c * nu[0] - s * nu[1]
+    hull.vel[1] = s * nu[0] + c * nu[1]
+    hull.vel[2] = 0.0
+    hull.omega[0] = 0.0
+    hull.omega[1] = 0.0
+    hull.omega[2] = nu[2]
+    place_hull(hull)
+
+
+@njit(cache=True, inline="always")
+def _prescribed_motion(hull: Hull, dt: float) -> None:
+    """Advance the hull by its prescribed velocity and angular velocity over ``dt`` [s]."""
+    wl = np.sqrt(hull.omega[0] ** 2 + hull.omega[1] ** 2 + hull.omega[2] ** 2)
+    moving = wl > 0.0
+    for a in range(3):
+        if hull.vel[a] != 0.0:
+            moving = True
+        hull.ref[a] += dt * hull.vel[a]
+    if wl > 0.0:
+        # turned by wl dt about omega / wl: q <- (cos(wl dt / 2), sin(wl dt / 2) axis) q
+        sh = np.sin(0.5 * (wl * dt))
+        q0, q1, q2, q3 = quat_mul_wxyz(
+            np.cos(0.5 * (wl * dt)),
+            hull.omega[0] / wl * sh,
+            hull.omega[1] / wl * sh,
+            hull.omega[2] / wl * sh,
+            hull.quat,
+        )
+        s = np.sqrt(q0**2 + q1**2 + q2**2 + q3**2)
+        hull.quat[0] = q0 / s
+        hull.quat[1] = q1 / s
+        hull.quat[2] = q2 / s
+        hull.quat[3] = q3 / s
+    if moving:
+        place_hull(hull)
+
+
+@njit(cache=True, inline="always")
+def _hull_kinematics(
+    hull: Hull,
+    vessel: VesselState,
+    vprm: VesselKernelParams,
+    hull_load: np.ndarray,
+    current: np.ndarray,
+    prm: StepParams,
+) -> None:
+    """The hull's motion over one step, after the step's contacts.
+
+    With a vessel (``prm.has_vessel``) :func:`sim.ship.vessel.vessel_substep` advances the
+    ship under ``hull_load`` (6,) [N, N m] and ``current`` (3,) [m/s]; a free one (a
+    "spread" or "turret" mooring) carries the hull disks with its pose. Otherwise (or
+    with a rigid mooring) the hull follows its prescribed motion.
+    """
+    if prm.has_vessel:
+        vessel_substep(vessel, vprm, hull_load, current, prm.dt)
+    if prm.has_hull and prm.has_vessel and vprm.kind != KIND_RIGID:
+        _follow_vessel(hull, vessel)
+    elif prm.has_hull:
+        _prescribed_motion(hull, prm.dt)
+
+
+@njit(cache=True, inline="always")
+def _load_row(
+    loads: np.ndarray,
+    step: int,
+    hull_load: np.ndarray,
+    drag: np.ndarray,
+    n_contacts: int,
+    prm: StepParams,
+    vessel: VesselState,
+) -> None:
+    """Write row ``step`` of ``loads`` (:data:`LOAD_LAYOUT`) at the end of a step.
+
+    ``hull_load`` (6,): the hull's ice force [N] and moment [N m]; ``drag`` (3,): the
+    floes' total drag [N]; the vessel's pose, velocity, thrust and largest line tension
+    with ``prm.has_vessel`` (the columns are left as they are otherwise).
+    """
+    for a in range(6):  # force then moment
+        loads[step, COL_FORCE + a] = hull_load[a]
+    for a in range(3):
+        loads[step, COL_DRAG + a] = drag[a]
+    loads[step, COL_CONTACTS] = n_contacts
+    if prm.has_vessel:
+        tmax = 0.0
+        for k in range(vessel.tension.shape[0]):
+            if vessel.tension[k] > tmax:
+                tmax = vessel.tension[k]
+        for a in range(3):
+            loads[step, COL_ETA + a] = vessel.eta[a]
+            loads[step, COL_NU + a] = vessel.nu[a]
+            loads[step, COL_THRUST + a] = vessel.thrust[a]
+        loads[step, COL_TENSION] = tmax
+
+
+@njit(cache=True, inline="always")
+def _check_floes(
+    floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams, stats: np.ndarray
+) -> tuple[int, int]:
+    """NaN/Inf and kinetic-energy checks of the floe state; ``stats[3]``: the running KE max.
+
+    Returns:
+        (STATUS_OK, -1), (STATUS_NONFINITE, the first non-finite floe) or (STATUS_ENERGY,
+        the floe of the largest m |v|^2).
+    """
+    pos, vel, omega = floes.pos, floes.vel, floes.omega
+    n = pos.shape[0]
+    for i in range(n):
+        for a in range(3):
+            if not (np.isfinite(pos[i, a]) and np.isfinite(vel[i, a])):
+                return STATUS_NONFINITE, i
+            if not np.isfinite(omega[i, a]):
+                return STATUS_NONFINITE, i
+    ke = kinetic_energy(vel, omega, buf.normals, props.mass, props.inertia)
+    if ke > stats[3]:
+        stats[3] = ke
+    if ke > prm.ke_max:
+        worst = 0
+        emax = -1.0
+        for i in range(n):
+            e = props.mass[i] * (vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
+            if e > emax:
+                emax = e
+                worst = i
+        return STATUS_ENERGY, worst
+    return STATUS_OK, -1
+
+
 @njit(cache=True)
 def world_step(
     n_steps: int,
@@ -478,13 +513,11 @@ def world_step(
         ``buf.nl_floes`` (not taken; entries needed), 6 overflow of the floe-hull list
         ``buf.hp_floes`` (not taken; pairs needed).
     """
-    pos = floes.pos
-    n = pos.shape[0]
+    n = floes.pos.shape[0]
     zero3 = np.zeros(3)
     hull_load = np.zeros(6)
-    free_vessel = prm.has_hull and prm.has_vessel and vprm.kind != KIND_RIGID
-    prev_i, prev_j, prev_ft = buf.prev_i, buf.prev_j, buf.prev_ft
-    new_i, new_j, new_ft = buf.new_i, buf.new_j, buf.new_ft
+    prev = ContactList(buf.prev_i, buf.prev_j, buf.prev_ft)
+    new = ContactList(buf.new_i, buf.new_j, buf.new_ft)
     flip = False
     disp = np.empty(3)
     drag = np.empty(3)  # the floes' total drag, each step
@@ -503,186 +536,33 @@ def world_step(
             if status != STATUS_OK:
                 return _settle_history(buf, flip, status, step, n_hp)
         # hydrodynamics first: it overwrites the force/torque accumulators
-        tb = table
+        _hydro(floes, props, buf, prm, table, current, drag)
         if prm.parallel:
-            hydro_loads_par(
-                pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0, tb.dh,
-                tb.dalpha, tb.vma, tb.rot_len, prm.rho_w, prm.gravity, prm.drag_coef,
-                buf.force, buf.torque, buf.v_sub, buf.par_drag,
-            )  # fmt: skip
-        else:
-            hydro_span(
-                0, n, pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0,
-                tb.dh, tb.dalpha, tb.vma, tb.rot_len, prm.rho_w, prm.gravity,
-                prm.drag_coef, buf.force, buf.torque, buf.v_sub, buf.par_drag,
-            )  # fmt: skip
-        drag_total_into(buf.par_drag, n, drag)
-        if prm.parallel:
-            pair_forces_par(
-                pos, buf.normals, floes.vel, floes.omega, props.core_radius, props.dil_radius,
-                props.outer_radius, props.mass, prm.length, prm.width, buf.pair_i, buf.pair_j,
-                n_pairs, prev_i, prev_j, prev_ft, buf.n_prev[0], prm.kn, prm.kt, prm.mu,
-                prm.zeta, prm.dt, buf.par_code, buf.par_delta, buf.par_record,
-            )  # fmt: skip
-            n_new, status, bad = compact_pairs(
-                buf.pair_i, buf.pair_j, n_pairs, buf.par_code, buf.par_delta, buf.par_record,
-                props.dil_radius, new_i, new_j, new_ft, stats,
-            )  # fmt: skip
+            pair_forces_par(floes, props, buf, prm, prev, n_pairs)
+            n_new, status, bad = compact_pairs(props, buf, n_pairs, new, stats)
             if status == STATUS_OK:
-                gather_pair_forces_par(
-                    buf.par_code, buf.par_record, buf.par_i_start, buf.par_j_start,
-                    buf.par_j_pairs, buf.force, buf.torque,
-                )  # fmt: skip
+                gather_pair_forces_par(buf)
         else:
             n_new, status, bad = floe_floe_contacts(
-                pos, buf.normals, floes.vel, floes.omega, props.core_radius, props.dil_radius,
-                props.outer_radius, props.mass, prm.length, prm.width, buf.pair_i, buf.pair_j,
-                n_pairs, buf.par_i_start, buf.par_j_start, buf.par_j_pairs, prev_i, prev_j,
-                prev_ft, buf.n_prev[0], prm.kn, prm.kt, prm.mu, prm.zeta, prm.dt,
-                buf.par_code, buf.par_delta, buf.par_record, new_i, new_j, new_ft, buf.force,
-                buf.torque, stats,
-            )  # fmt: skip
+                floes, props, buf, prm, n_pairs, prev, new, stats
+            )
         if status != STATUS_OK:
             return _settle_history(buf, flip, status, step, bad)
         hull_load[:] = 0.0
         n_hull = 0
         if prm.has_hull:
-            n_hull, status, bad = floe_hull_contacts(
-                pos,
-                buf.normals,
-                floes.vel,
-                floes.omega,
-                props.core_radius,
-                props.dil_radius,
-                props.outer_radius,
-                props.mass,
-                prm.length,
-                prm.width,
-                buf.hp_start,
-                buf.hp_floes,
-                hull.world_c,
-                hull.world_n,
-                hull.core,
-                hull.dil,
-                hull.ref,
-                hull.vel,
-                hull.omega,
-                buf.hull_ft,
-                prm.kn,
-                prm.kt,
-                prm.mu_hull,
-                prm.zeta,
-                prm.dt,
-                buf.work_w,
-                buf.work_n,
-                buf.work_p,
-                buf.work_d,
-                buf.touched,
-                buf.hull_prev,
-                buf.n_hull_prev,
-                buf.force,
-                buf.torque,
-                hull_load,
-                stats,
-            )
+            n_hull, status, bad = floe_hull_contacts(floes, props, buf, hull, prm, hull_load, stats)
             if status != STATUS_OK:
                 return _settle_history(buf, flip, status, step, bad)
-        acc = current_accel if step == 0 else zero3
-        if prm.parallel:
-            integrate_floes_par(
-                pos, floes.quat, floes.vel, floes.omega, buf.normals, props.mass,
-                props.inertia, buf.force, buf.torque, buf.v_sub, prm.added_mass_coef,
-                prm.rho_w, acc, prm.gravity, prm.dt, prm.length, prm.width,
-            )  # fmt: skip
-        else:
-            integrate_span(
-                0, n, pos, floes.quat, floes.vel, floes.omega, buf.normals, props.mass,
-                props.inertia, buf.force, buf.torque, buf.v_sub, prm.added_mass_coef,
-                prm.rho_w, acc, prm.gravity, prm.dt,
-            )  # fmt: skip
-            wrap_periodic(pos, prm.length, prm.width)
+        _integrate(floes, props, buf, prm, current_accel if step == 0 else zero3)
         # this step's contacts become the history of the next (swap, no copy)
-        prev_i, new_i = new_i, prev_i
-        prev_j, new_j = new_j, prev_j
-        prev_ft, new_ft = new_ft, prev_ft
+        prev, new = new, prev
         flip = not flip
         buf.n_prev[0] = n_new
-        if prm.has_vessel:
-            vessel_substep(vessel, vprm, hull_load, current, prm.dt)
-        if free_vessel:
-            # the hull disks follow the ship: pose and rigid-body velocity of the reference
-            eta = vessel.eta
-            nu = vessel.nu
-            c = np.cos(eta[2])
-            s = np.sin(eta[2])
-            hull.ref[0] = eta[0]
-            hull.ref[1] = eta[1]
-            yaw_quat_into(eta[2], hull.quat)
-            hull.vel[0] = c * nu[0] - s * nu[1]
-            hull.vel[1] = s * nu[0] + c * nu[1]
-            hull.vel[2] = 0.0
-            hull.omega[0] = 0.0
-            hull.omega[1] = 0.0
-            hull.omega[2] = nu[2]
-            place_hull(hull)
-        elif prm.has_hull:
-            wl = np.sqrt(hull.omega[0] ** 2 + hull.omega[1] ** 2 + hull.omega[2] ** 2)
-            moving = wl > 0.0
-            for a in range(3):
-                if hull.vel[a] != 0.0:
-                    moving = True
-                hull.ref[a] += prm.dt * hull.vel[a]
-            if wl > 0.0:
-                # turned by wl dt about omega / wl: q <- (cos(wl dt / 2), sin(wl dt / 2) axis) q
-                sh = np.sin(0.5 * (wl * prm.dt))
-                q0, q1, q2, q3 = quat_mul_wxyz(
-                    np.cos(0.5 * (wl * prm.dt)),
-                    hull.omega[0] / wl * sh,
-                    hull.omega[1] / wl * sh,
-                    hull.omega[2] / wl * sh,
-                    hull.quat,
-                )
-                s = np.sqrt(q0**2 + q1**2 + q2**2 + q3**2)
-                hull.quat[0] = q0 / s
-                hull.quat[1] = q1 / s
-                hull.quat[2] = q2 / s
-                hull.quat[3] = q3 / s
-            if moving:
-                place_hull(hull)
-        for a in range(6):  # force then moment
-            loads[step, COL_FORCE + a] = hull_load[a]
-        for a in range(3):
-            loads[step, COL_DRAG + a] = drag[a]
-        loads[step, COL_CONTACTS] = n_new + n_hull
-        if prm.has_vessel:
-            tmax = 0.0
-            for k in range(vessel.tension.shape[0]):
-                if vessel.tension[k] > tmax:
-                    tmax = vessel.tension[k]
-            for a in range(3):
-                loads[step, COL_ETA + a] = vessel.eta[a]
-                loads[step, COL_NU + a] = vessel.nu[a]
-                loads[step, COL_THRUST + a] = vessel.thrust[a]
-            loads[step, COL_TENSION] = tmax
+        _hull_kinematics(hull, vessel, vprm, hull_load, current, prm)
+        _load_row(loads, step, hull_load, drag, n_new + n_hull, prm, vessel)
         if (step + 1) % prm.check_every == 0 or step == n_steps - 1:
-            for i in range(n):
-                for a in range(3):
-                    if not (np.isfinite(pos[i, a]) and np.isfinite(floes.vel[i, a])):
-                        return _settle_history(buf, flip, STATUS_NONFINITE, step + 1, i)
-                    if not np.isfinite(floes.omega[i, a]):
-                        return _settle_history(buf, flip, STATUS_NONFINITE, step + 1, i)
-            ke = kinetic_energy(floes.vel, floes.omega, buf.normals, props.mass, props.inertia)
-            if ke > stats[3]:
-                stats[3] = ke
-            if ke > prm.ke_max:
-                worst = 0
-                emax = -1.0
-                for i in range(n):
-                    e = props.mass[i] * (
-                        floes.vel[i, 0] ** 2 + floes.vel[i, 1] ** 2 + floes.vel[i, 2] ** 2
-                    )
-                    if e > emax:
-                        emax = e
-                        worst = i
-                return _settle_history(buf, flip, STATUS_ENERGY, step + 1, worst)
+            status, bad = _check_floes(floes, props, buf, prm, stats)
+            if status != STATUS_OK:
+                return _settle_history(buf, flip, status, step + 1, bad)
     return _settle_history(buf, flip, STATUS_OK, n_steps, -1)
