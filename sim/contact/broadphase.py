@@ -18,6 +18,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ..step.state import Buffers, FloeProps, Floes, Hull, StepParams
+
 
 @njit(cache=True)
 def wrap_periodic(pos: np.ndarray, length: float, width: float) -> None:
@@ -565,6 +567,72 @@ def index_pairs(
         x = pair_j[k]
         j_pairs[fill[x]] = k
         fill[x] += 1
+
+
+# The step's calls of the kernels above, on its structures (sim.step.state). Inlined: a
+# call taking whole structures pays a reference-count round trip for each of their arrays.
+@njit(cache=True, inline="always")
+def neighbour_cells(floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams) -> int:
+    """:func:`build_level_cells` of the neighbour list's grid, margin ``prm.skin``.
+
+    The grid is ``prm.nl_split``, ``prm.nlx``, ``prm.nly``, ``prm.nbx``, ``prm.nby``; the
+    cells go to ``buf.cell_of``, ``buf.nl_cell_start`` and ``buf.nl_floes``.
+
+    Returns:
+        The cell entries written, or minus the entries needed on overflow.
+    """
+    return build_level_cells(
+        floes.pos, props.outer_radius, prm.skin, prm.nl_split, prm.length, prm.width,
+        prm.nlx, prm.nly, prm.nbx, prm.nby, buf.cell_of, buf.nl_cell_start, buf.nl_floes,
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def neighbour_pairs(floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams) -> int:
+    """:func:`floe_pairs` on the cells of :func:`neighbour_cells`, margin ``prm.skin``.
+
+    The pairs go to ``buf.pair_i``, ``buf.pair_j``, the build's work to ``buf.nl_counts``.
+
+    Returns:
+        The number of pairs, or minus the pairs needed on overflow.
+    """
+    return floe_pairs(
+        floes.pos, props.outer_radius, prm.skin, prm.nl_split, prm.length, prm.width,
+        prm.nlx, prm.nly, prm.nbx, prm.nby, buf.cell_of, buf.nl_cell_start, buf.nl_floes,
+        buf.pair_i, buf.pair_j, buf.nl_counts,
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def index_neighbour_pairs(buf: Buffers, n_pairs: int, n: int) -> None:
+    """:func:`index_pairs` of the neighbour list (``n_pairs`` pairs, n floes) into ``buf.par_*``."""
+    index_pairs(
+        buf.pair_i, buf.pair_j, n_pairs, n, buf.par_i_start, buf.par_j_start, buf.par_j_pairs
+    )
+
+
+@njit(cache=True, inline="always")
+def hull_candidates(
+    floes: Floes, props: FloeProps, buf: Buffers, hull: Hull, prm: StepParams, margin: float
+) -> int:
+    """The floe-hull list: :func:`build_cells` on the contact grid, then :func:`hull_pairs`.
+
+    The cells go to ``buf.cell_of``, ``buf.cell_start``, ``buf.cell_floes``; the floes of
+    each disk of ``hull`` (world frame), within reach + ``margin`` [m], to ``buf.hp_start``,
+    ``buf.hp_floes``.
+
+    Returns:
+        The number of pairs, or minus the pairs needed on overflow.
+    """
+    build_cells(
+        floes.pos, prm.length, prm.width, prm.ncx, prm.ncy, buf.cell_of, buf.cell_start,
+        buf.cell_floes,
+    )  # fmt: skip
+    return hull_pairs(
+        floes.pos, props.outer_radius, prm.max_outer_radius, margin, prm.length, prm.width,
+        prm.ncx, prm.ncy, buf.cell_start, buf.cell_floes, hull.world_c, hull.core, hull.dil,
+        hull.ref, buf.hp_start, buf.hp_floes,
+    )  # fmt: skip
 
 
 def brute_force_pairs(

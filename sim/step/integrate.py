@@ -23,6 +23,7 @@ import numpy as np
 from numba import njit
 
 from ..rotation import normal_of
+from .state import Buffers, FloeProps, Floes, StepParams
 
 
 @njit(cache=True)
@@ -134,6 +135,24 @@ def integrate_span(
         omega[i, 0] = lx / i1 + c * nx
         omega[i, 1] = ly / i1 + c * ny
         omega[i, 2] = lz / i1 + c * nz
+
+
+@njit(cache=True, inline="always")  # a call would pay for each array of the structures
+def integrate_block(
+    lo: int, hi: int, floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams,
+    current_accel: np.ndarray,
+) -> None:  # fmt: skip
+    """:func:`integrate_span` of floes lo .. hi - 1 on the step's structures, in place.
+
+    The loads are ``buf.force``, ``buf.torque``, ``buf.v_sub`` and the normals
+    ``buf.normals`` at the start of the step; ``current_accel``: (3,) dV_w/dt of the
+    current [m/s^2]. No periodic wrap.
+    """
+    integrate_span(
+        lo, hi, floes.pos, floes.quat, floes.vel, floes.omega, buf.normals, props.mass,
+        props.inertia, buf.force, buf.torque, buf.v_sub, prm.added_mass_coef, prm.rho_w,
+        current_accel, prm.gravity, prm.dt,
+    )  # fmt: skip
 
 
 @njit(cache=True)

@@ -1,14 +1,17 @@
 """Threaded variants of the world step's per-floe and per-pair kernels (numba ``prange``).
 
 Results are bitwise those of the serial step, for any thread count: the threaded loops run
-the serial kernels' own span functions (:func:`sim.ice.hydro.hydro_span`,
-:func:`sim.step.integrate.integrate_span`, :func:`sim.contact.forces.pair_span`,
+the serial kernels' own span functions (:func:`hydro_block`,
+:func:`sim.step.integrate.integrate_block`, :func:`sim.contact.forces.pair_span`,
 :func:`sim.contact.forces.gather_span`) on blocks of floes or pairs, each floe's and pair's
 arithmetic on its own, and nothing is summed across threads: the floe-floe forces are
 written per pair, then gathered per floe in the order of the sorted pair list; sums over
 all floes (the total drag) and the contact-list compaction stay serial, in index order.
 The neighbour list's displacement check takes per-block minima and maxima, combined in
 block order (exact), and the periodic wrap runs on each block after its integration.
+
+:func:`hydro_block` is also the serial step's call of the hydro span on the step's
+structures: here, where both steps reach it, so that :mod:`sim.ice` need not know them.
 
 Separate functions from the serial kernels (numba's cache can load a stale variant when
 the decorator options of one function differ). The thread count is numba's
@@ -22,9 +25,9 @@ from numba import njit, prange
 
 from ..contact.broadphase import bound_of_range, displacement_range, wrap_span
 from ..contact.forces import gather_span, pair_span
-from ..ice.hydro import hydro_span
+from ..ice.hydro import HydroTable, hydro_span
 from ..rotation import normal_of
-from .integrate import integrate_span
+from .integrate import integrate_block
 from .state import Buffers, ContactList, FloeProps, Floes, StepParams
 
 # floes (or pairs) per block of a threaded loop: one kernel call, whose array arguments
@@ -48,40 +51,51 @@ def normals_into_par(quat: np.ndarray, out: np.ndarray) -> None:
         out[i, 2] = nz
 
 
+@njit(cache=True, inline="always")  # a call would pay for each array of the structures
+def hydro_block(
+    lo: int, hi: int, floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams,
+    table: HydroTable, current: np.ndarray,
+) -> None:  # fmt: skip
+    """:func:`sim.ice.hydro.hydro_span` of floes lo .. hi - 1 on the step's structures.
+
+    Reads ``buf.normals``; overwrites the floes' rows of ``buf.force``, ``buf.torque``,
+    ``buf.v_sub`` and ``buf.par_drag`` (their drag [N]). ``current``: (3,) [m/s]. The serial
+    step calls it on all floes.
+    """
+    hydro_span(
+        lo, hi, floes.pos, buf.normals, floes.vel, floes.omega, props.kind, current, table.h0,
+        table.dh, table.dalpha, table.vma, table.rot_len, prm.rho_w, prm.gravity,
+        prm.drag_coef, buf.force, buf.torque, buf.v_sub, buf.par_drag,
+    )  # fmt: skip
+
+
 @njit(cache=True, parallel=True)
 def hydro_loads_par(
-    pos, normal, vel, omega, kind, current, h0, dh, dalpha, vma, rot_len, rho_w, g, c_d,
-    force, torque, v_sub, drag,
-):  # fmt: skip
-    """Threaded :func:`sim.ice.hydro.hydro_span` over all floes, in blocks of ``BLOCK``."""
-    n = pos.shape[0]
+    floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams, table: HydroTable,
+    current: np.ndarray,
+) -> None:  # fmt: skip
+    """Threaded :func:`hydro_block` over all floes, in blocks of ``BLOCK``."""
+    n = floes.pos.shape[0]
     for b in prange(n_blocks(n)):
-        hydro_span(
-            b * BLOCK, min(n, (b + 1) * BLOCK), pos, normal, vel, omega, kind, current, h0,
-            dh, dalpha, vma, rot_len, rho_w, g, c_d, force, torque, v_sub, drag,
-        )  # fmt: skip
+        hydro_block(b * BLOCK, min(n, (b + 1) * BLOCK), floes, props, buf, prm, table, current)
 
 
 @njit(cache=True, parallel=True)
 def integrate_floes_par(
-    pos, quat, vel, omega, normals, mass, inertia, force, torque, v_sub, added_mass_coef,
-    rho_w, current_accel, gravity, dt, length, width,
-):  # fmt: skip
-    """Threaded :func:`sim.step.integrate.integrate_span`, then the periodic wrap, in blocks.
+    floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams, current_accel: np.ndarray
+) -> None:
+    """Threaded :func:`sim.step.integrate.integrate_block`, then the periodic wrap, in blocks.
 
     Each block's floes are wrapped (:func:`sim.contact.broadphase.wrap_span`) right after their
     integration: per floe the same operations as the serial integration of all floes
     followed by :func:`sim.contact.broadphase.wrap_periodic`.
     """
-    n = pos.shape[0]
+    n = floes.pos.shape[0]
     for b in prange(n_blocks(n)):
         lo = b * BLOCK
         hi = min(n, (b + 1) * BLOCK)
-        integrate_span(
-            lo, hi, pos, quat, vel, omega, normals, mass, inertia, force, torque, v_sub,
-            added_mass_coef, rho_w, current_accel, gravity, dt,
-        )  # fmt: skip
-        wrap_span(lo, hi, pos, length, width)
+        integrate_block(lo, hi, floes, props, buf, prm, current_accel)
+        wrap_span(lo, hi, floes.pos, prm.length, prm.width)
 
 
 @njit(cache=True, parallel=True)

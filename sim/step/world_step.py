@@ -48,13 +48,12 @@ import numpy as np
 from numba import njit
 
 from ..contact.broadphase import (
-    build_cells,
-    build_level_cells,
     displacement_bound,
-    floe_pairs,
-    hull_pairs,
-    index_pairs,
+    hull_candidates,
+    index_neighbour_pairs,
     max_displacement,
+    neighbour_cells,
+    neighbour_pairs,
     wrap_periodic,
 )
 from ..contact.forces import (
@@ -68,14 +67,15 @@ from ..contact.forces import (
     floe_floe_contacts,
     floe_hull_contacts,
 )
-from ..ice.hydro import HydroTable, drag_total_into, hydro_span
+from ..ice.hydro import HydroTable, drag_total_into
 from ..rotation import normals_into, quat_mul_wxyz, quat_rotate_xyz, yaw_quat_into
 from ..ship.mooring import KIND_RIGID
 from ..ship.vessel import VesselKernelParams, VesselState, vessel_substep
-from .integrate import integrate_span, kinetic_energy
+from .integrate import integrate_block, kinetic_energy
 from .parallel import (
     displacement_bound_par,
     gather_pair_forces_par,
+    hydro_block,
     hydro_loads_par,
     integrate_floes_par,
     n_blocks,
@@ -196,26 +196,16 @@ def _neighbour_list(
             b = displacement_bound(pos, buf.nl_ref, prm.length, prm.width, scratch)
         if b < 0.49 * prm.skin:
             return STATUS_OK, buf.nl_info[2]
-    n_entries = build_level_cells(
-        pos, props.outer_radius, prm.skin, prm.nl_split, prm.length, prm.width, prm.nlx,
-        prm.nly, prm.nbx, prm.nby, buf.cell_of, buf.nl_cell_start, buf.nl_floes,
-    )  # fmt: skip
+    n_entries = neighbour_cells(floes, props, buf, prm)
     if n_entries < 0:
         buf.nl_info[0] = 0
         return STATUS_CELL_OVERFLOW, -n_entries
-    n_pairs = floe_pairs(
-        pos, props.outer_radius, prm.skin, prm.nl_split, prm.length, prm.width, prm.nlx,
-        prm.nly, prm.nbx, prm.nby, buf.cell_of, buf.nl_cell_start, buf.nl_floes, buf.pair_i,
-        buf.pair_j, buf.nl_counts,
-    )  # fmt: skip
+    n_pairs = neighbour_pairs(floes, props, buf, prm)
     if n_pairs < 0:
         buf.nl_info[0] = 0
         return STATUS_OVERFLOW, -n_pairs
     _store_rows(pos, buf.nl_ref)
-    index_pairs(
-        buf.pair_i, buf.pair_j, n_pairs, pos.shape[0], buf.par_i_start, buf.par_j_start,
-        buf.par_j_pairs,
-    )  # fmt: skip
+    index_neighbour_pairs(buf, n_pairs, pos.shape[0])
     buf.nl_info[0] = 1
     buf.nl_info[1] += 1
     buf.nl_info[2] = n_pairs
@@ -260,14 +250,7 @@ def _hull_list(
         if d_f + np.sqrt(d_h2) < 0.98 * prm.skin and d_f + d_o < room:
             return STATUS_OK, buf.hp_info[2]
     keep = room > prm.skin
-    build_cells(
-        pos, prm.length, prm.width, prm.ncx, prm.ncy, buf.cell_of, buf.cell_start, buf.cell_floes
-    )
-    n_pairs = hull_pairs(
-        pos, props.outer_radius, prm.max_outer_radius, prm.skin if keep else 0.0, prm.length,
-        prm.width, prm.ncx, prm.ncy, buf.cell_start, buf.cell_floes, hull.world_c, hull.core,
-        hull.dil, hull.ref, buf.hp_start, buf.hp_floes,
-    )  # fmt: skip
+    n_pairs = hull_candidates(floes, props, buf, hull, prm, prm.skin if keep else 0.0)
     if n_pairs < 0:
         buf.hp_info[0] = 0
         return STATUS_HULL_OVERFLOW, -n_pairs
@@ -295,19 +278,11 @@ def _hydro(
 
     ``drag`` (3,) receives the floes' total drag [N] (summed serially, in floe order).
     """
-    pos, n, tb = floes.pos, floes.pos.shape[0], table
+    n = floes.pos.shape[0]
     if prm.parallel:
-        hydro_loads_par(
-            pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0, tb.dh,
-            tb.dalpha, tb.vma, tb.rot_len, prm.rho_w, prm.gravity, prm.drag_coef,
-            buf.force, buf.torque, buf.v_sub, buf.par_drag,
-        )  # fmt: skip
+        hydro_loads_par(floes, props, buf, prm, table, current)
     else:
-        hydro_span(
-            0, n, pos, buf.normals, floes.vel, floes.omega, props.kind, current, tb.h0,
-            tb.dh, tb.dalpha, tb.vma, tb.rot_len, prm.rho_w, prm.gravity,
-            prm.drag_coef, buf.force, buf.torque, buf.v_sub, buf.par_drag,
-        )  # fmt: skip
+        hydro_block(0, n, floes, props, buf, prm, table, current)
     drag_total_into(buf.par_drag, n, drag)
 
 
@@ -320,17 +295,9 @@ def _integrate(
     ``current_accel``: (3,) dV_w/dt of the current [m/s^2].
     """
     if prm.parallel:
-        integrate_floes_par(
-            floes.pos, floes.quat, floes.vel, floes.omega, buf.normals, props.mass,
-            props.inertia, buf.force, buf.torque, buf.v_sub, prm.added_mass_coef,
-            prm.rho_w, current_accel, prm.gravity, prm.dt, prm.length, prm.width,
-        )  # fmt: skip
+        integrate_floes_par(floes, props, buf, prm, current_accel)
     else:
-        integrate_span(
-            0, floes.pos.shape[0], floes.pos, floes.quat, floes.vel, floes.omega,
-            buf.normals, props.mass, props.inertia, buf.force, buf.torque, buf.v_sub,
-            prm.added_mass_coef, prm.rho_w, current_accel, prm.gravity, prm.dt,
-        )  # fmt: skip
+        integrate_block(0, floes.pos.shape[0], floes, props, buf, prm, current_accel)
         wrap_periodic(floes.pos, prm.length, prm.width)
 
 
