@@ -14,13 +14,13 @@ Per DEM step:
      the skin (:func:`_hull_list`): a superset of the floes within reach, each floe's
      overlaps summed in disk order, so bitwise the sums of a search every step;
   3. hydrodynamics (buoyancy, drag force and moment, immersed volume for added mass,
-     :func:`_hydro`);
+     :func:`sim.step.parallel.hydro_block`);
   4. floe-floe contacts (narrow phase, forces, history merge), in three passes: each
      pair's force to a record, the contact list compacted, each floe's sum gathered in
      the order of the sorted list (:func:`sim.contact.forces.floe_floe_contacts`);
   5. floe-hull contacts (one combined contact per floe) and the hull's ice load;
   6. integration (gravity, added mass, exact free rotation after the torque kick,
-     :func:`_integrate`);
+     :func:`sim.step.integrate.integrate_block`);
   7. periodic wrap, history swap (the two contact lists trade roles, no copy); the hull:
      with a free vessel (``has_vessel`` and a "spread" or "turret" mooring)
      :func:`sim.ship.vessel.vessel_substep` advances the ship under this step's ice load and
@@ -39,7 +39,9 @@ The kernels take the step's structures whole (:mod:`sim.step.state`: ``Floes``,
 step's own helpers are inlined (``inline="always"``): a call pays for every array of its
 structure arguments (~50 with ``Buffers``: reference counts, descriptors), and called, they
 made the reference case's step ~10 % slower (~4 us per step). Inlining changes no
-floating-point operation.
+floating-point operation. The hydro and integration kernels on the structures are called
+from the step's loop itself: inlined one helper deeper, they cost the reference case's
+step ~0.5 us (~2 %) more.
 """
 
 from __future__ import annotations
@@ -265,43 +267,6 @@ def _hull_list(
 
 
 @njit(cache=True, inline="always")
-def _hydro(
-    floes: Floes,
-    props: FloeProps,
-    buf: Buffers,
-    prm: StepParams,
-    table: HydroTable,
-    current: np.ndarray,
-    drag: np.ndarray,
-) -> None:
-    """Buoyancy and drag of every floe: overwrites ``buf.force``, ``buf.torque``, ``buf.v_sub``.
-
-    ``drag`` (3,) receives the floes' total drag [N] (summed serially, in floe order).
-    """
-    n = floes.pos.shape[0]
-    if prm.parallel:
-        hydro_loads_par(floes, props, buf, prm, table, current)
-    else:
-        hydro_block(0, n, floes, props, buf, prm, table, current)
-    drag_total_into(buf.par_drag, n, drag)
-
-
-@njit(cache=True, inline="always")
-def _integrate(
-    floes: Floes, props: FloeProps, buf: Buffers, prm: StepParams, current_accel: np.ndarray
-) -> None:
-    """The floes' 6-DOF update under the step's loads, then the periodic wrap.
-
-    ``current_accel``: (3,) dV_w/dt of the current [m/s^2].
-    """
-    if prm.parallel:
-        integrate_floes_par(floes, props, buf, prm, current_accel)
-    else:
-        integrate_block(0, floes.pos.shape[0], floes, props, buf, prm, current_accel)
-        wrap_periodic(floes.pos, prm.length, prm.width)
-
-
-@njit(cache=True, inline="always")
 def _follow_vessel(hull: Hull, vessel: VesselState) -> None:
     """The hull disks follow the ship: pose and rigid-body velocity of the reference point."""
     eta = vessel.eta
@@ -502,8 +467,12 @@ def world_step(
             status, n_hp = _hull_list(floes, props, buf, hull, prm)
             if status != STATUS_OK:
                 return _settle_history(buf, flip, status, step, n_hp)
-        # hydrodynamics first: it overwrites the force/torque accumulators
-        _hydro(floes, props, buf, prm, table, current, drag)
+        # hydrodynamics first: it overwrites the force/torque accumulators (and buf.v_sub)
+        if prm.parallel:
+            hydro_loads_par(floes, props, buf, prm, table, current)
+        else:
+            hydro_block(0, n, floes, props, buf, prm, table, current)
+        drag_total_into(buf.par_drag, n, drag)  # serially, in floe order
         if prm.parallel:
             pair_forces_par(floes, props, buf, prm, prev, n_pairs)
             n_new, status, bad = compact_pairs(props, buf, n_pairs, new, stats)
@@ -521,7 +490,12 @@ def world_step(
             n_hull, status, bad = floe_hull_contacts(floes, props, buf, hull, prm, hull_load, stats)
             if status != STATUS_OK:
                 return _settle_history(buf, flip, status, step, bad)
-        _integrate(floes, props, buf, prm, current_accel if step == 0 else zero3)
+        accel = current_accel if step == 0 else zero3
+        if prm.parallel:
+            integrate_floes_par(floes, props, buf, prm, accel)  # and the periodic wrap
+        else:
+            integrate_block(0, n, floes, props, buf, prm, accel)
+            wrap_periodic(floes.pos, prm.length, prm.width)
         # this step's contacts become the history of the next (swap, no copy)
         prev, new = new, prev
         flip = not flip
