@@ -41,7 +41,10 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import bench_dem  # noqa: E402
 
 import sim  # noqa: E402
+from sim.contact import broadphase as bp  # noqa: E402
+from sim.ice.hydro import hydro_span  # noqa: E402
 from sim.step import world_step as world  # noqa: E402
+from sim.step.integrate import integrate_span  # noqa: E402
 
 
 @njit  # not cached: a cached loop over a kernel argument could keep an older kernel inlined
@@ -105,26 +108,41 @@ from bench_env import NOMINAL as ENV_NOMINAL  # noqa: E402  (the paper's conditi
 def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
     """(part, kernel, arguments) of one step of :func:`sim.step.world_step.world_step` on ``c``.
 
-    The arguments are those the step passes (same arrays); kernels that move the state
+    The arguments are those the step passes (same arrays). Where the step calls an inlined
+    kernel on its structures (e.g. :func:`sim.contact.broadphase.neighbour_cells`), the
+    array kernel it calls is timed: what the step pays (a call of the inlined kernel from
+    here would add a reference-count round trip per array of the structures). Kernels
+    that move the state
     (integration, vessel) get copies so that repeated calls stay near the saved state.
     """
     c._ensure_cells()
     f, p, b, h, prm, t = c._floes, c._props, c._buf, c._hull, c._prm, c._table
     world.normals_into(f.quat, b.normals)
-    n = f.pos.shape[0]
-    world.neighbour_cells(f, p, b, prm)
-    n_pairs = world.neighbour_pairs(f, p, b, prm)
-    world.index_neighbour_pairs(b, n_pairs, n)
+    grid = (prm.length, prm.width, prm.nlx, prm.nly, prm.nbx, prm.nby, b.cell_of)
+    grid += (b.nl_cell_start, b.nl_floes)
+    cells = (f.pos, p.outer_radius, prm.skin, prm.nl_split, *grid)
+    pairs = (f.pos, p.outer_radius, prm.skin, prm.nl_split, *grid, b.pair_i, b.pair_j)
+    pairs += (b.nl_counts,)
+    bp.build_level_cells(*cells)
+    n_pairs = bp.floe_pairs(*pairs)
+    bp.index_pairs(
+        b.pair_i, b.pair_j, n_pairs, f.pos.shape[0], b.par_i_start, b.par_j_start, b.par_j_pairs
+    )
     check = (f.pos, f.pos.copy(), prm.length, prm.width, np.zeros(3))
-    hydro = (0, n, f, p, b, prm, t, c._current)
+    hcells = (f.pos, prm.length, prm.width, prm.ncx, prm.ncy, b.cell_of, b.cell_start)
+    hcells += (b.cell_floes,)
+    n = f.pos.shape[0]
+    hydro = (0, n, f.pos, b.normals, f.vel, f.omega, p.kind, c._current, t.h0, t.dh)
+    hydro += (t.dalpha, t.vma, t.rot_len, prm.rho_w, prm.gravity)
+    hydro += (prm.drag_coef, b.force, b.torque, b.v_sub, b.par_drag)
     prev = world.ContactList(b.prev_i, b.prev_j, b.prev_ft)
     new = world.ContactList(b.new_i, b.new_j, b.new_ft)
     ff = (f, p, b, prm, n_pairs, prev, new, c._stats)
     out = [
-        ("broad rebuild", world.neighbour_cells, (f, p, b, prm)),
-        ("broad rebuild", world.neighbour_pairs, (f, p, b, prm)),
+        ("broad rebuild", bp.build_level_cells, cells),
+        ("broad rebuild", bp.floe_pairs, pairs),
         ("broad phase", world.displacement_bound, check),
-        ("hydro", world.hydro_block, hydro),
+        ("hydro", hydro_span, hydro),
         ("hydro", world.drag_total_into, (b.par_drag, n, np.empty(3))),
         ("floe-floe", world.floe_floe_contacts, ff),
     ]
@@ -133,13 +151,17 @@ def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
         hl = (f, p, b, h, prm)
         world._hull_list(*hl)
         out.append(("broad phase", world._hull_list, hl))
-        hp = (f, p, b, h, prm, prm.skin)
-        out.append(("hull rebuild", world.hull_candidates, hp))
+        hp = (f.pos, p.outer_radius, prm.max_outer_radius, prm.skin, prm.length, prm.width)
+        hp += (prm.ncx, prm.ncy, b.cell_start, b.cell_floes, h.world_c, h.core, h.dil, h.ref)
+        hp += (b.hp_start, b.hp_floes)
+        out.append(("hull rebuild", bp.build_cells, hcells))
+        out.append(("hull rebuild", bp.hull_pairs, hp))
         fh = (f, p, b, h, prm, np.zeros(6), c._stats)
         out.append(("floe-hull", world.floe_hull_contacts, fh))
-    moved = world.Floes(*(a.copy() for a in f))
-    integ = (0, n, moved, p, b, prm, np.zeros(3))
-    out.append(("integration", world.integrate_block, integ))
+    integ = (0, n, f.pos.copy(), f.quat.copy(), f.vel.copy(), f.omega.copy(), b.normals, p.mass)
+    integ += (p.inertia, b.force, b.torque, b.v_sub, prm.added_mass_coef, prm.rho_w)
+    integ += (np.zeros(3), prm.gravity, prm.dt)
+    out.append(("integration", integrate_span, integ))
     if prm.has_vessel:
         ves = type(c._vessel)(*(a.copy() for a in c._vessel))
         out.append(
