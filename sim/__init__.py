@@ -6,10 +6,11 @@ interaction in broken ice zone*. numpy + numba only (no gymnasium here).
 Frame: world x, y horizontal (periodic domain), z up, calm water surface z = 0; SI units.
 """
 
-from .kernel_cache import keyed_cache_dir
+from .kernel_cache import announce_compile, keyed_cache_dir
 
 # every module with cached kernels is imported here, under the source-keyed cache directory
-with keyed_cache_dir():
+with keyed_cache_dir() as _cache:
+    announce_compile(_cache)
     from .contact import geometry
     from .errors import SimulationError
     from .params import (

@@ -18,8 +18,10 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import os
+import sys
 from collections.abc import Iterator
 from pathlib import Path
+from typing import TextIO
 
 import numba
 
@@ -81,3 +83,39 @@ def keyed_cache_dir() -> Iterator[Path]:
         yield path
     finally:
         numba.config.CACHE_DIR = old
+
+
+# said once, before the first compilation of a source, so that no progress display stands
+# still without a word (a cold compile took 68-122 s on 2 cores)
+COMPILE_NOTICE = (
+    "compiling the physics kernels for this machine, once: about 1-2 min (cached in {path})"
+)
+
+
+def kernels_compiled(path: Path) -> bool:
+    """Whether a keyed cache directory holds the compiled kernel step.
+
+    Args:
+        path: a keyed directory (:func:`cache_dir`).
+
+    Returns:
+        True when numba's index of ``sim.step.world_step.world_step`` is there (the kernel
+        step inlines the others, so its compilation is the long one).
+    """
+    return any(path.glob("step_*/world_step.world_step-*.nbi"))
+
+
+def announce_compile(path: Path, stream: TextIO | None = None) -> bool:
+    """Print :data:`COMPILE_NOTICE` when the kernels of this source are not compiled yet.
+
+    Args:
+        path: the keyed cache directory in use.
+        stream: where to print (default: ``sys.stderr``).
+
+    Returns:
+        whether the notice was printed.
+    """
+    if kernels_compiled(path):
+        return False
+    print(COMPILE_NOTICE.format(path=path), file=stream or sys.stderr, flush=True)
+    return True

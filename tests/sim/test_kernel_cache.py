@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import numba
+import pytest
 
 import sim
 from sim import kernel_cache
@@ -62,3 +63,48 @@ def test_config_is_restored_after_import(tmp_path):
     # with NUMBA_CACHE_DIR set, the keyed directory is inside it
     assert Path(out[1]).parent == tmp_path
     assert numba.config.CACHE_DIR == os.environ.get("NUMBA_CACHE_DIR", "")
+
+
+def test_compile_notice_only_for_an_uncompiled_cache(tmp_path):
+    import io
+
+    empty = tmp_path / "numba-0"
+    out = io.StringIO()
+    assert not kernel_cache.kernels_compiled(empty)
+    assert kernel_cache.announce_compile(empty, out)
+    assert out.getvalue().startswith("compiling the physics kernels for this machine, once")
+    assert str(empty) in out.getvalue()
+    # numba's layout of a compiled kernel step, as the real cache below has it
+    (empty / "step_0a1b").mkdir(parents=True)
+    (empty / "step_0a1b" / "world_step.world_step-474.py311.nbi").write_bytes(b"")
+    out = io.StringIO()
+    assert kernel_cache.kernels_compiled(empty)
+    assert not kernel_cache.announce_compile(empty, out)
+    assert out.getvalue() == ""
+
+
+def test_the_real_cache_reads_as_compiled_after_a_step():
+    s = sim.Simulation(sim.Scenario.paper_reference(), seed=0)
+    s.step(1)
+    assert kernel_cache.kernels_compiled(kernel_cache.cache_dir())
+
+
+@pytest.mark.skipif(
+    not os.environ.get("ICESHIP_FULL"), reason="compiles every kernel (ICESHIP_FULL=1)"
+)
+def test_first_start_says_it_compiles_and_the_second_loads(tmp_path):
+    code = "import sim; s = sim.Simulation(sim.Scenario.paper_reference(), seed=0); s.step(1)"
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    runs = [
+        subprocess.run(
+            [sys.executable, "-c", code],
+            env=env,
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        for _ in range(2)
+    ]
+    assert "compiling the physics kernels for this machine, once" in runs[0].stderr
+    assert "compiling the physics kernels" not in runs[1].stderr
