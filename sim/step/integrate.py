@@ -102,13 +102,41 @@ def free_rotation(q: np.ndarray, ang: np.ndarray, i1: float, i3: float, dt: floa
 
 @njit(cache=True)
 def integrate_span(
-    lo, hi, pos, quat, vel, omega, normals, mass, inertia, force, torque, v_sub,
-    added_mass_coef, rho_w, current_accel, gravity, dt,
-):  # fmt: skip
-    """Advance floes lo .. hi - 1 by one step in place (see :func:`integrate_floes`).
+    lo: int,
+    hi: int,
+    pos: np.ndarray,
+    quat: np.ndarray,
+    vel: np.ndarray,
+    omega: np.ndarray,
+    normals: np.ndarray,
+    mass: np.ndarray,
+    inertia: np.ndarray,
+    force: np.ndarray,
+    torque: np.ndarray,
+    v_sub: np.ndarray,
+    added_mass_coef: float,
+    rho_w: float,
+    current_accel: np.ndarray,
+    gravity: float,
+    dt: float,
+) -> None:
+    """Advance floes lo .. hi - 1 by one step in place (all floes: ``0, n``).
 
     The loop lives here (not in a per-floe helper) so that the arrays cross one call,
     not one per floe; the threaded step calls it on blocks of floes.
+
+    Args:
+        lo, hi: the floes lo .. hi - 1.
+        pos, vel, omega: (n, 3) centres [m], velocities [m/s], world angular velocities
+            [rad/s].
+        quat: (n, 4) orientations.
+        normals: (n, 3) core normals at the start of the step.
+        mass: (n,) [kg]; inertia: (n, 2) (I_1, I_3) [kg m^2].
+        force, torque: (n, 3) contact + hydrodynamic force [N] and torque [N m], no gravity.
+        v_sub: (n,) immersed volume [m^3].
+        added_mass_coef: C_m; rho_w: water density [kg/m^3].
+        current_accel: (3,) dV_w/dt of the current over this step [m/s^2].
+        gravity: g [m/s^2]; dt: time step [s].
     """
     for i in range(lo, hi):
         m = mass[i]
@@ -152,44 +180,6 @@ def integrate_block(
         lo, hi, floes.pos, floes.quat, floes.vel, floes.omega, buf.normals, props.mass,
         props.inertia, buf.force, buf.torque, buf.v_sub, prm.added_mass_coef, prm.rho_w,
         current_accel, prm.gravity, prm.dt,
-    )  # fmt: skip
-
-
-@njit(cache=True)
-def integrate_floes(
-    pos: np.ndarray,
-    quat: np.ndarray,
-    vel: np.ndarray,
-    omega: np.ndarray,
-    normals: np.ndarray,
-    mass: np.ndarray,
-    inertia: np.ndarray,
-    force: np.ndarray,
-    torque: np.ndarray,
-    v_sub: np.ndarray,
-    added_mass_coef: float,
-    rho_w: float,
-    current_accel: np.ndarray,
-    gravity: float,
-    dt: float,
-) -> None:
-    """Advance all floes by one step in place.
-
-    Args:
-        pos, vel, omega: (n, 3) centres [m], velocities [m/s], world angular velocities
-            [rad/s].
-        quat: (n, 4) orientations.
-        normals: (n, 3) core normals at the start of the step.
-        mass: (n,) [kg]; inertia: (n, 2) (I_1, I_3) [kg m^2].
-        force, torque: (n, 3) contact + hydrodynamic force [N] and torque [N m], no gravity.
-        v_sub: (n,) immersed volume [m^3].
-        added_mass_coef: C_m; rho_w: water density [kg/m^3].
-        current_accel: (3,) dV_w/dt of the current over this step [m/s^2].
-        gravity: g [m/s^2]; dt: time step [s].
-    """
-    integrate_span(
-        0, pos.shape[0], pos, quat, vel, omega, normals, mass, inertia, force, torque, v_sub,
-        added_mass_coef, rho_w, current_accel, gravity, dt,
     )  # fmt: skip
 
 

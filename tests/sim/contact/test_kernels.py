@@ -14,7 +14,7 @@ from sim.contact.broadphase import (
 from sim.contact.forces import contact_force
 from sim.ice.floe import floe_inertia, floe_mass, floe_volume
 from sim.rotation import normal_of, quat_rotate, quat_rotate_xyz
-from sim.step.integrate import angular_momentum, free_rotation, integrate_floes, kinetic_energy
+from sim.step.integrate import angular_momentum, free_rotation, integrate_span, kinetic_energy
 
 
 def test_floe_volume_and_inertia_against_quadrature():
@@ -106,7 +106,9 @@ def test_free_rotation_conserves_L_energy_and_norm(rng):
     z = np.zeros((1, 3))
     for _ in range(2000):
         nrm = np.array(normal_of(*quat[0]))[None]
-        integrate_floes(
+        integrate_span(
+            0,
+            len(pos),
             pos,
             quat,
             vel,
@@ -173,7 +175,9 @@ def test_translation_semi_implicit_with_added_mass():
     inertia = np.array([[1.0, 2.0]])
     force = np.array([[100.0, 0.0, 9810.0]])  # buoyancy balances gravity
     v_sub = np.array([1.0])
-    integrate_floes(
+    integrate_span(
+        0,
+        len(pos),
         pos,
         quat,
         vel,
