@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import os
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 
@@ -24,3 +27,40 @@ def writable_dir(path: str | Path, flag: str = "--out") -> Path:
     if not os.access(p, os.W_OK | os.X_OK):
         raise ValueError(f"{flag} {str(p)!r} is not writable")
     return p
+
+
+@contextmanager
+def atomic_path(path: str | Path) -> Iterator[Path]:
+    """Yield a unique temporary path beside ``path``; on success, rename it onto ``path``.
+
+    The caller writes the whole file to the yielded path. The rename is atomic on one file
+    system, so a reader sees the old file or the new one, never a half-written one. On any
+    error (a full disk, a file-size limit, an exception in the caller) the temporary file is
+    removed and ``path`` is left as it was.
+
+    Raises:
+        OSError: re-raised with the target named, when the file cannot be written.
+    """
+    target = Path(path)
+    fd, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        yield tmp
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.replace(tmp, target)
+    except OSError as e:
+        tmp.unlink(missing_ok=True)
+        raise OSError(e.errno, f"{target} could not be written: {e.strerror or e}") from e
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def write_atomic(path: str | Path, data: str | bytes) -> None:
+    """Write ``data`` (text as UTF-8, or bytes) to ``path`` atomically (:func:`atomic_path`)."""
+    raw = data.encode() if isinstance(data, str) else data
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        f.write(raw)
+        f.flush()
