@@ -28,7 +28,7 @@ from ..contact.forces import (
     STATUS_OVERFLOW,
 )
 from ..errors import SimulationError
-from ..ice import floe, hydro
+from ..ice import floe, hydro, table_cache
 from ..ice.floe_distribution import draw_floes, pack_floes
 from ..ice.icefield import generate_ice_field
 from ..params import Scenario
@@ -45,6 +45,7 @@ from ..ship.vessel import (
 from .capacity import check_field_memory, check_hull_fits, planned_floes
 from .integrate import kinetic_energy
 from .state import Buffers, FloeProps, Floes, Hull, StepParams
+from .state_check import check_state, check_vessel_shapes, finite_copy, nonfinite_quantity
 from .world_step import LOAD_COLUMNS, LOAD_SLICES, place_hull, world_step
 
 _TABLES: dict[tuple[float, float], Any] = {}
@@ -101,7 +102,9 @@ def hydro_table(core_radius: float, dil_radius: float, n_h: int | None = None) -
 
     Tables are also cached on disk (exact float64 copies), keyed by the size, the h node
     count (None: the default, an h step <= 5 mm) and :func:`_table_source_key`, so that a
-    new process does not rebuild them (~2 s each).
+    new process does not rebuild them (~2 s each). A stored table that is unreadable or
+    disagrees with its size and node counts is rebuilt, with a line on stderr
+    (:func:`sim.ice.table_cache.read_table`).
     """
     key = (float(core_radius), float(dil_radius)) + (() if n_h is None else (int(n_h),))
     if key in _TABLES:
@@ -112,27 +115,11 @@ def hydro_table(core_radius: float, dil_radius: float, n_h: int | None = None) -
     if cdir is not None:
         nh = "" if n_h is None else f"_nh{int(n_h)}"
         path = cdir / f"hydro_{key[0]!r}_{key[1]!r}{nh}_{_table_source_key()}.npz"
-        if path.exists():
-            try:
-                with np.load(path) as z:
-                    fields = {}
-                    for f in hydro.HydroTable._fields:
-                        v = z[f]
-                        fields[f] = v.item() if v.ndim == 0 else v
-                table = hydro.HydroTable(**fields)
-                table = table._replace(n_h=int(table.n_h), n_alpha=int(table.n_alpha))
-            except (OSError, KeyError, ValueError):
-                table = None
+        table = table_cache.read_table(path, core_radius, dil_radius, n_h)
     if table is None:
         table = hydro.build_hydro_table(core_radius, dil_radius, n_h=n_h)
         if path is not None:
-            try:
-                path.parent.mkdir(parents=True, exist_ok=True)
-                tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
-                np.savez(tmp, **table._asdict())
-                os.replace(tmp, path)
-            except OSError:
-                pass
+            table_cache.write_table(path, table)
     _TABLES[key] = table
     return table
 
@@ -644,7 +631,8 @@ class Simulation:
 
         Raises:
             ValueError: ``n_steps`` not an integer >= 0.
-            SimulationError: NaN/Inf, interpenetrating cores or energy blow-up. The
+            SimulationError: NaN/Inf (floes, hull loads, the ship's pose, velocity, thrust or
+                line tensions; the message names it), interpenetrating cores or energy blow-up. The
                 simulation is then failed: every later call raises at once, without
                 advancing (:meth:`from_state` rebuilds one from a saved state).
         """
@@ -670,26 +658,39 @@ class Simulation:
                     self._sort_by_cell()
                 k = min(k, self._sort_steps - r)
             loads = out[done : done + k]
-            status, steps, bad = world_step(
-                k,
-                self._floes,
-                self._props,
-                self._buf,
-                self._hull,
-                self._prm,
-                t_prm,
-                self._current,
-                self._current_accel,
-                loads,
-                self._stats,
-                self._vessel,
-                self._vprm,
-            )
+            try:
+                status, steps, bad = world_step(
+                    k,
+                    self._floes,
+                    self._props,
+                    self._buf,
+                    self._hull,
+                    self._prm,
+                    t_prm,
+                    self._current,
+                    self._current_accel,
+                    loads,
+                    self._stats,
+                    self._vessel,
+                    self._vprm,
+                )
+            except ArithmeticError as e:  # e.g. a division by zero of a broken state
+                self._failed = SimulationError(
+                    f"the kernel step failed ({type(e).__name__}: {e})", self.t, -1, "nonfinite"
+                )
+                raise self._failed from None
             if steps > 0:
                 self._current_accel = np.zeros(3)
                 self._step_count += steps
                 self._last = loads[steps - 1].copy()
                 done += steps
+            # the kernel checks the floes; the loads and the ship are checked here
+            what = None
+            if status not in _FAILURES:
+                what = nonfinite_quantity(loads[:steps], self._vessel if self.has_vessel else None)
+            if what is not None:
+                self._failed = SimulationError(f"{what} is not finite", self.t, -1, "nonfinite")
+                raise self._failed
             if status == STATUS_OVERFLOW:
                 self._grow(bad)
                 continue
@@ -1223,7 +1224,10 @@ class Simulation:
         """Rebuild a simulation from :meth:`get_state` output.
 
         Raises:
-            ValueError: ``state`` lacks a key, or was saved from a scenario whose physics
+            ValueError: ``state`` lacks a key, has one of the wrong type or shape, with
+                non-finite values or out-of-range indices (the message names it; see
+                :func:`sim.step.state_check.check_state`), or was saved from a scenario whose
+                physics
                 (ice, water density, hydrodynamics, contact law, domain, time step, hull or
                 vessel; see :func:`scenario_fingerprint`) differs from ``scenario``; the
                 message names the differing parts.
@@ -1248,6 +1252,7 @@ class Simulation:
                 f"state was saved from another scenario: it differs in {', '.join(differ)} "
                 "(rebuild it with the scenario it was saved from)"
             )
+        check_state(state)
         s = cls(
             scenario,
             seed=state.get("seed"),
@@ -1257,6 +1262,8 @@ class Simulation:
             angular_velocities=state["omega"],
             floe_classes=state.get("floe_class") if scenario.ice.distribution else None,
         )
+        if state.get("vessel") is not None and s.has_vessel:
+            check_vessel_shapes(state["vessel"], s._vessel)
         s._restore(state)
         return s
 
@@ -1312,13 +1319,7 @@ class Simulation:
         if failed is None:
             other = Simulation.from_state(d["scenario"], state)
         else:  # a failed simulation stays failed, with its (possibly non-finite) state
-            finite = dict(state)
-            for k in ("pos", "vel", "omega"):
-                finite[k] = np.nan_to_num(state[k], nan=0.0, posinf=0.0, neginf=0.0)
-            q = np.array(state["quat"], dtype=np.float64)
-            q[~np.all(np.isfinite(q), axis=1)] = (1.0, 0.0, 0.0, 0.0)
-            finite["quat"] = q
-            other = Simulation.from_state(d["scenario"], finite)
+            other = Simulation.from_state(d["scenario"], finite_copy(state))
             other._restore(state)
             msg, t, floe, reason = failed
             other._failed = SimulationError(msg.split(" at t = ")[0], t, floe, reason)
