@@ -6,10 +6,14 @@ interaction in broken ice zone*. numpy + numba only (no gymnasium here).
 Frame: world x, y horizontal (periodic domain), z up, calm water surface z = 0; SI units.
 """
 
-from .kernel_cache import announce_compile, keyed_cache_dir
+import atexit
+
+from .kernel_cache import announce_compile, heal, keyed_cache_dir, record_manifest
 
 # every module with cached kernels is imported here, under the source-keyed cache directory
 with keyed_cache_dir() as _cache:
+    heal(_cache)  # a broken cache file is removed before numba loads it
+    atexit.register(record_manifest, _cache)
     announce_compile(_cache)
     from .contact import geometry
     from .errors import SimulationError

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import numba
+import numpy as np
 import pytest
 
 import sim
@@ -108,3 +109,107 @@ def test_first_start_says_it_compiles_and_the_second_loads(tmp_path):
     ]
     assert "compiling the physics kernels for this machine, once" in runs[0].stderr
     assert "compiling the physics kernels" not in runs[1].stderr
+
+
+def _fake_cache(root: Path) -> Path:
+    """A keyed directory laid out as numba's: an index and a data file of one kernel."""
+    import pickle
+
+    d = root / "numba-0" / "step_0a1b"
+    d.mkdir(parents=True)
+    (d / "world_step.world_step-474.py311.nbi").write_bytes(
+        pickle.dumps("0.68.1") + pickle.dumps((("stamp", 1), {"sig": "x.nbc"}))
+    )
+    (d / "world_step.world_step-474.py311.1.nbc").write_bytes(
+        pickle.dumps(("library", "object", bytes(range(256)) * 8))
+    )
+    return root / "numba-0"
+
+
+def test_an_intact_cache_passes_and_its_manifest_is_recorded(tmp_path):
+    keyed = _fake_cache(tmp_path)
+    assert kernel_cache.cache_problem(keyed) is None  # not listed yet, but reads back
+    kernel_cache.record_manifest(keyed)
+    listed = kernel_cache.read_manifest(keyed)
+    assert sorted(listed) == [
+        "step_0a1b/world_step.world_step-474.py311.1.nbc",
+        "step_0a1b/world_step.world_step-474.py311.nbi",
+    ]
+    assert kernel_cache.cache_problem(keyed) is None
+    assert kernel_cache.heal(keyed) is None and keyed.is_dir()
+
+
+@pytest.mark.parametrize("damage", ["truncate", "random", "bytes_inside", "foreign"])
+def test_a_broken_cache_file_is_found_and_the_directory_rebuilt(tmp_path, damage):
+    import io
+    import pickle
+
+    keyed = _fake_cache(tmp_path)
+    kernel_cache.record_manifest(keyed)
+    nbc = next(keyed.rglob("*.nbc"))
+    data = nbc.read_bytes()
+    if damage == "truncate":  # UnpicklingError in numba on every start
+        nbc.write_bytes(data[: len(data) // 2])
+    elif damage == "random":
+        nbc.write_bytes(np.random.default_rng(0).bytes(len(data)))
+    elif damage == "bytes_inside":  # still unpickles: machine code LLVM would abort on
+        i = len(data) // 2
+        nbc.write_bytes(data[:i] + b"\xff" * 16 + data[i + 16 :])
+        pickle.loads(nbc.read_bytes())
+    else:  # a file that is not in the manifest and is not numba's
+        (nbc.parent / "other.other-1.py311.2.nbc").write_bytes(b"\x80\x05garbage")
+    problem = kernel_cache.cache_problem(keyed)
+    assert problem is not None and ".nbc" in problem
+    out = io.StringIO()
+    assert kernel_cache.heal(keyed, out) == problem
+    assert out.getvalue().count("\n") == 1
+    assert "compiled-kernel cache" in out.getvalue() and "rebuilding" in out.getvalue()
+    assert not keyed.exists()  # numba compiles into it again
+
+
+def test_an_index_rewritten_by_numba_is_not_a_fault(tmp_path):
+    import pickle
+
+    keyed = _fake_cache(tmp_path)
+    kernel_cache.record_manifest(keyed)
+    nbi = next(keyed.rglob("*.nbi"))
+    # numba adds a variant: a new index, still a valid one
+    nbi.write_bytes(pickle.dumps("0.68.1") + pickle.dumps((("stamp", 1), {"a": 1, "b": 2})))
+    assert kernel_cache.cache_problem(keyed) is None
+    nbi.write_bytes(nbi.read_bytes()[:-5])  # a truncated index is one
+    assert "nbi" in kernel_cache.cache_problem(keyed)
+
+
+def test_the_real_cache_has_no_problem():
+    s = sim.Simulation(sim.Scenario.paper_reference(), seed=0)
+    s.step(1)
+    keyed = kernel_cache.cache_dir()
+    assert kernel_cache.cache_problem(keyed) is None
+    assert any(keyed.rglob("*.nbc"))
+
+
+@pytest.mark.skipif(
+    not os.environ.get("ICESHIP_FULL"), reason="compiles every kernel (ICESHIP_FULL=1)"
+)
+def test_a_corrupted_kernel_cache_heals_on_the_next_start(tmp_path):
+    code = "import sim; s = sim.Simulation(sim.Scenario.paper_reference(), seed=0); s.step(1)"
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+
+    def run():
+        return subprocess.run(
+            [sys.executable, "-c", code], env=env, cwd=ROOT, capture_output=True, text=True
+        )
+
+    first = run()
+    assert first.returncode == 0, first.stderr
+    (keyed,) = tmp_path.glob("numba-*")
+    assert kernel_cache.read_manifest(keyed)  # written at the exit of the first run
+    big = max(keyed.rglob("*.nbc"), key=lambda p: p.stat().st_size)
+    data = big.read_bytes()
+    i = len(data) // 2  # bytes inside the machine code: an LLVM abort without the check
+    big.write_bytes(data[:i] + np.random.default_rng(0).bytes(64) + data[i + 64 :])
+    second = run()
+    assert second.returncode == 0, second.stderr
+    assert "compiled-kernel cache" in second.stderr and "rebuilding" in second.stderr
+    third = run()
+    assert third.returncode == 0 and "compiled-kernel cache" not in third.stderr
