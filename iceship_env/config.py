@@ -355,6 +355,8 @@ def vessel_params(scenario: str, mooring: Any, vessel: Any) -> Any:
     from sim.ship.mooring import MooringParams
     from sim.ship.vessel import VesselParams
 
+    if vessel is not None and not isinstance(vessel, VesselParams):
+        raise ValueError(f"vessel must be a sim.ship.vessel.VesselParams or None, got {vessel!r}")
     if scenario == "paper" and mooring == "rigid" and vessel is None:
         return None  # exactly the paper's reference case (prescribed, fixed hull)
     vp = VesselParams() if vessel is None else vessel

@@ -30,6 +30,7 @@ from sim.ship.hull import HullParams
 from sim.step.world_step import LOAD_COLUMNS
 
 from . import drift as drift_mod
+from . import health
 from . import observation as obs_mod
 from . import reward as reward_mod
 from .conditions import (
@@ -99,25 +100,24 @@ def _with_field(c: Conditions, s: sim.Simulation) -> Conditions:
 
 
 def checked_action(action: Any, n: int) -> np.ndarray:
-    """An action as (n,) float64 clipped to [-1, 1] (Gymnasium convention).
+    """An action as (n,) float64, finite values clipped to [-1, 1] (Gymnasium convention).
 
     Args:
-        action: n real numbers (any array shape of n elements).
+        action: (n,) real numbers.
         n: the action's size.
 
     Raises:
-        ValueError: not real numbers, not n of them, or NaN.
+        ValueError: not real numbers, not of shape (n,) (a (1, n) batch is not reshaped), or
+            NaN or infinite values (not clipped).
     """
     raw = np.asarray(action)
     if raw.dtype.kind not in "iuf":
         raise ValueError(f"action must be real numbers, got dtype {raw.dtype}")
+    if raw.shape != (n,):
+        raise ValueError(f"action must have shape ({n},), got {raw.shape}")
     a = np.asarray(raw, dtype=np.float64)
-    if a.shape != (n,):
-        a = a.reshape(-1)
-        if a.shape != (n,):
-            raise ValueError(f"action must have shape ({n},), got {np.shape(action)}")
-    if np.any(np.isnan(a)):
-        raise ValueError(f"action contains NaN: {action!r}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"action must be finite (no NaN, no inf), got {action!r}")
     return np.clip(a, -1.0, 1.0)
 
 
@@ -162,8 +162,9 @@ class PackIceShipEnv(gym.Env):
 
     **Action**: ``Box(-1, 1, (3,), float32)``: surge force, sway force and yaw moment as a
     fraction of the thruster capacity (``max_surge``, ``max_sway``, ``max_yaw``); the
-    realised thrust follows the command at the thrusters' rate limit. Out-of-range values
-    are clipped (Gymnasium convention); NaN raises ``ValueError``.
+    realised thrust follows the command at the thrusters' rate limit. Finite out-of-range
+    values are clipped (Gymnasium convention); NaN, infinite values and any shape other
+    than (3,) raise ``ValueError``.
 
     **Observation**: ``Box(low, high, (20 + radar_sectors,), float32)``, each entry the
     physical value divided by its scale and clipped to its bounds; the layout is
@@ -186,8 +187,12 @@ class PackIceShipEnv(gym.Env):
     thrust 0.1, ice_load 0.1, mooring 0.5, alive 1, termination 100.
 
     **Termination**: offset of the mooring centre > ``terminate_radius`` (default: the watch
-    circle, 5 m), a line tension > breaking load, or a simulation failure. Truncation:
-    ``max_episode_steps`` (600 control steps = 10 min by default via ``gym.make``).
+    circle, 5 m), a line tension > breaking load, or a simulation failure ("sim_error": a
+    ``sim.SimulationError``, or a non-finite ship state, load or tension, named in
+    ``info["sim_error"]``; the observation is then the last finite one and the reward the
+    termination term alone). ``step()`` after a termination raises ``RuntimeError`` until
+    ``reset()``. Truncation: ``max_episode_steps`` (600 control steps = 10 min by default
+    via ``gym.make``).
 
     **Seeding**: ``reset(seed=s)`` seeds ``self.np_random`` and builds the ice field with
     ``sim.Simulation(scenario, seed=s)``, so ``scenario="paper", mooring="rigid"`` gives
@@ -331,7 +336,7 @@ class PackIceShipEnv(gym.Env):
         self.last_step: StepRecord | None = None  # the record of the last reset or step
         self._radar: obs_mod.IceRadar | None = None
         self._renderer: Any = None
-        self._ended_on_error = False  # the episode ended on sim_error: reset() first
+        self._ended: str | None = None  # the termination reason of the episode: reset() first
 
     # ------------------------------------------------------------------ hooks: spaces
     def _action_space(self) -> spaces.Space:
@@ -470,13 +475,17 @@ class PackIceShipEnv(gym.Env):
         Returns:
             (observation, info); info has "conditions", "sim_seed" and the step keys.
         """
+        if options is not None and not isinstance(options, Mapping):
+            raise ValueError(
+                f"reset options must be a dict of {CONDITION_KEYS} values or None, got {options!r}"
+            )
         super().reset(seed=seed)
         options = dict(options or {})
         unknown = set(options) - set(CONDITION_KEYS)
         if unknown:
             raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: {CONDITION_KEYS}")
         c = self._draw_conditions(options)
-        self._ended_on_error = False
+        self._ended = None
         self.sim_seed = int(seed) if seed is not None else int(self.np_random.integers(2**31 - 1))
         self.conditions = c
         s = sim.Simulation(self._scenario(c), seed=self.sim_seed)
@@ -508,32 +517,54 @@ class PackIceShipEnv(gym.Env):
         :meth:`_termination_reason` (a simulation failure is always "sim_error"),
         :meth:`_reward_terms` (the reward is their sum) and :meth:`_info`.
 
+        A simulation failure (:meth:`_advance`'s error, or a non-finite load row, ship
+        state or tension, or observation: :func:`iceship_env.health.step_fault`) ends the
+        episode as "sim_error" without measuring the broken state: the record is the last
+        one (its time the failure's), so the observation stays the last finite one, and the
+        reward is the termination term of :meth:`_reward_terms` alone.
+
         Args:
-            action: (3,) surge, sway, yaw command in [-1, 1] (clipped; NaN is an error).
+            action: (3,) surge, sway, yaw command; finite values are clipped to [-1, 1],
+                NaN, infinite values or another shape are a ``ValueError``.
 
         Returns:
             (observation, reward, terminated, truncated, info); see the class docstring.
+
+        Raises:
+            RuntimeError: before ``reset()``, or after the episode terminated.
         """
         if self.sim is None:
             raise RuntimeError("call reset() before step()")
-        if self._ended_on_error:
+        if self._ended is not None:
             raise RuntimeError(
-                "the episode ended on a simulation failure (termination_reason 'sim_error'): "
+                f"the episode has ended (termination_reason {self._ended!r}): "
                 "call reset() before step()"
             )
         self._apply_action(action)
         rows, error = self._advance()
-        rec = self._measure(rows, error)
+        error = error or health.step_fault(rows, self.ship.state(), self.sim.t)
+        rec = obs = None
+        if error is None:
+            rec = self._measure(rows, None)
+            obs = self._observation(rec)
+            error = health.observation_fault(obs, self.obs_fields, self.sim.t)
+        if error is not None:  # the last sane record, never the broken state
+            rec = replace(
+                self.last_step, t=float(self.sim.t), rows=np.zeros((0, LOAD_COLUMNS)),
+                sim_error=error,
+            )  # fmt: skip
+            obs = self._observation(rec)
         self.last_step = rec
-        obs = self._observation(rec)
         reason = "sim_error" if error is not None else self._termination_reason(rec)
         terminated = reason is not None
         terms = self._reward_terms(rec, terminated)
+        if error is not None:
+            terms = health.failure_terms(terms, self._reward_terms(rec, False))
         reward = reward_mod.total(terms)
         info = self._info(rec, terms, reason)
         if error is not None:
             info["sim_error"] = error
-            self._ended_on_error = True
+        self._ended = reason
         if self.return_load_history:
             info["load_history"] = rows
         if self.render_mode == "human":
@@ -586,8 +617,8 @@ class PackIceShipEnv(gym.Env):
 
     def _observation(self, rec: StepRecord) -> np.ndarray:
         """The observation of a record: :attr:`obs_fields` read from it by name, scaled."""
-        obs = obs_mod.assemble(self.obs_fields, rec, self._obs_scale, self._obs_low, self._obs_high)
-        return np.nan_to_num(obs, nan=0.0)
+        scale, low, high = self._obs_scale, self._obs_low, self._obs_high
+        return obs_mod.assemble(self.obs_fields, rec, scale, low, high)
 
     def _termination_reason(self, rec: StepRecord) -> str | None:
         """Why the episode ends after this step ("excursion", "line_break"), or None."""
@@ -596,16 +627,24 @@ class PackIceShipEnv(gym.Env):
         )
 
     def _reward_terms(self, rec: StepRecord, terminated: bool) -> dict[str, float]:
-        """The named reward terms of the step (:mod:`iceship_env.reward`), summed to the reward."""
+        """The named reward terms of the step (:mod:`iceship_env.reward`), summed to the reward.
+
+        On a terminating step the offset and the tension enter at most at the limits that
+        end an episode (``terminate_radius``, the breaking load): the reward stays bounded.
+        """
+        offset, tension = rec.offset, rec.tension_max
+        if terminated:
+            offset = min(offset, self.terminate_radius)
+            tension = min(tension, self.breaking_load)
         return reward_mod.reward_terms(
             self.reward_weights,
-            rec.offset,
+            offset,
             self.watch_circle,
             rec.heading_error,
             float(np.mean(rec.command * rec.command)),
             rec.ice_force_h_peak,
             self.scales["ice_force_scale"],
-            rec.tension_max,
+            tension,
             self.breaking_load,
             terminated,
         )

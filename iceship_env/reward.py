@@ -14,12 +14,21 @@ mooring        -w (max line tension over the step / breaking_load)^2  mooring
 alive          +w every step (keeps an early termination unattractive)  alive
 termination    -w on the terminating step, else 0                     termination
 =============  =====================================================  ==========
+
+Weights are finite numbers >= 0. On a terminating step the offset enters the position term
+at most at ``terminate_radius`` and the tension the mooring term at most at the breaking
+load (the limit that ended the episode), so a step that overshoots by far (a light ship
+flung off, a line pulled far past breaking) still earns a bounded reward. A step on which
+the simulation failed (``termination_reason == "sim_error"``) earns the termination term
+alone: -w_termination.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+
+from sim.checks import real_in
 
 REWARD_TERMS: tuple[str, ...] = (
     "position",
@@ -43,17 +52,19 @@ DEFAULT_REWARD_WEIGHTS: dict[str, float] = {
 
 
 def reward_weights(overrides: Mapping[str, float] | None) -> dict[str, float]:
-    """The default weights updated by ``overrides`` (unknown keys are an error)."""
+    """The default weights updated by ``overrides``.
+
+    Raises:
+        ValueError: an unknown key, or a weight that is not a finite number >= 0 (naming it).
+    """
     w = dict(DEFAULT_REWARD_WEIGHTS)
     if overrides:
         bad = set(overrides) - set(w)
         if bad:
             raise ValueError(f"unknown reward weight(s) {sorted(bad)}; known: {list(w)}")
         for k, v in overrides.items():
-            v = float(v)
-            if not math.isfinite(v):
-                raise ValueError(f"reward weight {k!r} must be finite, got {v!r}")
-            w[k] = v
+            # a negative weight would turn a penalty into a bonus (or the bonus into one)
+            w[k] = real_in(f"reward weight {k!r}", v, 0.0, numpy_scalars=True)
     return w
 
 
