@@ -15,8 +15,11 @@ and runs with ``NUMBA_NUM_THREADS=1``.
 from __future__ import annotations
 
 import os
+import signal
 import sys
+import traceback
 from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 from ..checks import integer
@@ -26,6 +29,93 @@ BACKENDS = ("process", "ray")
 WORKER_ENV = {"NUMBA_NUM_THREADS": "1"}
 #: Where a local Ray instance listens: this machine only.
 LOCAL_RAY_HOST = "127.0.0.1"
+
+
+@dataclass(frozen=True)
+class CaseFailure:
+    """A case whose function raised: the error as text, so that it crosses any process.
+
+    The exception itself is not sent back (an exception class whose ``__init__`` takes other
+    arguments than its message cannot be unpickled); its type name, message and the worker's
+    traceback are.
+
+    Attributes:
+        index: the case's position in the cases.
+        case: ``repr`` of the case (its parameters).
+        type_name: the exception's class name (``"SimulationError"``).
+        message: ``str`` of the exception.
+        traceback: the worker's formatted traceback.
+    """
+
+    index: int
+    case: str
+    type_name: str
+    message: str
+    traceback: str
+
+    def __str__(self) -> str:
+        return f"case {self.index} {self.case}: {self.type_name}: {self.message}"
+
+
+class CaseError(RuntimeError):
+    """A case failed in a worker (:class:`CaseFailure`); the worker's traceback is attached."""
+
+    def __init__(self, failure: CaseFailure) -> None:
+        super().__init__(str(failure))
+        self.failure = failure
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (CaseError, (self.failure,))
+
+
+class CasesFailed(RuntimeError):
+    """Some cases failed; the others finished (and were kept by the caller)."""
+
+    def __init__(self, failures: Sequence[CaseFailure], total: int) -> None:
+        self.failures = list(failures)
+        self.total = int(total)
+        lines = [f"{len(self.failures)} of {total} cases failed:"]
+        lines += [f"  {f}" for f in self.failures]
+        super().__init__("\n".join(lines))
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (CasesFailed, (self.failures, self.total))
+
+
+def run_guarded(fn: Callable[[Any], Any], index: int, case: Any) -> Any:
+    """``fn(case)``, or a :class:`CaseFailure` holding its error as text (in the worker)."""
+    try:
+        return fn(case)
+    except Exception as e:  # noqa: BLE001 - every case error is reported, as text
+        return CaseFailure(index, repr(case), type(e).__name__, str(e), traceback.format_exc())
+
+
+#: prctl's option that sends the calling process a signal when its parent dies (Linux).
+PR_SET_PDEATHSIG = 1
+
+
+def worker_init(parent: int) -> None:
+    """A pool worker's start: it dies with its parent, and leaves Ctrl-C to the parent.
+
+    On Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)`` kills the worker when the parent process
+    ends, however it ends (SIGKILL included); a parent gone before that call ends the worker
+    at once. SIGINT is ignored: the parent stops the workers itself on an interrupt.
+
+    Args:
+        parent: the parent's process id.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):  # no prctl: the parent's cleanup still stops us
+            pass
+    if os.getppid() != parent:
+        os._exit(1)
 
 
 def warm_numba() -> None:
@@ -50,6 +140,7 @@ def map_cases(
     desc: str = "",
     quiet: bool = False,
     warm: Callable[[], None] | None = warm_numba,
+    keep_going: bool = False,
 ) -> Iterator[tuple[int, Any]]:
     """Run ``fn`` on every case in parallel; yield ``(index, result)`` as each finishes.
 
@@ -71,6 +162,8 @@ def map_cases(
         quiet: no progress bar.
         warm: called once in this process before any worker starts (default
             :func:`warm_numba`); None: nothing.
+        keep_going: a failed case yields ``(index, CaseFailure)`` and the other cases go
+            on; False: the first failure stops the map and is raised.
 
     Yields:
         ``(index, result)``: the case's position in ``cases`` and ``fn(cases[index])``, in
@@ -82,7 +175,9 @@ def map_cases(
         ImportError: ``backend="ray"`` and Ray is not installed.
         RuntimeError: a local Ray instance came up on another address than 127.0.0.1
             (see :func:`ray_init`).
-        Exception: the first error raised by ``fn`` in a case (Ray: as its task error).
+        CaseError: the first error raised by ``fn`` in a case (without ``keep_going``),
+            with the case's parameters, the error's type and message and the worker's
+            traceback.
     """
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
@@ -98,9 +193,11 @@ def map_cases(
     from tqdm.auto import tqdm
 
     with tqdm(total=len(cases), desc=desc or backend, disable=quiet) as bar:
-        for item in run(fn, cases, n_workers, address):
+        for i, r in run(fn, cases, n_workers, address):
             bar.update(1)
-            yield item
+            if isinstance(r, CaseFailure) and not keep_going:
+                raise CaseError(r)
+            yield i, r
 
 
 def _process_map(
@@ -108,16 +205,49 @@ def _process_map(
 ) -> Iterator[tuple[int, Any]]:
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-    ex = ProcessPoolExecutor(max_workers=min(workers, max(1, len(cases))))
+    ex = ProcessPoolExecutor(
+        max_workers=min(workers, max(1, len(cases))),
+        initializer=worker_init,
+        initargs=(os.getpid(),),
+    )
     try:
-        futures = {ex.submit(fn, c): i for i, c in enumerate(cases)}
+        futures = {ex.submit(run_guarded, fn, i, c): i for i, c in enumerate(cases)}
         pending = set(futures)
         while pending:
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for f in sorted(done, key=futures.__getitem__):
                 yield futures[f], f.result()
+    except BaseException:  # an interrupt, an early stop, a broken pool: stop the workers now
+        stop_pool(ex)
+        raise
+    ex.shutdown(wait=True)
+
+
+def stop_pool(ex: Any, timeout: float = 5.0) -> None:
+    """Kill a ``ProcessPoolExecutor``'s workers and shut it down without waiting for its cases.
+
+    A second Ctrl-C meanwhile is ignored (the cleanup takes well under a second), so that
+    it cannot leave a worker behind or hang in the executor's shutdown.
+    """
+    main = _in_main_thread()
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        procs = list((getattr(ex, "_processes", None) or {}).values())
+        for p in procs:
+            if p.is_alive():
+                p.kill()
+        for p in procs:
+            p.join(timeout)
+        ex.shutdown(wait=False, cancel_futures=True)
     finally:
-        ex.shutdown(wait=True, cancel_futures=True)
+        if main:
+            signal.signal(signal.SIGINT, old)
+
+
+def _in_main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
 
 
 #: Set before Ray is imported for a local instance: Ray's node address is then 127.0.0.1
@@ -214,8 +344,8 @@ def _ray_map(
     started = ray_init(address, workers)
     pending: list[Any] = []
     try:
-        task = ray.remote(num_cpus=1)(fn)
-        refs = {task.remote(c): i for i, c in enumerate(cases)}
+        task = ray.remote(num_cpus=1)(run_guarded)
+        refs = {task.remote(fn, i, c): i for i, c in enumerate(cases)}
         pending = list(refs)
         while pending:
             done, pending = ray.wait(pending, num_returns=1)

@@ -1,4 +1,4 @@
-"""Output directories of the command line's runs: checked, and made, before any work."""
+"""Output files of the command line's runs: directories checked first, files written atomically."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 
 def writable_dir(path: str | Path, flag: str = "--out") -> Path:
@@ -64,3 +65,32 @@ def write_atomic(path: str | Path, data: str | bytes) -> None:
     with atomic_path(path) as tmp, open(tmp, "wb") as f:
         f.write(raw)
         f.flush()
+
+
+def save_figure(fig: Any, path: str | Path, **kwargs: Any) -> None:
+    """``fig.savefig`` to ``path`` atomically (:func:`atomic_path`); the format from its suffix."""
+    target = Path(path)
+    fmt = target.suffix.lstrip(".") or "png"
+    with atomic_path(target) as tmp:
+        fig.savefig(tmp, format=fmt, **kwargs)
+
+
+@contextmanager
+def file_lock(path: str | Path) -> Iterator[None]:
+    """Hold an exclusive ``fcntl.flock`` on the lock file ``path`` (made if missing).
+
+    Writers that read, merge and rewrite one table each take it around the whole
+    read-merge-write, so that none loses another's rows. Where ``fcntl`` is missing
+    (Windows) nothing is locked.
+    """
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        yield
+        return
+    with open(path, "a") as f:
+        fcntl.flock(f.fileno(), fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f.fileno(), fcntl.LOCK_UN)

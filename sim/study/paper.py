@@ -32,7 +32,7 @@ from ..ship.hull import BOW_FORMS, HullParams, build_hull
 from ..step.driver import LoadHistory, Simulation
 from .hull_report import hull_report
 from .loads import sample_sd
-from .outputs import writable_dir
+from .outputs import file_lock, writable_dir, write_atomic
 from .plots import plot_force_history, plot_hull, plot_snapshot, plot_sweep
 
 SNAPSHOT_TIMES = (0.0, 60.0, 180.0, 600.0)  # the pictures of Fig. 6 [s]
@@ -232,7 +232,7 @@ def write_golden(
         rec.update({"duration_s": float(d), "seed": seed})
         path = golden_path(d, seed, directory)
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(rec) + "\n")
+        write_atomic(path, json.dumps(rec) + "\n")
         paths.append(path)
     return paths
 
@@ -439,39 +439,116 @@ def read_sweep(path: str | Path, param: str) -> list[dict[str, Any]]:
     A row without a setup column that came later is filled with what it ran with
     (``LEGACY_SWEEP_SETUP``: the stem bow, friction 0.35), never with today's default.
 
+    Every cell is checked (:func:`sweep_cell`): its type (integer seeds and counts), finite,
+    in its range; a row with fewer or more cells than the header, and a last line without
+    its line end (a write cut short), are refused.
+
     Raises:
-        ValueError: the file is not a sweep table, or holds another parameter's study.
+        ValueError: the file is not a sweep table, holds another parameter's study, or a bad
+            row (naming its line and column).
     """
     rows = []
     with open(path, newline="") as f:
-        reader = csv.DictReader(f)
-        need = {"param", "value", "seed"}
-        if reader.fieldnames is None or not need <= set(reader.fieldnames):
-            raise ValueError(
-                f"--append: {path} is not a sweep table (its header lacks "
-                f"{sorted(need - set(reader.fieldnames or []))})"
-            )
-        for row in reader:
-            if row["param"] != param:
-                raise ValueError(f"--append: {path} holds a {row['param']!r} sweep, not {param!r}")
-            # a column added later is blank in older rows: leave it out of those
+        text = f.read()
+    if text and not text.endswith("\n"):
+        n = text.count("\n") + 1
+        raise ValueError(f"--append: {path} line {n} is cut short (no line end): a truncated table")
+    reader = csv.DictReader(text.splitlines())
+    need = {"param", "value", "seed"}
+    if reader.fieldnames is None or not need <= set(reader.fieldnames):
+        raise ValueError(
+            f"--append: {path} is not a sweep table (its header lacks "
+            f"{sorted(need - set(reader.fieldnames or []))})"
+        )
+    for row in reader:
+        where = f"--append: {path} line {reader.line_num}"
+        if None in row:
+            raise ValueError(f"{where}: {len(row[None])} cell(s) more than the header's columns")
+        short = [k for k, v in row.items() if v is None]
+        if short:
+            raise ValueError(f"{where}: no cell for column {short[0]!r} (a truncated row)")
+        if row["param"] != param:
+            raise ValueError(f"--append: {path} holds a {row['param']!r} sweep, not {param!r}")
+        # a column added later is blank in older rows: leave it out of those
+        r = {}
+        for k, v in row.items():
+            if v == "" and k not in need:
+                continue
             try:
-                r = {k: sweep_cell(k, v) for k, v in row.items() if v not in ("", None)}
+                r[k] = sweep_cell(k, v, param)
             except ValueError as e:
-                raise ValueError(f"--append: {path} line {reader.line_num}: {e}") from None
-            for k, v in LEGACY_SWEEP_SETUP.items():
-                r.setdefault(k, v)
-            rows.append(r)
+                raise ValueError(f"{where}, column {k!r}: {e}") from None
+        for k, v in LEGACY_SWEEP_SETUP.items():
+            r.setdefault(k, v)
+        rows.append(r)
     return rows
 
 
-def sweep_cell(key: str, text: str) -> Any:
-    """A ``sweep.csv`` cell: str for the text columns, int for counts and seeds, else float."""
+#: The ranges of the sweep table's number columns ((low, high, low open); a column
+#: not listed may be any finite number); ``value``'s range is its parameter's.
+SWEEP_RANGES: dict[str, tuple[float, float, bool]] = {
+    "seed": (0, math.inf, False),
+    "n_floes": (0, math.inf, False),
+    "n_submerged_end": (0, math.inf, False),
+    "duration_s": (0.0, math.inf, True),
+    "dt_s": (0.0, math.inf, True),
+    "bow_angle_deg": (0.0, 90.0, True),
+    "domain_length_m": (0.0, math.inf, True),
+    "domain_width_m": (0.0, math.inf, True),
+    "hull_friction": (0.0, math.inf, False),
+    "wall_s": (0.0, math.inf, False),
+    "max_overlap_m": (0.0, math.inf, False),
+    "max_floe_overlap_m": (0.0, math.inf, False),
+    "max_hull_overlap_m": (0.0, math.inf, False),
+    **{f"{k}_{a}_kN": (0.0, math.inf, False) for k in ("F_max", "F_window_peak_mean")
+       for a in "xyz"},
+}  # fmt: skip
+#: The range of each study parameter's value (as :data:`SWEEP_RANGES`).
+SWEEP_VALUE_RANGES: dict[str, tuple[float, float, bool]] = {
+    "thickness": (0.0, math.inf, True),
+    "speed": (0.0, math.inf, False),
+    "concentration": (0.0, 1.0, True),
+    "floe_diameter": (0.0, math.inf, True),
+    "normal_stiffness": (0.0, math.inf, True),
+}
+
+
+def sweep_cell(key: str, text: str, param: str | None = None) -> Any:
+    """A ``sweep.csv`` cell, checked: str, int (counts, seeds) or a finite float, in range.
+
+    The ranges are :data:`SWEEP_RANGES` and, for ``value``, :data:`SWEEP_VALUE_RANGES`.
+
+    Args:
+        key: the column.
+        text: the cell.
+        param: the study's parameter (the range of ``value``); None: not checked.
+
+    Raises:
+        ValueError: the cell is not of its column's type or out of its range.
+    """
     if key in SWEEP_TEXT_COLUMNS:
+        if key == "bow_form" and text not in BOW_FORMS:
+            raise ValueError(f"must be one of {BOW_FORMS}, got {text!r}")
         return text
     if key in SWEEP_INT_COLUMNS:
-        return int(float(text))
-    return float(text)
+        body = text.strip()
+        if not body.lstrip("+-").isdigit():
+            raise ValueError(f"must be an integer, got {text!r}")
+        v: float = int(body)
+    else:
+        try:
+            v = float(text)
+        except ValueError:
+            raise ValueError(f"must be a number, got {text!r}") from None
+        if not math.isfinite(v):
+            raise ValueError(f"must be finite, got {text!r}")
+    rng = SWEEP_VALUE_RANGES.get(param or "") if key == "value" else SWEEP_RANGES.get(key)
+    if rng is not None:
+        lo, hi, lo_open = rng
+        if (v <= lo if lo_open else v < lo) or v > hi:
+            side = "(" if lo_open else "["
+            raise ValueError(f"must be in {side}{lo:g}, {hi:g}], got {text!r}")
+    return v
 
 
 def merge_sweep(old: list[dict], new: list[dict]) -> list[dict]:
@@ -485,9 +562,7 @@ def write_sweep_csv(path: str | Path, rows: list[dict]) -> None:
     """Write the sweep table: the columns of all rows in first-seen order, blanks for missing."""
     keys = list(dict.fromkeys(k for r in rows for k in r))
     lines = [",".join(keys)] + [",".join(str(r.get(k, "")) for k in keys) for r in rows]
-    tmp = Path(path).with_suffix(".csv.tmp")
-    tmp.write_text("\n".join(lines) + "\n")
-    tmp.replace(path)  # a reader never sees half a table
+    write_atomic(path, "\n".join(lines) + "\n")  # a reader never sees half a table
 
 
 def sweep(
@@ -510,6 +585,9 @@ def sweep(
 
     The table is rewritten as each case finishes (sorted by value and seed), so an
     interrupted study keeps what it ran; the plot ``sweep_<param>.png`` is drawn at the end.
+    With ``append`` each rewrite holds a lock (``out/.sweep.csv.lock``) and merges the table
+    as it is then, so that studies appending to one table at once keep every row. A case
+    that fails does not stop the others: their rows are kept, then the failures are raised.
 
     Args:
         param: the parameter, a key of ``SWEEP_DEFAULTS``.
@@ -529,6 +607,10 @@ def sweep(
 
     Returns:
         The table's rows.
+
+    Raises:
+        CasesFailed: some cases failed (each with its parameters and error); the table
+            holds the others.
     """
     if param not in SWEEP_DEFAULTS:
         raise ValueError(f"param must be one of {sorted(SWEEP_DEFAULTS)}, got {param!r}")
@@ -548,8 +630,14 @@ def sweep(
     ref = case_scenario(options, dt=dt)
     out = writable_dir(out)
     csv_path = out / "sweep.csv"
+    lock = out / ".sweep.csv.lock"
+
+    def current() -> list[dict[str, Any]]:
+        return read_sweep(csv_path, param) if append and csv_path.exists() else []
+
     # read (and check) the earlier table before spending time on the new cases
-    earlier = read_sweep(csv_path, param) if append and csv_path.exists() else []
+    with file_lock(lock):
+        earlier = current()
     if earlier:
         want = sweep_setup(duration, dt, ref)
         for r in earlier:
@@ -560,7 +648,7 @@ def sweep(
                     f"{ {k: want[k] for k in bad} }: use another --out"
                 )
     new: list[dict] = []
-    from .backends import BACKENDS, map_cases
+    from .backends import BACKENDS, CaseFailure, CasesFailed, map_cases
 
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
@@ -574,12 +662,22 @@ def sweep(
         address=address,
         desc="sweep",
         quiet=quiet,
+        keep_going=True,
     )
+    failures: list[CaseFailure] = []
+    results = earlier
     for _, row in runs:
+        if isinstance(row, CaseFailure):
+            failures.append(row)
+            continue
         new.append(row)
-        write_sweep_csv(csv_path, merge_sweep(earlier, new))
-    results = merge_sweep(earlier, new)
-    plot_sweep(out / f"sweep_{param}.png", param, results)
+        with file_lock(lock):
+            results = merge_sweep(current(), new)
+            write_sweep_csv(csv_path, results)
+    if new or not failures:
+        plot_sweep(out / f"sweep_{param}.png", param, results)
+    if failures:
+        raise CasesFailed(failures, len(cases))
     return results
 
 
@@ -621,6 +719,5 @@ def main_hull_report(out_dir: str | os.PathLike, params: HullParams | None = Non
     png = os.path.join(os.fspath(out_dir), "hull.png")
     plot_hull(geo, png)
     rep["picture"] = png
-    with open(os.path.join(os.fspath(out_dir), "hull.json"), "w", encoding="utf-8") as f:
-        json.dump(rep, f, indent=2)
+    write_atomic(os.path.join(os.fspath(out_dir), "hull.json"), json.dumps(rep, indent=2))
     return rep

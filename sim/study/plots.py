@@ -26,6 +26,7 @@ from ..ship.hull import (
 from ..step.driver import LoadHistory, Simulation
 from .hull_report import designed_signed_distance
 from .loads import AXES, PAPER_REFERENCE_CASE, PAPER_X_LOADS_KN, sample_sd
+from .outputs import save_figure
 
 
 def plot_force_history(path: str | Path, hist: LoadHistory, title: str = "") -> None:
@@ -42,7 +43,7 @@ def plot_force_history(path: str | Path, hist: LoadHistory, title: str = "") -> 
     if title:
         axs[0].set_title(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
 
 
 def plot_snapshot(path: str | Path, sim: Simulation) -> None:
@@ -81,7 +82,7 @@ def plot_snapshot(path: str | Path, sim: Simulation) -> None:
     ax2.set_xlabel("x [m]")
     ax2.set_ylabel("z [m]")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
 
 
 def plot_sweep(path: str | Path, param: str, results: list[dict]) -> None:
@@ -105,7 +106,7 @@ def plot_sweep(path: str | Path, param: str, results: list[dict]) -> None:
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
 
 
 def plot_hull(geometry: HullGeometry, path: str | os.PathLike) -> None:
@@ -226,4 +227,4 @@ def plot_hull(geometry: HullGeometry, path: str | os.PathLike) -> None:
         fontsize=9,
     )
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)

@@ -14,19 +14,21 @@ import numpy as np
 
 from ..step.driver import LoadHistory, Simulation
 from .loads import AXES, peak_statistics
+from .outputs import atomic_path, write_atomic
 
 
 def write_ice_force_csv(path: str | Path, hist: LoadHistory) -> None:
     """Write ``t_s, Fx_N, Fy_N, Fz_N, Mx_Nm, My_Nm, Mz_Nm`` per DEM step."""
     data = np.column_stack([hist.t, hist.force, hist.moment])
-    np.savetxt(
-        path,
-        data,
-        delimiter=",",
-        header="t_s,Fx_N,Fy_N,Fz_N,Mx_Nm,My_Nm,Mz_Nm",
-        comments="",
-        fmt=["%.6f"] + ["%.9e"] * 6,
-    )
+    with atomic_path(path) as tmp:
+        np.savetxt(
+            tmp,
+            data,
+            delimiter=",",
+            header="t_s,Fx_N,Fy_N,Fz_N,Mx_Nm,My_Nm,Mz_Nm",
+            comments="",
+            fmt=["%.6f"] + ["%.9e"] * 6,
+        )
 
 
 def summary(
@@ -61,7 +63,7 @@ def summary(
 
 def write_summary_json(path: str | Path, data: dict[str, Any]) -> None:
     """Write a summary dict as indented JSON."""
-    Path(path).write_text(json.dumps(data, indent=2) + "\n")
+    write_atomic(path, json.dumps(data, indent=2) + "\n")
 
 
 def write_states(directory: str | Path, sim: Simulation) -> tuple[Path, Path]:
@@ -98,15 +100,16 @@ def write_states(directory: str | Path, sim: Simulation) -> tuple[Path, Path]:
         ("dilation_radius", sc.ice.dilation_radius),
     ):
         lines += [f"SCALARS {name} double 1", "LOOKUP_TABLE default"] + [f"{val:.6f}"] * n
-    vtk.write_text("\n".join(lines) + "\n")
+    write_atomic(vtk, "\n".join(lines) + "\n")
     csv = d / f"floes_{tag}.csv"
     q = sim.orientations
-    np.savetxt(
-        csv,
-        np.column_stack([np.arange(n), pos, q, vel, om]),
-        delimiter=",",
-        header="id,x_m,y_m,z_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps,wx_radps,wy_radps,wz_radps",
-        comments="",
-        fmt=["%d"] + ["%.9e"] * 13,
-    )
+    with atomic_path(csv) as tmp:
+        np.savetxt(
+            tmp,
+            np.column_stack([np.arange(n), pos, q, vel, om]),
+            delimiter=",",
+            header="id,x_m,y_m,z_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps,wx_radps,wy_radps,wz_radps",
+            comments="",
+            fmt=["%d"] + ["%.9e"] * 13,
+        )
     return vtk, csv
