@@ -18,6 +18,7 @@ sample standard deviation over sqrt(n)), plus ``DIR/benchmark.md`` (the same as 
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -156,8 +157,14 @@ def benchmark(
     duration: float = 600.0,
     jobs: int = 1,
     quiet: bool = False,
+    resume: bool = False,
 ) -> dict[str, Any]:
     """Run the protocol and write ``benchmark.json`` and ``benchmark.md`` into ``out``.
+
+    Each finished episode is appended to ``out/episodes.jsonl`` as it completes
+    (:mod:`agents.episode_log`); with ``resume`` the episodes found there are taken, not run.
+    A failed episode does not stop the others: they are kept in the log, then the failures
+    are raised.
 
     Args:
         agents: agent names or model paths.
@@ -168,14 +175,22 @@ def benchmark(
         duration: episode length [s], > 0 (600: the protocol; shorter for tests).
         jobs: parallel worker processes, >= 1.
         quiet: no progress bar.
+        resume: continue the benchmark whose episodes are in ``out/episodes.jsonl``.
 
     Returns:
         The content of ``benchmark.json``.
+
+    Raises:
+        ValueError: without ``resume``, ``out`` holds an earlier benchmark's episodes.
+        sim.study.backends.CasesFailed: some episodes failed (with their parameters and
+            errors); the others are in the log.
     """
     from iceship_env.seeds import BENCHMARK_EPISODES, benchmark_seeds
     from sim.checks import integer, positive
-    from sim.study.backends import map_cases
-    from sim.study.outputs import writable_dir
+    from sim.study.backends import CaseFailure, CasesFailed, map_cases
+    from sim.study.outputs import writable_dir, write_atomic
+
+    from .episode_log import LOG_FILE, EpisodeLog
 
     episodes = integer("episodes", episodes, 1)
     if episodes > BENCHMARK_EPISODES:
@@ -190,9 +205,24 @@ def benchmark(
         for p in presets
         for s in benchmark_seeds(p, episodes)
     ]
-    results: list[dict[str, Any] | None] = [None] * len(cases)
-    for i, r in map_cases(run_job, cases, workers=jobs, desc="benchmark", quiet=quiet):
-        results[i] = r
+    if not resume and (out / LOG_FILE).exists():
+        raise ValueError(
+            f"--out {str(out)!r} holds an earlier benchmark's episodes ({LOG_FILE}): "
+            f"continue it with --resume {str(out)!r}, or use an empty directory"
+        )
+    log = EpisodeLog(out / LOG_FILE)
+    results: list[dict[str, Any] | None] = [log.get(dataclasses.asdict(c)) for c in cases]
+    todo = [k for k, r in enumerate(results) if r is None]
+    failures: list[CaseFailure] = []
+    runs = map_cases(run_job, [cases[k] for k in todo], workers=jobs, desc="benchmark",
+                     quiet=quiet, keep_going=True)  # fmt: skip
+    for i, r in runs:
+        if isinstance(r, CaseFailure):
+            failures.append(r)
+            continue
+        results[todo[i]] = log.append(dataclasses.asdict(cases[todo[i]]), r)
+    if failures:
+        raise CasesFailed(failures, len(todo))
     table: dict[str, Any] = {}
     for m in moorings:
         table[m] = {}
@@ -206,8 +236,8 @@ def benchmark(
                 ]
                 table[m][a][p] = summarise(eps)  # type: ignore[arg-type]
     add_paired(table)
-    (out / "benchmark.json").write_text(json.dumps(table, indent=1) + "\n")
-    (out / "benchmark.md").write_text(format_markdown(table, episodes, duration) + "\n")
+    write_atomic(out / "benchmark.json", json.dumps(table, indent=1) + "\n")
+    write_atomic(out / "benchmark.md", format_markdown(table, episodes, duration) + "\n")
     return table
 
 

@@ -191,10 +191,17 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     """Evaluate agents on seeded episodes (the same ice and drift for each agent)."""
     from sim.study.outputs import writable_dir
 
+    from .episode_log import EpisodeLog, agent_dirs, resume_args, start_run
     from .evaluate import EvalConfig, evaluate, format_table
 
+    if args.resume is not None:
+        resume_args(args, parser_defaults("evaluate"), "evaluate")
+    refuse_idle_flags(args, {"gif_every": "--out", "no_plots": "--out"}, needs="out")
     if args.out:  # before any episode is run
         writable_dir(args.out)
+        start_run(
+            args.out, "evaluate", run_flags(args, EVALUATE_RUN_FLAGS), args.resume is not None
+        )
     env_kwargs: dict = {}
     if args.terminate_radius is not None:
         env_kwargs["terminate_radius"] = args.terminate_radius
@@ -213,22 +220,34 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         gif_every=args.gif_every,
     )
     results = []
-    for agent in args.agent:
-        out = None
+    for agent, name in zip(args.agent, agent_dirs(args.agent), strict=True):
+        out = log = None
         if args.out:
-            out = Path(args.out) if len(args.agent) == 1 else Path(args.out) / _agent_dir(agent)
-        results.append(evaluate(agent, cfg, out=out, plots=not args.no_plots, quiet=args.quiet))
+            out = Path(args.out) if len(args.agent) == 1 else Path(args.out) / name
+            log = EpisodeLog(out / "episodes.jsonl")
+        results.append(
+            evaluate(agent, cfg, out=out, plots=not args.no_plots, quiet=args.quiet, log=log)
+        )
     table = format_table(results)
     print(table)
     if args.out and len(args.agent) > 1:
-        (Path(args.out) / "comparison.md").write_text(table + "\n")
+        from sim.study.outputs import write_atomic
+
+        write_atomic(Path(args.out) / "comparison.md", table + "\n")
     return 0
 
 
 def cmd_benchmark(args: argparse.Namespace) -> int:
     """The fixed evaluation protocol (:func:`agents.benchmark.benchmark`)."""
-    from .benchmark import benchmark, format_markdown
+    from sim.study.outputs import writable_dir
 
+    from .benchmark import benchmark, format_markdown
+    from .episode_log import resume_args, start_run
+
+    if args.resume is not None:
+        resume_args(args, parser_defaults("benchmark"), "benchmark")
+    writable_dir(args.out)
+    start_run(args.out, "benchmark", run_flags(args, BENCHMARK_RUN_FLAGS), args.resume is not None)
     presets = list(PRESETS) if args.preset == "all" else [args.preset]
     moorings = [m for m in MOORINGS if m != "rigid"] if args.mooring == "all" else [args.mooring]
     table = benchmark(
@@ -240,14 +259,53 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
         duration=args.duration,
         jobs=args.jobs,
         quiet=args.quiet,
+        resume=args.resume is not None,
     )
     if not args.quiet:
         print(format_markdown(table, args.episodes, args.duration))
     return 0
 
 
-def _agent_dir(agent: str) -> str:
-    return agent if "/" not in agent and not agent.endswith(".zip") else Path(agent).stem
+#: The flags of ``evaluate`` and ``benchmark`` recorded in a run directory's ``run.json``
+#: (``--resume DIR`` takes them from there).
+EVALUATE_RUN_FLAGS = (
+    "agent", "episodes", "seed", "max_steps", "mooring", "turning_drift", "terminate_radius",
+    "option", "domain", "preset", "gif_every", "no_plots",
+)  # fmt: skip
+BENCHMARK_RUN_FLAGS = ("agent", "preset", "mooring", "episodes", "duration")
+
+
+def run_flags(args: argparse.Namespace, names: tuple[str, ...]) -> dict[str, Any]:
+    """The values of the flags ``names`` (for ``run.json``)."""
+    return {k: getattr(args, k) for k in names}
+
+
+def parser_defaults(cmd: str) -> dict[str, Any]:
+    """The default value of every flag of the subcommand ``cmd``."""
+    return vars(build_parser().parse_args([cmd, *REQUIRED_ARGS.get(cmd, [])]))
+
+
+#: Arguments a subcommand cannot be parsed without (for :func:`parser_defaults`).
+REQUIRED_ARGS: dict[str, list[str]] = {"sweep": ["--param", "speed"], "curves": ["--group", "a=b"]}
+
+
+def refuse_idle_flags(args: argparse.Namespace, flags: dict[str, str], needs: str) -> None:
+    """Refuse flags given (away from their defaults) that do nothing without ``needs``.
+
+    Args:
+        args: the parsed flags.
+        flags: the idle flags' names and the flag they need.
+        needs: the needed flag's name in ``args``; a value of None, False or 0 is absent.
+
+    Raises:
+        ValueError: naming the flag and the one it needs.
+    """
+    if getattr(args, needs):
+        return
+    defaults = parser_defaults(args.cmd)
+    for k, other in flags.items():
+        if getattr(args, k) != defaults[k]:
+            raise ValueError(f"--{k.replace('_', '-')} does nothing without {other}")
 
 
 def cmd_train(args: argparse.Namespace) -> int:
@@ -260,7 +318,13 @@ def cmd_train(args: argparse.Namespace) -> int:
         raise ValueError("--address needs --backend rllib")
     if args.resume is not None:
         return _resume(args)
-    writable_dir(args.out)
+    refuse_idle_flags(args, {"residual_scale": "--residual"}, needs="residual")
+    out = writable_dir(args.out)
+    if any(out.iterdir()):
+        raise ValueError(
+            f"--out {args.out!r} is not empty (another run's files would mix with this one's): "
+            f"continue the run there with --resume {args.out!r}, or use an empty directory"
+        )
     if args.backend == "rllib" and (args.residual is not None or args.frame_stack != 1):
         raise ValueError("--residual and --frame-stack need --backend sb3")
     cfg = TrainConfig(
@@ -333,8 +397,11 @@ def _resume(args: argparse.Namespace) -> int:
 
 def cmd_curves(args: argparse.Namespace) -> int:
     """Learning curves (validation return, mean ± sd over training seeds) of run groups."""
+    from sim.study.outputs import writable_dir
+
     from .train import learning_curves, plot_learning_curves
 
+    writable_dir(Path(args.out).parent or ".")  # before the runs are read
     groups: dict[str, list[str]] = {}
     for spec in args.group:
         label, _, dirs = spec.partition("=")
@@ -518,6 +585,12 @@ def add_evaluate_parser(sub: Any) -> argparse.ArgumentParser:
         "--gif-every", type=count(0), default=0, metavar="N",
         help="write DIR/episode0.gif of the first episode, a frame every N control steps",
     )  # fmt: skip
+    e.add_argument(
+        "--resume",
+        default=None,
+        metavar="DIR",
+        help="continue the evaluation in DIR (its own flags), skipping its finished episodes",
+    )
     e.add_argument("--quiet", action="store_true")
     e.set_defaults(func=cmd_evaluate)
     return e
@@ -635,6 +708,12 @@ def add_benchmark_parser(sub: Any) -> argparse.ArgumentParser:
     b.add_argument("--duration", type=POSITIVE, default=600.0, help="episode length [s]")
     b.add_argument("--jobs", type=count(1), default=max(1, (os.cpu_count() or 1)))
     b.add_argument("--out", default="runs/benchmark")
+    b.add_argument(
+        "--resume",
+        default=None,
+        metavar="DIR",
+        help="continue the benchmark in DIR (its own flags), skipping its finished episodes",
+    )
     b.add_argument("--quiet", action="store_true")
     b.set_defaults(func=cmd_benchmark)
     return b
@@ -667,12 +746,29 @@ def main(argv: list[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
     except SystemExit as e:  # argparse has printed the usage and the flag's error
         return int(e.code or 0)
+    from .interrupts import CASES_FAILED_EXIT, failed_cases, interruptible
+
     try:
-        return int(args.func(args) or 0)
+        with interruptible() as stop:
+            return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        stop.ignore_further()  # the command ends now: a second Ctrl-C must not cut its exit
+        where = f"; what finished is kept in {args.out}" if getattr(args, "out", None) else ""
+        print(f"iceship {args.cmd}: stopped by {stop.name}{where}", file=sys.stderr)
+        return stop.exit_code
     except ValueError as e:
         print(f"iceship {args.cmd}: error: {e}", file=sys.stderr)
         return 2
+    except RuntimeError as e:  # some cases failed, the others were kept
+        report = failed_cases(e)
+        if report is None:
+            raise
+        print(f"iceship {args.cmd}: error: {report}", file=sys.stderr)
+        return CASES_FAILED_EXIT
     except ImportError as e:  # an optional extra is missing
+        print(f"iceship {args.cmd}: error: {e}", file=sys.stderr)
+        return 1
+    except OSError as e:  # a full disk, a file-size limit, a file that cannot be read
         print(f"iceship {args.cmd}: error: {e}", file=sys.stderr)
         return 1
 

@@ -7,8 +7,10 @@ agents (the conditions are drawn from the seed before any action). Metrics per e
 "episodes": [..], "mean": {..}}``) and ``DIR/metrics.csv``; plots to ``DIR/*.png``.
 
 Agents: "baseline", "pid", "passive" (:mod:`agents.station_keeping`), the path of an
-SB3 model ``.zip`` (its ``vecnormalize.pkl`` beside it, if any, normalises the
-observation; the model acts deterministically) or an RLlib checkpoint directory (one
+SB3 model ``.zip`` (its ``vecnormalize.json`` beside it normalises the observation, and a
+model whose run's ``config.json`` is beside it must have one; the model acts
+deterministically; loading a ``.zip`` can run code, as ``torch.load`` does: load only
+models you trust) or an RLlib checkpoint directory (one
 with ``rllib_checkpoint.json``, :mod:`agents.rllib_train`; its policy acts
 deterministically, without Ray running).
 """
@@ -18,7 +20,6 @@ from __future__ import annotations
 import csv
 import json
 import math
-import pickle
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,7 +28,9 @@ from typing import Any
 import numpy as np
 
 from .checkpoints import vecnormalize_candidates
+from .episode_log import EpisodeLog, history_arrays, history_record
 from .extras import require_sb3
+from .normalization import ObsNormalizer, read_stats
 
 #: The per-episode metrics (and the keys of the mean).
 METRIC_KEYS = (
@@ -126,7 +129,8 @@ class SB3Agent:
     algo and how the policy's input and command were composed: ``residual`` (a residual on
     that controller, scale ``residual_scale``) and ``frame_stack``
     (:class:`agents.residual.PolicyInput`); the observation is normalised with the
-    training statistics (``vecnormalize.pkl`` beside the model, or the checkpoint's own).
+    training statistics (``vecnormalize.json`` beside the model, or the checkpoint's own;
+    a pickled ``vecnormalize.pkl`` is refused, :mod:`agents.normalization`).
 
     Args:
         path: the model ``.zip``.
@@ -140,16 +144,10 @@ class SB3Agent:
         if not self.path.exists():
             raise ValueError(f"no model at {self.path}")
         self.name = self.path.stem
-        self.model = load_sb3_model(self.path)
-        self.vecnorm = None
-        for cand in vecnormalize_candidates(self.path):
-            if cand.exists():
-                with open(cand, "rb") as f:
-                    self.vecnorm = pickle.load(f)
-                self.vecnorm.training = False
-                break
         cfg_path = self.path.with_name("config.json")
-        cfg = json.loads(cfg_path.read_text()) if cfg_path.exists() else {}
+        cfg = read_config(cfg_path) if cfg_path.exists() else {}
+        self.vecnorm = load_obs_normalizer(self.path, trained_here="algo" in cfg)
+        self.model = load_sb3_model(self.path)
         self.residual = cfg.get("residual")
         self.residual_scale = float(cfg.get("residual_scale") or DEFAULT_RESIDUAL_SCALE)
         self.frame_stack = int(cfg.get("frame_stack") or 1)
@@ -255,7 +253,7 @@ def load_sb3_model(path: Path) -> Any:
     cfg = path.with_name("config.json")
     order = list(algos)
     if cfg.exists():
-        algo = str(json.loads(cfg.read_text()).get("algo", "")).lower()
+        algo = str(read_config(cfg).get("algo", "")).lower()
         if algo in algos:
             order.remove(algo)
             order.insert(0, algo)
@@ -268,9 +266,47 @@ def load_sb3_model(path: Path) -> Any:
     raise ValueError(f"cannot load {path} as SAC, PPO or TD3: {last}")
 
 
+def read_config(path: Path) -> dict[str, Any]:
+    """A model's ``config.json``; a broken one is a ValueError naming the file."""
+    try:
+        d = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise ValueError(f"{path} is not valid JSON: {e}") from None
+    if not isinstance(d, dict):
+        raise ValueError(f"{path} must hold a JSON object, got {type(d).__name__}")
+    return d
+
+
+def load_obs_normalizer(model: Path, trained_here: bool) -> ObsNormalizer | None:
+    """The observation statistics beside ``model`` (:data:`vecnormalize_candidates`), or None.
+
+    Args:
+        model: the model ``.zip``.
+        trained_here: the model's run recorded its configuration (``config.json`` with its
+            algo): it was trained with statistics, and their absence is an error.
+
+    Raises:
+        ValueError: only a pickled ``vecnormalize.pkl`` is there (not loaded: it can run
+            code), or the statistics of a model trained with them are missing.
+    """
+    for cand in vecnormalize_candidates(model):
+        if cand.exists():
+            return ObsNormalizer(cand)
+    legacy = [p for p in vecnormalize_candidates(model, "pkl") if p.exists()]
+    if legacy:
+        read_stats(legacy[0])  # raises, naming the file and the conversion
+    if trained_here:
+        raise ValueError(
+            f"{model} was trained on normalised observations ({model.with_name('config.json')}),"
+            f" but no statistics are beside it (one of "
+            f"{', '.join(p.name for p in vecnormalize_candidates(model))})"
+        )
+    return None
+
+
 #: The reserved name of the policy shipped with the package (:data:`PRETRAINED_DIR`).
 PRETRAINED = "pretrained"
-#: Where the shipped policy lives: ``model.zip``, ``vecnormalize.pkl``, ``config.json``.
+#: Where the shipped policy lives: ``model.zip``, ``vecnormalize.json``, ``config.json``.
 PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 
 
@@ -435,6 +471,7 @@ def evaluate(
     out: str | Path | None = None,
     plots: bool = True,
     quiet: bool = False,
+    log: EpisodeLog | None = None,
 ) -> dict[str, Any]:
     """Evaluate one agent on ``cfg.episodes`` seeded episodes.
 
@@ -445,6 +482,8 @@ def evaluate(
         out: directory for metrics.json, metrics.csv and the plots (None: nothing written).
         plots: write the plots.
         quiet: no progress output.
+        log: each finished episode is written to it as it completes, and an episode it holds
+            already is taken from it, not run (:mod:`agents.episode_log`).
 
     Returns:
         ``{"agent", "config", "episodes": [...], "mean": {...}}`` (as metrics.json).
@@ -461,6 +500,13 @@ def evaluate(
     for k in range(cfg.episodes):
         bar.set_description(f"evaluate {agent}: episode {k + 1}/{cfg.episodes}")
         start = bar.n
+        key = episode_key(agent, cfg, k)
+        done = log.get(key) if log is not None else None
+        if done is not None:
+            eps.append(done["metrics"])
+            hists.append(history_arrays(done["history"]))
+            bar.update(cfg.max_steps)
+            continue
         every = cfg.gif_every if gif and k == 0 else 0
         r = run_episode(
             env,
@@ -471,23 +517,20 @@ def evaluate(
             on_step=lambda: bar.update(1),
         )
         bar.update(cfg.max_steps - (bar.n - start))  # an episode that ended early
-        eps.append(r["metrics"])
-        hists.append(r["history"])
         if every:
             write_gif(Path(out) / "episode0.gif", r["frames"], fps=10)
+        if log is not None:
+            done = log.append(
+                key, {"metrics": r["metrics"], "history": history_record(r["history"])}
+            )
+            r = {"metrics": done["metrics"], "history": history_arrays(done["history"])}
+        eps.append(r["metrics"])
+        hists.append(r["history"])
     bar.close()
     env.close()
     result = {
         "agent": agent,
-        "config": {
-            "episodes": cfg.episodes,
-            "seed": cfg.seed,
-            "max_steps": cfg.max_steps,
-            "mooring": cfg.mooring,
-            "turning_drift": cfg.turning_drift,
-            "options": cfg.options,
-            "env_kwargs": {k: repr(v) for k, v in cfg.env_kwargs.items()},
-        },
+        "config": config_record(cfg),
         "controller": policy.describe() if hasattr(policy, "describe") else None,
         "episodes": eps,
         "mean": mean_metrics(eps),
@@ -497,6 +540,32 @@ def evaluate(
     return result
 
 
+def config_record(cfg: EvalConfig) -> dict[str, Any]:
+    """The evaluation's configuration as recorded in metrics.json."""
+    return {
+        "episodes": cfg.episodes,
+        "seed": cfg.seed,
+        "max_steps": cfg.max_steps,
+        "mooring": cfg.mooring,
+        "turning_drift": cfg.turning_drift,
+        "options": cfg.options,
+        "env_kwargs": {k: repr(v) for k, v in cfg.env_kwargs.items()},
+    }
+
+
+def episode_key(agent: str, cfg: EvalConfig, k: int) -> dict[str, Any]:
+    """What episode ``k``'s result depends on (its key in an episode log)."""
+    c = config_record(cfg)
+    c.pop("episodes")
+    return {
+        "agent": agent,
+        "episode": k,
+        "seed": cfg.seed + k,
+        "config": c,
+        "options": cfg.reset_options(k),
+    }
+
+
 def write_gif(path: Path, frames: Sequence[np.ndarray], fps: int = 10) -> None:
     """Write rendered (H, W, 3) uint8 frames as an animated GIF (Pillow)."""
     from PIL import Image
@@ -504,17 +573,23 @@ def write_gif(path: Path, frames: Sequence[np.ndarray], fps: int = 10) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     imgs = [Image.fromarray(np.asarray(f, dtype=np.uint8)) for f in frames]
     if imgs:
-        imgs[0].save(path, save_all=True, append_images=imgs[1:], duration=int(1000 / fps), loop=0)
+        from sim.study.outputs import atomic_path
+
+        with atomic_path(path) as tmp:
+            imgs[0].save(tmp, format="GIF", save_all=True, append_images=imgs[1:],
+                         duration=int(1000 / fps), loop=0)  # fmt: skip
 
 
 def write_outputs(
     out: Path, result: dict[str, Any], hists: Sequence[dict[str, np.ndarray]], plots: bool = True
 ) -> None:
     """Write metrics.json, metrics.csv and (optionally) the plots into ``out``."""
+    from sim.study.outputs import atomic_path, write_atomic
+
     out.mkdir(parents=True, exist_ok=True)
-    (out / "metrics.json").write_text(json.dumps(result, indent=2, sort_keys=True) + "\n")
+    write_atomic(out / "metrics.json", json.dumps(result, indent=2, sort_keys=True) + "\n")
     cols = ["seed", *METRIC_KEYS, "termination_reason"]
-    with open(out / "metrics.csv", "w", newline="") as f:
+    with atomic_path(out / "metrics.csv") as tmp, open(tmp, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["episode", *cols])
         for k, e in enumerate(result["episodes"]):
@@ -530,6 +605,8 @@ def plot_histories(out: Path, hists: Sequence[dict[str, np.ndarray]], title: str
     The mooring centre is midship, or the turret for a turret mooring (what the env measures).
     """
     from matplotlib.figure import Figure
+
+    from sim.study.outputs import save_figure
 
     fig = Figure(figsize=(5, 5))
     ax = fig.subplots()
@@ -555,7 +632,7 @@ def plot_histories(out: Path, hists: Sequence[dict[str, np.ndarray]], title: str
     if len(hists) <= 12:
         ax.legend(fontsize=6, loc="upper right")
     fig.tight_layout()
-    fig.savefig(out / "trajectory.png", dpi=110)
+    save_figure(fig, out / "trajectory.png", dpi=110)
 
     fig = Figure(figsize=(8, 7))
     axs = fig.subplots(3, 1, sharex=True)
@@ -571,7 +648,7 @@ def plot_histories(out: Path, hists: Sequence[dict[str, np.ndarray]], title: str
         a.grid(alpha=0.3)
     axs[0].set_title(f"{title}: ice force, line tension, offset")
     fig.tight_layout()
-    fig.savefig(out / "loads.png", dpi=110)
+    save_figure(fig, out / "loads.png", dpi=110)
 
 
 def trajectory_half_width(hists: Sequence[dict[str, np.ndarray]]) -> float:

@@ -4,9 +4,10 @@
 ``n_envs > 1``; each worker one numba and one torch thread), wraps them in
 ``VecNormalize`` (observation and reward), and trains with an ``EvalCallback`` (best model
 and ``evaluations.npz``), a ``CheckpointCallback``, TensorBoard logs and a progress bar.
-Written into ``out``: ``model.zip``, ``vecnormalize.pkl`` (the statistics, beside the
-model, as :class:`agents.evaluate.SB3Agent` expects), ``config.json`` (the run's
-configuration), ``best/best_model.zip`` (+ its ``vecnormalize.pkl``), ``checkpoints/``,
+Written into ``out``: ``model.zip``, ``vecnormalize.json`` (the statistics, beside the
+model, as :class:`agents.evaluate.SB3Agent` expects; JSON, :mod:`agents.normalization`),
+``config.json`` (the run's configuration), ``best/best_model.zip`` (+ its
+``vecnormalize.json``), ``checkpoints/``,
 ``monitor/`` (Monitor CSVs), ``eval/evaluations.npz``, ``tb/`` and ``learning_curve.png``.
 """
 
@@ -16,17 +17,36 @@ import json
 import os
 import platform
 import time
+import zipfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .checkpoints import checkpoint_file, checkpoint_parts, vecnormalize_candidates
+from sim.study.outputs import atomic_path, save_figure, writable_dir, write_atomic
+
+from .checkpoints import (
+    checkpoint_callback,
+    checkpoint_file,
+    checkpoint_parts,
+    save_model,
+    vecnormalize_candidates,
+)
 from .extras import has_module, require_sb3
+from .normalization import STATS_FILE, load_vecnormalize, save_stats
 from .residual import DEFAULT_RESIDUAL_SCALE
 
 ALGOS = ("sac", "ppo", "td3")
+
+
+def read_json(path: Path) -> Any:
+    """The JSON in ``path``; a broken file is a ValueError naming it."""
+    try:
+        return json.loads(Path(path).read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise ValueError(f"{path} is not valid JSON: {e}") from None
+
 
 #: Default hyperparameters per algo (small nets and buffers: the env is slow, ~25 steps/s).
 DEFAULT_HYPERPARAMS: dict[str, dict[str, Any]] = {
@@ -213,7 +233,7 @@ def load_config(run_dir: str | Path) -> TrainConfig:
     p = Path(run_dir) / "config.json"
     if not p.is_file():
         raise ValueError(f"resume: no config.json in {run_dir}")
-    saved = json.loads(p.read_text())
+    saved = read_json(p)
     kw = {k: saved[k] for k in _config_fields() if k in saved}
     if isinstance(kw.get("env_kwargs", {}).get("domain"), list):
         kw["env_kwargs"]["domain"] = tuple(kw["env_kwargs"]["domain"])
@@ -225,7 +245,7 @@ def latest_checkpoint(run_dir: str | Path) -> dict[str, Any] | None:
     """The newest checkpoint of a run: ``{"steps", "model", "vecnormalize", "replay_buffer"}``.
 
     ``CheckpointCallback`` names them ``<algo>_<steps>_steps.zip``,
-    ``<algo>_vecnormalize_<steps>_steps.pkl`` and ``<algo>_replay_buffer_<steps>_steps.pkl``.
+    ``<algo>_vecnormalize_<steps>_steps.json`` and ``<algo>_replay_buffer_<steps>_steps.pkl``.
     """
     ck = Path(run_dir) / "checkpoints"
     best = None
@@ -333,7 +353,7 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
     hp.update(cfg.hyperparams)
     gamma = float(hp.get("gamma", 0.99))
     if resume_from:
-        venv = VecNormalize.load(str(resume_from["vecnormalize"]), raw)
+        venv = load_vecnormalize(resume_from["vecnormalize"], raw)
         venv.training = True
     else:
         venv = VecNormalize(raw, norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=gamma)
@@ -353,15 +373,19 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
         if resume_from["replay_buffer"] is not None:
             model.load_replay_buffer(str(resume_from["replay_buffer"]))
     else:
-        model = algo_cls(
-            "MlpPolicy",
-            venv,
-            seed=cfg.seed,
-            tensorboard_log=tb,
-            verbose=cfg.verbose,
-            device="cpu",
-            **hp,
-        )
+        try:
+            model = algo_cls(
+                "MlpPolicy",
+                venv,
+                seed=cfg.seed,
+                tensorboard_log=tb,
+                verbose=cfg.verbose,
+                device="cpu",
+                **hp,
+            )
+        except (TypeError, ValueError, AssertionError) as e:  # SB3's own checks of its arguments
+            venv.close()
+            raise ValueError(f"--hyperparams {cfg.hyperparams}: {cfg.algo}: {e}") from None
     config = asdict(cfg)
     config.update(
         {
@@ -406,15 +430,14 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
         reset_num_timesteps=not resume_from,
     )
     wall = time.perf_counter() - t0
-    model_path = out / "model.zip"
-    model.save(str(model_path))
-    venv.save(str(out / "vecnormalize.pkl"))
+    model_path = save_model(model, out / "model.zip")
+    stats = save_stats(venv, out / STATS_FILE)
     venv.close()
     _record_progress(out, progress, int(model.num_timesteps), wall0 + wall)
     config.update(
         {
             "model_path": str(model_path),
-            "vecnormalize_path": str(out / "vecnormalize.pkl"),
+            "vecnormalize_path": str(stats),
             "steps_done": int(model.num_timesteps),
             "wall_s": wall,
             "wall_s_total": wall0 + wall,
@@ -441,20 +464,20 @@ def _write_config(out: Path, config: dict[str, Any]) -> None:
     text = json.dumps(config, indent=2, default=repr) + "\n"
     for d in (out, out / "best", out / "checkpoints"):
         d.mkdir(exist_ok=True)
-        (d / "config.json").write_text(text)
+        write_atomic(d / "config.json", text)
 
 
 def _segments(out: Path, done: int, total: int) -> list[dict[str, int]]:
     prev = []
     p = out / "config.json"
     if done and p.exists():
-        prev = list(json.loads(p.read_text()).get("segments", []))
+        prev = list(read_json(p).get("segments", []))
     return [*prev, {"from_steps": done, "to_steps": int(total)}]
 
 
 def _read_progress(out: Path) -> list[list[float]]:
     p = out / "progress.json"
-    return json.loads(p.read_text()) if p.exists() else []
+    return read_json(p) if p.exists() else []
 
 
 def _wall_at(progress: list[list[float]], steps: int) -> float:
@@ -465,7 +488,7 @@ def _wall_at(progress: list[list[float]], steps: int) -> float:
 
 def _record_progress(out: Path, progress: list[list[float]], steps: int, wall: float) -> None:
     progress.append([int(steps), float(wall)])
-    (out / "progress.json").write_text(json.dumps(progress) + "\n")
+    write_atomic(out / "progress.json", json.dumps(progress) + "\n")
 
 
 def _prune_replay_buffers(ck: Path) -> None:
@@ -476,14 +499,11 @@ def _prune_replay_buffers(ck: Path) -> None:
 
 
 def _checkpoint_callback(cfg: TrainConfig, out: Path) -> Any:
-    from stable_baselines3.common.callbacks import CheckpointCallback
-
-    return CheckpointCallback(
-        save_freq=max(cfg.checkpoint_freq // cfg.n_envs, 1),
-        save_path=str(out / "checkpoints"),
-        name_prefix=cfg.algo,
-        save_vecnormalize=True,
-        save_replay_buffer=cfg.algo in ("sac", "td3"),
+    return checkpoint_callback(
+        max(cfg.checkpoint_freq // cfg.n_envs, 1),
+        out / "checkpoints",
+        cfg.algo,
+        replay_buffer=cfg.algo in ("sac", "td3"),
     )
 
 
@@ -526,7 +546,9 @@ def _progress_callback(
 def _check_resumable(ck: dict[str, Any], algo: str) -> None:
     """A checkpoint must hold the statistics (and, off-policy, the replay buffer) to resume."""
     if ck["vecnormalize"] is None:
-        raise ValueError(f"resume: no VecNormalize statistics beside {ck['model']}")
+        legacy = [p for p in vecnormalize_candidates(Path(ck["model"]), "pkl") if p.exists()]
+        hint = f" ({legacy[0]} is a pickle: it is not loaded, see docs/agents.md)" if legacy else ""
+        raise ValueError(f"resume: no VecNormalize statistics beside {ck['model']}{hint}")
     if algo in ("sac", "td3") and ck["replay_buffer"] is None:
         raise ValueError(f"resume: no replay buffer beside {ck['model']} ({algo} needs it)")
 
@@ -612,16 +634,17 @@ class ValidationCallback:
         }
         for k in EVAL_KEYS:
             self.log.setdefault(k, []).append(np.asarray(row[k]))
-        np.savez(self.path, **{k: np.asarray(v) for k, v in self.log.items()})
+        with atomic_path(self.path) as tmp, open(tmp, "wb") as f:
+            np.savez(f, **{k: np.asarray(v) for k, v in self.log.items()})
         mean = float(np.mean(rets))
         self.logger.record("eval/mean_reward", mean)
         self.logger.record("eval/survival", float(np.mean(surv)))
         if mean > self.best:
             self.best = mean
-            self.model.save(str(self.out / "best" / "best_model.zip"))
-            self.train_env.save(str(self.out / "best" / "vecnormalize.pkl"))
+            save_model(self.model, self.out / "best" / "best_model.zip")
+            save_stats(self.train_env, self.out / "best" / STATS_FILE)
             best = {"timesteps": int(self.num_timesteps), "mean_return": mean, "returns": rets}
-            (self.out / "best" / "best.json").write_text(json.dumps(best, indent=1) + "\n")
+            write_atomic(self.out / "best" / "best.json", json.dumps(best, indent=1) + "\n")
         if self.verbose or self.cfg.verbose:
             print(
                 f"validation at {self.num_timesteps} steps: return {mean:.1f}, "
@@ -671,8 +694,11 @@ def load_evaluations(run_dir: str | Path) -> dict[str, np.ndarray]:
     p = Path(run_dir) / "eval" / "evaluations.npz"
     if not p.exists():
         raise ValueError(f"no validation record {p}")
-    d = np.load(p)
-    return {k: np.asarray(d[k]) for k in d.files}
+    try:
+        with np.load(p) as d:
+            return {k: np.asarray(d[k]) for k in d.files}
+    except (OSError, ValueError, zipfile.BadZipFile) as e:
+        raise ValueError(f"{p} cannot be read: {e}") from None
 
 
 def plot_learning_curve(out: Path) -> Path:
@@ -701,7 +727,7 @@ def plot_learning_curve(out: Path) -> Path:
     ax.legend()
     fig.tight_layout()
     p = Path(out) / "learning_curve.png"
-    fig.savefig(p, dpi=110)
+    save_figure(fig, p, dpi=110)
     return p
 
 
@@ -779,15 +805,15 @@ def plot_learning_curves(
     axs[0].legend(fontsize=7)
     fig.tight_layout()
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, dpi=110)
+    writable_dir(p.parent, "--out")
+    save_figure(fig, p, dpi=110)
     return p
 
 
 def export_policy(model: str | Path, out: str | Path, card: str | None = None) -> Path:
     """Copy a trained policy into a directory that ``SB3Agent`` loads (e.g. ``agents/pretrained``).
 
-    Written: ``model.zip``, ``vecnormalize.pkl`` (the statistics the model was trained
+    Written: ``model.zip``, ``vecnormalize.json`` (the statistics the model was trained
     with, :func:`agents.checkpoints.vecnormalize_candidates`), ``config.json`` (its run's
     configuration: the residual and frame stack that make up its input; for a run's best
     model also ``model_validation``, the steps and validation returns it was kept at) and,
@@ -815,16 +841,18 @@ def export_policy(model: str | Path, out: str | Path, card: str | None = None) -
     dst.mkdir(parents=True, exist_ok=True)
     import shutil
 
-    shutil.copyfile(src, dst / "model.zip")
-    shutil.copyfile(vn, dst / "vecnormalize.pkl")
-    saved = json.loads(cfg.read_text())
+    with atomic_path(dst / "model.zip") as tmp:
+        shutil.copyfile(src, tmp)
+    with atomic_path(dst / STATS_FILE) as tmp:
+        shutil.copyfile(vn, tmp)
+    saved = read_json(cfg)
     for k in ("out", "model_path", "vecnormalize_path", "tensorboard_log"):
         saved.pop(k, None)  # paths of the machine it was trained on
     saved["exported_from"] = src.name
     best = src.with_name("best.json")
     if src.name == "best_model.zip" and best.is_file():
-        saved["model_validation"] = json.loads(best.read_text())  # its steps and returns
-    (dst / "config.json").write_text(json.dumps(saved, indent=2, default=repr) + "\n")
+        saved["model_validation"] = read_json(best)  # its steps and returns
+    write_atomic(dst / "config.json", json.dumps(saved, indent=2, default=repr) + "\n")
     if card is not None:
-        (dst / "README.md").write_text(card)
+        write_atomic(dst / "README.md", card)
     return dst / "model.zip"

@@ -14,9 +14,9 @@ from agents.evaluate import PRETRAINED_DIR, SB3Agent, make_agent, run_episode  #
 
 
 def test_shipped_files_and_size():
-    for f in ("model.zip", "vecnormalize.pkl", "config.json", "README.md"):
+    for f in ("model.zip", "vecnormalize.json", "config.json", "README.md"):
         assert (PRETRAINED_DIR / f).is_file(), f
-    total = sum((PRETRAINED_DIR / f).stat().st_size for f in ("model.zip", "vecnormalize.pkl"))
+    total = sum((PRETRAINED_DIR / f).stat().st_size for f in ("model.zip", "vecnormalize.json"))
     assert total < 5 * 2**20  # a few MB at most
     cfg = json.loads((PRETRAINED_DIR / "config.json").read_text())
     assert cfg["algo"] in ("sac", "ppo", "td3")

@@ -35,7 +35,7 @@ def test_train_save_load_evaluate(tmp_path):
     )
     res = train(cfg)
     model = out / "model.zip"
-    assert model.exists() and (out / "vecnormalize.pkl").exists()
+    assert model.exists() and (out / "vecnormalize.json").exists()
     saved = json.loads((out / "config.json").read_text())
     assert saved["algo"] == "ppo" and saved["timesteps"] == 128 and "wall_s" in saved
     assert res["final_eval"] is not None
