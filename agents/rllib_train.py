@@ -25,6 +25,8 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+from sim.study.outputs import write_atomic
+
 from .extras import has_module
 from .train import TrainConfig
 
@@ -179,7 +181,7 @@ def train_rllib(cfg: TrainConfig, address: str | None = None) -> dict[str, Any]:
             "python": platform.python_version(),
             "tensorboard_log": str(out / "tb") if writer else None,
         })  # fmt: skip
-        (out / "config.json").write_text(json.dumps(config, indent=2, default=repr) + "\n")
+        write_atomic(out / "config.json", json.dumps(config, indent=2, default=repr) + "\n")
         from tqdm.auto import tqdm
 
         bar = tqdm(total=cfg.timesteps, desc="rllib ppo", disable=not cfg.progress_bar)
@@ -224,5 +226,5 @@ def train_rllib(cfg: TrainConfig, address: str | None = None) -> dict[str, Any]:
         "steps_per_s": steps / wall if wall > 0 else None,
         "final_return_mean": ret,
     })  # fmt: skip
-    (out / "config.json").write_text(json.dumps(config, indent=2, default=repr) + "\n")
+    write_atomic(out / "config.json", json.dumps(config, indent=2, default=repr) + "\n")
     return config
