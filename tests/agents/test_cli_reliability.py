@@ -83,6 +83,19 @@ def test_a_failed_sweep_case_is_reported_and_the_others_kept(tmp_path, capsys):
     assert len(rows) == 2 and rows[1].startswith("speed,0.4,0,")
 
 
+def test_a_failed_benchmark_episode_is_reported_and_the_others_kept(tmp_path, capsys):
+    missing = tmp_path / "gone" / "model.zip"
+    argv = ["benchmark", "--agent", "baseline", str(missing), "--preset", "calm", "--episodes",
+            "2", "--duration", "1", "--jobs", "1", "--out", str(tmp_path / "b"),
+            "--quiet"]  # fmt: skip
+    assert main(argv) == 3
+    err = capsys.readouterr().err
+    assert "2 of 4 cases failed" in err and f"ValueError: no model at {missing}" in err
+    assert "seed=" in err and "preset='calm'" in err
+    log = EpisodeLog(tmp_path / "b" / "episodes.jsonl")
+    assert len(log.records) == 2 and all('"baseline"' in k for k in log.records)
+
+
 def _session_alive(sid):
     """Processes (not zombies) of the session ``sid``."""
     alive = []
