@@ -316,3 +316,23 @@ def test_the_shipped_statistics_give_the_actions_of_the_pickle_they_replace():
     a, _ = model.predict(norm.normalize_obs(obs), deterministic=True)
     want = json.loads((ROOT / "tests/agents/data/pretrained_actions.json").read_text())
     assert np.array_equal(np.asarray(a, dtype=np.float64), np.asarray(want["actions"]))
+
+
+def _file_size_limit(limit):
+    def apply():
+        import resource
+
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # an error from write(), not a kill
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+    return apply
+
+
+def test_the_cli_under_a_file_size_limit_says_so_and_leaves_no_file(tmp_path):
+    out = tmp_path / "hull"
+    r = subprocess.run([*CLI, "hull", "--out", str(out)], env=ENV, capture_output=True,
+                       text=True, timeout=300, preexec_fn=_file_size_limit(5000))  # fmt: skip
+    assert r.returncode == 1, r.stderr
+    assert "iceship hull: error:" in r.stderr and "could not be written: File too large" in r.stderr
+    assert "Traceback" not in r.stderr
+    assert list(out.iterdir()) == []
