@@ -244,3 +244,32 @@ def test_a_file_size_limit_gives_a_clear_error_and_leaves_no_stale_file(tmp_path
     assert f"{target} could not be written" in r.stdout and "File too large" in r.stdout
     assert target.read_text() == "old table\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["f.py", "sweep.csv"]
+
+
+def test_sweep_append_keeps_the_rows_another_writer_added_meanwhile(tmp_path, monkeypatch):
+    import sim.study.backends as backends
+
+    ref = paper.case_scenario(paper.CaseOptions(), dt=0.005)
+    setup = paper.sweep_setup(1.0, 0.005, ref)
+
+    def row(value, seed):
+        return {"param": "speed", "value": value, "seed": seed, "n_floes": 1, **setup}
+
+    csv = tmp_path / "sweep.csv"
+
+    def fake_map_cases(fn, cases, **kw):
+        for i, c in enumerate(cases):
+            # another study appends its row between two of this one's
+            with file_lock(tmp_path / ".sweep.csv.lock"):
+                old = paper.read_sweep(csv, "speed") if csv.exists() else []
+                paper.write_sweep_csv(csv, paper.merge_sweep(old, [row(0.9, 100 + i)]))
+            yield i, row(c.value, c.seed)
+
+    monkeypatch.setattr(backends, "map_cases", fake_map_cases)
+    monkeypatch.setattr(paper, "plot_sweep", lambda *a, **k: None)
+    got = paper.sweep("speed", tmp_path, values=[0.3, 0.5], duration=1.0, append=True,
+                      quiet=True)  # fmt: skip
+    table = paper.read_sweep(csv, "speed")
+    want = [(0.3, 0), (0.5, 0), (0.9, 100), (0.9, 101)]
+    assert sorted((r["value"], r["seed"]) for r in table) == want
+    assert sorted((r["value"], r["seed"]) for r in got) == want
