@@ -372,7 +372,7 @@ def _resume(args: argparse.Namespace) -> int:
 
     if args.backend != "sb3":
         raise ValueError("--resume needs --backend sb3")
-    defaults = vars(build_parser().parse_args(["train"]))
+    defaults = parser_defaults("train")
     kept = ("resume", "timesteps", "no_progress_bar", "verbose", "backend", "func")
     changed = sorted(k for k, v in vars(args).items() if k not in kept and v != defaults.get(k))
     if changed:
