@@ -25,7 +25,7 @@ with keyed_cache_dir() as _cache:
         ice_time_step_limit,
         time_step_limit,
     )
-    from .ship import hull
+    from .ship import hull, manoeuvre
     from .step.driver import LoadHistory, Simulation
     from .study import loads
 
@@ -45,5 +45,6 @@ __all__ = [
     "hull",
     "ice_time_step_limit",
     "loads",
+    "manoeuvre",
     "time_step_limit",
 ]

@@ -31,7 +31,14 @@ KIND_SPREAD = 0
 KIND_TURRET = 1
 KIND_RIGID = 2
 KIND_DP = 3
-MOORING_KINDS = {"spread": KIND_SPREAD, "turret": KIND_TURRET, "rigid": KIND_RIGID, "dp": KIND_DP}
+KIND_NONE = 4
+MOORING_KINDS = {
+    "spread": KIND_SPREAD,
+    "turret": KIND_TURRET,
+    "rigid": KIND_RIGID,
+    "dp": KIND_DP,
+    "none": KIND_NONE,
+}
 SPREAD_FAN = math.radians(5.0)  # angle between neighbouring lines of one corner's bundle
 
 
@@ -44,8 +51,9 @@ class MooringParams:
             apart), "turret" (all lines on a bow turret, evenly spaced, n_lines >= 3),
             "rigid" (ship held fixed) or "dp" (no lines: dynamic positioning by the
             thrusters alone, as the DP vessel of the DYPIC model tests in managed ice at
-            HSVA; the line parameters are unused, the watch circle holds).
-        n_lines: number of lines (unused for "dp").
+            HSVA; the line parameters are unused, the watch circle holds) or "none" (a free
+            ship under way, no lines and no station: :mod:`sim.ship.propulsion`).
+        n_lines: number of lines (unused for "dp" and "none").
         anchor_radius: horizontal distance from each fairlead to its anchor [m] (300).
         water_depth: depth h of the anchors below the fairleads [m] (60).
         pretension: line tension T_0 at the station [N] (200 kN).
@@ -95,13 +103,13 @@ class MooringParams:
 
     @property
     def free_heading(self) -> bool:
-        """Whether the ship may take any heading: turret (it weathervanes) or dp (no lines)."""
-        return self.kind in ("turret", "dp")
+        """Whether the ship may take any heading: turret (it weathervanes), dp or none."""
+        return self.kind in ("turret", "dp", "none")
 
     @property
     def line_count(self) -> int:
-        """The number of lines laid (0 for "dp")."""
-        return 0 if self.kind == "dp" else int(self.n_lines)
+        """The number of lines laid (0 for "dp" and "none")."""
+        return 0 if self.kind in ("dp", "none") else int(self.n_lines)
 
 
 # ---------------------------------------------------------------------------- kernels

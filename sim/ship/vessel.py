@@ -92,7 +92,34 @@ Linear damping d_ii = M_ii / T_lin (T_lin = 1000 s: 0.5 % of critical in surge o
 default mooring) stands for skin friction and wave-drift damping at low speed, where the
 quadratic law vanishes (Fossen 2011 section 6.4: linear damping dominates at low speed).
 
-Time stepping, per DEM substep dt: thrust ramp; forces at the old pose; nu += dt M^-1 f
+Under its own power (``propulsion``, :mod:`sim.ship.propulsion`): the propeller's surge
+force X_P = (1 - t_P) T and the rudder's X_R, Y_R, N_R (the MMG standard method) are added
+to tau, computed with the velocity relative to the water (u_r, v_r, r). A free-running
+ship also needs the hull's manoeuvring forces, which the moored model lacks: its sway force
+is quadratic in v_r (no lift), its sway and yaw cross-flow terms are uncoupled, and its
+current moment N_c is a stand-in for the ideal-fluid Munk moment. With
+``hull_derivatives="clarke"`` (the default with a propulsion) the hull loads in sway and yaw
+are instead
+
+    Y = 1/2 rho_w L^2 Y'_v |u_r| v_r + 1/2 rho_w L^3 Y'_r |u_r| r + Y_cf - d_22 v_r,
+    N = 1/2 rho_w L^3 N'_v u_r v_r - N_r V_r r + N_cf - d_66 r,
+    Y'_v = -pi (T/L)^2 (1 + 0.40 C_B B/T),   Y'_r = -pi (T/L)^2 (-1/2 + 2.2 B/L - 0.080 B/T),
+    N'_v = -pi (T/L)^2 (1/2 + 2.4 T/L)
+
+(Clarke, Gedling and Hine 1983, as above, C_B = V / (L B T); N_r the lift yaw damping
+above, Clarke's N'_r). The linear lift goes with |u_r| and the destabilising N'_v with
+u_r v_r (the Munk moment's form, sin 2 beta): Clarke's values at small drift, nothing at
+beam flow, where the cross-flow drag acts alone; N'_v holds the whole destabilising moment
+at small drift, so N_c is not added. The cross-flow drag is integrated over the length,
+Y_cf = -(Y_|v|v / L) int |w| w dx, N_cf = -(Y_|v|v / L) int x |w| w dx, w = v_r + x r
+(Fossen 2011 section 6.4; :func:`crossflow_load`): it equals the moored model's
+-Y_|v|v |v_r| v_r and -N_|r|r |r| r for pure sway and pure yaw and adds their coupling (the
+v^2 r and v r^2 terms of MMG's hull model), which limits the drift in a turn. The surge
+equation is unchanged. The moored default ("none" without a propulsion) is the model above,
+bitwise.
+
+Time stepping, per DEM substep dt: thrust ramp (and propeller and rudder ramps); forces at
+the old pose; nu += dt M^-1 f
 (M = M_RB + M_A); eta += dt R(psi_old) nu_new (semi-implicit, symplectic Euler).
 """
 
@@ -114,7 +141,17 @@ from .mooring import (
     mooring_load,
     mooring_stiffness,
 )
+from .propulsion import (
+    PropulsionKernelParams,
+    PropulsionParams,
+    propulsion_forces,
+    propulsion_kernel_params,
+    propulsion_ramp,
+)
 from .thrusters import ThrusterParams, thrust_ramp
+
+HULL_DERIVATIVES = ("none", "clarke")
+CROSSFLOW_STRIPS = 32  # strips of the free-running hull's cross-flow integral
 
 
 @dataclass(frozen=True)
@@ -143,6 +180,11 @@ class VesselParams:
             inf = none.
         mooring: the mooring.
         thrusters: the thrusters.
+        propulsion: a main propeller and rudder (:mod:`sim.ship.propulsion`); None = none
+            (the thrusters alone).
+        hull_derivatives: the hull's linear sway-yaw derivatives: "none" or "clarke"
+            (Clarke et al. 1983, see the module notes); None = "clarke" with a
+            propulsion, "none" without (the moored model, unchanged).
     """
 
     mass: float | None = None
@@ -157,6 +199,8 @@ class VesselParams:
     linear_damping_time: float = 1000.0
     mooring: MooringParams = field(default_factory=MooringParams)
     thrusters: ThrusterParams = field(default_factory=ThrusterParams)
+    propulsion: PropulsionParams | None = None
+    hull_derivatives: str | None = None
 
     def __post_init__(self) -> None:
         if self.mass is not None:
@@ -179,6 +223,22 @@ class VesselParams:
             raise ValueError(f"vessel.mooring must be a MooringParams, got {self.mooring!r}")
         if not isinstance(self.thrusters, ThrusterParams):
             raise ValueError(f"vessel.thrusters must be a ThrusterParams, got {self.thrusters!r}")
+        if self.propulsion is not None and not isinstance(self.propulsion, PropulsionParams):
+            raise ValueError(
+                f"vessel.propulsion must be a PropulsionParams or None, got {self.propulsion!r}"
+            )
+        if self.hull_derivatives is not None and self.hull_derivatives not in HULL_DERIVATIVES:
+            raise ValueError(
+                f"vessel.hull_derivatives must be one of {HULL_DERIVATIVES} or None, "
+                f"got {self.hull_derivatives!r}"
+            )
+
+    @property
+    def derivatives(self) -> str:
+        """The hull derivatives in use: ``hull_derivatives``, or its default for None."""
+        if self.hull_derivatives is not None:
+            return self.hull_derivatives
+        return "clarke" if self.propulsion is not None else "none"
 
 
 class VesselKernelParams(NamedTuple):
@@ -196,6 +256,11 @@ class VesselKernelParams(NamedTuple):
         pretension, stiffness, depth: T_0 [N], k [N/m], h [m].
         capacity: (3,) thrust capacities [N, N, N m]; rate: (3,) capacity / ramp_time
             [N/s, N/s, N m/s] (inf: instantaneous).
+        linear_hull: whether the linear hull derivatives act.
+        hyv, hyr: 1/2 rho_w L^2 Y'_v [kg/m], 1/2 rho_w L^3 Y'_r [kg]; hnv: 1/2 rho_w L^3
+            N'_v [kg] (the sway and yaw loads are these times V_r v_r or V_r r).
+        propulsion: the propeller's and rudder's constants (``active`` False: none).
+        length: L [m] (the cross-flow integral's span).
     """
 
     kind: int
@@ -218,6 +283,12 @@ class VesselKernelParams(NamedTuple):
     depth: float
     capacity: np.ndarray
     rate: np.ndarray
+    linear_hull: bool
+    hyv: float
+    hyr: float
+    hnv: float
+    propulsion: PropulsionKernelParams
+    length: float
 
 
 class VesselState(NamedTuple):
@@ -234,6 +305,10 @@ class VesselState(NamedTuple):
         anchors: (n_lines, 2) anchor positions, world x, y [m] (at z = -h).
         fairleads: (n_lines, 2) fairlead positions, body x', y' [m] (at z = 0).
         length0: (n_lines,) line lengths at the station [m].
+        prop_command: (2,) propeller and rudder commands in [-1, 1].
+        prop: (2,) propeller rate n / n_max and rudder angle delta [rad] (port positive).
+        prop_load: (4,) propeller thrust T [N] and the rudder's X_R, Y_R [N], N_R [N m]
+            (body) of the last substep.
     """
 
     eta: np.ndarray
@@ -246,6 +321,9 @@ class VesselState(NamedTuple):
     anchors: np.ndarray
     fairleads: np.ndarray
     length0: np.ndarray
+    prop_command: np.ndarray
+    prop: np.ndarray
+    prop_load: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -269,6 +347,13 @@ class VesselSnapshot:
         mooring_centre_world: (2,) where the mooring centre is now, world x, y [m].
         anchors_world: (n_lines, 2) anchor positions, world x, y [m].
         fairleads_world: (n_lines, 2) fairlead positions, world x, y [m].
+        propulsion_command: (2,) propeller and rudder commands in [-1, 1] (zeros without
+            a propulsion).
+        propeller: propeller rate as a fraction of n_max (ahead positive).
+        rudder: rudder angle delta [rad] (positive: trailing edge to port, turning the ship
+            to port).
+        propeller_thrust: thrust T [N] (the surge force is (1 - t_P) T).
+        rudder_force: (3,) the rudder's X_R, Y_R [N] and N_R [N m], body frame.
     """
 
     eta: np.ndarray
@@ -284,9 +369,39 @@ class VesselSnapshot:
     mooring_centre_world: np.ndarray
     anchors_world: np.ndarray
     fairleads_world: np.ndarray
+    propulsion_command: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    propeller: float = 0.0
+    rudder: float = 0.0
+    propeller_thrust: float = 0.0
+    rudder_force: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
 
 # ---------------------------------------------------------------------------- kernels
+@njit(cache=True)
+def crossflow_load(v: float, r: float, yvv: float, length: float) -> tuple[float, float]:
+    """Cross-flow drag sway force [N] and yaw moment [N m] of a hull in sway and yaw.
+
+    Y = -(Y_|v|v / L) int |w| w dx, N = -(Y_|v|v / L) int x |w| w dx over
+    x in [-L/2, L/2], w = v + x r the local lateral velocity (Fossen 2011 section 6.4),
+    by the midpoint rule on CROSSFLOW_STRIPS strips.
+
+    Args:
+        v: sway velocity relative to the water [m/s]. r: yaw rate [rad/s].
+        yvv: Y_|v|v = 1/2 rho_w C_y L T [kg/m]. length: L [m].
+    """
+    dx = length / CROSSFLOW_STRIPS
+    y = 0.0
+    n = 0.0
+    for k in range(CROSSFLOW_STRIPS):
+        x = (k + 0.5) * dx - 0.5 * length
+        w = v + x * r
+        q = abs(w) * w
+        y -= q
+        n -= x * q
+    c = yvv / length * dx
+    return c * y, c * n
+
+
 @njit(cache=True)
 def vessel_substep(
     state: VesselState,
@@ -307,6 +422,9 @@ def vessel_substep(
     """
     th = state.thrust
     thrust_ramp(th, state.command, vprm.capacity, vprm.rate, dt)
+    pk = vprm.propulsion
+    if pk.active:
+        propulsion_ramp(state.prop, state.prop_command, pk, dt)
     if vprm.kind == KIND_RIGID:
         for k in range(state.tension.shape[0]):
             state.tension[k] = vprm.pretension
@@ -345,13 +463,24 @@ def vessel_substep(
     fu -= (vprm.xuu * abs(ur) + vprm.d11) * ur
     fv = -s * fx + c * fy + th[1]
     fv += -m * r * u - a11 * ur * r - a22 * r * uc
-    fv -= (vprm.yvv * abs(vr) + vprm.d22) * vr
     fr = mz + th[2]
     vrel = np.sqrt(ur * ur + vr * vr)
-    if vrel > 0.0:  # N_c = x_cp Y_c, x_cp = c_cp L u_r / V_r (replaces the Munk moment)
-        fr -= vprm.ncp * (ur / vrel) * abs(vr) * vr
-    fr -= vprm.nrv * vrel * r
-    fr -= (vprm.nrr * abs(r) + vprm.d66) * r
+    if vprm.linear_hull:  # free-running: see the module notes
+        yc, nc = crossflow_load(vr, r, vprm.yvv, vprm.length)
+        fv += yc + (vprm.hyv * vr + vprm.hyr * r) * abs(ur) - vprm.d22 * vr
+        fr += vprm.hnv * ur * vr - vprm.nrv * vrel * r + nc - vprm.d66 * r
+    else:
+        fv -= (vprm.yvv * abs(vr) + vprm.d22) * vr
+        if vrel > 0.0:  # N_c = x_cp Y_c, x_cp = c_cp L u_r / V_r (replaces the Munk moment)
+            fr -= vprm.ncp * (ur / vrel) * abs(vr) * vr
+        fr -= vprm.nrv * vrel * r
+        fr -= (vprm.nrr * abs(r) + vprm.d66) * r
+    if pk.active:
+        pl = state.prop_load
+        propulsion_forces(state.prop, ur, vr, r, pk, pl)
+        fu += (1.0 - pk.t_p) * pl[0] + pl[1]
+        fv += pl[2]
+        fr += pl[3]
     u += dt * fu / vprm.m11
     v += dt * fv / vprm.m22
     r += dt * fr / vprm.m66
@@ -372,6 +501,21 @@ def _dimensions(geometry: Any) -> tuple[float, float, float, float]:
         float(geometry.draft),
         float(geometry.displacement_volume),
     )
+
+
+def hull_derivatives(geometry: Any, rho_w: float) -> tuple[float, float, float]:
+    """Clarke et al. 1983's 1/2 rho_w L^2 Y'_v [kg/m], 1/2 rho_w L^3 Y'_r, N'_v [kg].
+
+    See the module notes (C_B = V / (L B T)).
+    """
+    length, beam, draft, volume = _dimensions(geometry)
+    cb = volume / (length * beam * draft)
+    k = math.pi * (draft / length) ** 2
+    yv = -k * (1.0 + 0.40 * cb * beam / draft)
+    yr = -k * (-0.5 + 2.2 * beam / length - 0.080 * beam / draft)
+    nv = -k * (0.5 + 2.4 * draft / length)
+    q = 0.5 * rho_w
+    return q * length**2 * yv, q * length**3 * yr, q * length**3 * nv
 
 
 def vessel_kernel_params(vp: VesselParams, geometry: Any, rho_w: float) -> VesselKernelParams:
@@ -399,6 +543,8 @@ def vessel_kernel_params(vp: VesselParams, geometry: Any, rho_w: float) -> Vesse
     ramp = float(vp.thrusters.ramp_time)
     rate = cap / ramp if ramp > 0.0 else np.full(3, np.inf)
     mo = vp.mooring
+    linear = vp.derivatives == "clarke"
+    hyv, hyr, hnv = hull_derivatives(geometry, rho_w) if linear else (0.0, 0.0, 0.0)
     return VesselKernelParams(
         kind=MOORING_KINDS[mo.kind],
         mass=float(m),
@@ -422,6 +568,12 @@ def vessel_kernel_params(vp: VesselParams, geometry: Any, rho_w: float) -> Vesse
         depth=float(mo.water_depth),
         capacity=np.ascontiguousarray(cap, dtype=np.float64),
         rate=np.ascontiguousarray(rate, dtype=np.float64),
+        linear_hull=bool(linear),
+        hyv=float(hyv),
+        hyr=float(hyr),
+        hnv=float(hnv),
+        propulsion=propulsion_kernel_params(vp.propulsion, geometry, rho_w),
+        length=float(length),
     )
 
 
@@ -461,6 +613,9 @@ def make_vessel_state(vp: VesselParams, geometry: Any, station: np.ndarray) -> V
         anchors=anchors,
         fairleads=np.ascontiguousarray(fair),
         length0=length0,
+        prop_command=np.zeros(2),
+        prop=np.zeros(2),
+        prop_load=np.zeros(4),
     )
 
 
@@ -478,6 +633,9 @@ def dummy_vessel() -> tuple[VesselState, VesselKernelParams]:
         anchors=np.zeros((1, 2)),
         fairleads=np.zeros((1, 2)),
         length0=np.ones(1),
+        prop_command=np.zeros(2),
+        prop=np.zeros(2),
+        prop_load=np.zeros(4),
     )
     kp = VesselKernelParams(
         kind=KIND_RIGID,
@@ -500,6 +658,12 @@ def dummy_vessel() -> tuple[VesselState, VesselKernelParams]:
         depth=1.0,
         capacity=np.zeros(3),
         rate=np.zeros(3),
+        linear_hull=False,
+        hyv=0.0,
+        hyr=0.0,
+        hnv=0.0,
+        propulsion=propulsion_kernel_params(None, None, 1.0),
+        length=1.0,
     )
     return st, kp
 

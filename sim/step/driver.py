@@ -951,6 +951,28 @@ class Simulation:
             raise ValueError(f"command must be finite, got {cmd!r}")
         ves.command[:] = np.clip(cmd, -1.0, 1.0)
 
+    def set_propulsion_command(self, command: np.ndarray) -> None:
+        """Set the propulsion command (2,): propeller, rudder, each in [-1, 1].
+
+        The propeller's is the fraction of its maximum rate (ahead positive), the rudder's
+        the fraction of its maximum angle (positive: trailing edge to port, turning the ship
+        to port). Values outside [-1, 1] are clipped; the propeller rate and the rudder
+        follow at their rate limits (:mod:`sim.ship.propulsion`).
+
+        Raises:
+            ValueError: wrong shape or non-finite values.
+            RuntimeError: no vessel, or a vessel without ``propulsion``.
+        """
+        ves = self._require_vessel()
+        if self.scenario.vessel.propulsion is None:
+            raise RuntimeError("this vessel has no propulsion (VesselParams.propulsion is None)")
+        cmd = _real_array("command", command)
+        if cmd.shape != (2,):
+            raise ValueError(f"command must have shape (2,), got {cmd.shape}")
+        if not np.all(np.isfinite(cmd)):
+            raise ValueError(f"command must be finite, got {cmd!r}")
+        ves.prop_command[:] = np.clip(cmd, -1.0, 1.0)
+
     def vessel_state(self) -> VesselSnapshot:
         """Copies of the vessel's state (:class:`sim.ship.vessel.VesselSnapshot`).
 
@@ -959,7 +981,9 @@ class Simulation:
         peak_tension (n_lines,) [N]; broken (n_lines,); station (3,); offset_vector (2,)
         [m] and offset [m] of the mooring centre (midship; the turret for "turret") from its
         station (periodic minimum image), to compare with :attr:`watch_circle`;
-        mooring_centre_world (2,) [m]; anchors_world and fairleads_world (n_lines, 2) [m].
+        mooring_centre_world (2,) [m]; anchors_world and fairleads_world (n_lines, 2) [m];
+        propulsion_command (2,), propeller (n / n_max), rudder [rad], propeller_thrust [N]
+        and rudder_force (3,) body [N, N, N m] (zeros without a propulsion).
 
         Raises:
             RuntimeError: no vessel.
@@ -987,6 +1011,11 @@ class Simulation:
             mooring_centre_world=self._mooring_centre(eta),
             anchors_world=ves.anchors.copy(),
             fairleads_world=fw,
+            propulsion_command=ves.prop_command.copy(),
+            propeller=float(ves.prop[0]),
+            rudder=float(ves.prop[1]),
+            propeller_thrust=float(ves.prop_load[0]),
+            rudder_force=ves.prop_load[1:4].copy(),
         )
 
     def _mooring_centre_x(self) -> float:
@@ -1299,7 +1328,10 @@ class Simulation:
             self._rank[self._ids] = np.arange(self._ids.size)
         ves = state.get("vessel")
         if ves is not None and self.has_vessel:
-            self._vessel = VesselState(**{k: np.array(a, copy=True) for k, a in ves.items()})
+            # a state saved before the propulsion fields keeps their fresh (zero) values
+            fresh = self._vessel._asdict()
+            fresh.update({k: np.array(a, copy=True) for k, a in ves.items()})
+            self._vessel = VesselState(**fresh)
 
     def __getstate__(self) -> dict[str, Any]:
         f = self._failed
