@@ -175,22 +175,23 @@ class HullParams:
 
     @classmethod
     def ship_shaped(cls) -> HullParams:
-        """A ship-shaped hull by the same builder: L 100 m, B 20 m, draft 6 m, depth 12 m.
+        """A ship-shaped hull by the same builder: L 100 m, B 20 m, draft 6 m, depth 10 m.
 
         A finer entrance than the paper's 55 m x 25 m hull: the wedge bow's waterline
-        half-angle 22 deg, the stern's 40 deg, 141 disks of the paper's radii (R 3 m, r 4
-        m; a longer hull needs more disks for the same scallops), 9 keel disks. Its hull
-        report is in docs/transit.md.
+        half-angle 22 deg, the stern's 40 deg; 181 disks of the paper's radii (R 3 m, r 4
+        m), so that the largest gap of the union below the designed surface in the
+        ice-contact band is the paper hull's (0.20 m; the depth of 10 m keeps the two
+        layers' waist as shallow), 9 keel disks. Its hull report is in docs/transit.md.
         """
         return cls(
             length=100.0,
             beam=20.0,
-            depth=12.0,
+            depth=10.0,
             draft=6.0,
             bow_angle=math.radians(22.0),
             stern_angle=math.radians(40.0),
             bow_form="wedge",
-            n_disks=141,
+            n_disks=181,
             keel_disks=9,
         )
 

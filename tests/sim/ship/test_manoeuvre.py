@@ -98,7 +98,7 @@ def yaw_kick(g, vp, duration=1500.0):
 
 def test_straight_course_stability(hulls):
     # the ship-shaped hull with its rudder amidships returns to a straight course (slowly:
-    # the slow mode's time constant is ~400 s)
+    # the slow mode's time constant is 300-400 s)
     r = yaw_kick(hulls["ship"], VesselParams())
     assert np.all(np.diff(r) < 0.0) and 0.0 < r[-1] < 1e-4
     # without the rudder's fin effect it does not (a check that the test can fail)
@@ -123,6 +123,12 @@ def test_turning_and_zigzag_against_imo(reports):
     assert ship["passes"] == {k: True for k in ship["passes"]}
     # the paper's beamy hull (L/B 2.2) is not course-stable enough for the 10/10 zig-zag
     assert not paper["passes"]["zigzag10_first"]
+    # the figures docs/transit.md reports
+    for rep, adv, td, zz1, zz2 in ((paper, 2.84, 1.55, 17.4, 26.5), (ship, 3.19, 2.66, 7.2, 10.7)):
+        assert rep["turning"]["advance_L"] == pytest.approx(adv, abs=0.01)
+        assert rep["turning"]["tactical_diameter_L"] == pytest.approx(td, abs=0.01)
+        assert rep["zigzag10"]["first_overshoot_deg"] == pytest.approx(zz1, abs=0.1)
+        assert rep["zigzag10"]["second_overshoot_deg"] == pytest.approx(zz2, abs=0.1)
 
 
 def test_manoeuvres_are_deterministic(hulls):
@@ -136,4 +142,6 @@ def test_ship_shaped_hull_report(hulls):
     rep = hull_report(hulls["ship"])
     assert rep["length"] == pytest.approx(100.0) and rep["beam"] == pytest.approx(20.0)
     assert rep["draft"] == pytest.approx(6.0)
-    assert rep["n_disks"] == 141
+    assert rep["n_disks"] == 181
+    assert rep["band_max_gap"] < 0.21  # the paper hull's scallops: 0.20 m
+    assert rep["waterline_entrance_deg"]["bow"] == pytest.approx(22.0, abs=1e-3)

@@ -168,7 +168,7 @@ def test_driver_free_ship_runs_ahead_and_turns():
     st = s.vessel_state()
     assert st.propulsion_command.tolist() == [1.0, 0.0]
     assert st.propeller == pytest.approx(1.0) and st.rudder == 0.0
-    assert st.nu[0] > 1.0 and st.propeller_thrust > 0.0
+    assert st.nu[0] > 0.4 and st.propeller_thrust > 0.0  # 5 700 t at 0.78 MN, ramped
     assert st.tension.size == 0 and st.anchors_world.shape == (0, 2)
     assert np.allclose(s._hull.ref[:2], st.eta[:2])  # the hull disks follow the ship
     s.set_propulsion_command([1.0, 1.0])
