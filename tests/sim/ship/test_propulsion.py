@@ -20,6 +20,7 @@ from sim.ship.propulsion import (
     propulsion_ramp,
     rudder_normal_coef,
 )
+from sim.step.world_step import LOAD_SLICES
 
 RHO_W = 1025.0
 
@@ -219,3 +220,28 @@ def test_snapshot_defaults_keep_old_constructors():
     )  # fmt: skip
     assert snap.propeller == 0.0 and snap.rudder_force.shape == (3,)
     assert dataclasses.fields(snap)[-1].name == "rudder_force"
+
+
+def test_far_hull_meets_the_same_ice():
+    # the free ship's pose is not wrapped: a hull one domain length and width away (at its
+    # periodic image) meets the same floes, to round-off
+    sc = sim.Scenario.paper_reference(dt=0.005)
+    vp = V.VesselParams(mooring=MooringParams(kind="none"), propulsion=PropulsionParams())
+    sc = sc.replace(vessel=vp)
+    a = sim.Simulation(sc, seed=2)
+    pos = a.get_state()["pos"]
+    x0, y0 = a.vessel_state().eta[:2]
+    far = sc.replace(hull_position=(x0 + 3 * sc.domain.length, y0 - 2 * sc.domain.width))
+    b = sim.Simulation(far, positions=pos, velocities=a.get_state()["vel"])
+    for s in (a, b):
+        s.set_propulsion_command([1.0, 0.5])
+    la, lb = a.step(1000), b.step(1000)
+    eta = LOAD_SLICES["eta"]
+    lb[:, eta.start] -= 3 * sc.domain.length
+    lb[:, eta.start + 1] += 2 * sc.domain.width
+    force = la[:, LOAD_SLICES["force"]]
+    assert np.abs(force).max() > 1e4 and la[:, LOAD_SLICES["n_contacts"]].max() > 0
+    assert np.allclose(la, lb, rtol=1e-6, atol=1e-6 * np.abs(force).max())
+    ea, eb = a.vessel_state().eta, b.vessel_state().eta
+    assert eb[0] - ea[0] == pytest.approx(3 * sc.domain.length, abs=1e-8)
+    assert eb[1] - ea[1] == pytest.approx(-2 * sc.domain.width, abs=1e-8)
