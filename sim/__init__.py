@@ -29,7 +29,7 @@ with keyed_cache_dir() as _cache:
         ice_time_step_limit,
         time_step_limit,
     )
-    from .ship import hull
+    from .ship import hull, manoeuvre
     from .step.driver import LoadHistory, Simulation
     from .study import loads
 
@@ -49,5 +49,6 @@ __all__ = [
     "hull",
     "ice_time_step_limit",
     "loads",
+    "manoeuvre",
     "time_step_limit",
 ]
