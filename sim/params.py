@@ -303,15 +303,22 @@ class DomainParams:
 
     Attributes:
         length: L_x [m] (paper text: 200 m).
-        width: L_y [m] (paper text: 70 m).
+        width: L_y [m] (paper text: 70 m); with ``lateral_walls`` the channel between them.
+        lateral_walls: rigid walls at y = 0 and y = width (an ice tank's sides), met by the
+            floes with the floe-hull contact law (:mod:`sim.contact.walls`); the domain
+            stays periodic in x. False (default): periodic in y as well. Left out of the
+            repr when False, so that the periodic domain's fingerprint is unchanged.
     """
 
     length: float = 200.0
     width: float = 70.0
+    lateral_walls: bool = field(default=False, repr=False)
 
     def __post_init__(self) -> None:
         positive("domain.length", self.length)
         positive("domain.width", self.width)
+        if not isinstance(self.lateral_walls, (bool, np.bool_)):
+            raise ValueError(f"domain.lateral_walls must be a bool, got {self.lateral_walls!r}")
 
 
 @dataclass(frozen=True)

@@ -478,14 +478,16 @@ def sort_indices(a: np.ndarray, n: int) -> None:
 # its structure arguments (~60), ~1 us per step
 @njit(cache=True, inline="always")
 def _hull_overlaps(
-    floes: Floes, props: FloeProps, buf: Buffers, hull: Hull, prm: StepParams
+    floes: Floes, props: FloeProps, buf: Buffers, hull: Hull, prm: StepParams, distribute: bool
 ) -> tuple[int, int, int]:
     """The floe-hull overlaps, summed per floe into the scratch of :func:`floe_hull_contacts`.
 
     Per touching floe: ``buf.work_w`` the sum of its overlaps [m], ``buf.work_d`` the
     largest [m], ``buf.work_n`` and ``buf.work_p`` the overlap-weighted sums of the normals
     and of the contact points relative to the floe centre [m^2]; ``buf.touched`` lists the
-    floes in the order found.
+    floes in the order found. With ``distribute`` (after :func:`_hull_forces` has left each
+    touching floe's force per metre of overlap in ``buf.work_n``) the same overlaps share
+    the floes' forces out over the disks instead: ``hull.disk_force[h] -= delta_ih g_i``.
 
     Returns:
         (number of floes touching the hull, status, offending floe index or -1).
@@ -535,6 +537,10 @@ def _hull_overlaps(
             if kind == 2 or delta >= rsum:
                 return n_touch, STATUS_INTERPENETRATION, i
             if delta <= 0.0:
+                continue
+            if distribute:  # the reaction on disk h of its share of floe i's contact
+                for a in range(3):
+                    hull.disk_force[h, a] -= delta * work_n[i, a]
                 continue
             if work_w[i] == 0.0:
                 touched[n_touch] = i
@@ -604,6 +610,10 @@ def _hull_forces(
             delta, nx, ny, nz, vx, vy, vz, hull_ft[i, 0], hull_ft[i, 1],
             hull_ft[i, 2], kn, kt, mu, c_n, dt,
         )  # fmt: skip
+        if prm.disk_loads:  # the force per metre of overlap, for _hull_overlaps' sharing
+            work_n[i, 0] = fx / w
+            work_n[i, 1] = fy / w
+            work_n[i, 2] = fz / w
         force[i, 0] += fx
         hull_load[0] -= fx
         force[i, 1] += fy
@@ -645,6 +655,27 @@ def _hull_history(buf: Buffers, n_touch: int) -> None:
     buf.n_hull_prev[0] = n_touch
 
 
+@njit(cache=True, inline="always")
+def _record_disks(hull: Hull) -> None:
+    """Add this step's disk forces to the running sums and the sides' y forces to the record."""
+    port = 0.0
+    stbd = 0.0
+    for h in range(hull.disk_force.shape[0]):
+        for a in range(3):
+            f = hull.disk_force[h, a]
+            hull.disk_sum[h, a] += f
+            hull.disk_abs_sum[h, a] += abs(f)
+        if hull.disk_side[h] == 1:
+            port += hull.disk_force[h, 1]
+        elif hull.disk_side[h] == 2:
+            stbd += hull.disk_force[h, 1]
+    k = hull.side_n[0]
+    if k < hull.side_rec.shape[0]:
+        hull.side_rec[k, 0] = port
+        hull.side_rec[k, 1] = stbd
+        hull.side_n[0] = k + 1
+
+
 @njit(cache=True)
 def floe_hull_contacts(
     floes: Floes,
@@ -677,17 +708,23 @@ def floe_hull_contacts(
         prm: periodic domain ``length``, ``width`` [m], contact law ``kn``, ``kt``,
             ``mu_hull`` (hull friction), ``zeta`` and time step ``dt``.
         hull_load: (6,) output: ice force on the hull (3,) [N] and moment (3,) [N m] about
-            ``hull.ref``, world frame.
+            ``hull.ref``, world frame; with ``prm.disk_loads`` also ``hull.disk_force``
+            (m, 3), each disk's share [N] (the overlap-weighted split of each floe's
+            combined contact; the rows sum to the force to round-off).
         stats: (4,) running [max overlap, max overlap / (r_i + r_j), max hull overlap, -].
 
     Returns:
         (number of floes touching the hull, status, offending floe index or -1).
     """
-    n_touch, status, bad = _hull_overlaps(floes, props, buf, hull, prm)
+    n_touch, status, bad = _hull_overlaps(floes, props, buf, hull, prm, False)
     if status != STATUS_OK:
         return n_touch, status, bad
     # canonical order: by floe index
     sort_indices(buf.touched, n_touch)
     _hull_forces(floes, props, buf, hull, prm, n_touch, hull_load, stats)
+    if prm.disk_loads:
+        hull.disk_force[:] = 0.0
+        _hull_overlaps(floes, props, buf, hull, prm, True)
+        _record_disks(hull)
     _hull_history(buf, n_touch)
     return n_touch, STATUS_OK, -1

@@ -27,6 +27,7 @@ from ..contact.forces import (
     STATUS_OK,
     STATUS_OVERFLOW,
 )
+from ..contact.walls import wall_period
 from ..errors import SimulationError
 from ..ice import floe, hydro
 from ..ice.floe_distribution import draw_floes, pack_floes
@@ -262,6 +263,8 @@ def scenario_fingerprint(scenario: Scenario) -> dict[str, str]:
         "hull": scenario.hull,
         "vessel": scenario.vessel,
     }
+    if scenario.domain.lateral_walls:  # the periodic domain's parts stay as they were
+        parts["domain.lateral_walls"] = True
     return {k: hashlib.sha256(repr(v).encode()).hexdigest()[:16] for k, v in parts.items()}
 
 
@@ -314,6 +317,8 @@ class Simulation:
                 ),
                 "domain",
             )  # fmt: skip
+        # the y period: the domain, or with lateral walls the channel plus a wall slab
+        self._period_w = wall_period(dom.width, outer) if dom.lateral_walls else dom.width
         hull_ref, hull_quat = self._place_hull(outer)
         if positions is None:
             if floe_classes is not None:
@@ -324,12 +329,12 @@ class Simulation:
         n = pos.shape[0]
         quat, omega = _initial_rotation(orientations, angular_velocities, n)
         pos[:, 0] %= dom.length
-        pos[:, 1] %= dom.width
+        pos[:, 1] %= self._period_w
         self._floes = Floes(pos, quat, vel, omega)
         self._set_floe_props(cls, cls_core, cls_dil, cls_outer)
         skin = float(scenario.solver.neighbour_skin)
         # cells for the small floes, a coarse grid and footprints for the few large ones
-        nlg = neighbour_grid(self._props.outer_radius, outer, dom.length, dom.width, skin)
+        nlg = neighbour_grid(self._props.outer_radius, outer, dom.length, self._period_w, skin)
         self._prm = self._step_params(n, outer, nlg)
         self._make_vessel(hull_ref, hull_quat)
         sol = scenario.solver
@@ -406,6 +411,10 @@ class Simulation:
         ice, dom, dist = scenario.ice, scenario.domain, scenario.ice.distribution
         rng = np.random.default_rng(seed)
         exclude = self.hull_waterline_world() if self.hull_geometry is not None else None
+        if dom.lateral_walls:
+            if dist is not None:
+                raise ValueError("domain.lateral_walls needs floes of one size (ice.distribution)")
+            return self._walled_floes(rng, outer, exclude, velocities)
         if dist is None:
             xy = generate_ice_field(
                 rng,
@@ -439,6 +448,37 @@ class Simulation:
         if velocities is not None:
             vel = _as_array("velocities", velocities, (n, 3))
         return pos, vel, cls
+
+    def _walled_floes(
+        self, rng: np.random.Generator, outer: float, exclude: Any, velocities: Any
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The generated field in a walled channel: the concentration of the channel.
+
+        The periodic lattice is laid in the channel narrowed by one floe radius at each
+        wall and moved in by that radius, so that no floe starts against a wall; its count
+        is the channel's concentration, C (L W - A_hull) / (pi (R + r)^2), as in a periodic
+        domain of the channel's size.
+        """
+        sc, dom = self.scenario, self.scenario.domain
+        excl_area = 0.0 if exclude is None else abs(polygon_area(exclude))
+        n = sc.n_floes
+        if n is None:
+            n = int(round(sc.ice.concentration * (dom.length * dom.width - excl_area)
+                          / (math.pi * outer**2)))  # fmt: skip
+        shifted = None if exclude is None else exclude - np.array([0.0, outer])
+        xy = generate_ice_field(
+            rng, dom.length, dom.width - 2.0 * outer, outer, n_floes=n,
+            exclude=shifted, exclude_margin=0.5,
+        )  # fmt: skip
+        xy[:, 1] += outer
+        pos = np.zeros((xy.shape[0], 3))
+        pos[:, :2] = xy
+        pos[:, 2] = sc.level_floe_height
+        vel = np.zeros_like(pos)
+        vel[:, :2] = sc.water.current
+        if velocities is not None:
+            vel = _as_array("velocities", velocities, pos.shape)
+        return pos, vel, np.zeros(xy.shape[0], dtype=np.int64)
 
     def _set_floe_props(
         self,
@@ -481,11 +521,11 @@ class Simulation:
         """
         scenario = self.scenario
         dom, sol, con, hyd = scenario.domain, scenario.solver, scenario.contact, scenario.hydro
-        ncx, ncy = grid_shape(dom.length, dom.width, 2.0 * outer)
+        ncx, ncy = grid_shape(dom.length, self._period_w, 2.0 * outer)
         return StepParams(
             dt=float(sol.dt),
             length=float(dom.length),
-            width=float(dom.width),
+            width=float(self._period_w),
             ncx=int(ncx),
             ncy=int(ncy),
             kn=float(con.normal_stiffness),
@@ -509,6 +549,8 @@ class Simulation:
             nbx=nlg.mcx,
             nby=nlg.mcy,
             parallel=bool(sol.parallel),
+            walls=bool(dom.lateral_walls),
+            wall_width=float(dom.width),
         )
 
     def _make_hull(self, ref: np.ndarray, quat: np.ndarray) -> Hull:
@@ -533,6 +575,12 @@ class Simulation:
             omega=np.zeros(3),
             world_c=np.zeros((m, 3)),
             world_n=np.zeros((m, 3)),
+            disk_force=np.zeros((m, 3)),
+            disk_sum=np.zeros((m, 3)),
+            disk_abs_sum=np.zeros((m, 3)),
+            disk_side=np.where(body_c[:, 1] > 1e-9, 1, np.where(body_c[:, 1] < -1e-9, 2, 0)),
+            side_rec=np.zeros((0, 2)),
+            side_n=np.zeros(1, np.int64),
         )
         place_hull(hull)
         return hull
@@ -593,6 +641,7 @@ class Simulation:
             hp_ref_c=np.zeros((m, 3)),
             hp_ref_o=np.zeros(3),
             hp_info=np.zeros(3, np.int64),  # floe-hull list invalid: built at the first step
+            wall_ft=np.zeros((n, 3)),
         )
 
     def _ensure_cells(self) -> None:
@@ -780,6 +829,7 @@ class Simulation:
         b.prev_j[:k] = cj[order]
         b.prev_ft[:k] = ft[order]
         b.hull_ft[:] = b.hull_ft[perm]
+        b.wall_ft[:] = b.wall_ft[perm]
         m = int(b.n_hull_prev[0])
         b.hull_prev[:m] = np.sort(inv[b.hull_prev[:m]])
 
@@ -1110,6 +1160,47 @@ class Simulation:
     def n_contacts(self) -> int:
         """Contacts in the last step (floe pairs + floes touching the hull)."""
         return int(self._last[LOAD_SLICES["n_contacts"]])
+
+    def record_disk_forces(self, on: bool = True, steps: int = 0) -> None:
+        """Fill :attr:`hull_disk_forces` at every step from now on (or stop: ``on=False``).
+
+        A diagnostic: each floe's combined hull contact shared out over its hull disks in
+        proportion to their overlaps; the loads and the run are the same either way. The
+        sums and the sides' record start again from zero (:meth:`disk_record`).
+
+        Args:
+            on: record or not.
+            steps: rows of the per-step record of the port and starboard y forces, >= 0.
+        """
+        steps = integer("steps", steps, 0)
+        h = self._hull
+        h.disk_sum[:] = 0.0
+        h.disk_abs_sum[:] = 0.0
+        h.side_n[0] = 0
+        self._hull = h._replace(side_rec=np.zeros((steps, 2)))
+        self._prm = self._prm._replace(disk_loads=bool(on))
+
+    def disk_record(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """What :meth:`record_disk_forces` has recorded since it was switched on.
+
+        Returns:
+            (side of each disk (m,) int64: 0 centreline, 1 port (hull frame y' > 0), 2
+            starboard; the sum of each disk's force over the steps (m, 3) [N s / dt]; the
+            same of |F| (m, 3); per recorded step the world-y force on the port and the
+            starboard disks (k, 2) [N]), copies.
+        """
+        h = self._hull
+        k = int(h.side_n[0])
+        return h.disk_side.copy(), h.disk_sum.copy(), h.disk_abs_sum.copy(), h.side_rec[:k].copy()
+
+    @property
+    def hull_disk_forces(self) -> np.ndarray:
+        """(m, 3) ice force on each hull disk in the last step [N], world frame.
+
+        Rows in the order of ``hull_geometry`` (sum: :attr:`hull_force` to round-off);
+        filled only while :meth:`record_disk_forces` is on (zeros before).
+        """
+        return self._hull.disk_force.copy()
 
     @property
     def max_overlap(self) -> float:

@@ -65,6 +65,8 @@ class Buffers(NamedTuple):
     ``hp_info`` (3,) int64 [valid, builds so far, pairs]. Floes or a hull moved outside
     the step need nothing (the check measures the displacements from the stored build
     positions); whoever reorders or replaces the floes sets ``hp_info[0] = 0``.
+    ``wall_ft`` (n, 3): each floe's tangential force history against a lateral wall [N]
+    (:mod:`sim.contact.walls`; zero rows without walls).
     """
 
     pair_i: np.ndarray
@@ -109,6 +111,7 @@ class Buffers(NamedTuple):
     hp_ref_c: np.ndarray
     hp_ref_o: np.ndarray
     hp_info: np.ndarray
+    wall_ft: np.ndarray
 
 
 class Hull(NamedTuple):
@@ -122,6 +125,16 @@ class Hull(NamedTuple):
         vel: (3,) velocity of the reference point [m/s]; omega: (3,) angular velocity
             [rad/s] (prescribed, or set from the vessel's nu each step).
         world_c, world_n: (m, 3) disk centres and normals in the world frame (derived).
+        disk_force: (m, 3) ice force on each disk in the last step [N], world frame, with
+            ``StepParams.disk_loads`` (each floe's combined contact shared out over its
+            disks in proportion to their overlaps; the rows sum to the hull's ice force to
+            round-off); left as it is otherwise. With ``disk_loads`` also, each step:
+        disk_sum, disk_abs_sum: (m, 3) running sums of disk_force and of |disk_force| [N].
+        disk_side: (m,) int64 the side of each disk (0 centreline, 1 port y' > 0, 2
+            starboard y' < 0).
+        side_rec: (k, 2) per step the world-y force on the port and the starboard disks [N],
+            written at row ``side_n[0]`` (then incremented) while it is below k.
+        side_n: (1,) int64 the rows of ``side_rec`` written.
     """
 
     body_c: np.ndarray
@@ -134,6 +147,12 @@ class Hull(NamedTuple):
     omega: np.ndarray
     world_c: np.ndarray
     world_n: np.ndarray
+    disk_force: np.ndarray
+    disk_sum: np.ndarray
+    disk_abs_sum: np.ndarray
+    disk_side: np.ndarray
+    side_rec: np.ndarray
+    side_n: np.ndarray
 
 
 class StepParams(NamedTuple):
@@ -148,7 +167,9 @@ class StepParams(NamedTuple):
     cells (no smaller than 2 nl_split + skin), ``nbx``, ``nby`` the coarse cells of the
     larger floes (no smaller than 2 max R_o + skin; 0, 0: one level). ``parallel``: the
     per-floe and per-pair kernels run on numba's threads (:mod:`sim.step.parallel`; bitwise the
-    serial results).
+    serial results). ``walls``: lateral walls at y = 0 and y = ``wall_width`` [m]
+    (:mod:`sim.contact.walls`; ``width`` is then the period, the channel plus a wall slab).
+    ``disk_loads``: fill ``Hull.disk_force`` each step (a diagnostic; the loads are the same).
     """
 
     dt: float
@@ -177,6 +198,9 @@ class StepParams(NamedTuple):
     nbx: int
     nby: int
     parallel: bool
+    walls: bool = False
+    wall_width: float = 0.0
+    disk_loads: bool = False
 
 
 class ContactList(NamedTuple):

@@ -18,7 +18,8 @@ Per DEM step:
   4. floe-floe contacts (narrow phase, forces, history merge), in three passes: each
      pair's force to a record, the contact list compacted, each floe's sum gathered in
      the order of the sorted list (:func:`sim.contact.forces.floe_floe_contacts`);
-  5. floe-hull contacts (one combined contact per floe) and the hull's ice load;
+  5. floe-hull contacts (one combined contact per floe) and the hull's ice load; with
+     lateral walls (``prm.walls``) the floe-wall contacts (:mod:`sim.contact.walls`);
   6. integration (gravity, added mass, exact free rotation after the torque kick,
      :func:`sim.step.integrate.integrate_block`);
   7. periodic wrap, history swap (the two contact lists trade roles, no copy); the hull:
@@ -69,6 +70,7 @@ from ..contact.forces import (
     floe_floe_contacts,
     floe_hull_contacts,
 )
+from ..contact.walls import floe_wall_contacts
 from ..ice.hydro import HydroTable, drag_total_into
 from ..rotation import normals_into, quat_mul_wxyz, quat_rotate_xyz, yaw_quat_into
 from ..ship.mooring import KIND_RIGID
@@ -488,6 +490,10 @@ def world_step(
         n_hull = 0
         if prm.has_hull:
             n_hull, status, bad = floe_hull_contacts(floes, props, buf, hull, prm, hull_load, stats)
+            if status != STATUS_OK:
+                return _settle_history(buf, flip, status, step, bad)
+        if prm.walls:
+            _, status, bad = floe_wall_contacts(floes, props, buf, prm)
             if status != STATUS_OK:
                 return _settle_history(buf, flip, status, step, bad)
         accel = current_accel if step == 0 else zero3
