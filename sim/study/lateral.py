@@ -236,11 +236,14 @@ def run_case(name: str, seed: int, duration: float, dt: float = 0.005) -> tuple[
 
 def read_rows(path: str | Path) -> list[dict[str, Any]]:
     """The rows of a ``lateral.csv`` (numbers as float, ``hypothesis`` as text)."""
+
+    def cell(k: str, v: str) -> Any:
+        if k == "hypothesis":
+            return v
+        return int(float(v)) if k in ("seed", "n_floes") else float(v)
+
     with open(path, newline="") as f:
-        return [
-            {k: (v if k == "hypothesis" else float(v)) for k, v in r.items() if v != ""}
-            for r in csv.DictReader(f)
-        ]
+        return [{k: cell(k, v) for k, v in r.items() if v != ""} for r in csv.DictReader(f)]
 
 
 def write_rows(path: str | Path, rows: list[dict[str, Any]]) -> None:
@@ -437,7 +440,9 @@ def mechanism(name: str, seed: int, duration: float, out: str | Path, dt: float 
     ``lateral_peaks_<name>.png`` into ``out``.
 
     Returns:
-        {"peaks": [(t [s], F_y [kN], port [kN], starboard [kN]), ...], "figures": [...]}.
+        {"peaks": [(t [s], F_y [kN], port [kN], starboard [kN], x' of the peak's lateral
+        load centre [m], sum_h x'_h |F_y,h| / sum_h |F_y,h|), ...], "figures": [...],
+        "row": the run's CSV row}.
     """
     from ..step.driver import Simulation
 
@@ -447,10 +452,14 @@ def mechanism(name: str, seed: int, duration: float, out: str | Path, dt: float 
     plot_disk_loads(f1, rec, title=f"{HYPOTHESES[name].text}, seed {seed}, {duration:g} s")
     peaks = sorted(largest_peaks(rec.t, rec.sides[:, 0]))
     s = Simulation(hypothesis_scenario(name, dt), seed=seed)
+    s.record_disk_forces(True)
     panels = []
+    centres = []
     for k in peaks:
         s.run(rec.t[k] - s.t)
         assert s.hull_force[1] == rec.force[k, 1]  # the same run, bitwise
+        fy = np.abs(s.hull_disk_forces[:, 1])
+        centres.append(float((rec.body_centres[:, 0] * fy).sum() / max(fy.sum(), 1e-300)))
         panels.append(
             (rec.t[k], rec.force[k, 1], s.positions, s.hull_waterline_world(),
              0.5 * s.floe_diameters)
@@ -458,10 +467,17 @@ def mechanism(name: str, seed: int, duration: float, out: str | Path, dt: float 
     f2 = out / f"lateral_peaks_{name}.png"
     plot_peak_snapshots(f2, panels)
     info = [
-        (float(rec.t[k]), rec.sides[k, 0] / 1e3, rec.sides[k, 1] / 1e3, rec.sides[k, 2] / 1e3)
-        for k in peaks
+        (float(rec.t[k]), rec.sides[k, 0] / 1e3, rec.sides[k, 1] / 1e3, rec.sides[k, 2] / 1e3, c)
+        for k, c in zip(peaks, centres, strict=True)
     ]
-    return {"peaks": info, "figures": [str(f1), str(f2)], "row": row}
+    ay = rec.disk_abs_mean[:, 1]
+    return {
+        "peaks": info,
+        "figures": [str(f1), str(f2)],
+        "row": row,
+        "disk_abs_mean_y": ay / 1e3,
+        "mean_centre_x": float((rec.body_centres[:, 0] * ay).sum() / max(ay.sum(), 1e-300)),
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -484,7 +500,11 @@ def main(argv: list[str] | None = None) -> int:
     if a.mechanism:
         info = mechanism(a.mechanism, a.seed, a.duration, a.out, a.dt)
         for p in info["peaks"]:
-            print("peak t = {:.2f} s: F_y {:.1f}, port {:.1f}, starboard {:.1f} kN".format(*p))
+            print(
+                "peak t = {:.2f} s: F_y {:.1f}, port {:.1f}, starboard {:.1f} kN, "
+                "lateral load centre x' = {:.1f} m".format(*p)
+            )
+        print(f"mean |F_y| lateral load centre x' = {info['mean_centre_x']:.1f} m")
         return 0
     study(a.out, a.only, a.seeds, a.seed, a.duration, a.dt)
     return 0
