@@ -52,12 +52,12 @@ def test_study_smoke_writes_its_csv_and_table(tmp_path):
 
 
 def test_mechanism_figures_and_peaks(tmp_path):
-    info = lateral.mechanism("reference", 0, 6.0, tmp_path)
+    info = lateral.mechanism("reference", 0, 12.0, tmp_path)
     for f in info["figures"]:
         assert (tmp_path / f).stat().st_size > 1000
     assert len(info["peaks"]) == 3
     ts = [p[0] for p in info["peaks"]]
     assert ts == sorted(ts)
     for t, *_, xc in info["peaks"]:
-        assert 0.0 < t <= 6.0 and -27.5 <= xc <= 27.5
+        assert 0.0 < t <= 12.0 and -27.5 <= xc <= 27.5
     assert info["row"]["hypothesis"] == "reference"
