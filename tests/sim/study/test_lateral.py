@@ -55,9 +55,10 @@ def test_mechanism_figures_and_peaks(tmp_path):
     info = lateral.mechanism("reference", 0, 12.0, tmp_path)
     for f in info["figures"]:
         assert (tmp_path / f).stat().st_size > 1000
-    assert len(info["peaks"]) == 3
     ts = [p[0] for p in info["peaks"]]
-    assert ts == sorted(ts)
+    # up to three peaks at least 5 s apart (a short record may hold fewer)
+    assert 2 <= len(ts) <= 3 and ts == sorted(ts)
+    assert all(b - a >= 5.0 for a, b in zip(ts, ts[1:], strict=False))
     for t, *_, xc in info["peaks"]:
         assert 0.0 < t <= 12.0 and -27.5 <= xc <= 27.5
     assert info["row"]["hypothesis"] == "reference"
