@@ -298,20 +298,113 @@ class ContactParams:
 
 
 @dataclass(frozen=True)
+class TileParams:
+    """The tiles of an endless ice field (:mod:`sim.ice.tiles`): strips across the domain.
+
+    The ocean is cut along x into tiles ``[i L_t, (i + 1) L_t)`` as wide as the domain
+    (periodic in y); tile i's floes come from the ice parameters' generators with a seed
+    derived from (seed, i), none closer than ``edge_gap / 2`` to a tile edge.
+
+    Attributes:
+        length: tile length L_t along x [m], >= 2 largest floe diameters (checked when
+            drawn).
+        edge_gap: open water between floes on either side of a tile edge [m], > 0.
+        lead_probability: chance a tile opens with a lead, an open-water channel across
+            the full width (along y) at its lower-x edge, in [0, 1].
+        lead_width: (min, max) width of a lead along x [m], drawn uniformly, 0 < min <=
+            max < L_t / 2.
+        band_probability: chance a tile is a dense band, in [0, 1].
+        band_concentration: concentration of a dense band's tile [-], in (0, 0.9069].
+        seam_band: open water kept at the window's seam [m], > 0: a floe whose disk comes
+            within ``seam_band / 2`` of the seam is dropped, a fresh one enters with its
+            disk at least that far inside.
+        update_interval: simulated time between two updates of the window (drop, insert)
+            [s], > 0; updates fall on whole multiples of ``round(update_interval / dt)``
+            steps (at least 1), however a run is split into calls.
+    """
+
+    length: float = 50.0
+    edge_gap: float = 0.02
+    lead_probability: float = 0.0
+    lead_width: tuple[float, float] = (5.0, 15.0)
+    band_probability: float = 0.0
+    band_concentration: float = 0.85
+    seam_band: float = 1.0
+    update_interval: float = 0.1
+
+    def __post_init__(self) -> None:
+        positive("tiles.length", self.length)
+        positive("tiles.edge_gap", self.edge_gap)
+        real_in("tiles.lead_probability", self.lead_probability, 0.0, 1.0)
+        w = self.lead_width
+        if not isinstance(w, tuple) or len(w) != 2:
+            raise ValueError(f"tiles.lead_width must be a (min, max) tuple [m], got {w!r}")
+        positive("tiles.lead_width[0]", w[0])
+        real_in("tiles.lead_width[1]", w[1], w[0], 0.5 * self.length, hi_open=True)
+        real_in("tiles.band_probability", self.band_probability, 0.0, 1.0)
+        real_in(
+            "tiles.band_concentration", self.band_concentration, 0.0, HEX_PACKING_LIMIT,
+            lo_open=True,
+        )  # fmt: skip
+        positive("tiles.seam_band", self.seam_band)
+        positive("tiles.update_interval", self.update_interval)
+
+
+ICE_INFLOWS = ("periodic", "fresh")
+WINDOWS = ("fixed", "follow")
+
+
+@dataclass(frozen=True)
 class DomainParams:
-    """Periodic horizontal domain [0, length) x [0, width).
+    """Horizontal domain [0, length) x [0, width): periodic, or a window on endless ice.
 
     Attributes:
         length: L_x [m] (paper text: 200 m).
         width: L_y [m] (paper text: 70 m).
+        ice_inflow: "periodic" (the paper's: floes leaving at one x edge come back at the
+            other) or "fresh": the DEM's periodic box is a window on an endless ice field
+            (:mod:`sim.ice.tiles`); floes whose disk reaches the window's seam are dropped
+            and undisturbed floes of the tiles enter on the seam's other side (the window
+            stays periodic in y).
+        window: where the window lies in world x, with "fresh": "fixed" (world [0, L),
+            the seam at x = 0) or "follow" (centred on the hull's reference point, the seam
+            L/2 ahead of and behind it: a ship under way always meets undisturbed ice).
+        tiles: the endless field's tiles (:class:`TileParams`; None: the defaults).
     """
 
     length: float = 200.0
     width: float = 70.0
+    ice_inflow: str = "periodic"
+    window: str = "fixed"
+    tiles: TileParams | None = None
 
     def __post_init__(self) -> None:
         positive("domain.length", self.length)
         positive("domain.width", self.width)
+        if self.ice_inflow not in ICE_INFLOWS:
+            raise ValueError(
+                f"domain.ice_inflow must be one of {ICE_INFLOWS}, got {self.ice_inflow!r}"
+            )
+        if self.window not in WINDOWS:
+            raise ValueError(f"domain.window must be one of {WINDOWS}, got {self.window!r}")
+        if self.window == "follow" and self.ice_inflow != "fresh":
+            raise ValueError(
+                'domain.window="follow" needs domain.ice_inflow="fresh" (a periodic field '
+                "has no world position to follow)"
+            )
+        if self.tiles is not None and not isinstance(self.tiles, TileParams):
+            raise ValueError(f"domain.tiles must be a sim.TileParams or None, got {self.tiles!r}")
+
+    @property
+    def tile_params(self) -> TileParams:
+        """The tiles (:attr:`tiles`, or the defaults)."""
+        return TileParams() if self.tiles is None else self.tiles
+
+    def fingerprint_repr(self) -> str:
+        """The repr a saved state's fingerprint takes (a periodic domain's as before)."""
+        if self.ice_inflow == "periodic":
+            return f"DomainParams(length={self.length!r}, width={self.width!r})"
+        return repr(self)
 
 
 @dataclass(frozen=True)

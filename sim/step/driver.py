@@ -43,6 +43,8 @@ from ..ship.vessel import (
     vessel_kernel_params,
 )
 from .capacity import check_field_memory, check_hull_fits, planned_floes
+from .floe_set import NewFloes, replace_floes
+from .inflow import IceInflow
 from .integrate import kinetic_energy
 from .state import Buffers, FloeProps, Floes, Hull, StepParams
 from .world_step import LOAD_COLUMNS, LOAD_SLICES, place_hull, world_step
@@ -257,12 +259,15 @@ def scenario_fingerprint(scenario: Scenario) -> dict[str, str]:
         "water.density": scenario.water.density,
         "hydro": scenario.hydro,
         "contact": scenario.contact,
-        "domain": scenario.domain,
+        "domain": scenario.domain.fingerprint_repr(),
         "solver.dt": scenario.solver.dt,
         "hull": scenario.hull,
         "vessel": scenario.vessel,
     }
-    return {k: hashlib.sha256(repr(v).encode()).hexdigest()[:16] for k, v in parts.items()}
+    return {
+        k: hashlib.sha256((v if isinstance(v, str) else repr(v)).encode()).hexdigest()[:16]
+        for k, v in parts.items()
+    }
 
 
 class Simulation:
@@ -315,10 +320,24 @@ class Simulation:
                 "domain",
             )  # fmt: skip
         hull_ref, hull_quat = self._place_hull(outer)
+        # fresh inflow: the box is a window on the tiled field (sim.step.inflow)
+        self._inflow: IceInflow | None = None
+        if dom.ice_inflow == "fresh":
+            if seed is None or scenario.n_floes is not None:
+                raise ValueError(
+                    'domain.ice_inflow="fresh" needs an integer seed (the tiles\') and '
+                    "n_floes None (the concentration sets the ice)"
+                )
+            self._inflow = IceInflow(scenario, seed)
         if positions is None:
             if floe_classes is not None:
                 raise ValueError("floe_classes needs explicit positions (a field draws its own)")
-            pos, vel, cls = self._generated_floes(seed, outer, cls_outer, velocities)
+            if self._inflow is not None:
+                pos, vel, cls = self._inflow.initial(self)
+                if velocities is not None:
+                    vel = _as_array("velocities", velocities, (pos.shape[0], 3))
+            else:
+                pos, vel, cls = self._generated_floes(seed, outer, cls_outer, velocities)
         else:
             pos, vel, cls = _given_floes(positions, velocities, floe_classes, cls_core.size)
         n = pos.shape[0]
@@ -354,6 +373,7 @@ class Simulation:
         self._sort_steps = 0
         if sol.sort_interval > 0.0 and n >= int(sol.sort_min_floes):
             self._sort_steps = max(1, int(round(sol.sort_interval / sol.dt)))
+        self._inflow_done = 0  # the step count of the last window update (none at the start)
 
     # ------------------------------------------------------------------ construction
     def _place_hull(self, outer: float) -> tuple[np.ndarray, np.ndarray]:
@@ -455,13 +475,19 @@ class Simulation:
         """
         ice, dist = self.scenario.ice, self.scenario.ice.distribution
         # the classes present: one hydrodynamic table each, stacked; a floe's kind indexes it
-        present = np.unique(cls) if cls.size else np.zeros(1, dtype=np.int64)
+        # (with fresh inflow every class, as any may flow in)
+        if self.scenario.domain.ice_inflow == "fresh":
+            present = np.arange(cls_core.size, dtype=np.int64)
+        else:
+            present = np.unique(cls) if cls.size else np.zeros(1, dtype=np.int64)
+        old = getattr(self, "_class_of_kind", None)
+        if old is None or not np.array_equal(old, present):
+            # several classes share one h node count (the smallest floe's at a <= 5 mm step:
+            # the same relative resolution for the larger ones, and one stack of equal tables)
+            n_h = None if dist is None else hydro.default_n_h(float(cls_outer.min()))
+            tables = [hydro_table(cls_core[k], cls_dil[k], n_h) for k in present]
+            self._table = tables[0] if len(tables) == 1 else hydro.stack_hydro_tables(tables)
         self._class_of_kind = present
-        # several classes share one h node count (the smallest floe's at a <= 5 mm step: the
-        # same relative resolution for the larger ones, and one stack of equal tables)
-        n_h = None if dist is None else hydro.default_n_h(float(cls_outer.min()))
-        tables = [hydro_table(cls_core[k], cls_dil[k], n_h) for k in present]
-        self._table = tables[0] if len(tables) == 1 else hydro.stack_hydro_tables(tables)
         kind = np.searchsorted(present, cls).astype(np.int64)
         m = np.array([floe.floe_mass(cls_core[k], cls_dil[k], ice.density) for k in present])
         ii = np.array([floe.floe_inertia(cls_core[k], cls_dil[k], ice.density) for k in present])
@@ -663,6 +689,12 @@ class Simulation:
         t_prm = self._table
         while done < n_steps:
             k = min(_CHUNK, n_steps - done)
+            if self._inflow is not None:
+                # window updates fall on fixed step counts, however the run is split
+                r = self._step_count % self._inflow.every
+                if r == 0 and self._step_count != self._inflow_done:
+                    self._update_window()
+                k = min(k, self._inflow.every - r)
             if self._sort_steps:
                 # sorts fall on fixed step counts, however the run is split into calls
                 r = self._step_count % self._sort_steps
@@ -688,6 +720,8 @@ class Simulation:
             if steps > 0:
                 self._current_accel = np.zeros(3)
                 self._step_count += steps
+                if self._inflow is not None:
+                    self._inflow.steps += steps
                 self._last = loads[steps - 1].copy()
                 done += steps
             if status == STATUS_OVERFLOW:
@@ -826,6 +860,8 @@ class Simulation:
         c = _as_array("current", current, (2,))
         new = np.array([c[0], c[1], 0.0])
         self._current_accel = self._current_accel + (new - self._current) / self._prm.dt
+        if self._inflow is not None:
+            self._inflow.rebase(self._current, self._prm.dt)
         self._current = new
 
     def set_hull_motion(
@@ -907,6 +943,88 @@ class Simulation:
         if yaw_rate is not None:
             h.omega[2] = float(yaw_rate)
         place_hull(h)
+
+    # ------------------------------------------------------------------ floes in and out
+    def remove_floes(self, mask: np.ndarray) -> None:
+        """Remove floes between steps; their contact histories go with them.
+
+        The other floes keep their public order (indices shift down over the removed); the
+        neighbour and floe-hull lists are rebuilt at the next step.
+
+        Args:
+            mask: (n,) bool in the public floe order, True for the floes to remove.
+
+        Raises:
+            ValueError: ``mask`` not an (n,) boolean array.
+        """
+        m = np.asarray(mask)
+        if m.shape != (self.n_floes,) or m.dtype != np.bool_:
+            raise ValueError(f"mask must be ({self.n_floes},) booleans, got {mask!r}")
+        if not m.any():
+            return
+        internal = m if self._ids is None else m[self._ids]
+        replace_floes(self, ~internal, None)
+
+    def add_floes(
+        self,
+        positions: np.ndarray,
+        velocities: np.ndarray | None = None,
+        floe_classes: np.ndarray | None = None,
+        orientations: np.ndarray | None = None,
+        angular_velocities: np.ndarray | None = None,
+    ) -> None:
+        """Add floes between steps, after the existing ones in the public order.
+
+        No check of overlaps: the caller places them clear of the other floes and the
+        hull (a floe on another meets the contact law at once).
+
+        Args:
+            positions: (m, 3) centres [m], world frame (wrapped into the domain).
+            velocities: (m, 3) [m/s]; default zero.
+            floe_classes: (m,) classes (``IceParams.class_radii`` order); None: class 0,
+                for floes of one size.
+            orientations: (m, 4) unit quaternions (w, x, y, z), body -> world; default
+                level.
+            angular_velocities: (m, 3) world frame [rad/s]; default zero.
+
+        Raises:
+            ValueError: a wrong shape, non-finite values or a class out of range (named).
+        """
+        k = self.scenario.ice.class_radii()[0].size
+        pos, vel, cls = _given_floes(positions, velocities, floe_classes, k)
+        if pos.shape[0] == 0:
+            return
+        quat, omega = _initial_rotation(orientations, angular_velocities, pos.shape[0])
+        keep = np.ones(self._floes.pos.shape[0], dtype=bool)
+        replace_floes(self, keep, NewFloes(pos, quat, vel, omega, cls))
+
+    def _update_window(self) -> None:
+        """Drop the floes at the window's seam and let the tiles' fresh ice in."""
+        self._inflow_done = self._step_count
+        keep, new = self._inflow.update(self)
+        if new is not None or not keep.all():
+            replace_floes(self, keep, new)
+
+    @property
+    def ice_window(self) -> dict[str, float] | None:
+        """The window on the tiled field (``ice_inflow="fresh"``), None when periodic.
+
+        Keys: ``start`` world x of the window's lower edge a [m] (the seam at a mod L),
+        ``drift_x``, ``drift_y`` the undisturbed ice's displacement since the start [m],
+        ``inserted``, ``dropped``, ``skipped`` floe counts so far.
+        """
+        w = self._inflow
+        if w is None:
+            return None
+        d = w.drift(self._current, self._prm.dt)
+        return {
+            "start": w.window_start(self),
+            "drift_x": float(d[0]),
+            "drift_y": float(d[1]),
+            "inserted": w.inserted,
+            "dropped": w.dropped,
+            "skipped": w.skipped,
+        }
 
     # ------------------------------------------------------------------ vessel
     @property
@@ -1216,6 +1334,9 @@ class Simulation:
             "floe_ids": None if self._ids is None else self._ids.copy(),
             # each floe's class (internal order), for a field of several
             "floe_class": self._class_of_kind[self._props.kind].copy(),
+            # the window on the tiled field (fresh inflow), None for a periodic domain
+            "inflow": None if self._inflow is None else self._inflow.state(),
+            "inflow_done": self._inflow_done,
         }
 
     @classmethod
@@ -1297,6 +1418,9 @@ class Simulation:
             self._ids = np.array(ids, dtype=np.int64)
             self._rank = np.empty(self._ids.size, np.int64)
             self._rank[self._ids] = np.arange(self._ids.size)
+        if self._inflow is not None and state.get("inflow") is not None:
+            self._inflow.restore(state["inflow"])
+            self._inflow_done = int(state.get("inflow_done", 0))
         ves = state.get("vessel")
         if ves is not None and self.has_vessel:
             self._vessel = VesselState(**{k: np.array(a, copy=True) for k, a in ves.items()})

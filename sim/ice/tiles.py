@@ -1,0 +1,176 @@
+"""An endless ice field: tiles of floes, a deterministic function of the seed and of position.
+
+The ocean is cut along world x into tiles ``[i L_t, (i + 1) L_t)`` (``L_t`` =
+:attr:`TileParams.length`), each as wide as the DEM's domain (periodic in y). Tile i's floes
+are drawn by the existing generators (:func:`sim.ice.icefield.generate_ice_field` for
+floes of one size, :func:`sim.ice.floe_distribution.draw_floes` and
+:func:`~sim.ice.floe_distribution.pack_floes` for a size distribution with its thickness
+classes and bands) from the generator seeded by ``numpy.random.SeedSequence([seed,
+zigzag(i), 0])``: the same seed gives the same ice at the same place, and a tile is the same
+whether drawn before or after its neighbours.
+
+No floe straddles a tile edge: the tile is drawn in its own periodic box ``L_t x W`` around an
+excluded strip at its lower-x edge (``edge_gap`` wide, and a lead's width more when the tile
+holds one), so every floe's disk stays at least ``edge_gap / 2`` inside the tile and two
+floes on either side of a tile edge are at least ``edge_gap`` apart.
+
+Tile-level features (:class:`TileParams`):
+
+- **leads**: with probability ``lead_probability`` a tile opens with an open-water channel
+  across the full width at its lower-x edge, of a width drawn uniformly in ``lead_width``;
+  the rest of the tile holds the ice's concentration.
+- **dense bands**: with probability ``band_probability`` a tile is a dense band, at
+  ``band_concentration`` instead of the ice's concentration (floes of one size: at most
+  the densest lattice the tile holds, about 0.76 for 5 m floes in a 50 m x 70 m tile).
+  A distribution's own sinusoidal bands (``FloeDistribution.band_spacing``) run in each
+  tile's local x; they are continuous across tiles when ``L_t`` is a whole multiple of the
+  band spacing.
+
+Frame: world x, y horizontal [m], the tile's floes in ``[i L_t, (i + 1) L_t) x [0, W)``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from ..checks import integer, positive
+from ..params import IceParams, Scenario, TileParams
+from ..polygon import polygon_area
+from .floe_distribution import draw_floes, pack_floes
+from .icefield import generate_ice_field, max_concentration
+
+__all__ = ["TileFloes", "TileParams", "tile_floes", "tile_rng"]
+
+_Y_PAD = 1.0  # [m] the excluded strip reaches past the box's y edges (periodic images)
+
+
+class TileFloes(NamedTuple):
+    """The floes of one tile.
+
+    Attributes:
+        xy: (n, 2) floe centres, world x, y [m], x in the tile, y in [0, W).
+        classes: (n,) int64 floe class (``IceParams.class_radii`` order; 0 for one size).
+        outer_radius: (n,) plan-view outer radius R + r of each floe [m].
+        tile_index: the tile's index i (x in ``[i L_t, (i + 1) L_t)``).
+        lead: (x_start, x_end) world x of the tile's lead [m], or None.
+        dense: whether the tile is a dense band.
+    """
+
+    xy: np.ndarray
+    classes: np.ndarray
+    outer_radius: np.ndarray
+    tile_index: int
+    lead: tuple[float, float] | None
+    dense: bool
+
+
+def _zigzag(i: int) -> int:
+    """A non-negative integer for any integer (0, -1, 1, -2, ... -> 0, 1, 2, 3, ...)."""
+    return 2 * i if i >= 0 else -2 * i - 1
+
+
+def tile_rng(seed: int, tile_index: int) -> tuple[np.random.Generator, np.random.Generator]:
+    """The two generators of a tile: its features (lead, band) and its floes.
+
+    Args:
+        seed: the field's seed, >= 0.
+        tile_index: the tile's index i along x (any integer).
+
+    Returns:
+        (features, floes) generators from ``SeedSequence([seed, zigzag(i), 0]).spawn(2)``.
+    """
+    ss = np.random.SeedSequence([integer("seed", seed, 0), _zigzag(int(tile_index)), 0])
+    a, b = ss.spawn(2)
+    return np.random.default_rng(a), np.random.default_rng(b)
+
+
+def tile_floes(
+    ice: Scenario | IceParams,
+    seed: int,
+    tile_index: int,
+    *,
+    width: float | None = None,
+    tiles: TileParams | None = None,
+) -> TileFloes:
+    """The floes of tile ``tile_index`` of the endless field of ``seed``.
+
+    A pure function of its arguments: the same tile whenever, and in whatever order, it is
+    drawn.
+
+    Args:
+        ice: the scenario (its ice, its domain's width and tiles) or its ``IceParams``.
+        seed: the field's seed, >= 0.
+        tile_index: the tile's index i along x (any integer): x in ``[i L_t, (i + 1) L_t)``.
+        width: the tile's width W [m] (the domain's); default the scenario's.
+        tiles: the tiles' parameters; default the scenario's (``domain.tile_params``), or
+            the defaults for ``IceParams``.
+
+    Returns:
+        the tile's :class:`TileFloes`, every pair (minimum image in y) and every floe and
+        tile edge at least ``edge_gap / 2`` apart.
+
+    Raises:
+        ValueError: a bad argument (named), or ``width`` missing with ``IceParams``; a tile
+            shorter than 2 largest floe diameters.
+    """
+    if isinstance(ice, Scenario):
+        sc = ice
+        ice = sc.ice
+        width = sc.domain.width if width is None else width
+        tiles = sc.domain.tile_params if tiles is None else tiles
+    elif not isinstance(ice, IceParams):
+        raise ValueError(f"ice must be a sim.Scenario or sim.IceParams, got {ice!r}")
+    if width is None:
+        raise ValueError("width must be given with IceParams (the domain's width [m])")
+    width = positive("width", width, numpy_scalars=True)
+    tiles = TileParams() if tiles is None else tiles
+    if not isinstance(tiles, TileParams):
+        raise ValueError(f"tiles must be a sim.TileParams or None, got {tiles!r}")
+    i = int(tile_index)
+    lt = tiles.length
+    core, dil = ice.class_radii()
+    cls_outer = core + dil
+    if lt < 4.0 * float(cls_outer.max()):
+        raise ValueError(
+            f"tiles.length must be >= 2 largest floe diameters ({4 * cls_outer.max():.3g} m), "
+            f"got {lt} m"
+        )
+    feat, rng = tile_rng(seed, i)
+    # features first, from their own generator: a lead's and a band's draws never shift
+    # the floes' stream
+    has_lead = bool(feat.uniform() < tiles.lead_probability)
+    lead_w = float(feat.uniform(*tiles.lead_width)) if has_lead else 0.0
+    dense = bool(feat.uniform() < tiles.band_probability)
+    conc = tiles.band_concentration if dense else ice.concentration
+    g = 0.5 * tiles.edge_gap
+    x_hi = lead_w + g
+    # the excluded strip x in [-g, lead_w + g] over the full width; its periodic image at
+    # x = L_t keeps floes off the tile's upper edge too
+    strip = np.array([[-g, -_Y_PAD], [x_hi, -_Y_PAD], [x_hi, width + _Y_PAD], [-g, width + _Y_PAD]])
+    ice_area = conc * (lt - lead_w - 2.0 * g) * width
+    dist = ice.distribution
+    if dist is None:
+        r = float(cls_outer[0])
+        n = int(round(ice_area / (math.pi * r * r)))
+        if dense:  # a dense band packs at most as tight as the tile's lattice allows
+            c_max = max_concentration(lt, width, r, exclude=strip)
+            open_area = lt * width - polygon_area(strip)
+            n = min(n, int(math.floor(c_max * open_area / (math.pi * r * r) + 1e-9)))
+        xy = generate_ice_field(rng, lt, width, r, n_floes=n, exclude=strip)
+        cls = np.zeros(xy.shape[0], dtype=np.int64)
+    else:
+        _, _, cls = draw_floes(rng, dist, ice_area)
+        xy = pack_floes(rng, lt, width, cls_outer[cls], dist, strip)
+    xy = np.ascontiguousarray(xy, dtype=np.float64)
+    xy[:, 0] += i * lt
+    return TileFloes(
+        xy=xy,
+        classes=cls,
+        outer_radius=cls_outer[cls].copy(),
+        tile_index=i,
+        lead=(i * lt, i * lt + lead_w) if has_lead else None,
+        dense=dense,
+    )

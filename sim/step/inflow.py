@@ -1,0 +1,252 @@
+"""Fresh ice inflow: the DEM's periodic box as a window on the endless tiled field.
+
+With ``DomainParams(ice_inflow="fresh")`` the periodic box ``[0, L) x [0, W)`` stays the
+DEM's domain (kernels, broad phase and goldens unchanged) and is read as the window
+``[a, a + L)`` of world x: ``a = 0`` (``window="fixed"``) or ``a = x_hull - L/2``
+(``window="follow"``; the hull's reference point is unbounded in world x, the floes' DEM x
+is their world x modulo L). A floe's world x is ``a + ((x - a) mod L)``; the window's seam
+is the line ``x = a (mod L)``.
+
+Every ``round(TileParams.update_interval / dt)`` steps (fixed step counts, however a run is
+split into calls) :meth:`IceInflow.update`:
+
+1. drops the floes whose disk reaches within ``seam_band / 2`` of the seam, on either side
+   (the ship's wake leaving downstream or astern; contact histories go with them);
+2. inserts the tiles' floes (:func:`sim.ice.tiles.tile_floes`) whose disk now lies at least
+   ``seam_band / 2`` inside the window and never did before. The tiles sit in the frame of
+   the undisturbed ice, which drifts with the current: a tile floe at ``xi`` is at world
+   ``xi + X(t)``, ``X(t)`` the integral of the current (exact in whole steps between current
+   changes). The windows so far cover one interval of that frame (``covered``): a floe is
+   new when its disk lies in the window and not in ``covered`` (the window moves
+   continuously, so a disk inside ``covered`` was wholly inside some earlier window).
+   A fresh floe enters level, at its resting height, drifting with the current; one that
+   would overlap a floe already there (disturbed ice near the seam) or the hull is skipped
+   (counted in :attr:`IceInflow.skipped`).
+
+The window stays periodic in y (the tiles span the width). Ice the ship leaves behind is
+dropped for good: a ship that turns back meets open water.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..contact.broadphase import min_image_inplace
+from ..ice.icefield import polygon_distance
+from ..ice.tiles import TileFloes, tile_floes
+from ..params import Scenario
+from .floe_set import NewFloes
+
+if TYPE_CHECKING:
+    from .driver import Simulation
+
+HULL_CLEARANCE = 0.5  # [m] a fresh floe's clearance to the hull waterline (as the field's)
+
+
+class IceInflow:
+    """The window's bookkeeping: the ice frame's drift, the covered interval, the tiles.
+
+    Args:
+        scenario: the set-up (``domain.ice_inflow == "fresh"``).
+        seed: the field's seed (the tiles').
+    """
+
+    def __init__(self, scenario: Scenario, seed: int) -> None:
+        self.scenario = scenario
+        self.seed = int(seed)
+        dom = scenario.domain
+        self.tiles = dom.tile_params
+        self.length, self.width = float(dom.length), float(dom.width)
+        self.follow = dom.window == "follow"
+        self.every = max(1, int(round(self.tiles.update_interval / scenario.solver.dt)))
+        core, dil = scenario.ice.class_radii()
+        self.r_max = float((core + dil).max())
+        self.heights = scenario.class_floe_heights()
+        # the ice frame's drift X(t) = base + current * dt * steps since the last change
+        self.base = np.zeros(2)
+        self.steps = 0
+        self.covered: tuple[float, float] | None = None  # ice-frame x interval seen
+        self.inserted = 0
+        self.dropped = 0
+        self.skipped = 0
+        self._cache: dict[int, TileFloes] = {}
+
+    # ------------------------------------------------------------------ frame
+    def drift(self, current: np.ndarray, dt: float) -> np.ndarray:
+        """(2,) displacement X(t) of the undisturbed ice since the start [m]."""
+        return self.base + current[:2] * (dt * self.steps)
+
+    def rebase(self, old_current: np.ndarray, dt: float) -> None:
+        """Fold the drift so far into the base before the current changes."""
+        self.base = self.drift(old_current, dt)
+        self.steps = 0
+
+    def window_start(self, sim: Simulation) -> float:
+        """World x of the window's lower edge a [m]."""
+        if self.follow:
+            return float(sim._hull.ref[0]) - 0.5 * self.length
+        return 0.0
+
+    def tile(self, i: int) -> TileFloes:
+        """Tile ``i``'s floes (drawn once while it is near the window)."""
+        t = self._cache.get(i)
+        if t is None:
+            t = tile_floes(self.scenario, self.seed, i)
+            self._cache[i] = t
+        return t
+
+    # ------------------------------------------------------------------ fill
+    def _candidates(
+        self, lo: float, hi: float, spans: list[tuple[float, float]]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Tile floes whose disk lies in [lo, hi] and that touch one of ``spans`` (ice frame).
+
+        Returns:
+            (xy (k, 2) ice frame [m], classes (k,), outer radii (k,) [m]), by tile then row.
+        """
+        lt = self.tiles.length
+        idx: list[int] = []
+        for s0, s1 in spans:
+            for i in range(int(np.floor(s0 / lt)), int(np.floor(s1 / lt)) + 1):
+                if i not in idx:
+                    idx.append(i)
+        xy, cls, rad = [np.zeros((0, 2))], [np.zeros(0, np.int64)], [np.zeros(0)]
+        for i in sorted(idx):
+            t = self.tile(i)
+            x, r = t.xy[:, 0], t.outer_radius
+            ok = (x - r >= lo) & (x + r <= hi)
+            xy.append(t.xy[ok])
+            cls.append(t.classes[ok])
+            rad.append(r[ok])
+        return np.concatenate(xy), np.concatenate(cls), np.concatenate(rad)
+
+    def _fresh(self, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The tile floes newly inside the ice-frame window [lo, hi]; updates ``covered``."""
+        reach = 2.0 * self.r_max
+        if self.covered is None:
+            spans = [(lo, hi)]
+        else:
+            c0, c1 = self.covered
+            spans = []
+            if lo < c0:
+                spans.append((lo, min(hi, c0 + reach)))
+            if hi > c1:
+                spans.append((max(lo, c1 - reach), hi))
+        if not spans:
+            return np.zeros((0, 2)), np.zeros(0, np.int64), np.zeros(0)
+        xy, cls, rad = self._candidates(lo, hi, spans)
+        if self.covered is not None:
+            c0, c1 = self.covered
+            seen = (xy[:, 0] - rad >= c0) & (xy[:, 0] + rad <= c1)
+            xy, cls, rad = xy[~seen], cls[~seen], rad[~seen]
+            self.covered = (min(c0, lo), max(c1, hi))
+        else:
+            self.covered = (lo, hi)
+        # tiles the window has passed are not needed again
+        lt = self.tiles.length
+        for i in [i for i in self._cache if (i + 1) * lt < lo - lt or i * lt > hi + lt]:
+            del self._cache[i]
+        return xy, cls, rad
+
+    def _window(self, sim: Simulation, x0: float) -> tuple[float, float, float]:
+        """(a, lo, hi): the window's world start and its insertion interval, ice frame [m].
+
+        ``x0``: the ice frame's drift X(t) along x [m].
+        """
+        a = self.window_start(sim)
+        g = 0.5 * self.tiles.seam_band
+        return a, a + g - x0, a + self.length - g - x0
+
+    def _place(
+        self, xy: np.ndarray, cls: np.ndarray, d: np.ndarray, current: np.ndarray
+    ) -> NewFloes:
+        """Fresh floes at ice-frame ``xy`` (k, 2) with the frame's drift ``d`` (2,) [m].
+
+        Level, at their resting height, moving with ``current`` (>= 2,) [m/s].
+        """
+        k = xy.shape[0]
+        pos = np.zeros((k, 3))
+        pos[:, 0] = xy[:, 0] + d[0]
+        pos[:, 1] = np.mod(xy[:, 1] + d[1], self.width)
+        pos[:, 2] = self.heights[cls]
+        quat = np.zeros((k, 4))
+        quat[:, 0] = 1.0
+        vel = np.zeros((k, 3))
+        vel[:, :2] = current[:2]
+        return NewFloes(pos, quat, vel, np.zeros((k, 3)), cls.astype(np.int64))
+
+    def _clear_of_hull(self, sim: Simulation, pos: np.ndarray, rad: np.ndarray) -> np.ndarray:
+        """(k,) bool: the fresh floes at world ``pos`` (k, 3) clear of the hull waterline."""
+        if sim.hull_geometry is None or pos.shape[0] == 0:
+            return np.ones(pos.shape[0], dtype=bool)
+        poly = sim.hull_waterline_world()
+        ref = sim._hull.ref
+        rel = pos[:, :2] - ref[:2]
+        min_image_inplace(rel[:, 0], self.length)
+        min_image_inplace(rel[:, 1], self.width)
+        return polygon_distance(rel + ref[:2], poly) >= rad + HULL_CLEARANCE
+
+    def initial(self, sim: Simulation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The window's first ice: the tile floes inside it, clear of the hull.
+
+        Returns:
+            (positions (n, 3) [m], velocities (n, 3) [m/s], classes (n,) int64).
+        """
+        _, lo, hi = self._window(sim, 0.0)
+        xy, cls, rad = self._fresh(lo, hi)
+        new = self._place(xy, cls, np.zeros(2), np.array(self.scenario.water.current))
+        ok = self._clear_of_hull(sim, new.pos, rad)
+        self.inserted += int(ok.sum())
+        return new.pos[ok], new.vel[ok], new.cls[ok]
+
+    def update(self, sim: Simulation) -> tuple[np.ndarray, NewFloes | None]:
+        """The floes to keep (bool (n,) over internal rows) and the fresh floes to add."""
+        d = self.drift(sim._current, sim._prm.dt)
+        a, lo, hi = self._window(sim, float(d[0]))
+        L = self.length
+        g = 0.5 * self.tiles.seam_band
+        pos, r = sim._floes.pos, sim._props.outer_radius
+        xw = a + np.mod(pos[:, 0] - a, L)
+        keep = (xw - r >= a + g) & (xw + r <= a + L - g)
+        self.dropped += int(keep.size - keep.sum())
+        if self.covered is None:  # explicit floes: they are the window's ice so far
+            self.covered = (lo, hi)
+            return keep, None
+        xy, cls, rad = self._fresh(lo, hi)
+        if xy.shape[0] == 0:
+            return keep, None
+        new = self._place(xy, cls, d, sim._current)
+        ok = self._clear_of_hull(sim, new.pos, rad)
+        # no fresh floe onto one already there (disturbed ice near the seam)
+        kp, kr = pos[keep], r[keep]
+        for q in np.flatnonzero(ok):
+            d = kp[:, :2] - new.pos[q, :2]
+            min_image_inplace(d[:, 0], L)
+            min_image_inplace(d[:, 1], self.width)
+            if np.any(d[:, 0] ** 2 + d[:, 1] ** 2 < (kr + rad[q]) ** 2):
+                ok[q] = False
+        self.skipped += int(ok.size - ok.sum())
+        self.inserted += int(ok.sum())
+        if not np.any(ok):
+            return keep, None
+        return keep, NewFloes(new.pos[ok], new.quat[ok], new.vel[ok], new.omega[ok], new.cls[ok])
+
+    # ------------------------------------------------------------------ state
+    def state(self) -> dict[str, Any]:
+        """What the next updates depend on (the tiles are a function of the seed)."""
+        return {
+            "base": self.base.copy(),
+            "steps": self.steps,
+            "covered": self.covered,
+            "counts": (self.inserted, self.dropped, self.skipped),
+        }
+
+    def restore(self, state: dict[str, Any]) -> None:
+        """Continue from :meth:`state` output."""
+        self.base = np.array(state["base"], dtype=np.float64)
+        self.steps = int(state["steps"])
+        c = state["covered"]
+        self.covered = None if c is None else (float(c[0]), float(c[1]))
+        self.inserted, self.dropped, self.skipped = (int(v) for v in state["counts"])
