@@ -63,12 +63,14 @@ class CaseOptions:
         domain: (length, width) of the periodic domain [m].
         hull_friction: floe-hull friction coefficient, >= 0 (the paper gives none; the
             default is the floe-floe 0.35).
+        ice_inflow: ``DomainParams.ice_inflow`` ("periodic", the paper's, or "fresh").
     """
 
     bow_angle_deg: float | None = None
     bow_form: str | None = None
     domain: tuple[float, float] | None = None
     hull_friction: float | None = None
+    ice_inflow: str | None = None
 
     def __post_init__(self) -> None:
         if self.bow_form is not None and self.bow_form not in BOW_FORMS:
@@ -97,6 +99,8 @@ class CaseOptions:
             sc = sc.replace(hull=hull)
         if self.domain is not None:
             sc = sc.replace(domain=DomainParams(float(self.domain[0]), float(self.domain[1])))
+        if self.ice_inflow is not None:
+            sc = sc.replace(domain=dataclasses.replace(sc.domain, ice_inflow=self.ice_inflow))
         return sc
 
 
