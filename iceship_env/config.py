@@ -113,6 +113,8 @@ class EnvConfig:
         vessel_params: the ship's ``sim.ship.vessel.VesselParams`` (None: the hull is held).
         hull_params: the hull's ``sim.ship.hull.HullParams``.
         obs_scales: the configurable observation scales (:data:`observation.DEFAULT_SCALES`).
+        ice_inflow: ``sim.DomainParams.ice_inflow``: "periodic" (the default) or "fresh"
+            (floes from an endless tiled field enter upstream, the wake leaves downstream).
     """
 
     scenario: str
@@ -134,6 +136,7 @@ class EnvConfig:
     vessel_params: Any
     hull_params: HullParams
     obs_scales: dict[str, float]
+    ice_inflow: str = "periodic"
 
     @property
     def dt(self) -> float:
@@ -179,6 +182,7 @@ class EnvConfig:
         hull: HullParams | None,
         preset: str | None,
         render_modes: Sequence[str],
+        ice_inflow: str = "periodic",
         **settings: Any,
     ) -> EnvConfig:
         """The validated settings of the env's keyword arguments (see ``PackIceShipEnv``).
@@ -196,6 +200,10 @@ class EnvConfig:
         """
         if scenario not in SCENARIOS:
             raise ValueError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
+        if ice_inflow not in sim.params.ICE_INFLOWS:
+            raise ValueError(
+                f"ice_inflow must be one of {sim.params.ICE_INFLOWS}, got {ice_inflow!r}"
+            )
         name, kw, dist = _preset_settings(scenario, preset, settings)
         if render_mode is not None and render_mode not in render_modes:
             raise ValueError(
@@ -258,6 +266,7 @@ class EnvConfig:
             vessel_params=vp,
             hull_params=HullParams() if hull is None else hull,
             obs_scales={k: float(v) for k, v in obs_scales.items()},
+            ice_inflow=ice_inflow,
         )
         check_domain(cfg)
         return cfg

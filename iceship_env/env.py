@@ -252,6 +252,10 @@ class PackIceShipEnv(gym.Env):
         hull: optional ``sim.ship.hull.HullParams`` of the ship's hull (default: the paper's,
             with the wedge bow; ``HullParams(bow_form="stem")`` for the profile reading). The
             vessel's mass and inertia follow from the built hull.
+        ice_inflow: "periodic" (the default, the paper's: the floes leaving the domain come
+            back on its other side, with the ship's wake) or "fresh": undisturbed floes of
+            an endless tiled field enter upstream and the wake leaves downstream
+            (``sim.DomainParams.ice_inflow``; docs/model.md, "Endless ice field").
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}
@@ -311,6 +315,7 @@ class PackIceShipEnv(gym.Env):
         render_size: tuple[int, int] = (800, 400),
         hull: HullParams | None = None,
         preset: str | None = None,
+        ice_inflow: str = "periodic",
     ) -> None:
         settings = {k: v for k, v in locals().items() if k != "self"}
         self.config = EnvConfig.build(render_modes=self.metadata["render_modes"], **settings)
@@ -427,6 +432,8 @@ class PackIceShipEnv(gym.Env):
             sc = sc.replace(hull=self.hull_params)
         if self.vessel_params is not None:
             sc = sc.replace(vessel=self.vessel_params)
+        if self.config.ice_inflow != "periodic":
+            sc = sc.replace(domain=replace(sc.domain, ice_inflow=self.config.ice_inflow))
         return sc
 
     def _drift(self, c: Conditions, options: Mapping[str, Any]) -> drift_mod.Drift:
