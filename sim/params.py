@@ -312,7 +312,7 @@ class TileParams:
         lead_probability: chance a tile opens with a lead, an open-water channel across
             the full width (along y) at its lower-x edge, in [0, 1].
         lead_width: (min, max) width of a lead along x [m], drawn uniformly, 0 < min <=
-            max < L_t / 2.
+            max <= L_t / 2 (the bound checked when ``lead_probability > 0``).
         band_probability: chance a tile is a dense band, in [0, 1].
         band_concentration: concentration of a dense band's tile [-], in (0, 0.9069].
         seam_band: open water kept at the window's seam [m], > 0: a floe whose disk comes
@@ -340,7 +340,9 @@ class TileParams:
         if not isinstance(w, tuple) or len(w) != 2:
             raise ValueError(f"tiles.lead_width must be a (min, max) tuple [m], got {w!r}")
         positive("tiles.lead_width[0]", w[0])
-        real_in("tiles.lead_width[1]", w[1], w[0], 0.5 * self.length, hi_open=True)
+        # a lead leaves at least half its tile to the ice (checked only when leads occur)
+        hi = 0.5 * self.length if self.lead_probability > 0.0 else math.inf
+        real_in("tiles.lead_width[1]", w[1], w[0], hi)
         real_in("tiles.band_probability", self.band_probability, 0.0, 1.0)
         real_in(
             "tiles.band_concentration", self.band_concentration, 0.0, HEX_PACKING_LIMIT,

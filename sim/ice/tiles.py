@@ -20,8 +20,8 @@ Tile-level features (:class:`TileParams`):
   across the full width at its lower-x edge, of a width drawn uniformly in ``lead_width``;
   the rest of the tile holds the ice's concentration.
 - **dense bands**: with probability ``band_probability`` a tile is a dense band, at
-  ``band_concentration`` instead of the ice's concentration (floes of one size: at most
-  the densest lattice the tile holds, about 0.76 for 5 m floes in a 50 m x 70 m tile).
+  ``band_concentration`` instead of the ice's concentration. Floes of one size are capped
+  at the densest lattice the tile holds (about 0.76 for 5 m floes in a 50 m x 70 m tile).
   A distribution's own sinusoidal bands (``FloeDistribution.band_spacing``) run in each
   tile's local x; they are continuous across tiles when ``L_t`` is a whole multiple of the
   band spacing.
@@ -155,10 +155,10 @@ def tile_floes(
     if dist is None:
         r = float(cls_outer[0])
         n = int(round(ice_area / (math.pi * r * r)))
-        if dense:  # a dense band packs at most as tight as the tile's lattice allows
-            c_max = max_concentration(lt, width, r, exclude=strip)
-            open_area = lt * width - polygon_area(strip)
-            n = min(n, int(math.floor(c_max * open_area / (math.pi * r * r) + 1e-9)))
+        # at most as tight as the tile's lattice allows (a small tile, a dense band)
+        c_max = max_concentration(lt, width, r, exclude=strip)
+        open_area = lt * width - polygon_area(strip)
+        n = min(n, int(math.floor(c_max * open_area / (math.pi * r * r) + 1e-9)))
         xy = generate_ice_field(rng, lt, width, r, n_floes=n, exclude=strip)
         cls = np.zeros(xy.shape[0], dtype=np.int64)
     else:

@@ -1,0 +1,116 @@
+"""The endless field's tiles (sim.ice.tiles): deterministic, order-free, disjoint at seams."""
+
+import numpy as np
+import pytest
+
+import sim
+from sim.ice.tiles import TileParams, tile_floes
+
+W = 40.0
+
+
+def _gaps(xy: np.ndarray, rad: np.ndarray, width: float) -> np.ndarray:
+    """(n, n) gaps between the disks [m], minimum image in y only (tiles abut in x)."""
+    d = xy[None, :, :] - xy[:, None, :]
+    d[..., 1] -= width * np.floor(d[..., 1] / width + 0.5)
+    return np.hypot(d[..., 0], d[..., 1]) - (rad[:, None] + rad[None, :])
+
+
+def _strip(ice, seed, tiles, idx):
+    ts = [tile_floes(ice, seed, i, width=W, tiles=tiles) for i in idx]
+    return ts, np.concatenate([t.xy for t in ts]), np.concatenate([t.outer_radius for t in ts])
+
+
+def test_tile_is_a_function_of_seed_and_index():
+    ice, tp = sim.IceParams(), TileParams(length=30.0)
+    alone = tile_floes(ice, 7, 2, width=W, tiles=tp)
+    for i in (3, 1, -4):  # its neighbours first
+        tile_floes(ice, 7, i, width=W, tiles=tp)
+    after = tile_floes(ice, 7, 2, width=W, tiles=tp)
+    assert alone.xy.tobytes() == after.xy.tobytes()
+    assert np.array_equal(alone.classes, after.classes)
+    other = tile_floes(ice, 8, 2, width=W, tiles=tp)
+    assert other.xy.shape != alone.xy.shape or not np.array_equal(other.xy, alone.xy)
+    assert not np.array_equal(tile_floes(ice, 7, 3, width=W, tiles=tp).xy - (30.0, 0.0), alone.xy)
+
+
+def test_scenario_gives_its_width_and_tiles():
+    tp = TileParams(length=30.0)
+    sc = sim.Scenario(domain=sim.DomainParams(60.0, W, ice_inflow="fresh", tiles=tp))
+    a = tile_floes(sc, 1, -1)
+    b = tile_floes(sc.ice, 1, -1, width=W, tiles=tp)
+    assert np.array_equal(a.xy, b.xy)
+    assert np.all((a.xy[:, 0] >= -30.0) & (a.xy[:, 0] < 0.0))
+
+
+@pytest.mark.parametrize(
+    "ice",
+    [
+        sim.IceParams(concentration=0.7),
+        sim.IceParams(distribution=sim.FloeDistribution(d_max=15.0)),
+    ],
+    ids=["one size", "distribution"],
+)
+def test_no_overlap_across_tile_seams(ice):
+    tp = TileParams(length=40.0, edge_gap=0.05)
+    ts, xy, rad = _strip(ice, 3, tp, (-1, 0, 1))
+    tile = np.concatenate([np.full(t.xy.shape[0], t.tile_index) for t in ts])
+    gap = _gaps(xy, rad, W)
+    upper = np.triu(np.ones_like(gap, dtype=bool), 1)
+    assert gap[upper].min() >= 0.0  # within a tile the packings may touch
+    across = upper & (tile[:, None] != tile[None, :])
+    assert gap[across].min() >= 0.05 * (1 - 1e-6)  # across a seam: the edge gap
+    for t in ts:  # every disk inside its tile by half the gap
+        lo = t.tile_index * tp.length
+        assert np.all(t.xy[:, 0] - t.outer_radius >= lo + 0.025 - 1e-9)
+        assert np.all(t.xy[:, 0] + t.outer_radius <= lo + tp.length - 0.025 + 1e-9)
+        assert np.all((t.xy[:, 1] >= 0.0) & (t.xy[:, 1] < W))
+    cover = np.pi * np.sum(rad**2) / (3 * tp.length * W)
+    assert abs(cover - ice.concentration) < 0.05 if ice.distribution is None else cover > 0.5
+
+
+def test_leads_and_dense_bands():
+    ice = sim.IceParams(concentration=0.5)
+    plain = tile_floes(ice, 2, 0, width=W, tiles=TileParams(length=40.0))
+    assert plain.lead is None and not plain.dense
+    lead = tile_floes(ice, 2, 5, width=W, tiles=TileParams(length=40.0, lead_probability=1.0))
+    x0, x1 = lead.lead
+    assert x0 == 200.0 and 5.0 <= x1 - x0 <= 15.0
+    assert np.all(lead.xy[:, 0] - lead.outer_radius >= x1)  # open water in the lead
+    dense = tile_floes(ice, 2, 0, width=W, tiles=TileParams(length=40.0, band_probability=1.0))
+    # 0.85 asked, capped by the densest lattice of a 40 m x 40 m tile (0.69)
+    assert dense.dense and dense.xy.shape[0] > 1.3 * plain.xy.shape[0]
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"length": 0.0},
+        {"edge_gap": -1.0},
+        {"lead_probability": 1.5},
+        {"lead_width": (10.0, 5.0)},
+        {"lead_width": (5.0, 30.0), "lead_probability": 0.5},
+        {"band_concentration": 0.95},
+        {"seam_band": 0.0},
+        {"update_interval": 0.0},
+    ],
+)
+def test_tile_params_refused(kw):
+    with pytest.raises(ValueError, match="tiles."):
+        TileParams(**kw)
+
+
+def test_tile_shorter_than_two_floes_refused():
+    with pytest.raises(ValueError, match="tiles.length"):
+        tile_floes(sim.IceParams(), 0, 0, width=W, tiles=TileParams(length=8.0))
+    with pytest.raises(ValueError, match="width"):
+        tile_floes(sim.IceParams(), 0, 0)
+
+
+def test_domain_inflow_options_refused():
+    with pytest.raises(ValueError, match="ice_inflow"):
+        sim.DomainParams(ice_inflow="wrap")
+    with pytest.raises(ValueError, match="window"):
+        sim.DomainParams(window="follow")  # needs fresh
+    with pytest.raises(ValueError, match="tiles"):
+        sim.DomainParams(tiles=(50.0,))
