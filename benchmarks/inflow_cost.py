@@ -2,7 +2,7 @@
 
 CPU time (``time.process_time``, one thread) of the same steps with a periodic domain and
 with ``ice_inflow="fresh"``: the moored reference case (5 ms step, drift 0.4 m/s) and a hull
-towed at 3 m/s through ice at rest (periodic: the hull runs round the box; fresh: the window
+towed at 2 m/s through ice at rest (periodic: the hull runs round the box; fresh: the window
 follows it). The first ``--warm`` seconds are not timed (kernel compilation, first lists).
 
     NUMBA_NUM_THREADS=1 python benchmarks/inflow_cost.py --seconds 30
@@ -54,7 +54,7 @@ def main() -> None:
     args = ap.parse_args()
     print("| case | inflow | CPU per step [ms] | floes at the end | inserted | dropped |")
     print("|---|---|---|---|---|---|")
-    for name, make, tow in (("moored", _moored, 0.0), ("towed 3 m/s", _towed, 3.0)):
+    for name, make, tow in (("moored", _moored, 0.0), ("towed 2 m/s", _towed, 2.0)):
         for inflow in ("periodic", "fresh"):
             ms, n, w = cost(make(inflow), args.seconds, args.warm, tow)
             ins, drop = w.get("inserted", "-"), w.get("dropped", "-")
