@@ -11,15 +11,12 @@ same runs.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 
 from ..contact.broadphase import neighbour_grid
 from .state import Floes
-
-if TYPE_CHECKING:
-    from .driver import Simulation
 
 
 class NewFloes:
@@ -46,7 +43,7 @@ class NewFloes:
         return int(self.pos.shape[0])
 
 
-def replace_floes(sim: Simulation, keep: np.ndarray, new: NewFloes | None) -> None:
+def replace_floes(sim: Any, keep: np.ndarray, new: NewFloes | None) -> None:
     """Keep the internal rows ``keep`` (bool (n,)) of ``sim``'s floes and append ``new``.
 
     Public order: the kept floes keep their relative order, the new ones follow.

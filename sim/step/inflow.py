@@ -29,7 +29,7 @@ dropped for good: a ship that turns back meets open water.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -38,9 +38,6 @@ from ..ice.icefield import polygon_distance
 from ..ice.tiles import TileFloes, tile_floes
 from ..params import Scenario
 from .floe_set import NewFloes
-
-if TYPE_CHECKING:
-    from .driver import Simulation
 
 HULL_CLEARANCE = 0.5  # [m] a fresh floe's clearance to the hull waterline (as the field's)
 
@@ -83,7 +80,7 @@ class IceInflow:
         self.base = self.drift(old_current, dt)
         self.steps = 0
 
-    def window_start(self, sim: Simulation) -> float:
+    def window_start(self, sim: Any) -> float:
         """World x of the window's lower edge a [m]."""
         if self.follow:
             return float(sim._hull.ref[0]) - 0.5 * self.length
@@ -150,7 +147,7 @@ class IceInflow:
             del self._cache[i]
         return xy, cls, rad
 
-    def _window(self, sim: Simulation, x0: float) -> tuple[float, float, float]:
+    def _window(self, sim: Any, x0: float) -> tuple[float, float, float]:
         """(a, lo, hi): the window's world start and its insertion interval, ice frame [m].
 
         ``x0``: the ice frame's drift X(t) along x [m].
@@ -177,7 +174,7 @@ class IceInflow:
         vel[:, :2] = current[:2]
         return NewFloes(pos, quat, vel, np.zeros((k, 3)), cls.astype(np.int64))
 
-    def _clear_of_hull(self, sim: Simulation, pos: np.ndarray, rad: np.ndarray) -> np.ndarray:
+    def _clear_of_hull(self, sim: Any, pos: np.ndarray, rad: np.ndarray) -> np.ndarray:
         """(k,) bool: the fresh floes at world ``pos`` (k, 3) clear of the hull waterline."""
         if sim.hull_geometry is None or pos.shape[0] == 0:
             return np.ones(pos.shape[0], dtype=bool)
@@ -188,7 +185,7 @@ class IceInflow:
         min_image_inplace(rel[:, 1], self.width)
         return polygon_distance(rel + ref[:2], poly) >= rad + HULL_CLEARANCE
 
-    def initial(self, sim: Simulation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def initial(self, sim: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The window's first ice: the tile floes inside it, clear of the hull.
 
         Returns:
@@ -201,7 +198,7 @@ class IceInflow:
         self.inserted += int(ok.sum())
         return new.pos[ok], new.vel[ok], new.cls[ok]
 
-    def update(self, sim: Simulation) -> tuple[np.ndarray, NewFloes | None]:
+    def update(self, sim: Any) -> tuple[np.ndarray, NewFloes | None]:
         """The floes to keep (bool (n,) over internal rows) and the fresh floes to add."""
         d = self.drift(sim._current, sim._prm.dt)
         a, lo, hi = self._window(sim, float(d[0]))
