@@ -179,6 +179,7 @@ class EnvConfig:
         hull: HullParams | None,
         preset: str | None,
         render_modes: Sequence[str],
+        presets: Mapping[str, presets_mod.Preset] | None = None,
         **settings: Any,
     ) -> EnvConfig:
         """The validated settings of the env's keyword arguments (see ``PackIceShipEnv``).
@@ -187,6 +188,7 @@ class EnvConfig:
             scenario, mooring, ..., preset: the constructor's keyword arguments of the same
                 names.
             render_modes: the env's admitted render modes.
+            presets: the presets ``preset`` names (None: ``iceship_env.presets.PRESETS``).
             **settings: the preset's keys (``domain``, the ``*_range`` and ``*_choices``,
                 ``drift_direction_limits``; None: the preset's) and the observation scales
                 (``ice_force_scale``, ...).
@@ -196,7 +198,7 @@ class EnvConfig:
         """
         if scenario not in SCENARIOS:
             raise ValueError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
-        name, kw, dist = _preset_settings(scenario, preset, settings)
+        name, kw, dist = _preset_settings(scenario, preset, settings, presets)
         if render_mode is not None and render_mode not in render_modes:
             raise ValueError(
                 f"render_mode must be None or one of {list(render_modes)}, got {render_mode!r}"
@@ -264,7 +266,10 @@ class EnvConfig:
 
 
 def _preset_settings(
-    scenario: str, preset: str | None, settings: Mapping[str, Any]
+    scenario: str,
+    preset: str | None,
+    settings: Mapping[str, Any],
+    presets: Mapping[str, presets_mod.Preset] | None = None,
 ) -> tuple[str, dict[str, Any], sim.FloeDistribution | None]:
     """The preset's name, its kwargs overridden by the given ones, and its floe distribution."""
     unknown = set(settings) - set(_PRESET_KEYS) - set(obs_mod.DEFAULT_SCALES)
@@ -276,7 +281,7 @@ def _preset_settings(
             f"case (got preset={preset!r}); drop one of them"
         )
     name = presets_mod.DEFAULT_PRESET if preset is None else preset
-    pr = presets_mod.preset(name)
+    pr = presets_mod.preset(name, presets)
     given = {k: settings.get(k) for k in _PRESET_KEYS}
     kw = {**pr.kwargs(), **{k: v for k, v in given.items() if v is not None}}
     # floes of one size asked for explicitly replace the preset's distribution

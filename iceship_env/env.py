@@ -31,6 +31,7 @@ from sim.step.world_step import LOAD_COLUMNS
 
 from . import drift as drift_mod
 from . import observation as obs_mod
+from . import presets as presets_mod
 from . import reward as reward_mod
 from .conditions import (
     CONDITION_BOUNDS,
@@ -258,6 +259,10 @@ class PackIceShipEnv(gym.Env):
     #: The observation layout (the default 8 radar sectors; ``radar_sectors`` sets their
     #: number): a subclass replaces it, with the quantities of its step record.
     OBS_FIELDS: tuple[obs_mod.ObsField, ...] = obs_mod.OBS_FIELDS
+    #: The condition presets ``preset=`` names (a subclass gives its own).
+    PRESETS: Mapping[str, presets_mod.Preset] = presets_mod.PRESETS
+    #: The keys ``reset(options=...)`` takes (a subclass adds its own conditions).
+    OPTION_KEYS: tuple[str, ...] = CONDITION_KEYS
 
     # the validated settings (``self.config``), read-only
     scenario_name = _Setting()
@@ -313,10 +318,12 @@ class PackIceShipEnv(gym.Env):
         preset: str | None = None,
     ) -> None:
         settings = {k: v for k, v in locals().items() if k != "self"}
-        self.config = EnvConfig.build(render_modes=self.metadata["render_modes"], **settings)
+        self.config = EnvConfig.build(
+            render_modes=self.metadata["render_modes"], presets=self.PRESETS, **settings
+        )
         self.render_mode = self.config.render_mode
         # scales (known before the first reset, so the spaces are fixed)
-        self.scales = self.config.scales
+        self.scales = self._scale_table()
         self.obs_fields = obs_mod.with_radar_sectors(self.OBS_FIELDS, self.config.radar_sectors)
         self._obs_scale = np.array([self.scales[f.scale] for f in self.obs_fields])
         self._obs_low, self._obs_high = obs_mod.bounds(self.obs_fields)
@@ -334,6 +341,10 @@ class PackIceShipEnv(gym.Env):
         self._ended_on_error = False  # the episode ended on sim_error: reset() first
 
     # ------------------------------------------------------------------ hooks: spaces
+    def _scale_table(self) -> dict[str, float]:
+        """The value of every scale key of the observation (``obs = value / scale``)."""
+        return self.config.scales
+
     def _action_space(self) -> spaces.Space:
         """The action space: surge, sway, yaw command in [-1, 1] (see :meth:`_apply_action`)."""
         return spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
@@ -472,9 +483,11 @@ class PackIceShipEnv(gym.Env):
         """
         super().reset(seed=seed)
         options = dict(options or {})
-        unknown = set(options) - set(CONDITION_KEYS)
+        unknown = set(options) - set(self.OPTION_KEYS)
         if unknown:
-            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: {CONDITION_KEYS}")
+            raise ValueError(
+                f"unknown reset option(s) {sorted(unknown)}; known: {self.OPTION_KEYS}"
+            )
         c = self._draw_conditions(options)
         self._ended_on_error = False
         self.sim_seed = int(seed) if seed is not None else int(self.np_random.integers(2**31 - 1))

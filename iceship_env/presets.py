@@ -28,6 +28,7 @@ baseline lost 2 of 8; 0.5-0.8 m/s: it lost 5 of 6).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -121,12 +122,13 @@ PRESETS: dict[str, Preset] = {
 }
 
 
-def preset(name: str) -> Preset:
-    """The preset called ``name``.
+def preset(name: str, presets: Mapping[str, Preset] | None = None) -> Preset:
+    """The preset called ``name`` (of ``presets``; None: :data:`PRESETS`).
 
     Raises:
         ValueError: naming ``preset`` and the valid names.
     """
-    if not isinstance(name, str) or name not in PRESETS:
-        raise ValueError(f"preset must be one of {tuple(PRESETS)}, got {name!r}")
-    return PRESETS[name]
+    table = PRESETS if presets is None else presets
+    if not isinstance(name, str) or name not in table:
+        raise ValueError(f"preset must be one of {tuple(table)}, got {name!r}")
+    return table[name]
