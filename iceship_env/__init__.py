@@ -1,8 +1,9 @@
 """Gymnasium environments of a ship in drifting pack ice (built on :mod:`sim`).
 
-Importing the package registers ``PackIceShip-v0`` (idempotent), so both
-``gym.make("PackIceShip-v0")`` (after ``import iceship_env``) and
-``gym.make("iceship_env:PackIceShip-v0")`` work.
+Importing the package registers ``PackIceShip-v0`` (station keeping, moored) and
+``PackIceTransit-v0`` (a transit under own power, :mod:`iceship_env.transit`), idempotent,
+so both ``gym.make("PackIceShip-v0")`` (after ``import iceship_env``) and
+``gym.make("iceship_env:PackIceShip-v0")`` work (and the same for the transit).
 """
 
 import os
@@ -20,17 +21,19 @@ from .record import StepRecord  # noqa: E402
 from .reward import DEFAULT_REWARD_WEIGHTS, REWARD_TERMS  # noqa: E402
 
 ENV_ID = "PackIceShip-v0"
+TRANSIT_ENV_ID = "PackIceTransit-v0"
 MAX_EPISODE_STEPS = 600  # 10 min of simulated time at the default 1 s control step
+_ENTRY_POINTS = {
+    ENV_ID: "iceship_env.env:PackIceShipEnv",
+    TRANSIT_ENV_ID: "iceship_env.transit:PackIceTransitEnv",
+}
 
 
 def register_envs() -> None:
-    """Register ``PackIceShip-v0`` with Gymnasium (no-op when already registered)."""
-    if ENV_ID not in registry:
-        register(
-            id=ENV_ID,
-            entry_point="iceship_env.env:PackIceShipEnv",
-            max_episode_steps=MAX_EPISODE_STEPS,
-        )
+    """Register ``PackIceShip-v0`` and ``PackIceTransit-v0`` (no-op when registered)."""
+    for env_id, entry in _ENTRY_POINTS.items():
+        if env_id not in registry:
+            register(id=env_id, entry_point=entry, max_episode_steps=MAX_EPISODE_STEPS)
 
 
 register_envs()
@@ -40,6 +43,7 @@ __all__ = [
     "DEFAULT_REWARD_WEIGHTS",
     "ENV_ID",
     "MAX_EPISODE_STEPS",
+    "TRANSIT_ENV_ID",
     "OBS_FIELDS",
     "REWARD_TERMS",
     "StepRecord",
