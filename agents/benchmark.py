@@ -45,6 +45,8 @@ class EpisodeJob:
         mooring: the mooring (``"spread"``, ``"turret"``, ``"dp"``, ...).
         seed: the reset seed.
         duration: episode length [s].
+        env_id: the env (:data:`agents.tasks.ENV_IDS`; ``mooring`` unused by one that
+            takes none).
     """
 
     agent: str
@@ -52,6 +54,7 @@ class EpisodeJob:
     mooring: str
     seed: int
     duration: float
+    env_id: str = "PackIceShip-v0"
 
 
 def run_job(job: EpisodeJob) -> dict[str, Any]:
@@ -62,12 +65,15 @@ def run_job(job: EpisodeJob) -> dict[str, Any]:
     import iceship_env  # noqa: F401  (registers the env)
 
     from .evaluate import make_agent, run_episode
+    from .tasks import task
 
-    kw = {"preset": job.preset, "mooring": job.mooring}
-    probe = gym.make("PackIceShip-v0", **kw)  # the control step, before any ice is built
+    kw = {"preset": job.preset}
+    if task(job.env_id).takes_mooring:
+        kw["mooring"] = job.mooring
+    probe = gym.make(job.env_id, **kw)  # the control step, before any ice is built
     steps = max(1, int(round(job.duration / probe.unwrapped.dt)))
     probe.close()
-    env = gym.make("PackIceShip-v0", max_episode_steps=steps, **kw)
+    env = gym.make(job.env_id, max_episode_steps=steps, **kw)
     policy = make_agent(job.agent, env)
     m = run_episode(env, policy, job.seed)["metrics"]
     env.close()
@@ -76,8 +82,11 @@ def run_job(job: EpisodeJob) -> dict[str, Any]:
     return m
 
 
-def summarise(episodes: list[dict[str, Any]]) -> dict[str, Any]:
-    """The benchmark statistics of one (mooring, agent, preset) cell."""
+def summarise(
+    episodes: list[dict[str, Any]],
+    keys: tuple[str, ...] = (*BENCHMARK_STAT_KEYS, "max_thrust_utilisation"),
+) -> dict[str, Any]:
+    """The benchmark statistics of one (mooring, agent, preset) cell: the mean of each key."""
     score = np.array([e["score"] for e in episodes], dtype=float)
     n = score.size
     out: dict[str, Any] = {
@@ -85,9 +94,8 @@ def summarise(episodes: list[dict[str, Any]]) -> dict[str, Any]:
         "score_se": float(score.std(ddof=1) / math.sqrt(n)) if n > 1 else 0.0,
         "survival_rate": float(np.mean([e["survived"] for e in episodes])),
     }
-    for k in BENCHMARK_STAT_KEYS:
+    for k in keys:
         out[k] = float(np.mean([e[k] for e in episodes]))
-    out["max_thrust_utilisation"] = float(np.mean([e["max_thrust_utilisation"] for e in episodes]))
     out["n_episodes"] = n
     out["episodes"] = episodes
     return out
@@ -156,6 +164,7 @@ def benchmark(
     duration: float = 600.0,
     jobs: int = 1,
     quiet: bool = False,
+    env_id: str = "PackIceShip-v0",
 ) -> dict[str, Any]:
     """Run the protocol and write ``benchmark.json`` and ``benchmark.md`` into ``out``.
 
@@ -168,6 +177,7 @@ def benchmark(
         duration: episode length [s], > 0 (600: the protocol; shorter for tests).
         jobs: parallel worker processes, >= 1.
         quiet: no progress bar.
+        env_id: the env (:data:`agents.tasks.ENV_IDS`); its task's statistics.
 
     Returns:
         The content of ``benchmark.json``.
@@ -177,6 +187,9 @@ def benchmark(
     from sim.study.backends import map_cases
     from sim.study.outputs import writable_dir
 
+    from .tasks import task
+
+    tk = task(env_id)
     episodes = integer("episodes", episodes, 1)
     if episodes > BENCHMARK_EPISODES:
         raise ValueError(f"episodes must be in [1, {BENCHMARK_EPISODES}], got {episodes}")
@@ -184,7 +197,7 @@ def benchmark(
     jobs = integer("jobs", jobs, 1)
     out = writable_dir(out)
     cases = [
-        EpisodeJob(a, p, m, s, duration)
+        EpisodeJob(a, p, m, s, duration, env_id)
         for m in moorings
         for a in agents
         for p in presets
@@ -204,15 +217,22 @@ def benchmark(
                     for c, r in zip(cases, results, strict=True)
                     if (c.mooring, c.agent, c.preset) == (m, a, p)
                 ]
-                table[m][a][p] = summarise(eps)  # type: ignore[arg-type]
+                table[m][a][p] = summarise(eps, tk.benchmark_keys)  # type: ignore[arg-type]
     add_paired(table)
     (out / "benchmark.json").write_text(json.dumps(table, indent=1) + "\n")
-    (out / "benchmark.md").write_text(format_markdown(table, episodes, duration) + "\n")
+    md = format_markdown(table, episodes, duration, env_id)
+    (out / "benchmark.md").write_text(md + "\n")
     return table
 
 
-def format_markdown(table: dict[str, Any], episodes: int, duration: float) -> str:
-    """The benchmark's results as markdown tables, one per mooring."""
+def format_markdown(
+    table: dict[str, Any], episodes: int, duration: float, env_id: str = "PackIceShip-v0"
+) -> str:
+    """The benchmark's results as markdown tables, one per mooring (another env's: its keys)."""
+    from .tasks import SHIP_ENV, format_cells, task
+
+    if env_id != SHIP_ENV:
+        return format_cells(table, episodes, duration, task(env_id).benchmark_keys)
     lines = [
         f"Benchmark: {episodes} test episodes of {duration:g} s per preset; score = the "
         "episode return under the default reward weights (mean ± standard error).",

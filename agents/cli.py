@@ -25,6 +25,7 @@ SWEEP_PARAMS = ("thickness", "speed", "concentration", "floe_diameter", "normal_
 MOORINGS = ("spread", "turret", "rigid", "dp")
 PRESETS = ("calm", "moderate", "severe")  # iceship_env.presets.PRESETS, checked by a test
 RESIDUAL_BASES = ("baseline", "pid")  # agents.residual.RESIDUAL_BASES, checked by a test
+ENV_IDS = ("PackIceShip-v0", "PackIceTransit-v0")  # agents.tasks.ENV_IDS, checked by a test
 
 
 def real(
@@ -192,11 +193,16 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     from sim.study.outputs import writable_dir
 
     from .evaluate import EvalConfig, evaluate, format_table
+    from .tasks import task
 
+    tk = task(args.env)
+    agents = args.agent or [tk.default_agent]
     if args.out:  # before any episode is run
         writable_dir(args.out)
     env_kwargs: dict = {}
     if args.terminate_radius is not None:
+        if not tk.takes_mooring:
+            raise ValueError(f"--terminate-radius applies to PackIceShip-v0, not {args.env}")
         env_kwargs["terminate_radius"] = args.terminate_radius
     if args.domain is not None:
         env_kwargs["domain"] = tuple(args.domain)
@@ -211,16 +217,17 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         options=dict(args.option or []),
         env_kwargs=env_kwargs,
         gif_every=args.gif_every,
+        env_id=args.env,
     )
     results = []
-    for agent in args.agent:
+    for agent in agents:
         out = None
         if args.out:
-            out = Path(args.out) if len(args.agent) == 1 else Path(args.out) / _agent_dir(agent)
+            out = Path(args.out) if len(agents) == 1 else Path(args.out) / _agent_dir(agent)
         results.append(evaluate(agent, cfg, out=out, plots=not args.no_plots, quiet=args.quiet))
-    table = format_table(results)
+    table = format_table(results, tk.table_keys)
     print(table)
-    if args.out and len(args.agent) > 1:
+    if args.out and len(agents) > 1:
         (Path(args.out) / "comparison.md").write_text(table + "\n")
     return 0
 
@@ -228,11 +235,15 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 def cmd_benchmark(args: argparse.Namespace) -> int:
     """The fixed evaluation protocol (:func:`agents.benchmark.benchmark`)."""
     from .benchmark import benchmark, format_markdown
+    from .tasks import task
 
+    tk = task(args.env)
     presets = list(PRESETS) if args.preset == "all" else [args.preset]
     moorings = [m for m in MOORINGS if m != "rigid"] if args.mooring == "all" else [args.mooring]
+    if not tk.takes_mooring:
+        moorings = ["none"]  # a free ship: the table's one "mooring"
     table = benchmark(
-        args.agent,
+        args.agent or [tk.default_agent],
         presets,
         moorings,
         args.out,
@@ -240,9 +251,10 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
         duration=args.duration,
         jobs=args.jobs,
         quiet=args.quiet,
+        env_id=args.env,
     )
     if not args.quiet:
-        print(format_markdown(table, args.episodes, args.duration))
+        print(format_markdown(table, args.episodes, args.duration, args.env))
     return 0
 
 
@@ -479,17 +491,20 @@ def add_hull_parser(sub: Any) -> argparse.ArgumentParser:
 def add_evaluate_parser(sub: Any) -> argparse.ArgumentParser:
     """Add ``iceship evaluate`` (the agents' evaluation) to the subparsers ``sub``."""
     e = sub.add_parser("evaluate", help="evaluate station-keeping agents on seeded episodes")
+    e.add_argument("--env", choices=ENV_IDS, default=ENV_IDS[0], help="the env (the task)")
     e.add_argument(
         "--agent",
         nargs="+",
-        default=["baseline"],
-        help="baseline, pid, passive, an SB3 model .zip or an RLlib checkpoint DIR "
-        "(several: one after the other)",
+        default=None,
+        help="baseline, pid, passive, an SB3 model .zip or an RLlib checkpoint DIR; "
+        "course-keeper for PackIceTransit-v0 (several: one after the other; default: "
+        "baseline, or the env's own)",
     )
     e.add_argument("--episodes", type=count(1), default=10)
     e.add_argument("--seed", type=SEED, default=0, help="reset seed of the first episode")
     e.add_argument("--max-steps", type=count(1), default=180, help="control steps per episode")
-    e.add_argument("--mooring", choices=list(MOORINGS), default="spread")
+    e.add_argument("--mooring", choices=list(MOORINGS), default="spread",
+                   help="(PackIceShip-v0)")  # fmt: skip
     e.add_argument(
         "--turning-drift",
         type=real(),
@@ -627,7 +642,11 @@ def add_curves_parser(sub: Any) -> argparse.ArgumentParser:
 def add_benchmark_parser(sub: Any) -> argparse.ArgumentParser:
     """Add ``iceship benchmark`` (the fixed evaluation protocol) to the subparsers ``sub``."""
     b = sub.add_parser("benchmark", help="the fixed evaluation protocol (benchmark.json)")
-    b.add_argument("--agent", nargs="+", default=["baseline"], help="agents, as for evaluate")
+    b.add_argument("--env", choices=ENV_IDS, default=ENV_IDS[0], help="the env (the task)")
+    b.add_argument(
+        "--agent", nargs="+", default=None,
+        help="agents, as for evaluate (default: baseline, or the env's own)",
+    )  # fmt: skip
     b.add_argument("--preset", choices=[*PRESETS, "all"], default="all")
     b.add_argument("--mooring", choices=[m for m in MOORINGS if m != "rigid"] + ["all"],
                    default="spread")  # fmt: skip

@@ -77,6 +77,8 @@ class EvalConfig:
         env_kwargs: other ``gym.make`` keyword arguments.
         gif_every: if > 0, record the first episode's rendered frames every ``gif_every``
             control steps and write ``episode0.gif`` beside the metrics.
+        env_id: the env (:data:`agents.tasks.ENV_IDS`); ``mooring`` applies to
+            ``PackIceShip-v0`` only.
     """
 
     episodes: int = 10
@@ -87,6 +89,7 @@ class EvalConfig:
     options: dict[str, float] = field(default_factory=dict)
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     gif_every: int = 0
+    env_id: str = "PackIceShip-v0"
 
     def __post_init__(self) -> None:
         from sim.checks import integer, real_in
@@ -101,15 +104,19 @@ class EvalConfig:
             real_in("turning_drift", self.turning_drift, numpy_scalars=True)
 
     def make_env(self, **extra: Any) -> Any:
-        """The env of this evaluation (``gym.make("PackIceShip-v0", ...)``)."""
+        """The env of this evaluation (``gym.make(env_id, ...)``)."""
         import gymnasium as gym
 
         import iceship_env  # noqa: F401  (registers the env)
 
-        kw = {"mooring": self.mooring, "max_episode_steps": int(self.max_steps)}
+        from .tasks import task
+
+        kw: dict[str, Any] = {"max_episode_steps": int(self.max_steps)}
+        if task(self.env_id).takes_mooring:
+            kw["mooring"] = self.mooring
         kw.update(self.env_kwargs)
         kw.update(extra)
-        return gym.make("PackIceShip-v0", **kw)
+        return gym.make(self.env_id, **kw)
 
     def reset_options(self, k: int) -> dict[str, float]:
         """The reset options of episode ``k``."""
@@ -293,10 +300,13 @@ def make_agent(agent: str, env: Any) -> Any:
     ``agents/pretrained/``) are resolved before paths: a file called ``pretrained`` is not
     looked at.
     """
-    from .station_keeping import make_policy
+    from .tasks import task_of_env
 
-    if agent in CLASSICAL:
-        return make_policy(agent, env)
+    t = task_of_env(env)
+    if agent in t.agents:
+        return t.make_policy(agent, env)
+    if t.env_id != "PackIceShip-v0" and (agent in CLASSICAL or agent == PRETRAINED):
+        raise ValueError(f"agent {agent!r} does not act in {t.env_id}; its agents: {t.agents}")
     if agent == PRETRAINED:
         return SB3Agent(pretrained_model(), env)
     if is_rllib_checkpoint(agent):
@@ -332,7 +342,13 @@ def run_episode(
         ``{"metrics": {...}, "history": {...}}``: history arrays per step of t [s], x, y
         [m] (world), offset [m], heading_error [rad], tension_max [N], ice_force [N]
         (horizontal magnitude, step mean), ice_force_peak [N], thrust_util [-], reward.
+        Another env's episodes are its task's (:attr:`agents.tasks.Task.run_episode`).
     """
+    from .tasks import task_of_env
+
+    runner = task_of_env(env).run_episode
+    if runner is not run_episode:
+        return runner(env, policy, seed, options, frame_every, on_step)
     if hasattr(policy, "reset"):
         policy.reset()
     obs, info = env.reset(seed=int(seed), options=dict(options or {}))
@@ -424,9 +440,11 @@ def episode_metrics(
     }
 
 
-def mean_metrics(episodes: Sequence[dict[str, Any]]) -> dict[str, float]:
-    """The mean of :data:`METRIC_KEYS` over episodes (``terminated``: the fraction)."""
-    return {k: float(np.mean([float(e[k]) for e in episodes])) for k in METRIC_KEYS}
+def mean_metrics(
+    episodes: Sequence[dict[str, Any]], keys: Sequence[str] = METRIC_KEYS
+) -> dict[str, float]:
+    """The mean of ``keys`` over episodes (``terminated``: the fraction)."""
+    return {k: float(np.mean([float(e[k]) for e in episodes])) for k in keys}
 
 
 def evaluate(
@@ -449,6 +467,9 @@ def evaluate(
     Returns:
         ``{"agent", "config", "episodes": [...], "mean": {...}}`` (as metrics.json).
     """
+    from .tasks import task
+
+    tk = task(cfg.env_id)
     gif = cfg.gif_every > 0 and out is not None
     env = cfg.make_env(render_mode="rgb_array") if gif else cfg.make_env()
     policy = make_agent(agent, env)
@@ -480,6 +501,7 @@ def evaluate(
     result = {
         "agent": agent,
         "config": {
+            "env": cfg.env_id,
             "episodes": cfg.episodes,
             "seed": cfg.seed,
             "max_steps": cfg.max_steps,
@@ -490,10 +512,10 @@ def evaluate(
         },
         "controller": policy.describe() if hasattr(policy, "describe") else None,
         "episodes": eps,
-        "mean": mean_metrics(eps),
+        "mean": mean_metrics(eps, tk.metric_keys),
     }
     if out is not None:
-        write_outputs(Path(out), result, hists, plots=plots)
+        write_outputs(Path(out), result, hists, plots=plots, plot=tk.plot)
     return result
 
 
@@ -508,20 +530,29 @@ def write_gif(path: Path, frames: Sequence[np.ndarray], fps: int = 10) -> None:
 
 
 def write_outputs(
-    out: Path, result: dict[str, Any], hists: Sequence[dict[str, np.ndarray]], plots: bool = True
+    out: Path,
+    result: dict[str, Any],
+    hists: Sequence[dict[str, np.ndarray]],
+    plots: bool = True,
+    plot: Callable[[Path, Sequence[dict[str, np.ndarray]], str], None] | None = None,
 ) -> None:
-    """Write metrics.json, metrics.csv and (optionally) the plots into ``out``."""
+    """Write metrics.json, metrics.csv and (optionally) the plots into ``out``.
+
+    The columns are the keys of ``result["mean"]``; ``plot`` draws the plots (default
+    :func:`plot_histories`).
+    """
     out.mkdir(parents=True, exist_ok=True)
     (out / "metrics.json").write_text(json.dumps(result, indent=2, sort_keys=True) + "\n")
-    cols = ["seed", *METRIC_KEYS, "termination_reason"]
+    keys = list(result["mean"])
+    cols = ["seed", *keys, "termination_reason"]
     with open(out / "metrics.csv", "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["episode", *cols])
         for k, e in enumerate(result["episodes"]):
             w.writerow([k, *[e.get(c) for c in cols]])
-        w.writerow(["mean", "", *[result["mean"][c] for c in METRIC_KEYS], ""])
+        w.writerow(["mean", "", *[result["mean"][c] for c in keys], ""])
     if plots:
-        plot_histories(out, hists, result["agent"])
+        (plot or plot_histories)(out, hists, result["agent"])
 
 
 def plot_histories(out: Path, hists: Sequence[dict[str, np.ndarray]], title: str) -> None:

@@ -63,25 +63,33 @@ class Renderer:
         s = env.sim
         dom = s.scenario.domain
         L, W = float(dom.length), float(dom.width)
+        pos = s.positions
+        xy = pos[:, :2]
+        x0, y0 = 0.0, 0.0
+        if dom.window == "follow":  # the window about the ship: the floes' images about it
+            c = s.hull_pose[0][:2]
+            off = xy - c
+            off -= np.round(off / (L, W)) * (L, W)
+            xy = c + off
+            x0, y0 = c[0] - 0.5 * L, c[1] - 0.5 * W
         fig = self.fig
         fig.clear()
         ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
-        ax.set_xlim(0.0, L)
-        ax.set_ylim(0.0, W)
+        ax.set_xlim(x0, x0 + L)
+        ax.set_ylim(y0, y0 + W)
         ax.set_aspect("equal", adjustable="box")
         ax.set_facecolor((0.12, 0.25, 0.45))
         ax.set_xticks([])
         ax.set_yticks([])
-        pos = s.positions
-        d = 2.0 * (0.5 * s.scenario.ice.floe_diameter)
+        d = s.floe_diameters
         if pos.shape[0]:
             z = pos[:, 2]
             zr = max(float(np.ptp(z)), 1e-6)
             shade = 0.65 + 0.35 * (z - z.min()) / zr
             colors = np.column_stack([shade, shade, np.minimum(1.0, shade + 0.05)])
             ec = EllipseCollection(
-                np.full(pos.shape[0], d), np.full(pos.shape[0], d), np.zeros(pos.shape[0]),
-                units="xy", offsets=pos[:, :2], offset_transform=ax.transData,
+                d, d, np.zeros(pos.shape[0]),
+                units="xy", offsets=xy, offset_transform=ax.transData,
                 facecolors=colors, edgecolors="none",
             )  # fmt: skip
             ax.add_collection(ec)
@@ -92,8 +100,12 @@ class Renderer:
             segs = np.stack([rec.fairleads, rec.anchors], axis=1)
             ax.add_collection(LineCollection(segs, colors="yellow", linewidths=1.0))
         # the watch circle around the mooring centre's station (the turret's, for "turret")
-        st = rec.mooring_centre - rec.offset_vector
-        ax.add_patch(Circle((st[0], st[1]), env.watch_circle, fill=False, ec="w", ls="--", lw=0.8))
+        vp = s.scenario.vessel
+        if vp is None or vp.mooring.kind != "none":  # a ship under way has no station
+            st = rec.mooring_centre - rec.offset_vector
+            ax.add_patch(
+                Circle((st[0], st[1]), env.watch_circle, fill=False, ec="w", ls="--", lw=0.8)
+            )
         f = rec.ice_force_world
         fmag = math.hypot(f[0], f[1])
         if fmag > 0:
@@ -103,7 +115,7 @@ class Renderer:
                 color="orange", length_includes_head=True,
             )  # fmt: skip
         ax.text(
-            2.0, W - 2.0, f"t = {s.t:6.1f} s   |F| = {fmag / 1e3:6.1f} kN",
+            x0 + 2.0, y0 + W - 2.0, f"t = {s.t:6.1f} s   |F| = {fmag / 1e3:6.1f} kN",
             color="w", va="top", fontsize=9,
         )  # fmt: skip
         fig.canvas.draw()

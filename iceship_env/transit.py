@@ -28,7 +28,12 @@ from .env import PackIceShipEnv, checked_action
 from .ice_map import IceMapParams, ice_map
 from .observation import ObsField, wrap_angle
 from .record import StepRecord, hull_loads
-from .transit_presets import DEFAULT_TRANSIT_PRESET, TRANSIT_COMMANDS, TRANSIT_PRESETS
+from .transit_presets import (
+    DEFAULT_TRANSIT_PRESET,
+    TRANSIT_COMMANDS,
+    TRANSIT_PRESETS,
+    TRANSIT_TILES,
+)
 
 __all__ = [
     "TRANSIT_OBS_FIELDS",
@@ -344,7 +349,7 @@ class TransitSettings:
         commanded_speed_range: (lo, hi) or a fixed commanded speed [m/s].
         commanded_course_range: (lo, hi) or a fixed commanded course from world +x [rad].
         ice_map: the map of the ice ahead.
-        tiles: the endless field's tiles (``sim.TileParams``; None: the defaults).
+        tiles: the endless field's tiles (``sim.TileParams``).
         reward_weights: weight per term of :data:`TRANSIT_REWARD_TERMS`.
         course_tolerance: the course error at which the course term is half its weight [rad].
         speed_tolerance: the speed error at which the speed term is half its weight [m/s].
@@ -355,7 +360,7 @@ class TransitSettings:
     commanded_speed_range: float | tuple[float, float]
     commanded_course_range: float | tuple[float, float]
     ice_map: IceMapParams
-    tiles: Any
+    tiles: sim.TileParams
     reward_weights: dict[str, float]
     course_tolerance: float
     speed_tolerance: float
@@ -405,7 +410,9 @@ def _transit_settings(
         ice_map_params = IceMapParams()
     if not isinstance(ice_map_params, IceMapParams):
         raise ValueError(f"ice_map must be an IceMapParams or None, got {ice_map_params!r}")
-    if tiles is not None and not isinstance(tiles, sim.TileParams):
+    if tiles is None:
+        tiles = TRANSIT_TILES
+    if not isinstance(tiles, sim.TileParams):
         raise ValueError(f"tiles must be a sim.TileParams or None, got {tiles!r}")
     stop = terminate_cross_track
     if not (isinstance(stop, (int, float)) and stop == math.inf):
@@ -510,7 +517,8 @@ class PackIceTransitEnv(PackIceShipEnv):
         concentration_range, drift_direction_limits, return_load_history, render_mode,
         render_size: as ``PackIceShipEnv`` (``domain`` is the DEM window, length along x).
         ice_map: the map's extent and resolution (``IceMapParams``).
-        tiles: the endless field's tiles (``sim.TileParams``; leads, dense bands).
+        tiles: the endless field's tiles (``sim.TileParams``; leads, dense bands; default
+            ``TileParams(length=100.0)``).
         hull: the hull (default ``HullParams.ship_shaped()``).
         vessel: the ship's ``VesselParams`` (its mooring and thrusters replaced).
         propulsion: the ``PropulsionParams`` (default: the vessel's, else the defaults).

@@ -9,21 +9,22 @@ course, along world +x within the course range. The table (docs/transit.md):
 ========  ===========  ==========  ==========  =======  ===========  ========  ==========
 preset    speed [m/s]  course      drift [m/s] H [m]    D [m]        C [-]     window [m]
 ========  ===========  ==========  ==========  =======  ===========  ========  ==========
-calm      2.5-3.5      +-10 deg    0-0.1       0.3-0.5  10, 15       0.3-0.5   400 x 140
-moderate  2.0-3.0      +-20 deg    0-0.2       0.5-0.7  10, 15       0.5-0.7   400 x 140
-severe    1.5-2.5      +-20 deg    0.1-0.3     0.8-1.2  5-25 (FSD)   0.7-0.8   400 x 140
+calm      2.0-3.0      +-10 deg    0-0.1       0.3-0.5  10, 15       0.3-0.5   400 x 140
+moderate  1.5-2.5      +-20 deg    0-0.2       0.5-0.7  10, 15       0.5-0.7   400 x 140
+severe    0.75-1.5     +-20 deg    0.1-0.3     0.8-1.2  5-25 (FSD)   0.65-0.75 400 x 140
 ========  ===========  ==========  ==========  =======  ===========  ========  ==========
 
-The commanded speeds are those of ships of ice class in pack ice: 5-7 kn in open pack
-(C <= 0.5), 4-6 kn in close pack, 3-5 kn in very close pack of first-year ice 0.8-1.2 m
-thick (WMO sea-ice nomenclature: open pack 0.4-0.6, close pack 0.7-0.8, very close pack
-0.9-1.0; the Polar Code's POLARIS speeds for PC6-PC7 ships, 3-5 kn "elevated risk" to 11
-kn "normal", MSC.1/Circ.1519). The drift is in any direction within +-20 deg of world +x
-(the window's y is periodic: ``|sin a| <= W / L``), at 0-0.3 m/s (sea-ice drift is
-typically 2 % of the wind speed, below 0.5 m/s). ``"severe"`` is heterogeneous pack ice
-(:class:`sim.FloeDistribution`): diameters 5-25 m in 4 classes after ``N(>D) ∝ D^-2``
-(Rothrock & Thorndike 1984; Toyota et al. 2006) and three thickness classes (0.8, 1.0,
-1.2 m).
+The commanded speeds are 4-6 kn in open pack (C <= 0.5), 3-5 kn in close pack and 1.5-3
+kn in close pack of first-year ice 0.8-1.2 m thick (WMO sea-ice nomenclature: open pack
+0.4-0.6, close pack 0.7-0.8; POLARIS, MSC.1/Circ.1519, gives 3 kn for ships of lower ice
+class at "elevated operational risk"), set so that the default ship (600 kN bollard pull)
+can make them at full power in most episodes (docs/transit.md). The drift is in any
+direction within +-20 deg of world +x (the window's y is periodic: ``|sin a| <= W / L``),
+at 0-0.3 m/s (sea-ice drift is typically 2 % of the wind speed, below 0.5 m/s).
+``"severe"`` is heterogeneous pack ice (:class:`sim.FloeDistribution`): diameters 5-25 m
+in 4 classes after ``N(>D) ∝ D^-2`` (Rothrock & Thorndike 1984; Toyota et al. 2006) and
+three thickness classes (0.8, 1.0, 1.2 m). The tiles are 100 m long
+(:data:`TRANSIT_TILES`).
 """
 
 from __future__ import annotations
@@ -36,6 +37,9 @@ import sim
 from .presets import Preset
 
 DEFAULT_TRANSIT_PRESET = "moderate"
+#: The tiles of the endless field: 100 m long (a 25 m floe's tile of 50 m packs the severe
+#: concentrations only sometimes)
+TRANSIT_TILES = sim.TileParams(length=100.0)
 #: (length along x, width) of the DEM window [m]: 200 m ahead of and behind midship (the
 #: map reaches 160 m ahead), and wide enough for a 100 m ship in any heading with 12.5 m
 #: floes (width >= 2 (50 + 12.5) m).
@@ -82,7 +86,7 @@ TRANSIT_PRESETS: dict[str, Preset] = {
         drift_turn_rate_range=(-1.0e-3, 1.0e-3),
         thickness_choices=(0.8, 1.0, 1.2),
         floe_diameter_choices=(5.0, 25.0),
-        concentration_range=(0.7, 0.8),
+        concentration_range=(0.65, 0.75),
         domain=TRANSIT_WINDOW,
         floe_distribution=sim.FloeDistribution(
             d_min=5.0,
@@ -96,7 +100,7 @@ TRANSIT_PRESETS: dict[str, Preset] = {
 
 #: The commanded speed and course of each preset.
 TRANSIT_COMMANDS: dict[str, TransitCommand] = {
-    "calm": TransitCommand((2.5, 3.5), (-math.radians(10.0), math.radians(10.0))),
-    "moderate": TransitCommand((2.0, 3.0), (-math.radians(20.0), math.radians(20.0))),
-    "severe": TransitCommand((1.5, 2.5), (-math.radians(20.0), math.radians(20.0))),
+    "calm": TransitCommand((2.0, 3.0), (-math.radians(10.0), math.radians(10.0))),
+    "moderate": TransitCommand((1.5, 2.5), (-math.radians(20.0), math.radians(20.0))),
+    "severe": TransitCommand((0.75, 1.5), (-math.radians(20.0), math.radians(20.0))),
 }

@@ -78,8 +78,10 @@ def test_the_map_is_ego_centric():
     ref = np.array([300.0, -40.0])
     for psi in (0.0, 1.0, -2.5, math.pi):
         ahead = ref + 50.0 * np.array([math.cos(psi), math.sin(psi)])  # x = 50: row 2
-        port = ref + 50.0 * np.array([math.cos(psi), math.sin(psi)]) + 15.0 * np.array(
-            [-math.sin(psi), math.cos(psi)]
+        port = (
+            ref
+            + 50.0 * np.array([math.cos(psi), math.sin(psi)])
+            + 15.0 * np.array([-math.sin(psi), math.cos(psi)])
         )  # y = +15: column 3 (port)
         m = ice_map(p, np.array([ahead, port]), np.array([4.0, 4.0]), np.array([0.5, 1.0]),
                     ref, psi)  # fmt: skip
