@@ -19,8 +19,13 @@
 ``--preset calm|moderate|severe`` times that condition preset instead, at the conditions
 drawn for ``--seed`` (the severe preset's heterogeneous field included).
 
+``--env PackIceTransit-v0`` times the transit (its presets, at drawn conditions; its
+``--policy baseline`` is the course keeper, so that the ship is under way and the window
+moves): also the time in the window's updates (dropping the wake, letting the tiles' fresh
+ice in) per env step.
+
 Run: python benchmarks/bench_env.py [--steps 100] [--warm-runs 3] [--preset NAME]
-     [--no-episode] [--num-envs K]
+     [--no-episode] [--num-envs K] [--env PackIceShip-v0|PackIceTransit-v0]
 """
 
 from __future__ import annotations
@@ -45,16 +50,17 @@ os.environ["NUMBA_NUM_THREADS"] = "1"
 t0 = time.perf_counter()
 import gymnasium as gym
 import iceship_env
-env = gym.make("PackIceShip-v0")
+env = gym.make("{env_id}")
 env.reset(seed=0)
 print(time.perf_counter() - t0)
 """
 
 
-def warm_start(runs: int) -> list[float]:
+def warm_start(runs: int, env_id: str) -> list[float]:
     out = []
+    code = WARM.replace("{env_id}", env_id)
     for _ in range(runs + 1):  # the first fills the numba cache (if it is not yet)
-        r = subprocess.run([sys.executable, "-c", WARM], capture_output=True, text=True)
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
         if r.returncode != 0:
             raise RuntimeError(r.stderr)
         out.append(float(r.stdout.strip().splitlines()[-1]))
@@ -95,13 +101,13 @@ def episode(env, seed: int, opts, act, obs: list, restart=None) -> None:
     )
 
 
-def vectorised(k: int, seed: int, opts, preset: str | None) -> None:
+def vectorised(k: int, seed: int, opts, preset: str | None, env_id: str) -> None:
     """Print the total env steps/s of ``k`` async copies, one episode each."""
     import gymnasium as gym
     import numpy as np
 
     kw = {} if preset is None else {"preset": preset}
-    envs = gym.make_vec("PackIceShip-v0", num_envs=k, vectorization_mode="async", **kw)
+    envs = gym.make_vec(env_id, num_envs=k, vectorization_mode="async", **kw)
     try:
         envs.reset(seed=[seed + i for i in range(k)], options=opts)
         envs.action_space.seed(seed)
@@ -155,6 +161,9 @@ def main() -> None:
         default=0,
         help="also time K async copies (one process each), one episode each (0: skip)",
     )
+    p.add_argument(
+        "--env", choices=["PackIceShip-v0", "PackIceTransit-v0"], default="PackIceShip-v0"
+    )
     a = p.parse_args()
     if a.num_envs < 0:
         p.error(f"--num-envs must be an integer >= 0, got {a.num_envs}")
@@ -163,9 +172,10 @@ def main() -> None:
 
     import iceship_env  # noqa: F401
 
-    if a.preset is not None:
+    transit = a.env == "PackIceTransit-v0"
+    if a.preset is not None or transit:
         a.nominal = False
-    env = gym.make("PackIceShip-v0", **({} if a.preset is None else {"preset": a.preset}))
+    env = gym.make(a.env, **({} if a.preset is None else {"preset": a.preset}))
     opts = NOMINAL if a.nominal else None
     t0 = time.perf_counter()
     first_obs, _ = env.reset(seed=a.seed, options=opts)
@@ -182,9 +192,10 @@ def main() -> None:
     )
     env.action_space.seed(a.seed)
     if a.policy == "baseline":
+        from agents.course_keeper import CourseKeeper
         from agents.station_keeping import BaselineController
 
-        ctrl = BaselineController.from_env(env)
+        ctrl = (CourseKeeper if transit else BaselineController).from_env(env)
         ctrl.reset()
         obs = [first_obs]
 
@@ -211,23 +222,37 @@ def main() -> None:
         return out
 
     sim_simulation.world_step = timed_kernel
+    update = sim_simulation.Simulation._update_window
+    in_window = [0.0]
+
+    def timed_update(self):
+        t = time.perf_counter()
+        update(self)
+        in_window[0] += time.perf_counter() - t
+
+    sim_simulation.Simulation._update_window = timed_update
     t0 = time.perf_counter()
     n = 0
+    counts = []
     try:
         for _ in range(a.steps):
             ob, _, term, trunc, _ = env.step(act())
             obs[0] = ob
             n += 1
+            counts.append(s.n_floes)
             if term or trunc:
                 break
     finally:
         sim_simulation.world_step = kernel
+        sim_simulation.Simulation._update_window = update
     wall = time.perf_counter() - t0
     print(f"env steps/s: {n / wall:8.1f}   ({n} steps, {wall:.2f} s; 1 step = {u.dt:g} s sim)")
+    rest = wall - in_kernel[0] - in_window[0]
     print(
         f"per env step: the DEM kernel (world_step) {in_kernel[0] / n * 1e3:.2f} ms, "
-        f"the rest (env, observation, reward, vessel snapshot) "
-        f"{(wall - in_kernel[0]) / n * 1e3:.2f} ms"
+        f"the window's updates {in_window[0] / n * 1e3:.2f} ms, "
+        f"the rest (env, observation, reward, vessel snapshot) {rest / n * 1e3:.2f} ms; "
+        f"floes {min(counts)}-{max(counts)}"
     )
     t0 = time.perf_counter()
     s2 = s  # the same field, raw DEM only
@@ -238,13 +263,13 @@ def main() -> None:
     if a.episode:
         episode(env, a.seed, opts, act, obs, ctrl.reset if a.policy == "baseline" else None)
     if a.num_envs > 0:
-        vectorised(a.num_envs, a.seed, opts, a.preset)
+        vectorised(a.num_envs, a.seed, opts, a.preset, a.env)
     t0 = time.perf_counter()
     for k in range(3):
         env.reset(seed=a.seed + 1 + k, options=opts)
     print(f"reset (same process, hydro tables warm): {(time.perf_counter() - t0) / 3:.2f} s; "
           f"first reset in this process {t_reset_first:.2f} s")  # fmt: skip
-    ws = warm_start(a.warm_runs) if a.warm_runs > 0 else []
+    ws = warm_start(a.warm_runs, a.env) if a.warm_runs > 0 else []
     if ws:
         print(
             f"warm start (fresh python: import + gym.make + reset, numba cache filled): "

@@ -478,7 +478,7 @@ class PackIceTransitEnv(PackIceShipEnv):
 
     **Observation**: ``Dict`` of
 
-    * ``"state"``: ``Box(low, high, (27,), float32)``, the entries of :attr:`OBS_FIELDS`
+    * ``"state"``: ``Box(low, high, (22,), float32)``, the entries of :attr:`OBS_FIELDS`
       (docs/transit.md's table; ``iceship_env.observation.observation_table(fields=...)``):
       the own motion (u, v, r), the course and heading errors (/ pi), the speed error and
       the commanded speed (/ velocity_scale, 2 m/s), the cross-track error (/ 50 m), the hull
