@@ -596,6 +596,7 @@ class PackIceTransitEnv(PackIceShipEnv):
             render_size=render_size,
             hull=HullParams.ship_shaped() if hull is None else hull,
             preset=name,
+            ice_inflow="fresh",
         )
         self._check_window()
 
