@@ -14,6 +14,8 @@ Written to ``DIR/benchmark.json``::
 
 (the statistics are means over the episodes of each episode's value; ``score_se`` is the
 sample standard deviation over sqrt(n)), plus ``DIR/benchmark.md`` (the same as tables).
+``env_id="PackIceTransit-v0"`` (``--env``) runs the transit on the same seeds, its cells
+keyed ``"none"`` (the free ship) with its task's statistics (:mod:`agents.tasks`).
 """
 
 from __future__ import annotations

@@ -9,18 +9,20 @@ course, along world +x within the course range. The table (docs/transit.md):
 ========  ===========  ==========  ==========  =======  ===========  ========  ==========
 preset    speed [m/s]  course      drift [m/s] H [m]    D [m]        C [-]     window [m]
 ========  ===========  ==========  ==========  =======  ===========  ========  ==========
-calm      2.0-3.0      +-10 deg    0-0.1       0.3-0.5  10, 15       0.3-0.5   400 x 140
-moderate  1.5-2.5      +-20 deg    0-0.2       0.5-0.7  10, 15       0.5-0.7   400 x 140
+calm      1.5-2.5      +-10 deg    0-0.1       0.4-0.6  10, 15       0.3-0.5   400 x 140
+moderate  1.25-2.0     +-20 deg    0-0.2       0.6-0.8  10, 15       0.5-0.7   400 x 140
 severe    0.75-1.5     +-20 deg    0.1-0.3     0.8-1.2  5-25 (FSD)   0.65-0.75 400 x 140
 ========  ===========  ==========  ==========  =======  ===========  ========  ==========
 
-The commanded speeds are 4-6 kn in open pack (C <= 0.5), 3-5 kn in close pack and 1.5-3
+The commanded speeds are 3-5 kn in open pack (C <= 0.5), 2.5-4 kn in close pack and 1.5-3
 kn in close pack of first-year ice 0.8-1.2 m thick (WMO sea-ice nomenclature: open pack
 0.4-0.6, close pack 0.7-0.8; POLARIS, MSC.1/Circ.1519, gives 3 kn for ships of lower ice
 class at "elevated operational risk"), set so that the default ship (600 kN bollard pull)
-can make them at full power in most episodes (docs/transit.md). The drift is in any
-direction within +-20 deg of world +x (the window's y is periodic: ``|sin a| <= W / L``),
-at 0-0.3 m/s (sea-ice drift is typically 2 % of the wind speed, below 0.5 m/s).
+can make them at full power and that the DEM holds them: faster, in thinner ice, floes the
+hull pushes into their neighbours interpenetrate (a "sim_error"; docs/transit.md). The
+drift is in any direction within +-20 deg of world +x (the window's y is periodic:
+``|sin a| <= W / L``), at 0-0.3 m/s (sea-ice drift is typically 2 % of the wind speed,
+below 0.5 m/s).
 ``"severe"`` is heterogeneous pack ice (:class:`sim.FloeDistribution`): diameters 5-25 m
 in 4 classes after ``N(>D) ∝ D^-2`` (Rothrock & Thorndike 1984; Toyota et al. 2006) and
 three thickness classes (0.8, 1.0, 1.2 m). The tiles are 100 m long
@@ -66,7 +68,7 @@ TRANSIT_PRESETS: dict[str, Preset] = {
         current_speed_range=(0.0, 0.1),
         current_direction_range=_DRIFT_DIR,
         drift_turn_rate_range=(0.0, 0.0),
-        thickness_choices=(0.3, 0.4, 0.5),
+        thickness_choices=(0.4, 0.5, 0.6),
         floe_diameter_choices=(10.0, 15.0),
         concentration_range=(0.3, 0.5),
         domain=TRANSIT_WINDOW,
@@ -75,7 +77,7 @@ TRANSIT_PRESETS: dict[str, Preset] = {
         current_speed_range=(0.0, 0.2),
         current_direction_range=_DRIFT_DIR,
         drift_turn_rate_range=(-5.0e-4, 5.0e-4),
-        thickness_choices=(0.5, 0.6, 0.7),
+        thickness_choices=(0.6, 0.7, 0.8),
         floe_diameter_choices=(10.0, 15.0),
         concentration_range=(0.5, 0.7),
         domain=TRANSIT_WINDOW,
@@ -100,7 +102,7 @@ TRANSIT_PRESETS: dict[str, Preset] = {
 
 #: The commanded speed and course of each preset.
 TRANSIT_COMMANDS: dict[str, TransitCommand] = {
-    "calm": TransitCommand((2.0, 3.0), (-math.radians(10.0), math.radians(10.0))),
-    "moderate": TransitCommand((1.5, 2.5), (-math.radians(20.0), math.radians(20.0))),
+    "calm": TransitCommand((1.5, 2.5), (-math.radians(10.0), math.radians(10.0))),
+    "moderate": TransitCommand((1.25, 2.0), (-math.radians(20.0), math.radians(20.0))),
     "severe": TransitCommand((0.75, 1.5), (-math.radians(20.0), math.radians(20.0))),
 }

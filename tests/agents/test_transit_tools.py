@@ -28,7 +28,7 @@ def test_evaluate_a_transit(tmp_path):
     ep = m["episodes"][0]
     assert set(TRANSIT_METRIC_KEYS) <= set(ep) and set(m["mean"]) == set(TRANSIT_METRIC_KEYS)
     assert ep["length_s"] == 3.0 and ep["propulsion_energy_MJ"] > 0
-    assert ep["conditions"]["commanded_speed"] >= 2.0
+    assert 1.5 <= ep["conditions"]["commanded_speed"] <= 2.5  # the calm preset's
     assert (out / "track.png").exists() and (out / "passage.png").exists()
     header = (out / "metrics.csv").read_text().splitlines()[0].split(",")
     assert header[2:-1] == list(TRANSIT_METRIC_KEYS)
