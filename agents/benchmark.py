@@ -219,7 +219,12 @@ def benchmark(
                     for c, r in zip(cases, results, strict=True)
                     if (c.mooring, c.agent, c.preset) == (m, a, p)
                 ]
-                table[m][a][p] = summarise(eps, tk.benchmark_keys)  # type: ignore[arg-type]
+                cell = (
+                    summarise(eps)
+                    if tk.benchmark_keys is None
+                    else summarise(eps, tk.benchmark_keys)
+                )
+                table[m][a][p] = cell  # type: ignore[assignment]
     add_paired(table)
     (out / "benchmark.json").write_text(json.dumps(table, indent=1) + "\n")
     md = format_markdown(table, episodes, duration, env_id)
@@ -233,8 +238,9 @@ def format_markdown(
     """The benchmark's results as markdown tables, one per mooring (another env's: its keys)."""
     from .tasks import SHIP_ENV, format_cells, task
 
-    if env_id != SHIP_ENV:
-        return format_cells(table, episodes, duration, task(env_id).benchmark_keys)
+    keys = task(env_id).benchmark_keys
+    if env_id != SHIP_ENV and keys is not None:
+        return format_cells(table, episodes, duration, keys)
     lines = [
         f"Benchmark: {episodes} test episodes of {duration:g} s per preset; score = the "
         "episode return under the default reward weights (mean ± standard error).",

@@ -225,7 +225,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         if args.out:
             out = Path(args.out) if len(agents) == 1 else Path(args.out) / _agent_dir(agent)
         results.append(evaluate(agent, cfg, out=out, plots=not args.no_plots, quiet=args.quiet))
-    table = format_table(results, tk.table_keys)
+    table = format_table(results, tk.table_keys) if tk.table_keys else format_table(results)
     print(table)
     if args.out and len(agents) > 1:
         (Path(args.out) / "comparison.md").write_text(table + "\n")

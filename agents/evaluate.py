@@ -347,7 +347,7 @@ def run_episode(
     from .tasks import task_of_env
 
     runner = task_of_env(env).run_episode
-    if runner is not run_episode:
+    if runner is not None:
         return runner(env, policy, seed, options, frame_every, on_step)
     if hasattr(policy, "reset"):
         policy.reset()
@@ -512,7 +512,7 @@ def evaluate(
         },
         "controller": policy.describe() if hasattr(policy, "describe") else None,
         "episodes": eps,
-        "mean": mean_metrics(eps, tk.metric_keys),
+        "mean": mean_metrics(eps, tk.metric_keys or METRIC_KEYS),
     }
     if out is not None:
         write_outputs(Path(out), result, hists, plots=plots, plot=tk.plot)

@@ -2,10 +2,10 @@
 
 A :class:`Task` names an env id's classical agents (and the default one), whether the env
 takes a mooring, and its per-episode metrics: those of the evaluation (``metrics.json``),
-the columns of the printed table and the statistics of the benchmark. ``PackIceShip-v0``'s
-episode runner and plots are :func:`agents.evaluate.run_episode` and
-:func:`agents.evaluate.plot_histories`; ``PackIceTransit-v0``'s are here
-(:func:`run_transit_episode`, :func:`plot_transit`).
+the columns of the printed table and the statistics of the benchmark, its episode runner
+and its plots. ``PackIceShip-v0``'s are :mod:`agents.evaluate`'s and
+:mod:`agents.benchmark`'s own (None here: this module imports neither, they import it);
+``PackIceTransit-v0``'s are here (:func:`run_transit_episode`, :func:`plot_transit`).
 
 Transit metrics per episode (:data:`TRANSIT_METRIC_KEYS`): mean speed over ground, RMS
 speed error along the course, RMS course error, largest cross-track error, mean and peak
@@ -56,9 +56,15 @@ class Task:
         default_agent: the agent of ``--agent`` left out.
         takes_mooring: the env takes ``mooring=`` (the CLI's ``--mooring``).
         policies: the module whose ``make_policy(name, env)`` builds the classical agents.
-        metric_keys: the per-episode metrics (``metrics.json``, ``metrics.csv``).
-        table_keys: the columns of the printed comparison table.
-        benchmark_keys: the per-episode metrics the benchmark averages per cell.
+        metric_keys: the per-episode metrics (``metrics.json``, ``metrics.csv``); None: the
+            evaluation's own (``agents.evaluate.METRIC_KEYS``).
+        table_keys: the columns of the printed comparison table (None: the evaluation's).
+        benchmark_keys: the per-episode metrics the benchmark averages per cell (None: the
+            benchmark's own).
+        run_episode: the episode runner ``(env, policy, seed, options, frame_every,
+            on_step)``; None: ``agents.evaluate.run_episode``.
+        plot: the plots of an evaluation's histories ``(out, histories, title)``; None:
+            ``agents.evaluate.plot_histories``.
     """
 
     env_id: str
@@ -66,9 +72,11 @@ class Task:
     default_agent: str
     takes_mooring: bool
     policies: str
-    metric_keys: tuple[str, ...]
-    table_keys: tuple[str, ...]
-    benchmark_keys: tuple[str, ...]
+    metric_keys: tuple[str, ...] | None = None
+    table_keys: tuple[str, ...] | None = None
+    benchmark_keys: tuple[str, ...] | None = None
+    run_episode: Callable[..., dict[str, Any]] | None = None
+    plot: Callable[[Path, Sequence[dict[str, np.ndarray]], str], None] | None = None
 
     def make_policy(self, name: str, env: Any) -> Any:
         """The classical agent ``name`` for ``env``."""
@@ -76,52 +84,9 @@ class Task:
 
         return importlib.import_module(self.policies).make_policy(name, env)
 
-    @property
-    def run_episode(self) -> Callable[..., dict[str, Any]]:
-        """The episode runner: ``(env, policy, seed, options, frame_every, on_step)``."""
-        from . import evaluate
-
-        return evaluate.run_episode if self.env_id == SHIP_ENV else run_transit_episode
-
-    @property
-    def plot(self) -> Callable[[Path, Sequence[dict[str, np.ndarray]], str], None]:
-        """The plots of an evaluation's histories: ``(out, histories, title)``."""
-        from . import evaluate
-
-        return evaluate.plot_histories if self.env_id == SHIP_ENV else plot_transit
-
-
-def _ship_task() -> Task:
-    from . import benchmark, evaluate
-
-    return Task(
-        env_id=SHIP_ENV,
-        agents=evaluate.CLASSICAL,
-        default_agent="baseline",
-        takes_mooring=True,
-        policies="agents.station_keeping",
-        metric_keys=evaluate.METRIC_KEYS,
-        table_keys=evaluate.TABLE_KEYS,
-        benchmark_keys=(*benchmark.BENCHMARK_STAT_KEYS, "max_thrust_utilisation"),
-    )
-
-
-def _transit_task() -> Task:
-    return Task(
-        env_id=TRANSIT_ENV,
-        agents=("course-keeper",),
-        default_agent="course-keeper",
-        takes_mooring=False,
-        policies="agents.course_keeper",
-        metric_keys=TRANSIT_METRIC_KEYS,
-        table_keys=TRANSIT_TABLE_KEYS,
-        benchmark_keys=TRANSIT_TABLE_KEYS[:9],
-    )
-
 
 #: The env ids the tools take (``--env``), the first the default.
 ENV_IDS = (SHIP_ENV, TRANSIT_ENV)
-_BUILDERS = {SHIP_ENV: _ship_task, TRANSIT_ENV: _transit_task}
 
 
 def task(env_id: str) -> Task:
@@ -130,9 +95,23 @@ def task(env_id: str) -> Task:
     Raises:
         ValueError: an id the tools do not know, naming the known ones.
     """
-    if env_id not in _BUILDERS:
-        raise ValueError(f"env must be one of {ENV_IDS}, got {env_id!r}")
-    return _BUILDERS[env_id]()
+    if env_id == SHIP_ENV:
+        return Task(SHIP_ENV, ("baseline", "pid", "passive"), "baseline", True,
+                    "agents.station_keeping")  # fmt: skip
+    if env_id == TRANSIT_ENV:
+        return Task(
+            env_id=TRANSIT_ENV,
+            agents=("course-keeper",),
+            default_agent="course-keeper",
+            takes_mooring=False,
+            policies="agents.course_keeper",
+            metric_keys=TRANSIT_METRIC_KEYS,
+            table_keys=TRANSIT_TABLE_KEYS,
+            benchmark_keys=TRANSIT_TABLE_KEYS[:9],
+            run_episode=run_transit_episode,
+            plot=plot_transit,
+        )
+    raise ValueError(f"env must be one of {ENV_IDS}, got {env_id!r}")
 
 
 def task_of_env(env: Any) -> Task:
@@ -141,6 +120,9 @@ def task_of_env(env: Any) -> Task:
 
     transit = isinstance(getattr(env, "unwrapped", env), PackIceTransitEnv)
     return task(TRANSIT_ENV if transit else SHIP_ENV)
+
+
+# the runner and plots are defined below the registry that names them
 
 
 # ---------------------------------------------------------------------------- transit

@@ -10,8 +10,10 @@ from agents.tasks import TRANSIT_METRIC_KEYS, task, task_of_env
 
 def test_the_cli_knows_the_registry():
     import agents.tasks
+    from agents.evaluate import CLASSICAL
 
     assert ENV_IDS == agents.tasks.ENV_IDS
+    assert task("PackIceShip-v0").agents == CLASSICAL
     assert task("PackIceTransit-v0").default_agent == "course-keeper"
     assert task("PackIceShip-v0").takes_mooring and not task("PackIceTransit-v0").takes_mooring
     with pytest.raises(ValueError, match="env must be one of"):
