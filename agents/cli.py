@@ -25,6 +25,7 @@ SWEEP_PARAMS = ("thickness", "speed", "concentration", "floe_diameter", "normal_
 MOORINGS = ("spread", "turret", "rigid", "dp")
 PRESETS = ("calm", "moderate", "severe")  # iceship_env.presets.PRESETS, checked by a test
 RESIDUAL_BASES = ("baseline", "pid")  # agents.residual.RESIDUAL_BASES, checked by a test
+ENV_IDS = ("PackIceShip-v0", "PackIceTransit-v0")  # agents.tasks.ENV_IDS, checked by a test
 
 
 def real(
@@ -193,10 +194,13 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
     from .episode_log import EpisodeLog, agent_dirs, resume_args, start_run
     from .evaluate import EvalConfig, evaluate, format_table
+    from .tasks import task
 
     if args.resume is not None:
         resume_args(args, parser_defaults("evaluate"), "evaluate")
     refuse_idle_flags(args, {"gif_every": "--out", "no_plots": "--out"}, needs="out")
+    tk = task(args.env)
+    agents = args.agent or [tk.default_agent]
     if args.out:  # before any episode is run
         writable_dir(args.out)
         start_run(
@@ -204,6 +208,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         )
     env_kwargs: dict = {}
     if args.terminate_radius is not None:
+        if not tk.takes_mooring:
+            raise ValueError(f"--terminate-radius applies to PackIceShip-v0, not {args.env}")
         env_kwargs["terminate_radius"] = args.terminate_radius
     if args.domain is not None:
         env_kwargs["domain"] = tuple(args.domain)
@@ -218,19 +224,20 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         options=dict(args.option or []),
         env_kwargs=env_kwargs,
         gif_every=args.gif_every,
+        env_id=args.env,
     )
     results = []
-    for agent, name in zip(args.agent, agent_dirs(args.agent), strict=True):
+    for agent, name in zip(agents, agent_dirs(agents), strict=True):
         out = log = None
         if args.out:
-            out = Path(args.out) if len(args.agent) == 1 else Path(args.out) / name
+            out = Path(args.out) if len(agents) == 1 else Path(args.out) / name
             log = EpisodeLog(out / "episodes.jsonl")
         results.append(
             evaluate(agent, cfg, out=out, plots=not args.no_plots, quiet=args.quiet, log=log)
         )
-    table = format_table(results)
+    table = format_table(results, tk.table_keys) if tk.table_keys else format_table(results)
     print(table)
-    if args.out and len(args.agent) > 1:
+    if args.out and len(agents) > 1:
         from sim.study.outputs import write_atomic
 
         write_atomic(Path(args.out) / "comparison.md", table + "\n")
@@ -243,15 +250,19 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
 
     from .benchmark import benchmark, format_markdown
     from .episode_log import resume_args, start_run
+    from .tasks import task
 
     if args.resume is not None:
         resume_args(args, parser_defaults("benchmark"), "benchmark")
     writable_dir(args.out)
     start_run(args.out, "benchmark", run_flags(args, BENCHMARK_RUN_FLAGS), args.resume is not None)
+    tk = task(args.env)
     presets = list(PRESETS) if args.preset == "all" else [args.preset]
     moorings = [m for m in MOORINGS if m != "rigid"] if args.mooring == "all" else [args.mooring]
+    if not tk.takes_mooring:
+        moorings = ["none"]  # a free ship: the table's one "mooring"
     table = benchmark(
-        args.agent,
+        args.agent or [tk.default_agent],
         presets,
         moorings,
         args.out,
@@ -260,19 +271,20 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
         jobs=args.jobs,
         quiet=args.quiet,
         resume=args.resume is not None,
+        env_id=args.env,
     )
     if not args.quiet:
-        print(format_markdown(table, args.episodes, args.duration))
+        print(format_markdown(table, args.episodes, args.duration, args.env))
     return 0
 
 
 #: The flags of ``evaluate`` and ``benchmark`` recorded in a run directory's ``run.json``
 #: (``--resume DIR`` takes them from there).
 EVALUATE_RUN_FLAGS = (
-    "agent", "episodes", "seed", "max_steps", "mooring", "turning_drift", "terminate_radius",
+    "env", "agent", "episodes", "seed", "max_steps", "mooring", "turning_drift", "terminate_radius",
     "option", "domain", "preset", "gif_every", "no_plots",
 )  # fmt: skip
-BENCHMARK_RUN_FLAGS = ("agent", "preset", "mooring", "episodes", "duration")
+BENCHMARK_RUN_FLAGS = ("env", "agent", "preset", "mooring", "episodes", "duration")
 
 
 def run_flags(args: argparse.Namespace, names: tuple[str, ...]) -> dict[str, Any]:
@@ -546,17 +558,20 @@ def add_hull_parser(sub: Any) -> argparse.ArgumentParser:
 def add_evaluate_parser(sub: Any) -> argparse.ArgumentParser:
     """Add ``iceship evaluate`` (the agents' evaluation) to the subparsers ``sub``."""
     e = sub.add_parser("evaluate", help="evaluate station-keeping agents on seeded episodes")
+    e.add_argument("--env", choices=ENV_IDS, default=ENV_IDS[0], help="the env (the task)")
     e.add_argument(
         "--agent",
         nargs="+",
-        default=["baseline"],
-        help="baseline, pid, passive, an SB3 model .zip or an RLlib checkpoint DIR "
-        "(several: one after the other)",
+        default=None,
+        help="baseline, pid, passive, an SB3 model .zip or an RLlib checkpoint DIR; "
+        "course-keeper for PackIceTransit-v0 (several: one after the other; default: "
+        "baseline, or the env's own)",
     )
     e.add_argument("--episodes", type=count(1), default=10)
     e.add_argument("--seed", type=SEED, default=0, help="reset seed of the first episode")
     e.add_argument("--max-steps", type=count(1), default=180, help="control steps per episode")
-    e.add_argument("--mooring", choices=list(MOORINGS), default="spread")
+    e.add_argument("--mooring", choices=list(MOORINGS), default="spread",
+                   help="(PackIceShip-v0)")  # fmt: skip
     e.add_argument(
         "--turning-drift",
         type=real(),
@@ -700,7 +715,11 @@ def add_curves_parser(sub: Any) -> argparse.ArgumentParser:
 def add_benchmark_parser(sub: Any) -> argparse.ArgumentParser:
     """Add ``iceship benchmark`` (the fixed evaluation protocol) to the subparsers ``sub``."""
     b = sub.add_parser("benchmark", help="the fixed evaluation protocol (benchmark.json)")
-    b.add_argument("--agent", nargs="+", default=["baseline"], help="agents, as for evaluate")
+    b.add_argument("--env", choices=ENV_IDS, default=ENV_IDS[0], help="the env (the task)")
+    b.add_argument(
+        "--agent", nargs="+", default=None,
+        help="agents, as for evaluate (default: baseline, or the env's own)",
+    )  # fmt: skip
     b.add_argument("--preset", choices=[*PRESETS, "all"], default="all")
     b.add_argument("--mooring", choices=[m for m in MOORINGS if m != "rigid"] + ["all"],
                    default="spread")  # fmt: skip
