@@ -5,7 +5,9 @@ most changes of a kernel. This script compiles ``sim/contact/geometry.py`` of th
 of git revision ``--rev`` side by side in one process (both imported as modules from the
 file text, uncached) and times ``contact_geometry_scalar`` over the same exact pairs
 (``narrow_phase.exact_pairs``) alternately, ``--rounds`` times each, in process CPU time:
-the two see the same load. It prints per field the median and the minimum ns per pair of
+the two see the same load; a version with ``contact_geometry_warm`` starts each pair from
+the warm start its contact history holds (``narrow_phase.exact_pairs_warm``; ``--cold``:
+none). It prints per field the median and the minimum ns per pair of
 each and the median of the paired ratios (new / old), checks that both give a finite
 overlap for every pair and says whether the sums of the overlaps are bitwise equal.
 
@@ -47,6 +49,15 @@ def load_geometry(text: str, name: str, tmp: Path):
     return mod
 
 
+def _timed_loop(mod, cold: bool):
+    """``loop(rows, warm, reps)`` of ``mod``'s contact geometry: warm-started where ``mod``
+    has ``contact_geometry_warm`` (and not ``cold``), else ``contact_geometry_scalar``."""
+    if not cold and hasattr(mod, "contact_geometry_warm"):
+        return narrow_phase.geometry_loop_warm(mod.contact_geometry_warm)
+    loop = narrow_phase.geometry_loop(mod.contact_geometry_scalar)
+    return lambda rows, warm, reps: loop(rows, reps)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--rev", default="HEAD", help="git revision of the old sim/contact/geometry.py")
@@ -57,6 +68,9 @@ def main() -> None:
         "--compacted", type=int, default=0, help="N > 0: the compacted tilted field of N floes"
     )
     ap.add_argument("--rounds", type=int, default=30)
+    ap.add_argument(
+        "--cold", action="store_true", help="no warm starts: contact_geometry_scalar on both sides"
+    )
     a = ap.parse_args()
     if a.rounds < 1:
         ap.error(f"--rounds must be an integer >= 1, got {a.rounds}")
@@ -66,7 +80,7 @@ def main() -> None:
         text=True,
         check=True,
     ).stdout
-    new_text = (ROOT / "sim" / "geometry.py").read_text()
+    new_text = (ROOT / "sim" / "contact" / "geometry.py").read_text()
     fields = []
     if a.env_steps > 0:
         fields += list(profile_step.fields([], [], a.env_steps, a.env_drawn))
@@ -75,30 +89,28 @@ def main() -> None:
     if a.compacted > 0:
         fields += [f for f in profile_step.fields([a.compacted], [], 0) if "compacted" in f[0]]
     with tempfile.TemporaryDirectory() as tmp:
-        old = narrow_phase.geometry_loop(
-            load_geometry(old_text, "geometry_old", Path(tmp)).contact_geometry_scalar
-        )
-        new = narrow_phase.geometry_loop(
-            load_geometry(new_text, "geometry_new", Path(tmp)).contact_geometry_scalar
-        )
+        old_mod = load_geometry(old_text, "geometry_old", Path(tmp))
+        new_mod = load_geometry(new_text, "geometry_new", Path(tmp))
+        old = _timed_loop(old_mod, a.cold)
+        new = _timed_loop(new_mod, a.cold)
         print(f"old: sim/contact/geometry.py at {a.rev}; new: the working tree")
         for name, s in fields:
-            rows = narrow_phase.exact_pairs(s)
+            rows, warm = narrow_phase.exact_pairs_warm(s)
             k = rows.shape[0]
             if k == 0:
                 print(f"{name}: no exact pairs")
                 continue
-            o1, n1 = old(rows, 1), new(rows, 1)
+            o1, n1 = old(rows, warm, 1), new(rows, warm, 1)
             if not (np.isfinite(o1) and np.isfinite(n1)):
                 raise RuntimeError(f"{name}: a non-finite overlap")
             reps = max(1, 20000 // k)
             to, tn = [], []
             for _ in range(a.rounds):
                 t = time.process_time()
-                old(rows, reps)
+                old(rows, warm, reps)
                 to.append(time.process_time() - t)
                 t = time.process_time()
-                new(rows, reps)
+                new(rows, warm, reps)
                 tn.append(time.process_time() - t)
             f = 1e9 / (reps * k)
             to, tn = np.array(to) * f, np.array(tn) * f

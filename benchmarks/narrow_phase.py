@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import functools
 import math
 import sys
 import time
@@ -44,7 +45,22 @@ from sim.contact.broadphase import min_image  # noqa: E402
 
 def exact_pairs(s: sim.Simulation) -> np.ndarray:
     """(k, 16) rows (c1, n1, R1, r1, c2, n2, R2, r2) of the pairs the exact geometry sees."""
+    return exact_pairs_warm(s)[0]
+
+
+def exact_pairs_warm(s: sim.Simulation) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`exact_pairs` and (k, 4) the warm start each pair has from the contact history.
+
+    The warm start (``ContactList.warm``: the circle holding last step's closest rim point,
+    1 or 2, and that point relative to its centre [m]) of the pairs in the simulation's
+    contact list, zeros for the others.
+    """
     s._ensure_cells()
+    b0 = s._buf
+    k0 = int(b0.n_prev[0])
+    pairs = zip(b0.prev_i[:k0], b0.prev_j[:k0], strict=True)
+    hist = {(int(i), int(j)): q for q, (i, j) in enumerate(pairs)}
+    warm = []
     f, p, b, prm = s._floes, s._props, s._buf, s._prm
     sim.step.world_step.normals_into(f.quat, b.normals)
     pos, nrm = f.pos, b.normals
@@ -68,14 +84,21 @@ def exact_pairs(s: sim.Simulation) -> np.ndarray:
                 [*c1, *nrm[i], p.core_radius[i], p.dil_radius[i]]
                 + [*c2, *nrm[j], p.core_radius[j], p.dil_radius[j]]
             )
-    return np.array(rows).reshape(-1, 16)
+            q = hist.get((i, j))
+            warm.append(np.zeros(4) if q is None else b0.prev_warm[q].copy())
+    return np.array(rows).reshape(-1, 16), np.array(warm).reshape(-1, 4)
 
 
-def census(rows: np.ndarray) -> tuple[collections.Counter, collections.Counter]:
-    """(paths taken, rim-rim Newton updates) over the pairs, from the kernels' py_funcs."""
+def census(
+    rows: np.ndarray, warm: np.ndarray | None = None
+) -> tuple[collections.Counter, collections.Counter]:
+    """(paths taken, rim-rim Newton updates) over the pairs, from the kernels' py_funcs.
+
+    With ``warm`` ((k, 4), :func:`exact_pairs_warm`) the pairs start from their warm starts.
+    """
     paths: collections.Counter = collections.Counter()
     updates: collections.Counter = collections.Counter()
-    names = ("_closest", "_rim_rim_apart", "_circle_disk", "_circle_disk_apart")
+    names = ("_closest_warm", "_rim_rim_apart", "_circle_disk", "_circle_disk_apart")
     names += ("_closest_parallel", "_rotate_small")
     saved = {n: getattr(g, n) for n in names}
     count = {"rot": 0, "where": ""}
@@ -91,6 +114,10 @@ def census(rows: np.ndarray) -> tuple[collections.Counter, collections.Counter]:
     def circle_disk(*a):
         count["where"] = "face-rim certificate"
         out = saved["_circle_disk"].py_func(*a)
+        if out[7]:
+            count["where"] = "warm start, certified"
+        elif a[14] and count["where"] == "sampled search":
+            count["where"] = "sampled search (warm start not certified)"
         paths["circle-disk: " + count["where"]] += 1
         return out
 
@@ -108,7 +135,7 @@ def census(rows: np.ndarray) -> tuple[collections.Counter, collections.Counter]:
         return saved["_rotate_small"](*a)
 
     wrappers = {
-        "_closest": saved["_closest"].py_func,
+        "_closest_warm": saved["_closest_warm"].py_func,
         "_rim_rim_apart": rim_rim,
         "_circle_disk": circle_disk,
         "_circle_disk_apart": circle_disk_apart,
@@ -118,9 +145,10 @@ def census(rows: np.ndarray) -> tuple[collections.Counter, collections.Counter]:
     try:
         for n, w in wrappers.items():
             setattr(g, n, w)
-        for row in rows:
+        for k, row in enumerate(rows):
             before = sum(paths.values())
-            out = g._closest(*row[0:7], *row[8:15])
+            w = np.zeros(4) if warm is None else warm[k]
+            out = g._closest_warm(*row[0:7], *row[8:15], int(w[0]), *w[1:4])
             if sum(paths.values()) == before:  # no callee: decided in _closest itself
                 paths["cores intersecting" if out[7] else "other"] += 1
     finally:
@@ -158,7 +186,30 @@ def geometry_loop(kernel):
     return loop
 
 
+def geometry_loop_warm(kernel):
+    """:func:`geometry_loop` of ``contact_geometry_warm``: ``loop(rows, warm, reps)``.
+
+    Each pair starts from its row of ``warm`` (k, 4) (:func:`exact_pairs_warm`).
+    """
+
+    @njit
+    def loop(rows, warm, reps):
+        acc = 0.0
+        for _ in range(reps):
+            for k in range(rows.shape[0]):
+                acc += kernel(
+                    rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3], rows[k, 4], rows[k, 5],
+                    rows[k, 6], rows[k, 7], rows[k, 8], rows[k, 9], rows[k, 10], rows[k, 11],
+                    rows[k, 12], rows[k, 13], rows[k, 14], rows[k, 15],
+                    int(warm[k, 0]), warm[k, 1], warm[k, 2], warm[k, 3],
+                )[0]  # fmt: skip
+        return acc
+
+    return loop
+
+
 _geometry_loop = geometry_loop(g.contact_geometry_scalar)
+_geometry_loop_warm = geometry_loop_warm(g.contact_geometry_warm)
 _delta = _geometry_loop.delta
 
 
@@ -186,6 +237,10 @@ def _rim_rim_loop(rows, reps):
             )  # fmt: skip
             acc += out[1]
     return acc
+
+
+def _warm_loop(rows: np.ndarray, reps: int, warm: np.ndarray) -> float:
+    return _geometry_loop_warm(rows, warm, reps)
 
 
 def _ns_per_pair(fn, rows: np.ndarray, pairs: int) -> float:
@@ -218,23 +273,27 @@ def main() -> None:
     if args.ref_time > 0:
         fields += list(profile_step.fields([], [args.ref_time], 0))
     for name, s in fields:
-        rows = exact_pairs(s)
+        rows, warm = exact_pairs_warm(s)
         k = rows.shape[0]
         print(f"{name}: {k} pairs reach the exact geometry ({k / s.n_floes:.2f} per floe)")
         if k == 0:
             continue
         t_all = _ns_per_pair(_geometry_loop, rows, k)
+        t_warm = _ns_per_pair(functools.partial(_warm_loop, warm=warm), rows, k)
         t_two = _ns_per_pair(_geometry_loop2, rows, 2 * (k // 2))
-        paths, updates = census(rows)
-        print("  paths (calls per pair; a pair may run both circle-disk halves):")
-        for p, m in paths.most_common():
-            print(f"    {p:38s} {m:6d}  {100.0 * m / k:5.1f} %")
+        print(f"  {int((warm[:, 0] > 0).sum())} pairs have a warm start (in contact last step)")
+        for label, w in (("from scratch", None), ("warm-started", warm)):
+            paths, updates = census(rows, w)
+            print(f"  paths {label} (calls per pair; a pair may run both circle-disk halves):")
+            for p, m in paths.most_common():
+                print(f"    {p:44s} {m:6d}  {100.0 * m / k:5.1f} %")
         if updates:
             tot = sum(updates.values())
             hist = ", ".join(f"{u}: {100.0 * m / tot:.1f} %" for u, m in sorted(updates.items()))
             print(f"  rim-rim Newton updates from the facing points: {hist}")
         t_rr = _ns_per_pair(_rim_rim_loop, rows, k)
-        print(f"  contact_geometry_scalar: {t_all:6.1f} ns per pair; two pairs per iteration:")
+        print(f"  contact_geometry_scalar: {t_all:6.1f} ns per pair; warm-started {t_warm:.1f};")
+        print("    two pairs per iteration:")
         print(f"    {t_two:.1f}; the rim-rim Newton alone (every pair): {t_rr:.1f}")
     la = Path("/proc/loadavg")
     if la.exists():

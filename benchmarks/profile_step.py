@@ -135,8 +135,8 @@ def step_kernels(c: sim.Simulation) -> list[tuple[str, object, tuple]]:
     hydro = (0, n, f.pos, b.normals, f.vel, f.omega, p.kind, c._current, t.h0, t.dh)
     hydro += (t.dalpha, t.vma, t.rot_len, prm.rho_w, prm.gravity)
     hydro += (prm.drag_coef, b.force, b.torque, b.v_sub, b.par_drag)
-    prev = world.ContactList(b.prev_i, b.prev_j, b.prev_ft)
-    new = world.ContactList(b.new_i, b.new_j, b.new_ft)
+    prev = world.ContactList(b.prev_i, b.prev_j, b.prev_ft, b.prev_warm)
+    new = world.ContactList(b.new_i, b.new_j, b.new_ft, b.new_warm)
     ff = (f, p, b, prm, n_pairs, prev, new, c._stats)
     out = [
         ("broad rebuild", bp.build_level_cells, cells),

@@ -28,6 +28,7 @@ from ..step.state import Buffers, ContactList, FloeProps, Floes, Hull, StepParam
 from .broadphase import min_image
 from .geometry import (
     contact_geometry_scalar,
+    contact_geometry_warm,
     core_distance_lower_bound_scalar,
 )
 
@@ -203,8 +204,11 @@ PAIR_APART = 0
 PAIR_CONTACT = 1
 PAIR_INTERPENETRATING = 2
 # per-pair record of pass 1: force on i (3) [N], torque on i (3), torque on j (3) [N m]
-# (signs applied), new tangential force (3) [N]
-PAIR_RECORD = 12
+# (signs applied), new tangential force (3) [N], warm start of the next step's geometry (4:
+# the circle holding the closest rim point, 1 or 2 (0: none), that point relative to its
+# centre [m]; sim.contact.geometry.contact_geometry_warm)
+PAIR_RECORD = 16
+COL_WARM = 12
 
 
 @njit(cache=True)
@@ -232,7 +236,7 @@ def pair_span(
     outer_radius, mass = props.outer_radius, props.mass
     normals, pair_i, pair_j = buf.normals, buf.pair_i, buf.pair_j
     code, delta_out, record = buf.par_code, buf.par_delta, buf.par_record
-    prev_i, prev_j, prev_ft = prev.i, prev.j, prev.ft
+    prev_i, prev_j, prev_ft, prev_warm = prev.i, prev.j, prev.ft, prev.warm
     n_prev = buf.n_prev[0]
     length, width = prm.length, prm.width
     kn, kt, mu, zeta, dt = prm.kn, prm.kt, prm.mu, prm.zeta, prm.dt
@@ -284,9 +288,17 @@ def pair_span(
             c2x, c2y, c2z, n2x, n2y, n2z, core_radius[j],
         ) >= rsum:  # fmt: skip
             continue
-        delta, nx, ny, nz, px, py, pz, kind, _ = contact_geometry_scalar(
+        # a pair in contact last step starts from last step's closest rim point
+        wh = 0
+        wox = woy = woz = 0.0
+        if touching:
+            wh = int(prev_warm[p, 0])
+            wox = prev_warm[p, 1]
+            woy = prev_warm[p, 2]
+            woz = prev_warm[p, 3]
+        delta, nx, ny, nz, px, py, pz, kind, _, half, ox, oy, oz = contact_geometry_warm(
             c1x, c1y, c1z, n1x, n1y, n1z, core_radius[i], dil_radius[i],
-            c2x, c2y, c2z, n2x, n2y, n2z, core_radius[j], dil_radius[j],
+            c2x, c2y, c2z, n2x, n2y, n2z, core_radius[j], dil_radius[j], wh, wox, woy, woz,
         )  # fmt: skip
         delta_out[k] = delta
         if kind == 2 or delta >= rsum:
@@ -325,6 +337,10 @@ def pair_span(
         record[k, 9] = tx
         record[k, 10] = ty
         record[k, 11] = tz
+        record[k, COL_WARM] = half
+        record[k, COL_WARM + 1] = ox
+        record[k, COL_WARM + 2] = oy
+        record[k, COL_WARM + 3] = oz
 
 
 @njit(cache=True)
@@ -342,7 +358,7 @@ def compact_pairs(
     """
     pair_i, pair_j, dil_radius = buf.pair_i, buf.pair_j, props.dil_radius
     code, delta, record = buf.par_code, buf.par_delta, buf.par_record
-    new_i, new_j, new_ft = new.i, new.j, new.ft
+    new_i, new_j, new_ft, new_warm = new.i, new.j, new.ft, new.warm
     n_new = 0
     for k in range(n_pairs):
         c = code[k]
@@ -361,6 +377,8 @@ def compact_pairs(
         new_ft[n_new, 0] = record[k, 9]
         new_ft[n_new, 1] = record[k, 10]
         new_ft[n_new, 2] = record[k, 11]
+        for a in range(4):
+            new_warm[n_new, a] = record[k, COL_WARM + a]
         new_i[n_new] = i
         new_j[n_new] = j
         n_new += 1
@@ -441,7 +459,8 @@ def floe_floe_contacts(
         prm: periodic domain ``length``, ``width`` [m], contact law ``kn``, ``kt``, ``mu``,
             ``zeta`` and time step ``dt``.
         n_pairs: candidate pairs in ``buf.pair_i``, ``buf.pair_j``.
-        prev: last step's contacts and tangential forces [N] (``buf.n_prev[0]`` of them).
+        prev: last step's contacts, tangential forces [N] and warm starts of the contact
+            geometry (``buf.n_prev[0]`` of them).
         new: output, this step's contacts (capacity >= n_pairs); not ``prev``'s arrays.
         stats: (4,) running [max overlap [m], max overlap / (r_i + r_j), -, -].
 

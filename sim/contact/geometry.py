@@ -728,12 +728,68 @@ def _refine_starts(
     return fbest, p_x, p_y, p_z, b_x, b_y, b_z
 
 
+@numba.njit(cache=True, inline="always")
+def _separation_bound(
+    cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj, ex, ey, ez
+):  # fmt: skip
+    """Lower bound of the distance between the filled disks i and j along the unit ``e`` [m].
+
+    For every x in disk i and y in disk j, ``|y - x| >= e.(y - x) >= min_j e.y - max_i e.x``
+    (weak duality of the distance between convex sets), and the support function of a
+    disk is ``max e.x = e.c + R |e - (e.n) n|``; so the bound is ``e.(c_j - c_i) - R_i
+    |e_perp,i| - R_j |e_perp,j|``. Along the direction of a closest pair it equals their
+    distance (strong duality): the certificate of the warm-started search.
+    """
+    a = ex * nix + ey * niy + ez * niz
+    px = ex - a * nix
+    py = ey - a * niy
+    pz = ez - a * niz
+    b = ex * njx + ey * njy + ez * njz
+    qx = ex - b * njx
+    qy = ey - b * njy
+    qz = ez - b * njz
+    return (
+        ex * (cjx - cix) + ey * (cjy - ciy) + ez * (cjz - ciz)
+        - ri * math.sqrt(px * px + py * py + pz * pz)
+        - rj * math.sqrt(qx * qx + qy * qy + qz * qz)
+    )  # fmt: skip
+
+
+@numba.njit(cache=True, inline="always")
+def _warm_frame(nix, niy, niz, ri, wox, woy, woz):
+    """Frame (u, t) of circle i with u along the in-plane part of the warm offset ``wo``.
+
+    ``wo``: last step's rim point of circle i relative to its centre [m] (world frame; the
+    floe has turned a little since). Returns ``(usable, u (3 scalars), t (3 scalars))``;
+    not usable when the offset has no in-plane part to speak of (below 1e-6 R_i).
+    """
+    a = wox * nix + woy * niy + woz * niz
+    ux = wox - a * nix
+    uy = woy - a * niy
+    uz = woz - a * niz
+    un = math.sqrt(ux * ux + uy * uy + uz * uz)
+    if not un > 1e-6 * ri:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    ux /= un
+    uy /= un
+    uz /= un
+    return True, ux, uy, uz, niy * uz - niz * uy, niz * ux - nix * uz, nix * uy - niy * ux
+
+
 @numba.njit(cache=True)
-def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj):
+def _circle_disk(
+    cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj, warm, wox, woy, woz
+):  # fmt: skip
     """Minimal squared distance from the rim circle of disk i to the filled disk j.
 
-    Returns ``(F, p_i, p_j)``: F [m^2], the rim point of i and the closest point of disk j.
-    The planes must not be parallel (``n_j`` has a component in plane i).
+    Returns ``(F, p_i, p_j, global)``: F [m^2], the rim point of i and the closest point of
+    disk j, and whether the pair is certified the closest pair of the two disks (then the
+    other half of :func:`_closest_warm` is not needed). The planes must not be parallel
+    (``n_j`` has a component in plane i). With ``warm`` the sampled search is first
+    replaced by one refinement from last step's rim point (offset ``wo`` from c_i [m]),
+    kept when :func:`_separation_bound` along the pair found is within ``1e-12 (R_i +
+    R_j)`` of its distance (the found pair is then the closest pair of the disks to that
+    tolerance, whichever basin the samples would have found).
     """
     # reference direction w: towards c_j within plane i, else along n_j's in-plane part q
     wx, wy, wz, qx, qy, qz, qn = _in_plane_parts(
@@ -755,41 +811,71 @@ def _circle_disk(cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz,
         bz = pz - h * njz
         rho2 = (bx - cjx) ** 2 + (by - cjy) ** 2 + (bz - cjz) ** 2
         if rho2 <= rj * rj:
-            return h * h, px, py, pz, bx, by, bz
+            return h * h, px, py, pz, bx, by, bz, False
     # circle i laterally clear of disk j (floes side by side): Newton from the facing point,
     # certified by a lateral lower bound (the common near-coplanar rim-rim contact)
     ok, fs, spx, spy, spz, sbx, sby, sbz = _circle_disk_apart(
         cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj, h0
     )
     if ok:
-        return fs, spx, spy, spz, sbx, sby, sbz
-    wn = math.sqrt(wx * wx + wy * wy + wz * wz)
-    if wn > 1e-12 * (ri + rj):
-        ux, uy, uz = wx / wn, wy / wn, wz / wn
-    else:
-        ux, uy, uz = qx / qn, qy / qn, qz / qn
-    tx = niy * uz - niz * uy
-    ty = niz * ux - nix * uz
-    tz = nix * uy - niy * ux
-    # analytic candidate: the circle point nearest plane j (height h0 + R_i q.u along circle)
-    tha = math.atan2(sg * (qx * tx + qy * ty + qz * tz), sg * (qx * ux + qy * uy + qz * uz))
-    if tha < 0.0:
-        tha += _TWO_PI
-    cta = math.cos(tha)
-    sta = math.sin(tha)
-    fa = _cd_eval(
-        cta, sta, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj,
-    )[0]  # fmt: skip
-    ka = int(tha / (0.25 * math.pi))  # tha lies in the sample interval [ka, ka + 1]
-    if ka > 7:
-        ka = 7
-    use_a, kb1, kb2 = _sampled_starts(
-        ka, fa, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz, cjx, cjy, cjz, njx, njy, njz, rj
-    )
-    return _refine_starts(
-        use_a, kb1, kb2, tha, cta, sta, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz,
-        cjx, cjy, cjz, njx, njy, njz, rj,
-    )  # fmt: skip
+        return fs, spx, spy, spz, sbx, sby, sbz, False
+    # attempt 0: the warm start (one refinement, certified); attempt 1: the sampled search.
+    # One call site of the refinement: inlined twice, it doubled this kernel's compile time.
+    fbest = np.inf
+    p_x = p_y = p_z = b_x = b_y = b_z = 0.0
+    for attempt in range(2):
+        if attempt == 0:
+            if not warm:
+                continue
+            ok, ux, uy, uz, tx, ty, tz = _warm_frame(nix, niy, niz, ri, wox, woy, woz)
+            if not ok:
+                continue
+            use_a, kb1, kb2 = True, -1, -1
+            tha, cta, sta = 0.0, 1.0, 0.0
+        else:
+            wn = math.sqrt(wx * wx + wy * wy + wz * wz)
+            if wn > 1e-12 * (ri + rj):
+                ux, uy, uz = wx / wn, wy / wn, wz / wn
+            else:
+                ux, uy, uz = qx / qn, qy / qn, qz / qn
+            tx = niy * uz - niz * uy
+            ty = niz * ux - nix * uz
+            tz = nix * uy - niy * ux
+            # analytic candidate: the circle point nearest plane j (height h0 + R_i q.u)
+            tha = math.atan2(sg * (qx * tx + qy * ty + qz * tz), sg * (qx * ux + qy * uy + qz * uz))
+            if tha < 0.0:
+                tha += _TWO_PI
+            cta = math.cos(tha)
+            sta = math.sin(tha)
+            fa = _cd_eval(
+                cta, sta, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz,
+                cjx, cjy, cjz, njx, njy, njz, rj,
+            )[0]  # fmt: skip
+            ka = int(tha / (0.25 * math.pi))  # tha lies in the sample interval [ka, ka + 1]
+            if ka > 7:
+                ka = 7
+            use_a, kb1, kb2 = _sampled_starts(
+                ka, fa, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz,
+                cjx, cjy, cjz, njx, njy, njz, rj,
+            )  # fmt: skip
+        fbest, p_x, p_y, p_z, b_x, b_y, b_z = _refine_starts(
+            use_a, kb1, kb2, tha, cta, sta, cix, ciy, ciz, ri, ux, uy, uz, tx, ty, tz,
+            cjx, cjy, cjz, njx, njy, njz, rj,
+        )  # fmt: skip
+        if attempt == 1:
+            break
+        ex = b_x - p_x
+        ey = b_y - p_y
+        ez = b_z - p_z
+        d = math.sqrt(ex * ex + ey * ey + ez * ez)
+        if d > 0.0:
+            lb = _separation_bound(
+                cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj,
+                ex / d, ey / d, ez / d,
+            )  # fmt: skip
+            if lb >= d - 1e-12 * (ri + rj):
+                return fbest, p_x, p_y, p_z, b_x, b_y, b_z, True
+    return fbest, p_x, p_y, p_z, b_x, b_y, b_z, False
 
 
 # ----------------------------------------------------------------------------------------------
@@ -876,6 +962,28 @@ def _closest_parallel(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y,
 @numba.njit(cache=True, inline="always")
 def _closest(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2):
     """Scalar core of :func:`core_closest_points`: returns ``(d, p1, p2, intersecting)``."""
+    return _closest_warm(
+        c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2, 0, 0.0, 0.0, 0.0
+    )[:8]
+
+
+@numba.njit(cache=True, inline="always")
+def _closest_warm(
+    c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2, wh, wox, woy, woz
+):  # fmt: skip
+    """:func:`_closest` warm-started from last step's closest pair of the same two disks.
+
+    ``wh``: which circle held last step's closest rim point (1: circle 1 against disk 2,
+    2: circle 2 against disk 1, 0: none), ``wo`` that point relative to its disk's centre
+    [m]. The warm start replaces only the sampled search of that half (:func:`_circle_disk`)
+    and is kept only when certified the closest pair of the two disks; that half then runs
+    first and the other is not needed.
+
+    Returns:
+        ``(d, p1, p2, intersecting, half, o)``: as :func:`_closest`, plus the warm start of
+        the next step: the circle holding the closest rim point (1, 2; 0 for parallel or
+        intersecting disks) and that point relative to its centre (3 scalars) [m].
+    """
     dcx = c2x - c1x
     dcy = c2y - c1y
     dcz = c2z - c1z
@@ -885,9 +993,10 @@ def _closest(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2)
     sn = math.sqrt(crx * crx + cry * cry + crz * crz)
     cs = n1x * n2x + n1y * n2y + n1z * n2z
     if sn <= _PARALLEL_SIN:
-        return _closest_parallel(
+        d, p1x, p1y, p1z, p2x, p2y, p2z, inter = _closest_parallel(
             c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2, cs
         )[:8]
+        return d, p1x, p1y, p1z, p2x, p2y, p2z, inter, 0, 0.0, 0.0, 0.0
 
     s1 = -(n2x * dcx + n2y * dcy + n2z * dcz)  # height of c1 above plane 2
     s2 = n1x * dcx + n1y * dcy + n1z * dcz  # height of c2 above plane 1
@@ -907,7 +1016,7 @@ def _closest(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2)
             ddy = p1y - p2y
             ddz = p1z - p2z
             d = math.sqrt(ddx * ddx + ddy * ddy + ddz * ddz)
-            return d, p1x, p1y, p1z, p2x, p2y, p2z, False
+            return d, p1x, p1y, p1z, p2x, p2y, p2z, False, 1, p1x - c1x, p1y - c1y, p1z - c1z
 
     # intersection test: chords of both disks on the planes' intersection line
     if abs(s1) <= R1 * sn and abs(s2) <= R2 * sn:
@@ -931,7 +1040,7 @@ def _closest(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2)
             px = fx + tm * ex
             py = fy + tm * ey
             pz = fz + tm * ez
-            return 0.0, px, py, pz, px, py, pz, True
+            return 0.0, px, py, pz, px, py, pz, True, 0, 0.0, 0.0, 0.0
 
     # If circle i projects entirely outside disk j (lateral distance of c_i from the axis of j
     # above R_i + R_j), all its closest points on disk j are rim points, so
@@ -948,25 +1057,40 @@ def _closest(c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2)
     fb = np.inf
     ax = ay = az = bx = by = bz = qx = qy = qz = gx = gy = gz = 0.0
     one_first = lb1 <= lb2
+    # a warm-started half runs first: certified, it is the closest pair and the other is
+    # not needed (otherwise the order changes nothing but the skips on exact ties)
+    if wh == 1 and not skip1:
+        one_first = True
+    elif wh == 2 and not skip2:
+        one_first = False
+    done = False
     for step in range(2):
+        if done:
+            break
         if (step == 0) == one_first:
             if not skip1 and lb1 < fb:
-                fa, ax, ay, az, bx, by, bz = _circle_disk(
-                    c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2
-                )
+                fa, ax, ay, az, bx, by, bz, done = _circle_disk(
+                    c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2,
+                    wh == 1, wox, woy, woz,
+                )  # fmt: skip
         elif not skip2 and lb2 < fa:
-            fb, qx, qy, qz, gx, gy, gz = _circle_disk(
-                c2x, c2y, c2z, n2x, n2y, n2z, R2, c1x, c1y, c1z, n1x, n1y, n1z, R1
-            )
+            fb, qx, qy, qz, gx, gy, gz, done = _circle_disk(
+                c2x, c2y, c2z, n2x, n2y, n2z, R2, c1x, c1y, c1z, n1x, n1y, n1z, R1,
+                wh == 2, wox, woy, woz,
+            )  # fmt: skip
     if fa <= fb:
+        half = 1
         p1x, p1y, p1z, p2x, p2y, p2z = ax, ay, az, bx, by, bz
+        ox, oy, oz = ax - c1x, ay - c1y, az - c1z
     else:
+        half = 2
         p1x, p1y, p1z, p2x, p2y, p2z = gx, gy, gz, qx, qy, qz
+        ox, oy, oz = qx - c2x, qy - c2y, qz - c2z
     ddx = p1x - p2x
     ddy = p1y - p2y
     ddz = p1z - p2z
     d = math.sqrt(ddx * ddx + ddy * ddy + ddz * ddz)
-    return d, p1x, p1y, p1z, p2x, p2y, p2z, False
+    return d, p1x, p1y, p1z, p2x, p2y, p2z, False, half, ox, oy, oz
 
 
 @numba.njit(cache=True)
@@ -1424,31 +1548,15 @@ def _face_contact(
 
 
 @numba.njit(cache=True, inline="always")
-def contact_geometry_scalar(
-    c1x: float,
-    c1y: float,
-    c1z: float,
-    n1x: float,
-    n1y: float,
-    n1z: float,
-    R1: float,
-    r1: float,
-    c2x: float,
-    c2y: float,
-    c2z: float,
-    n2x: float,
-    n2y: float,
-    n2z: float,
-    R2: float,
-    r2: float,
-) -> tuple[float, float, float, float, float, float, float, int, float]:
-    """Scalar core of :func:`contact_geometry` (arguments as there, one scalar per component).
+def contact_geometry_warm(
+    c1x, c1y, c1z, n1x, n1y, n1z, R1, r1, c2x, c2y, c2z, n2x, n2y, n2z, R2, r2, wh, wox, woy, woz
+):  # fmt: skip
+    """:func:`contact_geometry_scalar` warm-started from last step's closest pair.
 
-    Hot loops call this form: it takes and returns scalars only, so no array views (each a
-    reference-count round trip in numba) are made per pair.
-
-    Returns:
-        (delta [m], normal (3 scalars), point (3 scalars) [m], kind, face-region area [m^2]).
+    ``wh``, ``wo``: the warm start, as :func:`_closest_warm` takes and returns it (``wh = 0``:
+    none, then this is :func:`contact_geometry_scalar` bitwise). Returns the tuple of
+    :func:`contact_geometry_scalar` followed by the warm start of the next step (``half``,
+    ``o`` (3 scalars) [m]).
     """
     crx = n1y * n2z - n1z * n2y
     cry = n1z * n2x - n1x * n2z
@@ -1460,9 +1568,9 @@ def contact_geometry_scalar(
             c1x, c1y, c1z, n1x, n1y, n1z, R1, r1, c2x, c2y, c2z, n2x, n2y, n2z, R2, r2
         )
         if found:
-            return delta, rnx, rny, rnz, rpx, rpy, rpz, KIND_RIM, 0.0
-    d, p1x, p1y, p1z, p2x, p2y, p2z, inter = _closest(
-        c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2
+            return delta, rnx, rny, rnz, rpx, rpy, rpz, KIND_RIM, 0.0, 0, 0.0, 0.0, 0.0
+    d, p1x, p1y, p1z, p2x, p2y, p2z, inter, half, ox, oy, oz = _closest_warm(
+        c1x, c1y, c1z, n1x, n1y, n1z, R1, c2x, c2y, c2z, n2x, n2y, n2z, R2, wh, wox, woy, woz
     )
     delta = r1 + r2 - d
     dcx = c1x - c2x
@@ -1473,7 +1581,8 @@ def contact_geometry_scalar(
             n1x, n1y, n1z, n2x, n2y, n2z, dcx, dcy, dcz, R1 + R2 + r1 + r2
         )
         h = 0.5 * (r2 - r1)
-        return delta, nx, ny, nz, p1x + h * nx, p1y + h * ny, p1z + h * nz, KIND_INTERSECT, 0.0
+        px, py, pz = p1x + h * nx, p1y + h * ny, p1z + h * nz
+        return delta, nx, ny, nz, px, py, pz, KIND_INTERSECT, 0.0, 0, 0.0, 0.0, 0.0
 
     # exact (rim-type) normal and point
     ddx = p1x - p2x
@@ -1507,6 +1616,10 @@ def contact_geometry_scalar(
                 p2z + hr * rnz,
                 KIND_RIM,
                 0.0,
+                half,
+                ox,
+                oy,
+                oz,
             )
     mx, my, mz = _mean_normal(n1x, n1y, n1z, n2x, n2y, n2z, cs)
     if dn > 0.0:
@@ -1515,10 +1628,43 @@ def contact_geometry_scalar(
         so = -1.0 if dcx * mx + dcy * my + dcz * mz < 0.0 else 1.0
         rnx, rny, rnz = so * mx, so * my, so * mz
     hr = r2 - 0.5 * delta
-    return _face_contact(
+    dl, fnx, fny, fnz, fpx, fpy, fpz, kind, area = _face_contact(
         c1x, c1y, c1z, n1x, n1y, n1z, R1, r1, c2x, c2y, c2z, n2x, n2y, n2z, R2, r2,
         delta, rnx, rny, rnz, p2x + hr * rnx, p2y + hr * rny, p2z + hr * rnz, mx, my, mz, wt,
     )  # fmt: skip
+    return dl, fnx, fny, fnz, fpx, fpy, fpz, kind, area, half, ox, oy, oz
+
+
+@numba.njit(cache=True, inline="always")
+def contact_geometry_scalar(
+    c1x: float,
+    c1y: float,
+    c1z: float,
+    n1x: float,
+    n1y: float,
+    n1z: float,
+    R1: float,
+    r1: float,
+    c2x: float,
+    c2y: float,
+    c2z: float,
+    n2x: float,
+    n2y: float,
+    n2z: float,
+    R2: float,
+    r2: float,
+) -> tuple[float, float, float, float, float, float, float, int, float]:
+    """Scalar core of :func:`contact_geometry` (arguments as there, one scalar per component).
+
+    Hot loops call this form: it takes and returns scalars only, so no array views (each a
+    reference-count round trip in numba) are made per pair.
+
+    Returns:
+        (delta [m], normal (3 scalars), point (3 scalars) [m], kind, face-region area [m^2]).
+    """
+    return contact_geometry_warm(
+        c1x, c1y, c1z, n1x, n1y, n1z, R1, r1, c2x, c2y, c2z, n2x, n2y, n2z, R2, r2, 0, 0.0, 0.0, 0.0
+    )[:9]
 
 
 @numba.njit(cache=True, inline="always")

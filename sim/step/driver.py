@@ -556,9 +556,11 @@ class Simulation:
             prev_i=np.zeros(cap, np.int64),
             prev_j=np.zeros(cap, np.int64),
             prev_ft=np.zeros((cap, 3)),
+            prev_warm=np.zeros((cap, 4)),
             new_i=np.zeros(cap, np.int64),
             new_j=np.zeros(cap, np.int64),
             new_ft=np.zeros((cap, 3)),
+            new_warm=np.zeros((cap, 4)),
             n_prev=np.zeros(1, np.int64),
             hull_ft=np.zeros((n, 3)),
             cell_of=np.zeros(n, np.int64),
@@ -621,9 +623,11 @@ class Simulation:
             prev_i=grow(b.prev_i),
             prev_j=grow(b.prev_j),
             prev_ft=grow(b.prev_ft),
+            prev_warm=grow(b.prev_warm),
             new_i=np.zeros(cap, np.int64),
             new_j=np.zeros(cap, np.int64),
             new_ft=np.zeros((cap, 3)),
+            new_warm=np.zeros((cap, 4)),
         )
         self._buf = self._buf._replace(
             par_j_pairs=np.zeros(cap, np.int64),
@@ -772,13 +776,17 @@ class Simulation:
         ci = inv[b.prev_i[:k]]
         cj = inv[b.prev_j[:k]]
         ft = b.prev_ft[:k].copy()
+        warm = b.prev_warm[:k].copy()
         swap = ci > cj
         ci, cj = np.where(swap, cj, ci), np.where(swap, ci, cj)
         ft[swap] *= -1.0
+        # the warm start names the circle by its place in the pair: 1 <-> 2
+        warm[swap, 0] = np.where(warm[swap, 0] > 0.0, 3.0 - warm[swap, 0], 0.0)
         order = np.lexsort((cj, ci))
         b.prev_i[:k] = ci[order]
         b.prev_j[:k] = cj[order]
         b.prev_ft[:k] = ft[order]
+        b.prev_warm[:k] = warm[order]
         b.hull_ft[:] = b.hull_ft[perm]
         m = int(b.n_hull_prev[0])
         b.hull_prev[:m] = np.sort(inv[b.hull_prev[:m]])
@@ -1199,6 +1207,8 @@ class Simulation:
             "contact_i": self._buf.prev_i[:k].copy(),
             "contact_j": self._buf.prev_j[:k].copy(),
             "contact_ft": self._buf.prev_ft[:k].copy(),
+            # the contacts' closest rim points, the warm start of the next step's geometry
+            "contact_warm": self._buf.prev_warm[:k].copy(),
             "hull_ft": self._buf.hull_ft.copy(),
             "hull_ref": h.ref.copy(),
             "hull_quat": h.quat.copy(),
@@ -1272,6 +1282,8 @@ class Simulation:
         self._buf.prev_i[:k] = state["contact_i"]
         self._buf.prev_j[:k] = state["contact_j"]
         self._buf.prev_ft[:k] = state["contact_ft"]
+        # a state saved without warm starts: the next step's geometry searches from scratch
+        self._buf.prev_warm[:k] = state.get("contact_warm", np.zeros((k, 4)))
         self._buf.n_prev[0] = k
         self._buf.nl_info[0] = 0
         self._buf.hp_info[0] = 0

@@ -45,7 +45,8 @@ class FloeProps(NamedTuple):
 class Buffers(NamedTuple):
     """Contact lists (fixed capacity), histories and scratch arrays.
 
-    ``n_prev`` (1,) holds the length of the previous contact list (prev_i, prev_j, prev_ft);
+    ``n_prev`` (1,) holds the length of the previous contact list (prev_i, prev_j, prev_ft,
+    prev_warm; the new list new_* likewise);
     ``hull_ft`` (n, 3) the floe-hull tangential histories [N]; ``hull_prev`` (n,) the floes
     touching the hull after the last step (``n_hull_prev`` (1,) of them, sorted), a superset
     of the floes with a non-zero ``hull_ft`` row. Neighbour list: ``pair_i``, ``pair_j``
@@ -72,9 +73,11 @@ class Buffers(NamedTuple):
     prev_i: np.ndarray
     prev_j: np.ndarray
     prev_ft: np.ndarray
+    prev_warm: np.ndarray
     new_i: np.ndarray
     new_j: np.ndarray
     new_ft: np.ndarray
+    new_warm: np.ndarray
     n_prev: np.ndarray
     hull_ft: np.ndarray
     cell_of: np.ndarray
@@ -188,8 +191,13 @@ class ContactList(NamedTuple):
     Attributes:
         i, j: (capacity,) int64 floe indices of each contact, i < j.
         ft: (capacity, 3) tangential force of each contact [N].
+        warm: (capacity, 4) the warm start of each contact's geometry at the next step: the
+            circle holding its closest rim point (1: floe i's, 2: floe j's, 0: none) and
+            that point relative to the floe's centre [m]
+            (:func:`sim.contact.geometry.contact_geometry_warm`).
     """
 
     i: np.ndarray
     j: np.ndarray
     ft: np.ndarray
+    warm: np.ndarray

@@ -157,6 +157,8 @@ def _settle_history(
             buf.prev_j[k] = buf.new_j[k]
             for a in range(3):
                 buf.prev_ft[k, a] = buf.new_ft[k, a]
+            for a in range(4):
+                buf.prev_warm[k, a] = buf.new_warm[k, a]
     return status, steps, bad
 
 
@@ -448,8 +450,8 @@ def world_step(
     n = floes.pos.shape[0]
     zero3 = np.zeros(3)
     hull_load = np.zeros(6)
-    prev = ContactList(buf.prev_i, buf.prev_j, buf.prev_ft)
-    new = ContactList(buf.new_i, buf.new_j, buf.new_ft)
+    prev = ContactList(buf.prev_i, buf.prev_j, buf.prev_ft, buf.prev_warm)
+    new = ContactList(buf.new_i, buf.new_j, buf.new_ft, buf.new_warm)
     flip = False
     disp = np.empty(3)
     drag = np.empty(3)  # the floes' total drag, each step
