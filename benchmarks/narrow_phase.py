@@ -99,7 +99,7 @@ def census(
     paths: collections.Counter = collections.Counter()
     updates: collections.Counter = collections.Counter()
     names = ("_closest_warm", "_rim_rim_apart", "_circle_disk", "_circle_disk_apart")
-    names += ("_closest_parallel", "_rotate_small")
+    names += ("_closest_parallel", "_rotate_small", "_sampled_starts")
     saved = {n: getattr(g, n) for n in names}
     count = {"rot": 0, "where": ""}
 
@@ -113,13 +113,19 @@ def census(
 
     def circle_disk(*a):
         count["where"] = "face-rim certificate"
+        count["sampled"] = False
         out = saved["_circle_disk"].py_func(*a)
+        where = count["where"]
+        if where == "sampled search" and a[14]:
+            where = "sampled search, warm start uncertified" if count["sampled"] else "warm start"
         if out[7]:
-            count["where"] = "warm start, certified"
-        elif a[14] and count["where"] == "sampled search":
-            count["where"] = "sampled search (warm start not certified)"
-        paths["circle-disk: " + count["where"]] += 1
+            where += " (closest pair certified)"
+        paths["circle-disk: " + where] += 1
         return out
+
+    def sampled_starts(*a):
+        count["sampled"] = True
+        return saved["_sampled_starts"](*a)
 
     def circle_disk_apart(*a):
         out = saved["_circle_disk_apart"](*a)
@@ -141,7 +147,19 @@ def census(
         "_circle_disk_apart": circle_disk_apart,
         "_closest_parallel": closest_parallel,
         "_rotate_small": rotate_small,
+        "_sampled_starts": sampled_starts,
     }
+    # compile the kernels the Python forms call (for these argument types) before the
+    # wrappers replace some of the names their compilation would resolve
+    try:
+        g._circle_disk = saved["_circle_disk"].py_func
+        g._rim_rim_apart = saved["_rim_rim_apart"].py_func
+        for k, row in enumerate(rows):
+            w = np.zeros(4) if warm is None else warm[k]
+            g._closest_warm.py_func(*row[0:7], *row[8:15], int(w[0]), *w[1:4])
+    finally:
+        for n, f in saved.items():
+            setattr(g, n, f)
     try:
         for n, w in wrappers.items():
             setattr(g, n, w)

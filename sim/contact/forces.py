@@ -13,10 +13,13 @@ in vacuo. F_t,old* is the stored tangential force rotated into the current tange
 damping. Forces act at the contact point; torques are taken about each body's centre.
 
 Contact histories: floe-floe pairs live in (i, j)-sorted lists, matched to the previous
-step's list by a merge; a pair that separates drops its history. A floe touching several
-overlapping hull disks gets ONE combined contact with the hull: depth the largest overlap,
-normal and point the overlap-weighted means, one tangential history per floe. The weights
-go to zero as a disk's overlap does, so the force stays continuous across the seams.
+step's list by a merge; a pair that separates drops its history. Beside its tangential
+force a pair keeps the warm start of its contact geometry (``ContactList.warm``: last
+step's closest rim point, :func:`sim.contact.geometry.contact_geometry_warm`). A floe
+touching several overlapping hull disks gets ONE combined contact with the hull: depth the
+largest overlap, normal and point the overlap-weighted means, one tangential history per
+floe. The weights go to zero as a disk's overlap does, so the force stays continuous
+across the seams.
 """
 
 from __future__ import annotations

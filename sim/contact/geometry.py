@@ -33,6 +33,13 @@ Core distance (:func:`core_closest_points`), exact for every configuration:
   disk j) >= dist(circle j, disk i)`` and that half is skipped: two floes side by side need one
   minimisation. No alternating projections, so nearly parallel and nearly coplanar disks are as
   cheap and exact as any.
+* warm start (:func:`_closest_warm`, contact persistence): a pair in contact last step brings
+  the circle that held its closest rim point and that point; that half runs first, (iii) is
+  replaced by one refinement from the point, and any of its results is kept as the closest
+  pair of the disks, the other half skipped, when the separation bound certifies it: for
+  every unit e, ``|y - x| >= e.(c_j - c_i) - R_i |e_perp,i| - R_j |e_perp,j|`` over the two
+  disks (weak duality), equal to the distance along a closest pair's direction only
+  (:func:`_pair_certified`, to ``1e-12 (R_i + R_j)``). Uncertified, the search is (iii).
 
 Contact point (:func:`contact_geometry`):
 
@@ -756,6 +763,27 @@ def _separation_bound(
 
 
 @numba.njit(cache=True, inline="always")
+def _pair_certified(
+    cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj, px, py, pz, bx, by, bz
+):  # fmt: skip
+    """Whether ``p`` (on disk i) and ``b`` (on disk j) are the closest pair of the disks.
+
+    True when :func:`_separation_bound` along ``b - p`` is within ``1e-12 (R_i + R_j)`` of
+    ``|b - p|``: no pair of the disks is closer by more than that (cores apart: ``b != p``).
+    """
+    ex = bx - px
+    ey = by - py
+    ez = bz - pz
+    d = math.sqrt(ex * ex + ey * ey + ez * ez)
+    if not d > 0.0:
+        return False
+    lb = _separation_bound(
+        cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj, ex / d, ey / d, ez / d
+    )
+    return lb >= d - 1e-12 * (ri + rj)
+
+
+@numba.njit(cache=True, inline="always")
 def _warm_frame(nix, niy, niz, ri, wox, woy, woz):
     """Frame (u, t) of circle i with u along the in-plane part of the warm offset ``wo``.
 
@@ -785,11 +813,11 @@ def _circle_disk(
     Returns ``(F, p_i, p_j, global)``: F [m^2], the rim point of i and the closest point of
     disk j, and whether the pair is certified the closest pair of the two disks (then the
     other half of :func:`_closest_warm` is not needed). The planes must not be parallel
-    (``n_j`` has a component in plane i). With ``warm`` the sampled search is first
-    replaced by one refinement from last step's rim point (offset ``wo`` from c_i [m]),
-    kept when :func:`_separation_bound` along the pair found is within ``1e-12 (R_i +
-    R_j)`` of its distance (the found pair is then the closest pair of the disks to that
-    tolerance, whichever basin the samples would have found).
+    (``n_j`` has a component in plane i). With ``warm`` (a pair in contact last step) every
+    result is tested with :func:`_pair_certified` (the found pair is then the closest pair of
+    the two disks to ``1e-12 (R_i + R_j)``, whichever basin the samples would have found),
+    and the sampled search is first replaced by one refinement from last step's rim point
+    (offset ``wo`` from c_i [m]), kept when certified.
     """
     # reference direction w: towards c_j within plane i, else along n_j's in-plane part q
     wx, wy, wz, qx, qy, qz, qn = _in_plane_parts(
@@ -811,14 +839,22 @@ def _circle_disk(
         bz = pz - h * njz
         rho2 = (bx - cjx) ** 2 + (by - cjy) ** 2 + (bz - cjz) ** 2
         if rho2 <= rj * rj:
-            return h * h, px, py, pz, bx, by, bz, False
+            done = warm and _pair_certified(
+                cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj,
+                px, py, pz, bx, by, bz,
+            )  # fmt: skip
+            return h * h, px, py, pz, bx, by, bz, done
     # circle i laterally clear of disk j (floes side by side): Newton from the facing point,
     # certified by a lateral lower bound (the common near-coplanar rim-rim contact)
     ok, fs, spx, spy, spz, sbx, sby, sbz = _circle_disk_apart(
         cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj, h0
     )
     if ok:
-        return fs, spx, spy, spz, sbx, sby, sbz, False
+        done = warm and _pair_certified(
+            cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj,
+            spx, spy, spz, sbx, sby, sbz,
+        )  # fmt: skip
+        return fs, spx, spy, spz, sbx, sby, sbz, done
     # attempt 0: the warm start (one refinement, certified); attempt 1: the sampled search.
     # One call site of the refinement: inlined twice, it doubled this kernel's compile time.
     fbest = np.inf
@@ -864,18 +900,17 @@ def _circle_disk(
         )  # fmt: skip
         if attempt == 1:
             break
-        ex = b_x - p_x
-        ey = b_y - p_y
-        ez = b_z - p_z
-        d = math.sqrt(ex * ex + ey * ey + ez * ez)
-        if d > 0.0:
-            lb = _separation_bound(
-                cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj,
-                ex / d, ey / d, ez / d,
-            )  # fmt: skip
-            if lb >= d - 1e-12 * (ri + rj):
-                return fbest, p_x, p_y, p_z, b_x, b_y, b_z, True
-    return fbest, p_x, p_y, p_z, b_x, b_y, b_z, False
+        if _pair_certified(
+            cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj,
+            p_x, p_y, p_z, b_x, b_y, b_z,
+        ):  # fmt: skip
+            return fbest, p_x, p_y, p_z, b_x, b_y, b_z, True
+    # the sampled search (after an uncertified warm start, its result may be certified)
+    done = warm and _pair_certified(
+        cix, ciy, ciz, nix, niy, niz, ri, cjx, cjy, cjz, njx, njy, njz, rj,
+        p_x, p_y, p_z, b_x, b_y, b_z,
+    )  # fmt: skip
+    return fbest, p_x, p_y, p_z, b_x, b_y, b_z, done
 
 
 # ----------------------------------------------------------------------------------------------

@@ -664,7 +664,7 @@ def test_sampled_circle_disk_search_vs_dense_rim():
         ci = np.zeros(3)
         cj = lat + rng.uniform(0.1, 0.6) * z
         ri, rj = 2.5, rng.uniform(1.5, 3.0)
-        f, *pts = _circle_disk(*ci, *ni, ri, *cj, *nj, rj)
+        f, *pts, _ = _circle_disk(*ci, *ni, ri, *cj, *nj, rj, False, 0.0, 0.0, 0.0)
         a, b = _basis(ni)
         rim = ci + ri * (np.cos(th)[:, None] * a + np.sin(th)[:, None] * b)
         dense = _point_disk(rim, cj, nj, rj) ** 2
