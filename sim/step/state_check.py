@@ -99,6 +99,11 @@ def check_state(state: dict[str, Any]) -> None:
     if np.any(ci >= cj):
         raise ValueError("state['contact_i'] must be below state['contact_j'] in every contact")
     _floats(_key("contact_ft"), state["contact_ft"], (ci.size, 3))
+    if state.get("contact_warm") is not None:  # absent in a state saved before warm starts
+        _floats(_key("contact_warm"), state["contact_warm"], (ci.size, 4))
+        side = np.asarray(state["contact_warm"])[:, 0]
+        if not np.all(np.isin(side, (0.0, 1.0, 2.0))):
+            raise ValueError("state['contact_warm'][:, 0] must be 0, 1 or 2 (the warm circle)")
     _floats(_key("hull_ft"), state["hull_ft"], (n, 3))
     for name, shape in _HULL_KEYS.items():
         _floats(_key(name), state[name], shape)
@@ -113,12 +118,19 @@ def check_state(state: dict[str, Any]) -> None:
             raise ValueError(f"state['floe_ids'] must be a permutation of the {n} floe indices")
     ves = state.get("vessel")
     if ves is not None:
-        if not isinstance(ves, dict) or set(ves) != set(VesselState._fields):
+        required = set(VesselState._fields) - set(LATER_VESSEL_FIELDS)
+        if not isinstance(ves, dict) or not required <= set(ves) <= set(VesselState._fields):
             raise ValueError(
-                f"state['vessel'] must be a dict of the keys {list(VesselState._fields)}"
+                f"state['vessel'] must be a dict of the keys {list(VesselState._fields)} "
+                f"({', '.join(LATER_VESSEL_FIELDS)} may be absent: a state saved before them)"
             )
         for k, a in ves.items():
             _floats(f"state['vessel'][{k!r}]", a, (None,) * np.ndim(a))
+
+
+#: Vessel state fields added after the first saved states (the propulsion's); a state
+#: without them restores with their fresh values.
+LATER_VESSEL_FIELDS = ("prop_command", "prop", "prop_load")
 
 
 def check_vessel_shapes(vessel: dict[str, Any], built: VesselState) -> None:
@@ -128,6 +140,8 @@ def check_vessel_shapes(vessel: dict[str, Any], built: VesselState) -> None:
         ValueError: a shape differs (e.g. another number of mooring lines), naming the key.
     """
     for k, a in built._asdict().items():
+        if k not in vessel and k in LATER_VESSEL_FIELDS:
+            continue
         if np.shape(vessel[k]) != a.shape:
             raise ValueError(
                 f"state['vessel'][{k!r}] must have shape {a.shape} (the scenario's vessel), "

@@ -168,3 +168,31 @@ def test_a_ship_of_one_kilogram_fails_instead_of_going_nan():
     with pytest.raises(sim.SimulationError, match="is not finite"):
         for _ in range(20):
             s.step(200)
+
+
+def test_contact_warm_is_checked(saved):
+    sc, st = saved
+    warm = np.asarray(st["contact_warm"])
+    assert warm.shape == (len(st["contact_i"]), 4)
+    with pytest.raises(ValueError, match="contact_warm"):
+        sim.Simulation.from_state(sc, _with(st, "contact_warm", _nan_at(warm)))
+    bad = np.array(warm, copy=True)
+    bad[0, 0] = 7.0
+    with pytest.raises(ValueError, match="warm circle"):
+        sim.Simulation.from_state(sc, _with(st, "contact_warm", bad))
+    with pytest.raises(ValueError, match="contact_warm"):
+        sim.Simulation.from_state(sc, _with(st, "contact_warm", warm[:, :3]))
+
+
+def test_a_state_saved_before_the_propulsion_fields_restores(saved):
+    from sim.step.state_check import LATER_VESSEL_FIELDS
+
+    sc, st = saved
+    old = {k: v for k, v in st["vessel"].items() if k not in LATER_VESSEL_FIELDS}
+    s = sim.Simulation.from_state(sc, _with(st, "vessel", old))
+    ref = sim.Simulation.from_state(sc, st)
+    assert np.array_equal(s.step(3), ref.step(3))
+    with pytest.raises(ValueError, match="state\\['vessel'\\]"):
+        sim.Simulation.from_state(
+            sc, _with(st, "vessel", {k: v for k, v in old.items() if k != "eta"})
+        )
