@@ -135,7 +135,7 @@ def test_walled_field_has_the_channel_concentration_and_starts_clear():
 
 def test_periodic_domain_repr_and_fingerprint_unchanged():
     d = sim.DomainParams()
-    assert repr(d) == "DomainParams(length=200.0, width=70.0)"
+    assert d.fingerprint_repr() == "DomainParams(length=200.0, width=70.0)"
     sc = sim.Scenario.paper_reference()
     fp = scenario_fingerprint(sc)
     assert "domain.lateral_walls" not in fp
@@ -143,6 +143,8 @@ def test_periodic_domain_repr_and_fingerprint_unchanged():
     assert fw != fp
     with pytest.raises(ValueError, match="lateral_walls"):
         sim.DomainParams(lateral_walls="yes")
+    with pytest.raises(ValueError, match="lateral_walls"):
+        sim.DomainParams(lateral_walls=True, ice_inflow="fresh")
     with pytest.raises(ValueError, match="distribution"):
         sim.Simulation(
             walled().replace(ice=dataclasses.replace(sc.ice, distribution=sim.FloeDistribution()))
