@@ -59,7 +59,7 @@ TABLE_KEYS = (
     "mean_thrust_utilisation",
     "episode_return",
 )
-CLASSICAL = ("baseline", "pid", "passive")
+CLASSICAL = ("baseline", "baseline-pid-ff", "pid", "passive")
 
 
 @dataclass

@@ -302,7 +302,7 @@ class BaselineController:
     heading_rate_limit: float = 0.005
     min_drift_speed: float = 0.05
     integral_limit: float = 0.6
-    name: str = "baseline"
+    name: str = "baseline-pid-ff"
 
     def __post_init__(self) -> None:
         self.capacity = np.asarray(self.capacity, dtype=float).reshape(3)
@@ -459,18 +459,37 @@ class PIDController(BaselineController):
         return cls(design_gains(plant, bandwidth), **kw)
 
 
-POLICIES: Mapping[str, type] = {
-    "baseline": BaselineController,
+class _Lazy:
+    """A policy class imported on first use (the MPC's module imports this one)."""
+
+    def __init__(self, module: str, attr: str) -> None:
+        self.module, self.attr = module, attr
+
+    def from_env(self, env: Any, **kwargs: Any) -> Any:
+        """The policy's ``from_env``."""
+        import importlib
+
+        cls = getattr(importlib.import_module(self.module, __package__), self.attr)
+        return cls.from_env(env, **kwargs)
+
+
+#: The classical policies by name: "baseline" is the load-aware MPC station keeper
+#: (:class:`agents.mpc_keeping.MPCStationKeeper`, the benchmark's reference);
+#: "baseline-pid-ff" the PID with ice-load feedforward and heading to drift
+#: (:class:`BaselineController`, the base of the shipped residual policy).
+POLICIES: Mapping[str, Any] = {
+    "baseline": _Lazy(".mpc_keeping", "MPCStationKeeper"),
+    "baseline-pid-ff": BaselineController,
     "pid": PIDController,
     "passive": PassivePolicy,
 }
 
 
 def make_policy(name: str, env: Any, **kwargs: Any) -> Any:
-    """A classical policy by name ("baseline", "pid", "passive") for an env.
+    """A classical policy by name (:data:`POLICIES`) for an env.
 
     Args:
-        name: the policy's name.
+        name: the policy's name ("baseline", "baseline-pid-ff", "pid", "passive").
         env: the env (its scales, control step and ship).
         **kwargs: passed to ``from_env``.
     """
