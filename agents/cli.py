@@ -24,7 +24,7 @@ BOW_FORMS = ("wedge", "stem")
 SWEEP_PARAMS = ("thickness", "speed", "concentration", "floe_diameter", "normal_stiffness")
 MOORINGS = ("spread", "turret", "rigid", "dp")
 PRESETS = ("calm", "moderate", "severe")  # iceship_env.presets.PRESETS, checked by a test
-RESIDUAL_BASES = ("baseline", "pid")  # agents.residual.RESIDUAL_BASES, checked by a test
+RESIDUAL_BASES = ("baseline-pid-ff", "pid")  # agents.residual.RESIDUAL_BASES, checked by a test
 
 
 def real(
@@ -483,8 +483,8 @@ def add_evaluate_parser(sub: Any) -> argparse.ArgumentParser:
         "--agent",
         nargs="+",
         default=["baseline"],
-        help="baseline, pid, passive, an SB3 model .zip or an RLlib checkpoint DIR "
-        "(several: one after the other)",
+        help="baseline, baseline-pid-ff, pid, passive, an SB3 model .zip or an RLlib checkpoint "
+        "DIR (several: one after the other)",
     )
     e.add_argument("--episodes", type=count(1), default=10)
     e.add_argument("--seed", type=SEED, default=0, help="reset seed of the first episode")

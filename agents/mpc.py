@@ -202,7 +202,6 @@ class CondensedMPC:
     def __init__(
         self, model: LinearModel, weights: MPCWeights, horizon: int = 30, max_iter: int = 200
     ) -> None:
-        import osqp
         from scipy import sparse
 
         if not (isinstance(horizon, int) and horizon >= 1):
@@ -244,29 +243,38 @@ class CondensedMPC:
         acon = np.vstack([np.eye(nh * m), st_g])
         rate = np.tile(model.max_rate, nh)
         self._rate = rate
-        self._solver = osqp.OSQP()
-        self._solver.setup(
-            P=sparse.triu(sparse.csc_matrix(h), format="csc"),
-            q=np.zeros(nh * m),
-            A=sparse.csc_matrix(acon),
-            l=np.concatenate([-rate, -np.ones(nh * 3)]),
-            u=np.concatenate([rate, np.ones(nh * 3)]),
-            verbose=False,
-            warm_starting=True,
-            polishing=False,
-            eps_abs=1e-6,
-            eps_rel=1e-6,
-            max_iter=int(max_iter),
-            check_termination=10,
-            adaptive_rho=True,
-            adaptive_rho_interval=25,
-        )
+        self._qp = (sparse.triu(sparse.csc_matrix(h), format="csc"), sparse.csc_matrix(acon))
+        self._max_iter = int(max_iter)
         self._nvar = nh * m
         self._ncon = acon.shape[0]
         self.reset()
 
     def reset(self) -> None:
-        """Forget the warm start (at an episode's start)."""
+        """A fresh solver, no warm start (at an episode's start).
+
+        The solver is set up anew: OSQP adapts its step size ``rho`` during the solves, so
+        a solver that has run carries state that the warm start alone does not reset.
+        """
+        import osqp
+
+        nh, m = self.horizon, N_INPUT
+        self._solver = osqp.OSQP()
+        self._solver.setup(
+            P=self._qp[0],
+            q=np.zeros(nh * m),
+            A=self._qp[1],
+            l=np.concatenate([-self._rate, -np.ones(nh * 3)]),
+            u=np.concatenate([self._rate, np.ones(nh * 3)]),
+            verbose=False,
+            warm_starting=True,
+            polishing=False,
+            eps_abs=1e-6,
+            eps_rel=1e-6,
+            max_iter=self._max_iter,
+            check_termination=10,
+            adaptive_rho=True,
+            adaptive_rho_interval=25,
+        )
         self._x_prev = np.zeros(self._nvar)
         self._y_prev = np.zeros(self._ncon)
         self.last_status = ""
@@ -296,12 +304,12 @@ class CondensedMPC:
         lo = np.minimum(lo, hi)
         self._solver.update(q=lin, l=lo, u=hi)
         self._solver.warm_start(x=self._x_prev, y=self._y_prev)
-        res = self._solver.solve()
+        res = self._solver.solve(raise_error=False)
         x = res.x
         self.last_status = str(res.info.status)
         if x is None or not np.all(np.isfinite(x)):
             # no plan: the unconstrained LQR move, rate-limited (the allocation clips it)
-            u0 = -self.k_lqr @ (z0 - self.reference(d)[: N_STATE])
+            u0 = -self.k_lqr @ (z0 - self.reference(d)[:N_STATE])
             x = np.tile(np.clip(u0, -self.model.max_rate, self.model.max_rate), self.horizon)
             self._x_prev = np.zeros(self._nvar)
             self._y_prev = np.zeros(self._ncon)

@@ -37,7 +37,6 @@ from iceship_env import observation as obs_mod
 from .allocation import DEFAULT_PRIORITY, allocate
 from .mpc import SL_Q, SL_T, SL_W, SL_XI, CondensedMPC, MPCWeights, build_model
 from .station_keeping import (
-    DEFAULT_CAPACITY,
     DEFAULT_SCALES,
     I_DRIFT_X,
     I_DRIFT_Y,

@@ -28,8 +28,9 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-#: Controllers a residual can be trained on.
-RESIDUAL_BASES = ("baseline", "pid")
+#: Controllers a residual can be trained on: the PID with ice-load feedforward (the base of
+#: the shipped residual policy) and the plain PID.
+RESIDUAL_BASES = ("baseline-pid-ff", "pid")
 #: Default residual scale beta [-] (of the normalised command).
 DEFAULT_RESIDUAL_SCALE = 0.5
 
@@ -132,7 +133,7 @@ class ResidualAction(gym.Wrapper):
     """
 
     def __init__(
-        self, env: gym.Env, base: str = "baseline", scale: float = DEFAULT_RESIDUAL_SCALE
+        self, env: gym.Env, base: str = "baseline-pid-ff", scale: float = DEFAULT_RESIDUAL_SCALE
     ) -> None:
         super().__init__(env)
         self.composer = ResidualComposer(base, env, scale)

@@ -138,10 +138,11 @@ def main() -> None:
     p.add_argument("--preset", default=None, help="a condition preset, at drawn conditions")
     p.add_argument(
         "--policy",
-        choices=["random", "baseline"],
+        choices=["random", "baseline", "baseline-pid-ff"],
         default="random",
-        help="the actions: random (default) or the baseline controller (keeps the ship in "
-        "the watch circle, so a severe episode is timed over all --steps)",
+        help="the actions: random (default), the baseline controller (the MPC station "
+        "keeper) or baseline-pid-ff (the PID with ice-load feedforward); a controller keeps "
+        "the ship in the watch circle, so a severe episode is timed over all --steps",
     )
     p.add_argument(
         "--no-episode",
@@ -181,10 +182,11 @@ def main() -> None:
         f"{s.scenario.vessel.mooring.kind if s.scenario.vessel else 'fixed'}"
     )
     env.action_space.seed(a.seed)
-    if a.policy == "baseline":
-        from agents.station_keeping import BaselineController
+    controlled = a.policy != "random"
+    if controlled:
+        from agents.station_keeping import make_policy
 
-        ctrl = BaselineController.from_env(env)
+        ctrl = make_policy(a.policy, env)
         ctrl.reset()
         obs = [first_obs]
 
@@ -236,7 +238,7 @@ def main() -> None:
     print(f"raw Simulation.step of one control step: {raw * 1e3:7.1f} ms "
           f"({1.0 / raw:.1f} /s)")  # fmt: skip
     if a.episode:
-        episode(env, a.seed, opts, act, obs, ctrl.reset if a.policy == "baseline" else None)
+        episode(env, a.seed, opts, act, obs, ctrl.reset if controlled else None)
     if a.num_envs > 0:
         vectorised(a.num_envs, a.seed, opts, a.preset)
     t0 = time.perf_counter()

@@ -277,7 +277,7 @@ def test_resume_and_curves_errors_exit_2(capsys, tmp_path):
     assert "--n-envs" in err and "--seed" in err
     assert main(["curves", "--group", "nolabel", "--out", str(tmp_path / "c.png")]) == 2
     assert "--group" in capsys.readouterr().err
-    assert main(["train", "--backend", "rllib", "--residual", "baseline",
+    assert main(["train", "--backend", "rllib", "--residual", "baseline-pid-ff",
                  "--out", str(tmp_path / "r")]) == 2  # fmt: skip
 
 

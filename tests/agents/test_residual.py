@@ -25,8 +25,8 @@ def _env():
 
 
 def test_zero_residual_is_the_baseline_bitwise():
-    base_env, res_env = _env(), ResidualAction(_env(), "baseline", 0.5)
-    ctrl = make_policy("baseline", base_env)
+    base_env, res_env = _env(), ResidualAction(_env(), "baseline-pid-ff", 0.5)
+    ctrl = make_policy("baseline-pid-ff", base_env)
     ctrl.reset()
     o1, _ = base_env.reset(seed=3)
     o2, _ = res_env.reset(seed=3)
@@ -68,9 +68,9 @@ def test_frame_stack_order_and_reset():
 
 
 def test_policy_input_rebuilds_what_training_saw():
-    wrapped = wrap_env(_env(), residual="baseline", residual_scale=0.5, frame_stack=2)
+    wrapped = wrap_env(_env(), residual="baseline-pid-ff", residual_scale=0.5, frame_stack=2)
     raw = _env()
-    pin = PolicyInput(raw, "baseline", 0.5, 2)
+    pin = PolicyInput(raw, "baseline-pid-ff", 0.5, 2)
     rng = np.random.default_rng(1)
     for seed in (5, 6):  # two episodes: the base controller and the history start afresh
         pin.reset()
@@ -89,8 +89,8 @@ def test_policy_input_rebuilds_what_training_saw():
     "kw, match",
     [
         ({"base": "mpc", "scale": 0.5, "frame_stack": 1}, "residual"),
-        ({"base": "baseline", "scale": 0.0, "frame_stack": 1}, "residual_scale"),
-        ({"base": "baseline", "scale": 2.5, "frame_stack": 1}, "residual_scale"),
+        ({"base": "baseline-pid-ff", "scale": 0.0, "frame_stack": 1}, "residual_scale"),
+        ({"base": "baseline-pid-ff", "scale": 2.5, "frame_stack": 1}, "residual_scale"),
         ({"base": None, "scale": 0.5, "frame_stack": 0}, "frame_stack"),
         ({"base": None, "scale": 0.5, "frame_stack": True}, "frame_stack"),
     ],
@@ -122,7 +122,7 @@ def _cfg(out, **kw):
         out=str(out),
         max_episode_steps=8,
         env_kwargs={"domain": (120.0, 80.0)},
-        residual="baseline",
+        residual="baseline-pid-ff",
         frame_stack=2,
         eval_freq=32,
         eval_episodes=2,
@@ -166,7 +166,7 @@ def test_train_resume_and_evaluate_residual(tmp_path, sb3):
     ret = run_episode(env8, make_agent(str(ck96), env8), res2["validation_seeds"][0])
     assert ret["metrics"]["episode_return"] == ev["results"][2][0]
     saved = json.loads((out / "config.json").read_text())
-    assert saved["residual"] == "baseline" and saved["frame_stack"] == 2
+    assert saved["residual"] == "baseline-pid-ff" and saved["frame_stack"] == 2
     # a checkpoint loads with its own statistics and the composed input
     env = _env()
     agent = make_agent(str(latest_checkpoint(out)["model"]), env)
@@ -174,7 +174,7 @@ def test_train_resume_and_evaluate_residual(tmp_path, sb3):
     assert agent.input_size(env) == (env.observation_space.shape[0] + 3) * 2
     r = evaluate(str(out / "model.zip"), EvalConfig(episodes=1, max_steps=4,
                  env_kwargs={"domain": (120.0, 80.0)}), quiet=True)  # fmt: skip
-    assert r["episodes"][0]["length_s"] == 4.0 and r["controller"]["residual"] == "baseline"
+    assert r["episodes"][0]["length_s"] == 4.0 and r["controller"]["residual"] == "baseline-pid-ff"
     c = learning_curves([out, out])
     assert c["timesteps"].tolist() == [32, 64, 96, 128] and np.all(c["sd"] == 0)
     np.testing.assert_allclose(c["mean"], ev["results"].mean(1))
