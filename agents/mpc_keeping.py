@@ -88,6 +88,7 @@ class MPCStationKeeper:
         weights: the MPC's stage-cost weights.
         horizon: the MPC's prediction steps [-].
         ff_time_constant: low-pass time constant of the measured ice load [s].
+        ff_gain: weight of the measured ice load in the model's disturbance [-].
         preview_gain: weight of the radar preview (0: the load held constant) [-].
         radar_radius: the radar's radius [m] (the preview's reach).
         heading_to_drift: turn the bow into the drift where the mooring allows it.
@@ -110,6 +111,7 @@ class MPCStationKeeper:
     weights: MPCWeights = field(default_factory=MPCWeights)
     horizon: int = 30
     ff_time_constant: float = 8.0
+    ff_gain: float = 1.0
     preview_gain: float = 1.0
     radar_radius: float = 40.0
     heading_to_drift: bool = True
@@ -248,7 +250,7 @@ class MPCStationKeeper:
         lim = self.integral_limit * np.asarray(self.weights.integral, dtype=float)
         self._xi = np.clip(self._xi, -lim, lim)
         z[SL_XI] = self._xi
-        d = (self._ice / cap)[None, :] * self._preview(o, x)[:, None]
+        d = (self.ff_gain * self._ice / cap)[None, :] * self._preview(o, x)[:, None]
         plan = self.mpc.solve(z, d)
         self.last_plan = plan
         target = thrust + self.dt * plan[0]
@@ -284,6 +286,7 @@ class MPCStationKeeper:
                 "rate_per_s": list(w.rate),
             },
             "ff_time_constant_s": self.ff_time_constant,
+            "ff_gain": self.ff_gain,
             "preview_gain": self.preview_gain,
             "max_heading_offset_rad": self.max_heading_offset,
             "heading_load_N": self.heading_load,
