@@ -20,7 +20,7 @@
 drawn for ``--seed`` (the severe preset's heterogeneous field included).
 
 ``--env PackIceTransit-v0`` times the transit (its presets, at drawn conditions; its
-``--policy baseline`` is the course keeper, so that the ship is under way and the window
+``--policy baseline`` (or ``baseline-pid-ff``) is the course keeper, so that the ship is under way and the window
 moves): also the time in the window's updates (dropping the wake, letting the tiles' fresh
 ice in) per env step.
 
@@ -144,10 +144,11 @@ def main() -> None:
     p.add_argument("--preset", default=None, help="a condition preset, at drawn conditions")
     p.add_argument(
         "--policy",
-        choices=["random", "baseline"],
+        choices=["random", "baseline", "baseline-pid-ff"],
         default="random",
-        help="the actions: random (default) or the baseline controller (keeps the ship in "
-        "the watch circle, so a severe episode is timed over all --steps)",
+        help="the actions: random (default), the baseline controller (the MPC station "
+        "keeper) or baseline-pid-ff (the PID with ice-load feedforward); a controller keeps "
+        "the ship in the watch circle, so a severe episode is timed over all --steps",
     )
     p.add_argument(
         "--no-episode",
@@ -191,11 +192,12 @@ def main() -> None:
         f"{s.scenario.vessel.mooring.kind if s.scenario.vessel else 'fixed'}"
     )
     env.action_space.seed(a.seed)
-    if a.policy == "baseline":
+    controlled = a.policy != "random"
+    if controlled:
         from agents.course_keeper import CourseKeeper
-        from agents.station_keeping import BaselineController
+        from agents.station_keeping import make_policy
 
-        ctrl = (CourseKeeper if transit else BaselineController).from_env(env)
+        ctrl = CourseKeeper.from_env(env) if transit else make_policy(a.policy, env)
         ctrl.reset()
         obs = [first_obs]
 
@@ -261,7 +263,7 @@ def main() -> None:
     print(f"raw Simulation.step of one control step: {raw * 1e3:7.1f} ms "
           f"({1.0 / raw:.1f} /s)")  # fmt: skip
     if a.episode:
-        episode(env, a.seed, opts, act, obs, ctrl.reset if a.policy == "baseline" else None)
+        episode(env, a.seed, opts, act, obs, ctrl.reset if controlled else None)
     if a.num_envs > 0:
         vectorised(a.num_envs, a.seed, opts, a.preset, a.env)
     t0 = time.perf_counter()
