@@ -19,8 +19,8 @@
 ``--preset calm|moderate|severe`` times that condition preset instead, at the conditions
 drawn for ``--seed`` (the severe preset's heterogeneous field included).
 
-``--env PackIceTransit-v0`` times the transit (its presets, at drawn conditions; its
-``--policy baseline`` (or ``baseline-pid-ff``) is the course keeper, so that the ship is under way and the window
+``--env PackIceTransit-v0`` times the transit (its presets, at drawn conditions; any
+``--policy`` but random is the course keeper, so that the ship is under way and the window
 moves): also the time in the window's updates (dropping the wake, letting the tiles' fresh
 ice in) per env step.
 
