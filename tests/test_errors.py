@@ -16,7 +16,15 @@ PACKAGES = ("sim", "iceship_env", "agents")
 SAMPLES = {
     "sim.errors.SimulationError": lambda cls: cls("kinetic energy blow-up", 1.25, 7, "energy"),
     "agents.extras.MissingExtraError": lambda cls: cls("training needs the 'train' extra"),
+    "sim.study.backends.CaseError": lambda cls: cls(_failure()),
 }
+
+
+def _failure():
+    from sim.study.backends import CaseFailure
+
+    message = "kinetic energy blow-up at t = 0.1000 s (floe 0)"
+    return CaseFailure(1, "SweepCase(value=100.0)", "SimulationError", message, "Traceback")
 
 
 def _error_classes() -> list[str]:
@@ -56,3 +64,12 @@ def test_simulation_error_keeps_its_fields():
     assert (back.message, back.time, back.floe, back.reason) == (
         "non-finite floe state", 2.5, 3, "nonfinite",
     )  # fmt: skip
+
+
+def test_cases_failed_pickles_with_its_failures():
+    from sim.study.backends import CasesFailed
+
+    e = CasesFailed([_failure()], 2)
+    back = pickle.loads(pickle.dumps(e))
+    assert type(back) is CasesFailed and str(back) == str(e)
+    assert back.failures == e.failures and back.total == 2
