@@ -96,7 +96,7 @@ def task(env_id: str) -> Task:
         ValueError: an id the tools do not know, naming the known ones.
     """
     if env_id == SHIP_ENV:
-        return Task(SHIP_ENV, ("baseline", "pid", "passive"), "baseline", True,
+        return Task(SHIP_ENV, ("baseline", "baseline-pid-ff", "pid", "passive"), "baseline", True,
                     "agents.station_keeping")  # fmt: skip
     if env_id == TRANSIT_ENV:
         return Task(

@@ -34,19 +34,31 @@ def step_fault(rows: np.ndarray, state: Any, t: float) -> str | None:
     return None if what is None else f"{what} is not finite at t = {t:.4f} s"
 
 
-def observation_fault(obs: np.ndarray, fields: Sequence[Any], t: float) -> str | None:
+def observation_fault(
+    obs: np.ndarray | Mapping[str, np.ndarray], fields: Sequence[Any], t: float
+) -> str | None:
     """Why an observation is broken (a non-finite entry, named by its field), or None.
 
     Args:
-        obs: the observation.
-        fields: its layout (``ObsField`` with a ``name``, one per entry).
+        obs: the observation: a vector, or a ``Dict`` observation's arrays by key (its
+            vector the one as long as ``fields``; another array's entry is named by its key
+            and flat index).
+        fields: the vector's layout (``ObsField`` with a ``name``, one per entry).
         t: simulated time [s].
     """
-    bad = np.flatnonzero(~np.isfinite(np.asarray(obs, dtype=np.float64)))
-    if not bad.size:
-        return None
-    name = fields[bad[0]].name if bad[0] < len(fields) else str(int(bad[0]))
-    return f"observation entry {name!r} is not finite at t = {t:.4f} s"
+    parts = obs.items() if isinstance(obs, Mapping) else [(None, obs)]
+    for key, arr in parts:
+        a = np.asarray(arr, dtype=np.float64)
+        bad = np.flatnonzero(~np.isfinite(a))
+        if not bad.size:
+            continue
+        k = int(bad[0])
+        if a.ndim == 1 and a.size == len(fields):
+            name = fields[k].name
+        else:
+            name = f"{key}[{k}]" if key is not None else str(k)
+        return f"observation entry {name!r} is not finite at t = {t:.4f} s"
+    return None
 
 
 def failure_terms(

@@ -177,3 +177,19 @@ def test_reset_options_that_are_not_a_dict_are_refused(small_kwargs, options):
     env = PackIceShipEnv(**small_kwargs)
     with pytest.raises(ValueError, match="reset options must be a dict"):
         env.reset(seed=0, options=options)
+
+
+def test_observation_fault_names_an_entry_of_a_dict_observation():
+    from types import SimpleNamespace
+
+    from iceship_env.health import observation_fault
+
+    fields = [SimpleNamespace(name=n) for n in ("u", "v", "r")]
+    ok = {"state": np.zeros(3, np.float32), "ice_map": np.zeros((2, 2, 2), np.float32)}
+    assert observation_fault(ok, fields, 1.0) is None
+    bad_state = dict(ok, state=np.array([0.0, np.nan, 0.0], np.float32))
+    assert "'v'" in observation_fault(bad_state, fields, 1.0)
+    grid = np.zeros((2, 2, 2), np.float32)
+    grid[1, 0, 1] = np.inf
+    assert "'ice_map[5]'" in observation_fault(dict(ok, ice_map=grid), fields, 2.0)
+    assert "'r'" in observation_fault(np.array([0.0, 0.0, np.nan]), fields, 1.0)
