@@ -96,15 +96,15 @@ def test_a_failed_benchmark_episode_is_reported_and_the_others_kept(tmp_path, ca
     assert len(log.records) == 2 and all('"baseline"' in k for k in log.records)
 
 
-def _session_alive(sid):
-    """Processes (not zombies) of the session ``sid``."""
+def _group_alive(sid):
+    """Processes (not zombies) whose SID is ``sid`` (the setsid() group the command started)."""
     alive = []
     for stat in Path("/proc").glob("[0-9]*/stat"):
         try:
             fields = stat.read_text().rsplit(") ", 1)[1].split()
         except OSError:
             continue
-        if int(fields[3]) == sid and fields[0] != "Z":  # fields[3]: the session id
+        if int(fields[3]) == sid and fields[0] != "Z":  # fields[3]: the SID (proc(5))
             alive.append(int(stat.parent.name))
     return alive
 
@@ -143,7 +143,7 @@ def test_benchmark_stops_on_two_ctrl_c_and_resumes_to_the_same_results(tmp_path)
     )  # fmt: skip
     assert rc == 130 and "stopped by SIGINT" in err, err
     assert took < 8.0
-    assert _session_alive(sid) == [], "a worker was left behind"
+    assert _group_alive(sid) == [], "a worker was left behind"
     assert not (part / "benchmark.json").exists()
     n_done = len(EpisodeLog(part / "episodes.jsonl").records)
     assert 1 <= n_done < 3
@@ -180,7 +180,7 @@ def test_evaluate_stops_on_sigterm_and_resumes_to_the_same_results(tmp_path):
         tmp_path,
     )
     assert rc == 143 and "stopped by SIGTERM" in err, err
-    assert took < 8.0 and _session_alive(sid) == []
+    assert took < 8.0 and _group_alive(sid) == []
     assert not (part / "metrics.json").exists()
     assert 1 <= len(EpisodeLog(part / "episodes.jsonl").records) < 3
     assert main(["evaluate", "--resume", str(part), "--quiet"]) == 0
