@@ -46,26 +46,72 @@ def load(out: Path, agent: str, cell: str) -> dict[int, dict]:
     return eps
 
 
-def run(agent: str, cells: list[str], out: Path, episodes: int, duration: float) -> None:
-    """Run the cells' missing episodes, round-robin over the cells."""
+def _scaled_job(agent: str, preset: str, mooring: str, seed: int, duration: float, scale: float):
+    """One benchmark episode with the thruster capacities times ``scale`` (a probe)."""
+    import gymnasium as gym
+
+    import iceship_env  # noqa: F401
+    from agents.evaluate import make_agent, run_episode
+    from sim.ship.thrusters import ThrusterParams
+    from sim.ship.vessel import VesselParams
+
+    t = ThrusterParams()
+    vessel = VesselParams(
+        thrusters=ThrusterParams(
+            max_surge=scale * t.max_surge,
+            max_sway=scale * t.max_sway,
+            max_yaw=scale * t.max_yaw,
+            ramp_time=t.ramp_time,
+        )
+    )
+    kw = {"preset": preset, "mooring": mooring, "vessel": vessel}
+    probe = gym.make("PackIceShip-v0", **kw)
+    steps = max(1, int(round(duration / probe.unwrapped.dt)))
+    probe.close()
+    env = gym.make("PackIceShip-v0", max_episode_steps=steps, **kw)
+    m = run_episode(env, make_agent(agent, env), seed)["metrics"]
+    env.close()
+    m["score"] = m["episode_return"]
+    m["survived"] = not m["terminated"]
+    return m
+
+
+def run(
+    agent: str,
+    cells: list[str],
+    out: Path,
+    episodes: int,
+    duration: float,
+    capacity_scale: float = 1.0,
+) -> None:
+    """Run the cells' missing episodes, round-robin over the cells.
+
+    ``capacity_scale`` != 1 multiplies the thruster capacities (the episodes are filed
+    under ``AGENT@capSCALE``): the probe of what the thrust capacity bounds.
+    """
     from agents.benchmark import EpisodeJob, run_job
     from iceship_env.seeds import benchmark_seeds
+
+    name = agent if capacity_scale == 1.0 else f"{agent}@cap{capacity_scale:g}"
 
     for j in range(episodes):
         for cell in cells:
             m, p = cell.split(":")
             seed = benchmark_seeds(p, episodes)[j]
-            if seed in load(out, agent, cell):
+            if seed in load(out, name, cell):
                 continue
-            r = run_job(EpisodeJob(agent, p, m, seed, duration))
+            if capacity_scale == 1.0:
+                r = run_job(EpisodeJob(agent, p, m, seed, duration))
+            else:
+                r = _scaled_job(agent, p, m, seed, duration, capacity_scale)
             r["seed"] = seed
-            f = _path(out, agent, cell)
+            f = _path(out, name, cell)
             f.parent.mkdir(parents=True, exist_ok=True)
             with open(f, "a") as fh:
                 fh.write(json.dumps(r, default=float) + "\n")
                 fh.flush()
                 os.fsync(fh.fileno())
-            print(f"{agent} {cell} {seed}: score {r['score']:.1f}", flush=True)
+            print(f"{name} {cell} {seed}: score {r['score']:.1f}", flush=True)
 
 
 def import_benchmark(bench: Path, out: Path) -> None:
@@ -134,6 +180,9 @@ def main() -> None:
     r.add_argument("--episodes", type=int, default=20)
     r.add_argument("--duration", type=float, default=600.0)
     r.add_argument("--out", type=Path, required=True)
+    r.add_argument(
+        "--capacity-scale", type=float, default=1.0, help="thruster capacities x this (a probe)"
+    )
     i = sub.add_parser("import")
     i.add_argument("--bench", type=Path, required=True)
     i.add_argument("--out", type=Path, required=True)
@@ -145,7 +194,7 @@ def main() -> None:
     t.add_argument("--out", type=Path, required=True)
     a = p.parse_args()
     if a.cmd == "run":
-        run(a.agent, a.cell, a.out, a.episodes, a.duration)
+        run(a.agent, a.cell, a.out, a.episodes, a.duration, a.capacity_scale)
     elif a.cmd == "import":
         import_benchmark(a.bench, a.out)
     else:
