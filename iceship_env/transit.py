@@ -341,6 +341,10 @@ def ideal_power(
     return t * (ua + wi)
 
 
+#: The DEM windows the transit runs in (``sim.DomainParams.window``).
+TRANSIT_WINDOWS = ("follow", "follow_xy")
+
+
 @dataclass(frozen=True)
 class TransitSettings:
     """The transit's own settings (the rest are the base env's :class:`EnvConfig`).
@@ -355,6 +359,8 @@ class TransitSettings:
         speed_tolerance: the speed error at which the speed term is half its weight [m/s].
         terminate_cross_track: largest distance from the path [m] (``inf``: never).
         cross_track_scale: scale of the cross-track entry [m].
+        window: the DEM window's ``sim.DomainParams.window``: "follow" (in x, periodic in
+            y) or "follow_xy" (in x and y over the plane's tiles: any course).
     """
 
     commanded_speed_range: float | tuple[float, float]
@@ -366,6 +372,7 @@ class TransitSettings:
     speed_tolerance: float
     terminate_cross_track: float
     cross_track_scale: float
+    window: str = "follow"
 
 
 def transit_reward_weights(overrides: Mapping[str, float] | None) -> dict[str, float]:
@@ -389,6 +396,7 @@ def _transit_settings(
     speed_tolerance: float,
     terminate_cross_track: float,
     cross_track_scale: float,
+    window: str = "follow",
 ) -> TransitSettings:
     """The checked transit settings (None: the preset's command ranges, the defaults)."""
     if not isinstance(preset, str) or preset not in TRANSIT_COMMANDS:
@@ -414,6 +422,8 @@ def _transit_settings(
         tiles = TRANSIT_TILES
     if not isinstance(tiles, sim.TileParams):
         raise ValueError(f"tiles must be a sim.TileParams or None, got {tiles!r}")
+    if window not in TRANSIT_WINDOWS:
+        raise ValueError(f"window must be one of {TRANSIT_WINDOWS}, got {window!r}")
     stop = terminate_cross_track
     if not (isinstance(stop, (int, float)) and stop == math.inf):
         stop = positive("terminate_cross_track (or math.inf)", stop, numpy_scalars=True)
@@ -427,6 +437,7 @@ def _transit_settings(
         speed_tolerance=positive("speed_tolerance", speed_tolerance, numpy_scalars=True),
         terminate_cross_track=float(stop),
         cross_track_scale=positive("cross_track_scale", cross_track_scale, numpy_scalars=True),
+        window=window,
     )
 
 
@@ -525,6 +536,9 @@ class PackIceTransitEnv(PackIceShipEnv):
         reward_weights: overrides of :data:`TRANSIT_REWARD_WEIGHTS`.
         course_tolerance: [rad]; speed_tolerance: [m/s] (see the reward).
         terminate_cross_track: [m] (``math.inf``: never).
+        window: "follow" (default: the window follows the ship in x, periodic in y; courses
+            within +-atan(W / (L/2))) or "follow_xy" (it follows in x and y over the plane's
+            tiles: any course, turns).
         cross_track_scale: [m]; ice_force_scale: [N]; ice_moment_scale: [N m];
         velocity_scale: [m/s]; yaw_rate_scale: [rad/s]: observation scales.
     """
@@ -558,6 +572,7 @@ class PackIceTransitEnv(PackIceShipEnv):
         speed_tolerance: float = 0.5,
         terminate_cross_track: float = 100.0,
         cross_track_scale: float = 50.0,
+        window: str = "follow",
         ice_force_scale: float = TRANSIT_SCALES["ice_force_scale"],
         ice_moment_scale: float = TRANSIT_SCALES["ice_moment_scale"],
         velocity_scale: float = TRANSIT_SCALES["velocity_scale"],
@@ -570,7 +585,7 @@ class PackIceTransitEnv(PackIceShipEnv):
         self.transit = _transit_settings(
             name, commanded_speed_range, commanded_course_range, ice_map, tiles,
             reward_weights, course_tolerance, speed_tolerance, terminate_cross_track,
-            cross_track_scale,
+            cross_track_scale, window,
         )  # fmt: skip
         super().__init__(
             scenario="random",
@@ -630,6 +645,8 @@ class PackIceTransitEnv(PackIceShipEnv):
                 f"in the DEM window about the ship (|x| <= {half:g} m, |y| <= {0.5 * width:g} m): "
                 "shrink the map or widen domain"
             )
+        if self.transit.window == "follow_xy":
+            return  # the window follows in y too: any course
         c = self.transit.commanded_course_range
         lo, hi = (c, c) if isinstance(c, float) else c
         # the y-periodic window brings the ship back to its own track after W / tan(course)
@@ -690,7 +707,7 @@ class PackIceTransitEnv(PackIceShipEnv):
         sc = super()._scenario(c)
         length, width = self.domain
         dom = sim.DomainParams(
-            length, width, ice_inflow="fresh", window="follow", tiles=self.transit.tiles
+            length, width, ice_inflow="fresh", window=self.transit.window, tiles=self.transit.tiles
         )
         return sc.replace(domain=dom, hull_heading=float(c.commanded_course))  # type: ignore[attr-defined]
 

@@ -303,7 +303,9 @@ class TileParams:
 
     The ocean is cut along x into tiles ``[i L_t, (i + 1) L_t)`` as wide as the domain
     (periodic in y); tile i's floes come from the ice parameters' generators with a seed
-    derived from (seed, i), none closer than ``edge_gap / 2`` to a tile edge.
+    derived from (seed, i), none closer than ``edge_gap / 2`` to a tile edge. With
+    ``DomainParams(window="follow_xy")`` the plane is cut into squares of side ``L_t``
+    indexed (i, j) instead (:func:`sim.ice.tiles.tile_floes_xy`).
 
     Attributes:
         length: tile length L_t along x [m], >= 2 largest floe diameters (checked when
@@ -353,7 +355,7 @@ class TileParams:
 
 
 ICE_INFLOWS = ("periodic", "fresh")
-WINDOWS = ("fixed", "follow")
+WINDOWS = ("fixed", "follow", "follow_xy")
 
 
 @dataclass(frozen=True)
@@ -373,9 +375,12 @@ class DomainParams:
             (:mod:`sim.ice.tiles`); floes whose disk reaches the window's seam are dropped
             and undisturbed floes of the tiles enter on the seam's other side (the window
             stays periodic in y).
-        window: where the window lies in world x, with "fresh": "fixed" (world [0, L),
+        window: where the window lies in the world, with "fresh": "fixed" (world [0, L),
             the seam at x = 0) or "follow" (centred on the hull's reference point, the seam
-            L/2 ahead of and behind it: a ship under way always meets undisturbed ice).
+            L/2 ahead of and behind it: a ship under way always meets undisturbed ice; the
+            window stays periodic in y), or "follow_xy": centred on the hull in x and y, on
+            the square tiles of the plane (:mod:`sim.step.inflow_xy`; seams on all 4
+            sides, so a ship may turn or sail any course).
         tiles: the endless field's tiles (:class:`TileParams`; None: the defaults).
     """
 
@@ -397,10 +402,10 @@ class DomainParams:
             )
         if self.window not in WINDOWS:
             raise ValueError(f"domain.window must be one of {WINDOWS}, got {self.window!r}")
-        if self.window == "follow" and self.ice_inflow != "fresh":
+        if self.window != "fixed" and self.ice_inflow != "fresh":
             raise ValueError(
-                'domain.window="follow" needs domain.ice_inflow="fresh" (a periodic field '
-                "has no world position to follow)"
+                f'domain.window="{self.window}" needs domain.ice_inflow="fresh" (a periodic '
+                "field has no world position to follow)"
             )
         if self.tiles is not None and not isinstance(self.tiles, TileParams):
             raise ValueError(f"domain.tiles must be a sim.TileParams or None, got {self.tiles!r}")

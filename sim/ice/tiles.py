@@ -27,6 +27,13 @@ Tile-level features (:class:`TileParams`):
   band spacing.
 
 Frame: world x, y horizontal [m], the tile's floes in ``[i L_t, (i + 1) L_t) x [0, W)``.
+
+**The plane's tiles** (:func:`tile_floes_xy`, for the window that follows the ship in x and
+y, ``DomainParams(window="follow_xy")``): squares ``[i L_t, (i + 1) L_t) x [j L_t, (j + 1)
+L_t)`` indexed (i, j), drawn by the same generators in their own periodic ``L_t x L_t`` box
+around an excluded cross at the lower-x and lower-y edges (so every disk stays ``edge_gap /
+2`` inside its tile on all four sides), from ``SeedSequence([seed, zigzag(i), zigzag(j),
+1])``; a lead runs along y at the tile's lower-x edge, a dense band fills the tile.
 """
 
 from __future__ import annotations
@@ -42,7 +49,7 @@ from ..polygon import polygon_area
 from .floe_distribution import draw_floes, pack_floes
 from .icefield import generate_ice_field, max_concentration
 
-__all__ = ["TileFloes", "TileParams", "tile_floes", "tile_rng"]
+__all__ = ["TileFloes", "TileParams", "tile_floes", "tile_floes_xy", "tile_rng", "tile_rng_xy"]
 
 _Y_PAD = 1.0  # [m] the excluded strip reaches past the box's y edges (periodic images)
 
@@ -54,7 +61,8 @@ class TileFloes(NamedTuple):
         xy: (n, 2) floe centres, world x, y [m], x in the tile, y in [0, W).
         classes: (n,) int64 floe class (``IceParams.class_radii`` order; 0 for one size).
         outer_radius: (n,) plan-view outer radius R + r of each floe [m].
-        tile_index: the tile's index i (x in ``[i L_t, (i + 1) L_t)``).
+        tile_index: the tile's index i (x in ``[i L_t, (i + 1) L_t)``), or (i, j) for a
+            tile of the plane (:func:`tile_floes_xy`).
         lead: (x_start, x_end) world x of the tile's lead [m], or None.
         dense: whether the tile is a dense band.
     """
@@ -116,6 +124,37 @@ def tile_floes(
         ValueError: a bad argument (named), or ``width`` missing with ``IceParams``; a tile
             shorter than 2 largest floe diameters.
     """
+    ice, width, tiles, cls_outer = _resolve(ice, width, tiles, need_width=True)
+    i = int(tile_index)
+    lt = tiles.length
+    feat, rng = tile_rng(seed, i)
+    lead_w, dense, conc = _features(feat, tiles, ice.concentration)
+    g = 0.5 * tiles.edge_gap
+    x_hi = lead_w + g
+    # the excluded strip x in [-g, lead_w + g] over the full width; its periodic image at
+    # x = L_t keeps floes off the tile's upper edge too
+    strip = np.array([[-g, -_Y_PAD], [x_hi, -_Y_PAD], [x_hi, width + _Y_PAD], [-g, width + _Y_PAD]])
+    ice_area = conc * (lt - lead_w - 2.0 * g) * width
+    xy, cls = _draw(rng, ice, cls_outer, lt, width, strip, ice_area)
+    xy[:, 0] += i * lt
+    return TileFloes(
+        xy=xy,
+        classes=cls,
+        outer_radius=cls_outer[cls].copy(),
+        tile_index=i,
+        lead=(i * lt, i * lt + lead_w) if lead_w > 0.0 else None,
+        dense=dense,
+    )
+
+
+def _resolve(
+    ice: Scenario | IceParams,
+    width: float | None,
+    tiles: TileParams | None,
+    *,
+    need_width: bool,
+) -> tuple[IceParams, float, TileParams, np.ndarray]:
+    """The checked ice, width (0 when not needed), tiles and (k,) class outer radii [m]."""
     if isinstance(ice, Scenario):
         sc = ice
         ice = sc.ice
@@ -123,13 +162,13 @@ def tile_floes(
         tiles = sc.domain.tile_params if tiles is None else tiles
     elif not isinstance(ice, IceParams):
         raise ValueError(f"ice must be a sim.Scenario or sim.IceParams, got {ice!r}")
-    if width is None:
-        raise ValueError("width must be given with IceParams (the domain's width [m])")
-    width = positive("width", width, numpy_scalars=True)
+    if need_width:
+        if width is None:
+            raise ValueError("width must be given with IceParams (the domain's width [m])")
+        width = positive("width", width, numpy_scalars=True)
     tiles = TileParams() if tiles is None else tiles
     if not isinstance(tiles, TileParams):
         raise ValueError(f"tiles must be a sim.TileParams or None, got {tiles!r}")
-    i = int(tile_index)
     lt = tiles.length
     core, dil = ice.class_radii()
     cls_outer = core + dil
@@ -138,39 +177,140 @@ def tile_floes(
             f"tiles.length must be >= 2 largest floe diameters ({4 * cls_outer.max():.3g} m), "
             f"got {lt} m"
         )
-    feat, rng = tile_rng(seed, i)
-    # features first, from their own generator: a lead's and a band's draws never shift
-    # the floes' stream
+    return ice, float(width or 0.0), tiles, cls_outer
+
+
+def _features(
+    feat: np.random.Generator, tiles: TileParams, concentration: float
+) -> tuple[float, bool, float]:
+    """(lead width [m] (0: none), dense, concentration) of a tile, from its own generator.
+
+    Features first, from their own generator: a lead's and a band's draws never shift the
+    floes' stream.
+    """
     has_lead = bool(feat.uniform() < tiles.lead_probability)
     lead_w = float(feat.uniform(*tiles.lead_width)) if has_lead else 0.0
     dense = bool(feat.uniform() < tiles.band_probability)
-    conc = tiles.band_concentration if dense else ice.concentration
-    g = 0.5 * tiles.edge_gap
-    x_hi = lead_w + g
-    # the excluded strip x in [-g, lead_w + g] over the full width; its periodic image at
-    # x = L_t keeps floes off the tile's upper edge too
-    strip = np.array([[-g, -_Y_PAD], [x_hi, -_Y_PAD], [x_hi, width + _Y_PAD], [-g, width + _Y_PAD]])
-    ice_area = conc * (lt - lead_w - 2.0 * g) * width
+    return lead_w, dense, tiles.band_concentration if dense else concentration
+
+
+def _draw(
+    rng: np.random.Generator,
+    ice: IceParams,
+    cls_outer: np.ndarray,
+    lx: float,
+    ly: float,
+    strip: np.ndarray,
+    ice_area: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """A tile's floes in its periodic box ``lx x ly`` [m] around the excluded ``strip``.
+
+    Args:
+        rng: the tile's floe generator.
+        ice: the ice (one size, or a distribution).
+        cls_outer: (k,) outer radius of each class [m].
+        lx, ly: the box [m].
+        strip: (m, 2) counter-clockwise polygon kept free (its periodic images too) [m].
+        ice_area: the floes' plan area to aim at [m^2].
+
+    Returns:
+        (xy (n, 2) in the box [m], classes (n,) int64).
+    """
     dist = ice.distribution
     if dist is None:
         r = float(cls_outer[0])
         n = int(round(ice_area / (math.pi * r * r)))
-        # at most as tight as the tile's lattice allows (a small tile, a dense band)
-        c_max = max_concentration(lt, width, r, exclude=strip)
-        open_area = lt * width - polygon_area(strip)
-        n = min(n, int(math.floor(c_max * open_area / (math.pi * r * r) + 1e-9)))
-        xy = generate_ice_field(rng, lt, width, r, n_floes=n, exclude=strip)
+        try:  # refused before it draws from rng when n is above the lattice's maximum
+            xy = generate_ice_field(rng, lx, ly, r, n_floes=n, exclude=strip)
+        except ValueError:
+            # at most as tight as the tile's lattice allows (a small tile, a dense band)
+            c_max = max_concentration(lx, ly, r, exclude=strip)
+            open_area = lx * ly - polygon_area(strip)
+            cap = int(math.floor(c_max * open_area / (math.pi * r * r) + 1e-9))
+            if cap >= n:
+                raise
+            xy = generate_ice_field(rng, lx, ly, r, n_floes=cap, exclude=strip)
         cls = np.zeros(xy.shape[0], dtype=np.int64)
     else:
         _, _, cls = draw_floes(rng, dist, ice_area)
-        xy = pack_floes(rng, lt, width, cls_outer[cls], dist, strip)
-    xy = np.ascontiguousarray(xy, dtype=np.float64)
+        xy = pack_floes(rng, lx, ly, cls_outer[cls], dist, strip)
+    return np.ascontiguousarray(xy, dtype=np.float64), cls
+
+
+def tile_rng_xy(seed: int, i: int, j: int) -> tuple[np.random.Generator, np.random.Generator]:
+    """The two generators of tile (i, j) of the plane: its features and its floes.
+
+    Args:
+        seed: the field's seed, >= 0.
+        i, j: the tile's indices along x and y (any integers).
+
+    Returns:
+        (features, floes) generators from ``SeedSequence([seed, zigzag(i), zigzag(j),
+        1]).spawn(2)`` (never a strip tile's: their entropy has 3 words).
+    """
+    ss = np.random.SeedSequence([integer("seed", seed, 0), _zigzag(int(i)), _zigzag(int(j)), 1])
+    a, b = ss.spawn(2)
+    return np.random.default_rng(a), np.random.default_rng(b)
+
+
+def tile_floes_xy(
+    ice: Scenario | IceParams,
+    seed: int,
+    i: int,
+    j: int,
+    *,
+    tiles: TileParams | None = None,
+) -> TileFloes:
+    """The floes of tile (i, j) of the endless field of ``seed`` over the plane.
+
+    The tile is the square ``[i L_t, (i + 1) L_t) x [j L_t, (j + 1) L_t)`` (``L_t`` =
+    ``tiles.length``), drawn in its own periodic box around an excluded cross at its
+    lower-x and lower-y edges (``edge_gap`` wide, and a lead's width more along x when the
+    tile holds one): every floe's disk stays ``edge_gap / 2`` inside the tile on all four
+    sides. A lead is an open-water channel along y at the tile's lower-x edge. A pure
+    function of its arguments: the same tile whenever, and in whatever order, it is drawn.
+
+    Args:
+        ice: the scenario (its ice and its domain's tiles) or its ``IceParams``.
+        seed: the field's seed, >= 0.
+        i, j: the tile's indices along x and y (any integers).
+        tiles: the tiles' parameters; default the scenario's (``domain.tile_params``), or
+            the defaults for ``IceParams``.
+
+    Returns:
+        the tile's :class:`TileFloes` (``tile_index`` = (i, j)): world x, y in the tile.
+
+    Raises:
+        ValueError: a bad argument (named); a tile shorter than 2 largest floe diameters.
+    """
+    ice, _, tiles, cls_outer = _resolve(ice, None, tiles, need_width=False)
+    i, j = int(i), int(j)
+    lt = tiles.length
+    feat, rng = tile_rng_xy(seed, i, j)
+    lead_w, dense, conc = _features(feat, tiles, ice.concentration)
+    g = 0.5 * tiles.edge_gap
+    h = lead_w + g
+    # excluded: x in [-g, h] over all y and y in [-g, g] over all x. The lattice checks every
+    # periodic image itself, so an L just past the box does (its cost grows with the
+    # polygon's edges and bounding box); the packing takes each disk's image about the
+    # polygon's vertex mean, so there a cross centred on the corner, a tile each way
+    if ice.distribution is None:
+        e = lt + _Y_PAD
+        strip = np.array([[-g, -g], [e, -g], [e, g], [h, g], [h, e], [-g, e]])
+    else:
+        strip = np.array(
+            [[-g, -lt], [h, -lt], [h, -g], [lt, -g], [lt, g], [h, g],
+             [h, lt], [-g, lt], [-g, g], [-lt, g], [-lt, -g], [-g, -g]]
+        )  # fmt: skip
+    ice_area = conc * (lt - lead_w - 2.0 * g) * (lt - 2.0 * g)
+    xy, cls = _draw(rng, ice, cls_outer, lt, lt, strip, ice_area)
     xy[:, 0] += i * lt
+    xy[:, 1] += j * lt
     return TileFloes(
         xy=xy,
         classes=cls,
         outer_radius=cls_outer[cls].copy(),
-        tile_index=i,
-        lead=(i * lt, i * lt + lead_w) if has_lead else None,
+        tile_index=(i, j),  # type: ignore[arg-type]
+        lead=(i * lt, i * lt + lead_w) if lead_w > 0.0 else None,
         dense=dense,
     )

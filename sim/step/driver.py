@@ -46,6 +46,7 @@ from ..ship.vessel import (
 from .capacity import check_field_memory, check_hull_fits, planned_floes
 from .floe_set import NewFloes, replace_floes
 from .inflow import IceInflow
+from .inflow_xy import IceInflowXY
 from .integrate import kinetic_energy
 from .state import Buffers, FloeProps, Floes, Hull, StepParams
 from .state_check import check_state, check_vessel_shapes, finite_copy, nonfinite_quantity
@@ -320,7 +321,8 @@ class Simulation:
                     'domain.ice_inflow="fresh" needs an integer seed (the tiles\') and '
                     "n_floes None (the concentration sets the ice)"
                 )
-            self._inflow = IceInflow(scenario, seed)
+            flow = IceInflowXY if dom.window == "follow_xy" else IceInflow
+            self._inflow = flow(scenario, seed)
         if positions is None:
             if floe_classes is not None:
                 raise ValueError("floe_classes needs explicit positions (a field draws its own)")
@@ -1070,7 +1072,8 @@ class Simulation:
 
         Keys: ``start`` world x of the window's lower edge a [m] (the seam at a mod L),
         ``drift_x``, ``drift_y`` the undisturbed ice's displacement since the start [m],
-        ``inserted``, ``dropped``, ``skipped`` floe counts so far.
+        ``inserted``, ``dropped``, ``skipped`` floe counts so far; with ``window=
+        "follow_xy"`` also ``start_y`` world y of the window's lower edge b [m].
         """
         w = self._inflow
         if w is None:
@@ -1083,6 +1086,7 @@ class Simulation:
             "inserted": w.inserted,
             "dropped": w.dropped,
             "skipped": w.skipped,
+            **({"start_y": w.window_origin(self)[1]} if isinstance(w, IceInflowXY) else {}),
         }
 
     # ------------------------------------------------------------------ vessel

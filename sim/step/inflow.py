@@ -24,7 +24,8 @@ split into calls) :meth:`IceInflow.update`:
    (counted in :attr:`IceInflow.skipped`).
 
 The window stays periodic in y (the tiles span the width). Ice the ship leaves behind is
-dropped for good: a ship that turns back meets open water.
+dropped for good: a ship that turns back meets open water. ``window="follow_xy"`` follows
+the hull in y too (:mod:`sim.step.inflow_xy`).
 """
 
 from __future__ import annotations
@@ -40,6 +41,33 @@ from ..params import Scenario
 from .floe_set import NewFloes
 
 HULL_CLEARANCE = 0.5  # [m] a fresh floe's clearance to the hull waterline (as the field's)
+_PAIR_CHUNK = 1 << 20  # fresh-kept pairs tested at once
+
+
+def clear_of_floes(sim: Any, keep: np.ndarray, pos: np.ndarray, rad: np.ndarray) -> np.ndarray:
+    """(k,) bool: fresh floes clear of the kept ones (no floe onto disturbed ice at a seam).
+
+    Args:
+        sim: the simulation.
+        keep: (n,) bool over its internal rows, the floes that stay.
+        pos: (k, 3) the fresh floes' world centres [m].
+        rad: (k,) their outer radii [m].
+
+    Returns:
+        (k,) True where the fresh floe's disk overlaps no kept floe's (minimum image).
+    """
+    dom = sim.scenario.domain
+    kp, kr = sim._floes.pos[keep], sim._props.outer_radius[keep]
+    out = np.ones(pos.shape[0], dtype=bool)
+    step = max(1, _PAIR_CHUNK // max(kp.shape[0], 1))
+    for s in range(0, pos.shape[0], step):
+        e = min(s + step, pos.shape[0])
+        dx = kp[None, :, 0] - pos[s:e, None, 0]
+        dy = kp[None, :, 1] - pos[s:e, None, 1]
+        min_image_inplace(dx, dom.length)
+        min_image_inplace(dy, dom.width)
+        out[s:e] = ~np.any(dx**2 + dy**2 < (kr[None, :] + rad[s:e, None]) ** 2, axis=1)
+    return out
 
 
 class IceInflow:
@@ -216,14 +244,7 @@ class IceInflow:
             return keep, None
         new = self._place(xy, cls, d, sim._current)
         ok = self._clear_of_hull(sim, new.pos, rad)
-        # no fresh floe onto one already there (disturbed ice near the seam)
-        kp, kr = pos[keep], r[keep]
-        for q in np.flatnonzero(ok):
-            d = kp[:, :2] - new.pos[q, :2]
-            min_image_inplace(d[:, 0], L)
-            min_image_inplace(d[:, 1], self.width)
-            if np.any(d[:, 0] ** 2 + d[:, 1] ** 2 < (kr + rad[q]) ** 2):
-                ok[q] = False
+        ok &= clear_of_floes(sim, keep, new.pos, rad)
         self.skipped += int(ok.size - ok.sum())
         self.inserted += int(ok.sum())
         if not np.any(ok):

@@ -353,6 +353,7 @@ def test_sb3_vec_envs(small, kind):
         ({"terminate_cross_track": -1.0}, "terminate_cross_track"),
         ({"course_tolerance": 0.0}, "course_tolerance"),
         ({"domain": (400.0, 60.0)}, "domain"),  # too narrow for the 100 m ship to turn
+        ({"window": "fixed"}, "window"),
     ],
 )
 def test_bad_settings_are_refused_at_make(kw, name):
@@ -364,3 +365,23 @@ def test_the_layout_is_documented():
     md = (Path(__file__).resolve().parents[2] / "docs" / "transit.md").read_text()
     block = re.search(r"^\| index \| name .*?(?=\n(?!\|))", md, re.S | re.M).group(0)
     assert block == obs_mod.observation_table(fields=TRANSIT_OBS_FIELDS)
+
+
+def test_the_window_in_x_and_y_holds_any_course(small):
+    """``window="follow_xy"``: no course limit; at 60 deg the ship keeps meeting fresh ice."""
+    env = PackIceTransitEnv(window="follow_xy", **dict(small, commanded_course_range=(-1.2, 1.2)))
+    _, info = env.reset(seed=0, options={"commanded_course": math.radians(60.0)})
+    dom = env.sim.scenario.domain
+    assert dom.window == "follow_xy" and env.transit.window == "follow_xy"
+    hits = 0
+    for _ in range(40):
+        _, _, term, _, info = env.step(np.array([1.0, 0.0], np.float32))
+        hits += info["ice_force_h_peak"] > 0
+        assert not term
+    assert info["along_track"] > 10.0 and hits > 5  # from rest
+    w = env.sim.ice_window
+    # the window centred on the ship in x and y
+    eta = info["eta"]
+    assert w["start"] == pytest.approx(eta[0] - 0.5 * dom.length)
+    assert w["start_y"] == pytest.approx(eta[1] - 0.5 * dom.width)
+    assert w["inserted"] > env.sim.n_floes
