@@ -4,7 +4,9 @@ Every agent runs the same episodes: for each condition preset the first ``episod
 20 documented test seeds (:func:`iceship_env.seeds.benchmark_seeds`, kept away from any
 seed that training reaches), 600 s each (``duration`` shortens them for tests), for each
 mooring. The score of an episode is its return under the env's default reward weights.
-Episodes run in parallel processes; the results do not depend on their number.
+Episodes run in parallel processes or as Ray tasks (``backend``, local or on a cluster,
+:mod:`agents.episode_backends`); the results depend on neither the backend nor the number of
+workers.
 
 Written to ``DIR/benchmark.json``::
 
@@ -169,6 +171,8 @@ def benchmark(
     quiet: bool = False,
     resume: bool = False,
     env_id: str = "PackIceShip-v0",
+    backend: str = "process",
+    address: str | None = None,
 ) -> dict[str, Any]:
     """Run the protocol and write ``benchmark.json`` and ``benchmark.md`` into ``out``.
 
@@ -184,24 +188,29 @@ def benchmark(
         out: output directory.
         episodes: the first ``episodes`` of each preset's 20 test seeds, in [1, 20].
         duration: episode length [s], > 0 (600: the protocol; shorter for tests).
-        jobs: parallel worker processes, >= 1.
+        jobs: parallel workers, >= 1 (processes, or the CPUs of a local Ray instance).
         quiet: no progress bar.
         resume: continue the benchmark whose episodes are in ``out/episodes.jsonl``.
         env_id: the env (:data:`agents.tasks.ENV_IDS`); its task's statistics.
+        backend: ``"process"`` (a pool of ``jobs`` processes) or ``"ray"`` (one Ray task
+            per episode, :mod:`agents.episode_backends`); the same results either way.
+        address: a running Ray cluster ``HOST:PORT`` (``backend="ray"``); None: local Ray
+            on 127.0.0.1 with ``jobs`` CPUs.
 
     Returns:
         The content of ``benchmark.json``.
 
     Raises:
-        ValueError: without ``resume``, ``out`` holds an earlier benchmark's episodes.
+        ValueError: without ``resume``, ``out`` holds an earlier benchmark's episodes;
+            ``address`` without ``backend="ray"``.
         sim.study.backends.CasesFailed: some episodes failed (with their parameters and
             errors); the others are in the log.
     """
     from iceship_env.seeds import BENCHMARK_EPISODES, benchmark_seeds
     from sim.checks import integer, positive
-    from sim.study.backends import CaseFailure, CasesFailed, map_cases
     from sim.study.outputs import writable_dir, write_atomic
 
+    from .episode_backends import run_logged
     from .episode_log import LOG_FILE, EpisodeLog
     from .tasks import task
 
@@ -224,19 +233,9 @@ def benchmark(
             f"--out {str(out)!r} holds an earlier benchmark's episodes ({LOG_FILE}): "
             f"continue it with --resume {str(out)!r}, or use an empty directory"
         )
-    log = EpisodeLog(out / LOG_FILE)
-    results: list[dict[str, Any] | None] = [log.get(dataclasses.asdict(c)) for c in cases]
-    todo = [k for k, r in enumerate(results) if r is None]
-    failures: list[CaseFailure] = []
-    runs = map_cases(run_job, [cases[k] for k in todo], workers=jobs, desc="benchmark",
-                     quiet=quiet, keep_going=True)  # fmt: skip
-    for i, r in runs:
-        if isinstance(r, CaseFailure):
-            failures.append(r)
-            continue
-        results[todo[i]] = log.append(dataclasses.asdict(cases[todo[i]]), r)
-    if failures:
-        raise CasesFailed(failures, len(todo))
+    keys = [dataclasses.asdict(c) for c in cases]
+    results = run_logged(run_job, cases, keys, EpisodeLog(out / LOG_FILE), backend=backend,
+                         workers=jobs, address=address, desc="benchmark", quiet=quiet)  # fmt: skip
     table: dict[str, Any] = {}
     for m in moorings:
         table[m] = {}

@@ -26,6 +26,7 @@ MOORINGS = ("spread", "turret", "rigid", "dp")
 PRESETS = ("calm", "moderate", "severe")  # iceship_env.presets.PRESETS, checked by a test
 RESIDUAL_BASES = ("baseline-pid-ff", "pid")  # agents.residual.RESIDUAL_BASES, checked by a test
 ENV_IDS = ("PackIceShip-v0", "PackIceTransit-v0")  # agents.tasks.ENV_IDS, checked by a test
+EPISODE_BACKENDS = ("process", "ray")  # agents.episode_backends.EPISODE_BACKENDS, likewise
 
 
 def real(
@@ -196,6 +197,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     from .evaluate import EvalConfig, evaluate, format_table
     from .tasks import task
 
+    check_address(args)
     if args.resume is not None:
         resume_args(args, parser_defaults("evaluate"), "evaluate")
     refuse_idle_flags(args, {"gif_every": "--out", "no_plots": "--out"}, needs="out")
@@ -233,7 +235,17 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
             out = Path(args.out) if len(agents) == 1 else Path(args.out) / name
             log = EpisodeLog(out / "episodes.jsonl")
         results.append(
-            evaluate(agent, cfg, out=out, plots=not args.no_plots, quiet=args.quiet, log=log)
+            evaluate(
+                agent,
+                cfg,
+                out=out,
+                plots=not args.no_plots,
+                quiet=args.quiet,
+                log=log,
+                backend=args.backend,
+                jobs=args.jobs,
+                address=args.address,
+            )
         )
     table = format_table(results, tk.table_keys) if tk.table_keys else format_table(results)
     print(table)
@@ -244,6 +256,12 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def check_address(args: argparse.Namespace) -> None:
+    """``--address`` goes with ``--backend ray`` only (a ValueError before any work)."""
+    if args.address is not None and args.backend != "ray":
+        raise ValueError("--address needs --backend ray")
+
+
 def cmd_benchmark(args: argparse.Namespace) -> int:
     """The fixed evaluation protocol (:func:`agents.benchmark.benchmark`)."""
     from sim.study.outputs import writable_dir
@@ -252,6 +270,7 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
     from .episode_log import resume_args, start_run
     from .tasks import task
 
+    check_address(args)
     if args.resume is not None:
         resume_args(args, parser_defaults("benchmark"), "benchmark")
     writable_dir(args.out)
@@ -272,6 +291,8 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
         quiet=args.quiet,
         resume=args.resume is not None,
         env_id=args.env,
+        backend=args.backend,
+        address=args.address,
     )
     if not args.quiet:
         print(format_markdown(table, args.episodes, args.duration, args.env))
@@ -321,7 +342,7 @@ def refuse_idle_flags(args: argparse.Namespace, flags: dict[str, str], needs: st
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    """Train an agent on PackIceShip-v0: SB3 (agents.train) or RLlib PPO (agents.rllib_train)."""
+    """Train an agent on an env (--env): SB3 (agents.train) or RLlib PPO (agents.rllib_train)."""
     from sim.study.outputs import writable_dir
 
     from .train import TrainConfig, train
@@ -360,6 +381,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         checkpoint_freq=args.checkpoint_freq,
         progress_bar=not args.no_progress_bar,
         verbose=args.verbose,
+        env_id=args.env,
     )
     if args.backend == "rllib":
         from .rllib_train import train_rllib
@@ -555,6 +577,22 @@ def add_hull_parser(sub: Any) -> argparse.ArgumentParser:
     return h
 
 
+def _add_episode_backend_args(p: argparse.ArgumentParser) -> None:
+    """``--backend process|ray`` and ``--address`` of evaluate and benchmark."""
+    p.add_argument(
+        "--backend",
+        choices=list(EPISODE_BACKENDS),
+        default="process",
+        help="process (default): worker processes here; ray: one Ray task an episode "
+        "(pip install -e .[ray]; docs/scale-out.md)",
+    )
+    p.add_argument(
+        "--address",
+        default=None,
+        help="--backend ray: a running Ray cluster HOST:PORT (default: local Ray on 127.0.0.1)",
+    )
+
+
 def add_evaluate_parser(sub: Any) -> argparse.ArgumentParser:
     """Add ``iceship evaluate`` (the agents' evaluation) to the subparsers ``sub``."""
     e = sub.add_parser("evaluate", help="evaluate station-keeping agents on seeded episodes")
@@ -606,6 +644,11 @@ def add_evaluate_parser(sub: Any) -> argparse.ArgumentParser:
         metavar="DIR",
         help="continue the evaluation in DIR (its own flags), skipping its finished episodes",
     )
+    e.add_argument(
+        "--jobs", type=count(1), default=1,
+        help="parallel episodes (default 1: one after the other in this process)",
+    )  # fmt: skip
+    _add_episode_backend_args(e)
     e.add_argument("--quiet", action="store_true")
     e.set_defaults(func=cmd_evaluate)
     return e
@@ -614,6 +657,7 @@ def add_evaluate_parser(sub: Any) -> argparse.ArgumentParser:
 def add_train_parser(sub: Any) -> argparse.ArgumentParser:
     """Add ``iceship train`` (SB3 or RLlib training, or a resumed run) to the subparsers ``sub``."""
     t = sub.add_parser("train", help="train an RL agent (SB3 SAC, PPO, TD3; RLlib PPO)")
+    t.add_argument("--env", choices=ENV_IDS, default=ENV_IDS[0], help="the env (the task)")
     t.add_argument(
         "--backend",
         choices=["sb3", "rllib"],
@@ -644,7 +688,8 @@ def add_train_parser(sub: Any) -> argparse.ArgumentParser:
     t.add_argument("--seed", type=SEED, default=0)
     t.add_argument("--out", default="runs/train")
     t.add_argument("--max-episode-steps", type=count(1), default=200)
-    t.add_argument("--mooring", choices=list(MOORINGS), default="spread")
+    t.add_argument("--mooring", choices=list(MOORINGS), default="spread",
+                   help="(an env with a mooring: PackIceShip-v0)")  # fmt: skip
     t.add_argument("--domain", type=POSITIVE, nargs=2, metavar=("L", "W"), help="domain [m]")
     t.add_argument("--preset", choices=list(PRESETS), default=None, help="condition preset")
     t.add_argument(
@@ -733,6 +778,7 @@ def add_benchmark_parser(sub: Any) -> argparse.ArgumentParser:
         metavar="DIR",
         help="continue the benchmark in DIR (its own flags), skipping its finished episodes",
     )
+    _add_episode_backend_args(b)
     b.add_argument("--quiet", action="store_true")
     b.set_defaults(func=cmd_benchmark)
     return b

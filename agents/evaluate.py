@@ -31,6 +31,7 @@ from .checkpoints import vecnormalize_candidates
 from .episode_log import EpisodeLog, history_arrays, history_record
 from .extras import require_sb3
 from .normalization import ObsNormalizer, read_stats
+from .spaces import batch, describe, is_dict, rllib_flatten, same_space
 
 #: The per-episode metrics (and the keys of the mean).
 METRIC_KEYS = (
@@ -161,7 +162,16 @@ class SB3Agent:
         if self.residual is not None and env is None:
             raise ValueError(f"{self.path} is a residual on {self.residual!r}: it needs the env")
         self.input = PolicyInput(env, self.residual, self.residual_scale, self.frame_stack)
-        n = self.model.observation_space.shape[0]
+        self.n_act = int(np.prod(self.model.action_space.shape))
+        space = self.model.observation_space
+        if is_dict(space):  # a Dict observation goes in as it is (no residual, no stack)
+            if env is not None and not same_space(space, env.observation_space):
+                raise ValueError(
+                    f"{self.path} expects observations {describe(space)}, the env gives "
+                    f"{describe(env.observation_space)}"
+                )
+            return
+        n = space.shape[0]
         if env is not None and self.input_size(env) != n:
             raise ValueError(
                 f"{self.path} expects observations of {n} entries, the env and its config give "
@@ -169,7 +179,9 @@ class SB3Agent:
             )
 
     def input_size(self, env: Any) -> int:
-        """The policy's input length for the env's observation."""
+        """The policy's input length for the env's (Box) observation."""
+        if is_dict(env.observation_space):
+            return -1  # not a vector: no length matches a Box model
         n = int(np.prod(env.observation_space.shape))
         return (n + (3 if self.residual is not None else 0)) * self.frame_stack
 
@@ -177,13 +189,15 @@ class SB3Agent:
         """At an episode's start: the base controller's state and the frame history."""
         self.input.reset()
 
-    def __call__(self, obs: np.ndarray) -> np.ndarray:
-        """The deterministic thrust command (3,) float32 in [-1, 1] for one observation."""
-        o = self.input.observe(obs)[None]
+    def __call__(self, obs: Any) -> np.ndarray:
+        """The deterministic command (the env's action, float32 in [-1, 1]) for one observation."""
+        o = batch(obs) if isinstance(obs, dict) else self.input.observe(obs)[None]
         if self.vecnorm is not None:
             o = self.vecnorm.normalize_obs(o)
         a, _ = self.model.predict(o, deterministic=True)
-        return self.input.command(np.asarray(a, dtype=np.float32).reshape(3))
+        if isinstance(obs, dict):
+            return np.clip(np.asarray(a, dtype=np.float32).reshape(self.n_act), -1.0, 1.0)
+        return self.input.command(np.asarray(a, dtype=np.float32).reshape(self.n_act))
 
     def describe(self) -> dict[str, Any]:
         """What the agent is (JSON-able)."""
@@ -212,13 +226,19 @@ class RLlibAgent:
     this process, with torch: no Ray instance is started. The action is the mode of the
     policy's distribution (the Gaussian's mean for a Box), clipped to [-1, 1].
 
+    A ``Dict`` observation is flattened as in training (RLlib's ``FlattenObservations``
+    connector, :func:`agents.spaces.rllib_flatten`): that needs the env's observation space.
+
     Args:
         path: the checkpoint directory (``rllib_checkpoint.json`` in it).
         module_id: the RLModule of a multi-module checkpoint (default: RLlib's
             ``"default_policy"`` of single-agent training).
+        observation_space: the env's observation space (needed for a ``Dict`` one).
     """
 
-    def __init__(self, path: str | Path, module_id: str = "default_policy") -> None:
+    def __init__(
+        self, path: str | Path, module_id: str = "default_policy", observation_space: Any = None
+    ) -> None:
         self.path = Path(path)
         if not is_rllib_checkpoint(self.path):
             raise ValueError(f"{self.path} is not an RLlib checkpoint (no {RLLIB_CHECKPOINT_FILE})")
@@ -232,15 +252,29 @@ class RLlibAgent:
         self.module = RLModule.from_checkpoint(mod / module_id)
         self.module.eval()
         self.dist_cls = self.module.get_inference_action_dist_cls()
+        self.obs_space = observation_space
+        self.n_act = int(np.prod(self.module.action_space.shape))
+        if observation_space is not None:
+            size = int(np.prod(self.module.observation_space.shape))
+            flat = gym_flatdim(observation_space)
+            if flat != size:
+                raise ValueError(
+                    f"{self.path} expects observations of {size} entries, the env gives "
+                    f"{describe(observation_space)} ({flat} entries)"
+                )
 
     def reset(self) -> None:
         """Nothing to reset (the default PPO module is a feed-forward MLP)."""
 
-    def __call__(self, obs: np.ndarray) -> np.ndarray:
-        """The deterministic action (3,) float32 for one observation."""
+    def __call__(self, obs: Any) -> np.ndarray:
+        """The deterministic action (the env's, float32 in [-1, 1]) for one observation."""
         import torch
         from ray.rllib.core.columns import Columns
 
+        if isinstance(obs, dict):
+            if self.obs_space is None:
+                raise ValueError(f"{self.path}: a Dict observation needs observation_space")
+            obs = rllib_flatten(self.obs_space, obs)
         with torch.no_grad():
             o = torch.as_tensor(np.asarray(obs, dtype=np.float32)[None])
             out = self.module.forward_inference({Columns.OBS: o})
@@ -249,7 +283,14 @@ class RLlibAgent:
             else:
                 dist = self.dist_cls.from_logits(out[Columns.ACTION_DIST_INPUTS])
                 a = dist.to_deterministic().sample()
-        return np.clip(np.asarray(a, dtype=np.float32).reshape(3), -1.0, 1.0)
+        return np.clip(np.asarray(a, dtype=np.float32).reshape(self.n_act), -1.0, 1.0)
+
+
+def gym_flatdim(space: Any) -> int:
+    """The entries of an observation space flattened (a Dict: all its entries)."""
+    from gymnasium.spaces.utils import flatdim
+
+    return int(flatdim(space))
 
 
 def load_sb3_model(path: Path) -> Any:
@@ -346,7 +387,7 @@ def make_agent(agent: str, env: Any) -> Any:
     if agent == PRETRAINED:
         return SB3Agent(pretrained_model(), env)
     if is_rllib_checkpoint(agent):
-        return RLlibAgent(agent)
+        return RLlibAgent(agent, observation_space=env.observation_space)
     if agent.endswith(".zip") or Path(agent).is_file():
         return SB3Agent(agent, env)
     raise ValueError(
@@ -490,6 +531,9 @@ def evaluate(
     plots: bool = True,
     quiet: bool = False,
     log: EpisodeLog | None = None,
+    backend: str = "process",
+    jobs: int = 1,
+    address: str | None = None,
 ) -> dict[str, Any]:
     """Evaluate one agent on ``cfg.episodes`` seeded episodes.
 
@@ -502,6 +546,12 @@ def evaluate(
         quiet: no progress output.
         log: each finished episode is written to it as it completes, and an episode it holds
             already is taken from it, not run (:mod:`agents.episode_log`).
+        backend: ``"process"``: with ``jobs`` 1 the episodes run one after the other in
+            this process, with more a pool of ``jobs`` processes; ``"ray"``: one Ray task
+            per episode (:mod:`agents.episode_backends`). The same results either way.
+        jobs: parallel workers, >= 1 (processes, or the CPUs of a local Ray instance).
+        address: a running Ray cluster ``HOST:PORT`` (``backend="ray"``); None: local Ray
+            on 127.0.0.1 with ``jobs`` CPUs.
 
     Returns:
         ``{"agent", "config", "episodes": [...], "mean": {...}}`` (as metrics.json).
@@ -511,7 +561,38 @@ def evaluate(
     tk = task(cfg.env_id)
     gif = cfg.gif_every > 0 and out is not None
     env = cfg.make_env(render_mode="rgb_array") if gif else cfg.make_env()
-    policy = make_agent(agent, env)
+    policy = make_agent(agent, env)  # here too: a bad agent fails before any episode
+    from sim.checks import integer
+
+    if backend != "process" or integer("jobs", jobs, 1) > 1 or address is not None:
+        env.close()
+        eps, hists = _evaluate_parallel(agent, cfg, out if gif else None, log, backend=backend,
+                                        workers=jobs, address=address, quiet=quiet)  # fmt: skip
+    else:
+        eps, hists = _evaluate_here(agent, cfg, env, policy, out if gif else None, log, quiet)
+        env.close()
+    result = {
+        "agent": agent,
+        "config": config_record(cfg),
+        "controller": policy.describe() if hasattr(policy, "describe") else None,
+        "episodes": eps,
+        "mean": mean_metrics(eps, tk.metric_keys or METRIC_KEYS),
+    }
+    if out is not None:
+        write_outputs(Path(out), result, hists, plots=plots, plot=tk.plot)
+    return result
+
+
+def _evaluate_here(
+    agent: str,
+    cfg: EvalConfig,
+    env: Any,
+    policy: Any,
+    gif_dir: str | Path | None,
+    log: EpisodeLog | None,
+    quiet: bool,
+) -> tuple[list[dict[str, Any]], list[dict[str, np.ndarray]]]:
+    """The episodes one after the other in this process, a progress bar in control steps."""
     eps = []
     hists = []
     from tqdm.auto import tqdm
@@ -528,7 +609,7 @@ def evaluate(
             hists.append(history_arrays(done["history"]))
             bar.update(cfg.max_steps)
             continue
-        every = cfg.gif_every if gif and k == 0 else 0
+        every = cfg.gif_every if gif_dir is not None and k == 0 else 0
         r = run_episode(
             env,
             policy,
@@ -539,7 +620,7 @@ def evaluate(
         )
         bar.update(cfg.max_steps - (bar.n - start))  # an episode that ended early
         if every:
-            write_gif(Path(out) / "episode0.gif", r["frames"], fps=10)
+            write_gif(Path(gif_dir) / "episode0.gif", r["frames"], fps=10)  # type: ignore[arg-type]
         if log is not None:
             done = log.append(
                 key, {"metrics": r["metrics"], "history": history_record(r["history"])}
@@ -548,17 +629,35 @@ def evaluate(
         eps.append(r["metrics"])
         hists.append(r["history"])
     bar.close()
-    env.close()
-    result = {
-        "agent": agent,
-        "config": config_record(cfg),
-        "controller": policy.describe() if hasattr(policy, "describe") else None,
-        "episodes": eps,
-        "mean": mean_metrics(eps, tk.metric_keys or METRIC_KEYS),
-    }
-    if out is not None:
-        write_outputs(Path(out), result, hists, plots=plots, plot=tk.plot)
-    return result
+    return eps, hists
+
+
+def _evaluate_parallel(
+    agent: str,
+    cfg: EvalConfig,
+    gif_dir: str | Path | None,
+    log: EpisodeLog | None,
+    **backend: Any,
+) -> tuple[list[dict[str, Any]], list[dict[str, np.ndarray]]]:
+    """The episodes as parallel cases (:func:`agents.episode_backends.run_logged`).
+
+    Each episode builds its env and agent in its worker; the first one's frames come back
+    for the GIF (written here), the metrics and history go to the log as each finishes.
+    """
+    from .episode_backends import EvalEpisode, run_eval_episode, run_logged
+
+    every = cfg.gif_every if gif_dir is not None else 0
+    cases = [EvalEpisode(agent, cfg, k, every if k == 0 else 0) for k in range(cfg.episodes)]
+
+    def record(k: int, r: dict[str, Any]) -> dict[str, Any]:
+        if r["frames"]:
+            write_gif(Path(gif_dir) / "episode0.gif", r["frames"], fps=10)  # type: ignore[arg-type]
+        return {"metrics": r["metrics"], "history": r["history"]}
+
+    keys = [episode_key(agent, cfg, k) for k in range(cfg.episodes)]
+    done = run_logged(run_eval_episode, cases, keys, log, record=record,
+                      desc=f"evaluate {agent}", **backend)  # fmt: skip
+    return [d["metrics"] for d in done], [history_arrays(d["history"]) for d in done]
 
 
 def config_record(cfg: EvalConfig) -> dict[str, Any]:

@@ -35,9 +35,12 @@ def stats_of(venv: Any) -> dict[str, Any]:
             "count": float(r.count),
         }
 
+    obs = venv.obs_rms
     return {
         "format": FORMAT,
-        "obs_rms": rms(venv.obs_rms),
+        # a Dict observation: one running mean per normalised key
+        "obs_rms": {k: rms(r) for k, r in obs.items()} if isinstance(obs, dict) else rms(obs),
+        **({"norm_obs_keys": list(venv.norm_obs_keys)} if isinstance(obs, dict) else {}),
         "ret_rms": rms(venv.ret_rms),
         "clip_obs": float(venv.clip_obs),
         "clip_reward": float(venv.clip_reward),
@@ -77,12 +80,16 @@ def read_stats(path: str | Path) -> dict[str, Any]:
     if not isinstance(d, dict) or d.get("format") != FORMAT:
         raise ValueError(f"{p}: not VecNormalize statistics of format {FORMAT!r}")
     try:
-        for k in ("obs_rms", "ret_rms"):
-            r = d[k]
+        obs = d["obs_rms"]
+        per_key = {} if "mean" in obs else obs  # a Dict observation's: one per key
+        for k, r in [*per_key.items(), *([] if per_key else [("obs_rms", obs)]),
+                     ("ret_rms", d["ret_rms"])]:  # fmt: skip
             mean, var = np.asarray(r["mean"], dtype=np.float64), np.asarray(r["var"], np.float64)
             if mean.shape != var.shape or not (np.all(np.isfinite(mean)) and np.all(var >= 0)):
                 raise ValueError(f"{k}: mean and var must be finite, of one shape, var >= 0")
             r["mean"], r["var"], r["count"] = mean, var, float(r["count"])
+        if per_key and sorted(d.get("norm_obs_keys", [])) != sorted(per_key):
+            raise ValueError("norm_obs_keys must name the keys of obs_rms")
         for k in ("clip_obs", "clip_reward", "epsilon", "gamma"):
             d[k] = float(d[k])
     except (KeyError, TypeError, ValueError) as e:
@@ -103,18 +110,23 @@ def load_vecnormalize(path: str | Path, venv: Any) -> Any:
         clip_reward=d["clip_reward"],
         gamma=d["gamma"],
         epsilon=d["epsilon"],
+        norm_obs_keys=d.get("norm_obs_keys"),
     )
-    n = int(np.prod(vn.observation_space.shape))
-    if d["obs_rms"]["mean"].size != n:
-        raise ValueError(
-            f"{path}: statistics of {d['obs_rms']['mean'].size} observation entries, "
-            f"the env has {n}"
-        )
-    for k in ("obs_rms", "ret_rms"):
-        r = getattr(vn, k)
-        r.mean = d[k]["mean"].reshape(np.shape(r.mean))
-        r.var = d[k]["var"].reshape(np.shape(r.var))
-        r.count = d[k]["count"]
+    keyed = isinstance(vn.obs_rms, dict)
+    if keyed != ("norm_obs_keys" in d):
+        raise ValueError(f"{path}: statistics of {'a Dict' if not keyed else 'a Box'} observation")
+    pairs = [(vn.obs_rms[k], d["obs_rms"][k], k) for k in vn.obs_rms] if keyed else [
+        (vn.obs_rms, d["obs_rms"], "")]  # fmt: skip
+    for r, saved, name in pairs:
+        if saved["mean"].size != np.size(r.mean):
+            raise ValueError(
+                f"{path}: statistics of {saved['mean'].size} observation entries{name and ' '}"
+                f"{name}, the env has {np.size(r.mean)}"
+            )
+    for r, saved, _ in [*pairs, (vn.ret_rms, d["ret_rms"], "")]:
+        r.mean = saved["mean"].reshape(np.shape(r.mean))
+        r.var = saved["var"].reshape(np.shape(r.var))
+        r.count = saved["count"]
     return vn
 
 
@@ -132,17 +144,32 @@ class ObsNormalizer:
         d = read_stats(path)
         self.path = Path(path)
         self.norm_obs = bool(d["norm_obs"])
-        self.mean = d["obs_rms"]["mean"]
-        self.var = d["obs_rms"]["var"]
+        #: a Dict observation's normalised keys (None: a Box observation)
+        self.keys = d.get("norm_obs_keys")
+        r = d["obs_rms"]
+        self.mean = {k: r[k]["mean"] for k in self.keys} if self.keys else r["mean"]
+        self.var = {k: r[k]["var"] for k in self.keys} if self.keys else r["var"]
         self.epsilon = d["epsilon"]
         self.clip_obs = d["clip_obs"]
-        self.size = int(self.mean.size)
 
-    def normalize_obs(self, obs: np.ndarray) -> np.ndarray:
-        """The normalised observation(s) (n, d) float32 (unchanged if it normalised none)."""
+    def normalize_obs(self, obs: Any) -> Any:
+        """The normalised observation(s) (n, d) float32 (unchanged if it normalised none).
+
+        A Dict observation (a dict of (n, ...) arrays): each normalised key with its own
+        statistics, the others copied.
+        """
+        if self.keys is not None:
+            out = {k: np.array(v, copy=True) for k, v in obs.items()}
+            if self.norm_obs:
+                for k in self.keys:
+                    out[k] = self._z(obs[k], self.mean[k], self.var[k])
+            return out
         if not self.norm_obs:
             return np.array(obs, copy=True)
-        z = (obs - self.mean) / np.sqrt(self.var + self.epsilon)
+        return self._z(obs, self.mean, self.var)
+
+    def _z(self, obs: np.ndarray, mean: np.ndarray, var: np.ndarray) -> np.ndarray:
+        z = (obs - mean) / np.sqrt(var + self.epsilon)
         return np.clip(z, -self.clip_obs, self.clip_obs).astype(np.float32)
 
 

@@ -1,10 +1,12 @@
-"""Train PPO with RLlib (Ray's new API stack) on ``PackIceShip-v0``, locally or on a cluster.
+"""Train PPO with RLlib (Ray's new API stack) on any of the project's envs, locally or on a cluster.
 
 ``train_rllib(TrainConfig(algo="ppo", n_envs=K, ...), address=...)``: ``K`` env runners
-(Ray actors of one CPU each) sample episodes; the learner runs in this process. The env
-reaches the runners through ``ray.tune.registry.register_env`` with :func:`make_env`,
-which imports :mod:`iceship_env` there (Gymnasium's registry does not travel to Ray's
-workers). Without ``address`` a local Ray instance bound to 127.0.0.1 is started
+(Ray actors of one CPU each) sample episodes of ``cfg.env_id``; the learner runs in this
+process. The env reaches the runners through ``ray.tune.registry.register_env`` under its
+Gymnasium id with :func:`make_env`, which imports :mod:`iceship_env` there (Gymnasium's
+registry does not travel to Ray's workers). A ``Dict`` observation (``PackIceTransit-v0``'s)
+is flattened by RLlib's ``FlattenObservations`` env-to-module connector. Without
+``address`` a local Ray instance bound to 127.0.0.1 is started
 (:func:`sim.study.backends.ray_init`) and stopped at the end.
 
 Written into ``out``: the final RLlib checkpoint (``out`` itself: ``rllib_checkpoint.json``,
@@ -30,7 +32,8 @@ from sim.study.outputs import write_atomic
 from .extras import has_module
 from .train import TrainConfig
 
-#: The name the env is registered under in Ray's registry (the Gymnasium id).
+#: The env of a run that names none (each env is registered in Ray's registry under its
+#: Gymnasium id).
 RLLIB_ENV = "PackIceShip-v0"
 RLLIB_ALGOS = ("ppo",)
 
@@ -49,20 +52,39 @@ RLLIB_DEFAULT_HYPERPARAMS: dict[str, Any] = {
 }
 
 
-def make_env(env_config: dict[str, Any]) -> Any:
-    """The env of one RLlib env runner: ``gym.make("PackIceShip-v0", **env_config)``.
+def make_env(env_config: dict[str, Any], env_id: str = RLLIB_ENV) -> Any:
+    """The env of one RLlib env runner: ``gym.make(env_id, **env_config)``.
 
-    Runs in the runner's process: imports :mod:`iceship_env` (registering the env) there.
+    Runs in the runner's process: imports :mod:`iceship_env` (registering the envs) there.
 
     Args:
         env_config: the ``gym.make`` keyword arguments (RLlib's ``EnvContext``, a dict).
+        env_id: the Gymnasium id (bound with ``functools.partial`` at registration).
     """
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     import gymnasium as gym
 
-    import iceship_env
+    import iceship_env  # noqa: F401  (registers the envs)
 
-    return gym.make(iceship_env.ENV_ID, **dict(env_config))
+    return gym.make(env_id, **dict(env_config))
+
+
+def flatten_connector(env: Any = None, spaces: Any = None, device: Any = None) -> Any:
+    """The env-to-module connector of a ``Dict`` observation: RLlib's ``FlattenObservations``."""
+    from ray.rllib.connectors.env_to_module import FlattenObservations
+
+    return FlattenObservations()
+
+
+def observation_is_dict(env_id: str, env_kwargs: dict[str, Any]) -> bool:
+    """Whether the env's observation space is a ``Dict`` (an env made here, not reset)."""
+    from .spaces import is_dict
+
+    env = make_env(env_kwargs, env_id)
+    try:
+        return is_dict(env.observation_space)
+    finally:
+        env.close()
 
 
 def rllib_hyperparams(cfg: TrainConfig) -> dict[str, Any]:
@@ -78,17 +100,23 @@ def rllib_hyperparams(cfg: TrainConfig) -> dict[str, Any]:
     return hp
 
 
-def build_ppo_config(cfg: TrainConfig) -> Any:
-    """The RLlib ``PPOConfig`` of a run (new API stack: RLModule, Learner, EnvRunner)."""
+def build_ppo_config(cfg: TrainConfig, dict_obs: bool = False) -> Any:
+    """The RLlib ``PPOConfig`` of a run (new API stack: RLModule, Learner, EnvRunner).
+
+    Args:
+        cfg: the run.
+        dict_obs: the env observes a ``Dict``: flattened by :func:`flatten_connector`.
+    """
     from ray.rllib.algorithms.ppo import PPOConfig
     from ray.rllib.core.rl_module.default_model_config import DefaultModelConfig
 
     hp = rllib_hyperparams(cfg)
     batch = int(hp["train_batch_size"])
     runners = int(cfg.n_envs)
+    flat = {"env_to_module_connector": flatten_connector} if dict_obs else {}
     return (
         PPOConfig()
-        .environment(RLLIB_ENV, env_config=cfg.make_kwargs())
+        .environment(cfg.env_id, env_config=cfg.make_kwargs())
         .framework("torch")
         .env_runners(
             num_env_runners=runners,
@@ -96,6 +124,7 @@ def build_ppo_config(cfg: TrainConfig) -> Any:
             num_cpus_per_env_runner=1,
             # each runner's share of a batch, so that one iteration samples about `batch`
             rollout_fragment_length=max(1, math.ceil(batch / runners)),
+            **flat,
         )
         .learners(num_learners=0)
         .training(
@@ -126,7 +155,7 @@ def _scalars(d: dict[str, Any], prefix: str = "") -> dict[str, float]:
 
 
 def train_rllib(cfg: TrainConfig, address: str | None = None) -> dict[str, Any]:
-    """Train RLlib PPO on ``PackIceShip-v0``; returns the run summary (also ``out/config.json``).
+    """Train RLlib PPO on ``cfg.env_id``; returns the run summary (also ``out/config.json``).
 
     Args:
         cfg: the run (``algo`` "ppo"; ``n_envs``: env runners; ``timesteps``: env steps,
@@ -147,6 +176,9 @@ def train_rllib(cfg: TrainConfig, address: str | None = None) -> dict[str, Any]:
     if cfg.timesteps < 1 or cfg.n_envs < 1:
         raise ValueError("timesteps and n_envs must be >= 1")
     hp = rllib_hyperparams(cfg)
+    from .tasks import task
+
+    task(cfg.env_id)  # a ValueError naming the known ids, before Ray starts
     from sim.study.backends import import_ray, on_loopback, ray_init
 
     ray = import_ray(local=on_loopback(address))  # before RLlib imports Ray
@@ -168,13 +200,17 @@ def train_rllib(cfg: TrainConfig, address: str | None = None) -> dict[str, Any]:
     started = ray_init(address, cfg.n_envs)
     algo = None
     try:
-        register_env(RLLIB_ENV, make_env)
-        algo = build_ppo_config(cfg).build_algo()
+        import functools
+
+        register_env(cfg.env_id, functools.partial(make_env, env_id=cfg.env_id))
+        dict_obs = observation_is_dict(cfg.env_id, cfg.make_kwargs())
+        algo = build_ppo_config(cfg, dict_obs).build_algo()
         config = asdict(cfg)
         config.update({
             "backend": "rllib",
             "address": address,
-            "env_id": RLLIB_ENV,
+            "env_id": cfg.env_id,
+            "flatten_observations": dict_obs,
             "env_kwargs_full": {k: repr(v) for k, v in cfg.make_kwargs().items()},
             "hyperparams_full": hp,
             "ray_version": ray.__version__,

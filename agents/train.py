@@ -1,8 +1,10 @@
-"""Train SB3 agents (SAC, PPO, TD3) on ``PackIceShip-v0``.
+"""Train SB3 agents (SAC, PPO, TD3) on any of the project's envs (``PackIceShip-v0`` by default).
 
 ``train(TrainConfig(...))`` builds ``make_vec_env`` envs (``SubprocVecEnv`` when
-``n_envs > 1``; each worker one numba and one torch thread), wraps them in
-``VecNormalize`` (observation and reward), and trains with an ``EvalCallback`` (best model
+``n_envs > 1``; each worker one numba and one torch thread) of ``cfg.env_id`` (any id of
+:data:`agents.tasks.ENV_IDS`), wraps them in ``VecNormalize`` (observation and reward; a
+``Dict`` observation normalised key by key, :mod:`agents.spaces`), and trains (``MlpPolicy``,
+or ``MultiInputPolicy`` for a ``Dict`` observation) with an ``EvalCallback`` (best model
 and ``evaluations.npz``), a ``CheckpointCallback``, TensorBoard logs and a progress bar.
 Written into ``out``: ``model.zip``, ``vecnormalize.json`` (the statistics, beside the
 model, as :class:`agents.evaluate.SB3Agent` expects; JSON, :mod:`agents.normalization`),
@@ -36,6 +38,7 @@ from .checkpoints import (
 from .extras import has_module, require_sb3
 from .normalization import STATS_FILE, load_vecnormalize, save_stats
 from .residual import DEFAULT_RESIDUAL_SCALE
+from .spaces import batch, obs_keys, sb3_policy
 
 ALGOS = ("sac", "ppo", "td3")
 
@@ -111,6 +114,9 @@ class TrainConfig:
         progress_bar: show SB3's progress bar (needs tqdm and rich).
         tensorboard: write TensorBoard logs (needs tensorboard).
         verbose: SB3 verbosity.
+        env_id: the env (:data:`agents.tasks.ENV_IDS`); ``mooring`` applies to an env that
+            takes one (:attr:`agents.tasks.Task.takes_mooring`), ``residual`` and
+            ``frame_stack`` to ``PackIceShip-v0``.
     """
 
     algo: str = "sac"
@@ -131,6 +137,7 @@ class TrainConfig:
     progress_bar: bool = True
     tensorboard: bool = True
     verbose: int = 0
+    env_id: str = "PackIceShip-v0"
 
     @property
     def preset(self) -> str:
@@ -139,7 +146,11 @@ class TrainConfig:
 
     def make_kwargs(self) -> dict[str, Any]:
         """The ``gym.make`` keyword arguments of the training env (mooring, time limit, ...)."""
-        kw = {"mooring": self.mooring, "max_episode_steps": int(self.max_episode_steps)}
+        from .tasks import task
+
+        kw: dict[str, Any] = {"max_episode_steps": int(self.max_episode_steps)}
+        if task(self.env_id).takes_mooring:
+            kw["mooring"] = self.mooring
         kw.update(self.env_kwargs)
         return kw
 
@@ -163,22 +174,31 @@ def _worker_init() -> None:
         pass
 
 
-def make_env_fn(env_kwargs: dict[str, Any], wrap: dict[str, Any] | None = None) -> Any:
+def make_env_fn(
+    env_kwargs: dict[str, Any], wrap: dict[str, Any] | None = None, env_id: str = "PackIceShip-v0"
+) -> Any:
     """A picklable env constructor for ``make_vec_env`` (sets one thread per process).
 
     Args:
         env_kwargs: ``gym.make`` keyword arguments.
         wrap: :func:`agents.residual.wrap_env` keyword arguments (residual, frame stack).
+        env_id: the env's Gymnasium id.
     """
-    return _EnvFactory(dict(env_kwargs), dict(wrap or {}))
+    return _EnvFactory(dict(env_kwargs), dict(wrap or {}), env_id)
 
 
 class _EnvFactory:
-    """Picklable ``gym.make("PackIceShip-v0", **kwargs)`` (+ wrappers) for subprocess workers."""
+    """Picklable ``gym.make(env_id, **kwargs)`` (+ wrappers) for subprocess workers."""
 
-    def __init__(self, kwargs: dict[str, Any], wrap: dict[str, Any] | None = None) -> None:
+    def __init__(
+        self,
+        kwargs: dict[str, Any],
+        wrap: dict[str, Any] | None = None,
+        env_id: str = "PackIceShip-v0",
+    ) -> None:
         self.kwargs = kwargs
         self.wrap = dict(wrap or {})
+        self.env_id = env_id
 
     def __call__(self, **extra: Any) -> Any:
         _worker_init()
@@ -190,7 +210,7 @@ class _EnvFactory:
 
         kw = dict(self.kwargs)
         kw.update(extra)
-        return wrap_env(gym.make("PackIceShip-v0", **kw), **self.wrap)
+        return wrap_env(gym.make(self.env_id, **kw), **self.wrap)
 
 
 def check_config(cfg: TrainConfig) -> None:
@@ -202,7 +222,11 @@ def check_config(cfg: TrainConfig) -> None:
     from iceship_env.seeds import PRESET_ORDER, check_training_seed
 
     from .residual import check_residual
+    from .tasks import SHIP_ENV, task
 
+    task(cfg.env_id)  # a ValueError naming the known ids
+    if cfg.env_id != SHIP_ENV and (cfg.residual is not None or cfg.frame_stack != 1):
+        raise ValueError(f"residual and frame_stack apply to {SHIP_ENV}, not {cfg.env_id}")
     if cfg.algo not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}, got {cfg.algo!r}")
     for name in ("timesteps", "n_envs", "max_episode_steps", "eval_episodes"):
@@ -338,7 +362,7 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
     env_seed = check_training_seed(cfg.seed + done, cfg.n_envs)
     monitor = out / "monitor" if not done else out / "monitor" / f"from_{done}"
     monitor.mkdir(parents=True, exist_ok=True)
-    env_fn = make_env_fn(cfg.make_kwargs(), cfg.wrap_kwargs())
+    env_fn = make_env_fn(cfg.make_kwargs(), cfg.wrap_kwargs(), cfg.env_id)
     vec_cls = SubprocVecEnv if cfg.n_envs > 1 else DummyVecEnv
     vec_kw = {"start_method": "spawn"} if cfg.n_envs > 1 else None
     raw = make_vec_env(
@@ -356,12 +380,14 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
         venv = load_vecnormalize(resume_from["vecnormalize"], raw)
         venv.training = True
     else:
-        venv = VecNormalize(raw, norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=gamma)
+        venv = VecNormalize(raw, norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=gamma,
+                            norm_obs_keys=obs_keys(raw.observation_space))  # fmt: skip
     algo_cls = {"sac": sb3.SAC, "ppo": sb3.PPO, "td3": sb3.TD3}[cfg.algo]
     if cfg.algo == "td3" and "action_noise" not in hp:
         from stable_baselines3.common.noise import NormalActionNoise
 
-        hp["action_noise"] = NormalActionNoise(np.zeros(3), 0.1 * np.ones(3))
+        n_act = int(np.prod(raw.action_space.shape))
+        hp["action_noise"] = NormalActionNoise(np.zeros(n_act), 0.1 * np.ones(n_act))
     tb = str(out / "tb") if cfg.tensorboard and has_module("tensorboard") else None
     if resume_from:
         model = algo_cls.load(
@@ -375,7 +401,7 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
     else:
         try:
             model = algo_cls(
-                "MlpPolicy",
+                sb3_policy(venv.observation_space),
                 venv,
                 seed=cfg.seed,
                 tensorboard_log=tb,
@@ -389,7 +415,7 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
     config = asdict(cfg)
     config.update(
         {
-            "env_id": "PackIceShip-v0",
+            "env_id": cfg.env_id,
             "env_kwargs_full": {k: repr(v) for k, v in cfg.make_kwargs().items()},
             "hyperparams_full": {k: repr(v) for k, v in hp.items()},
             "validation_seeds": _validation_seeds(cfg),
@@ -589,7 +615,7 @@ class ValidationCallback:
         self.cfg, self.train_env, self.out, self.eval_freq = cfg, train_env, out, eval_freq
         self.t0, self.wall0 = t0, wall0
         self.seeds = _validation_seeds(cfg)
-        self.env = make_env_fn(cfg.make_kwargs(), cfg.wrap_kwargs())()
+        self.env = make_env_fn(cfg.make_kwargs(), cfg.wrap_kwargs(), cfg.env_id)()
         self.path = out / "eval" / "evaluations.npz"
         self.log: dict[str, list] = {k: [] for k in EVAL_KEYS}
         if done and self.path.exists():
@@ -611,9 +637,10 @@ class ValidationCallback:
             obs, _ = self.env.reset(seed=int(s))
             ret, n, off = 0.0, 0, 0.0
             while True:
-                o = self.train_env.normalize_obs(np.asarray(obs, dtype=np.float32)[None])
+                o = self.train_env.normalize_obs(batch(obs))
                 a, _ = self.model.predict(o, deterministic=True)
-                obs, r, term, trunc, info = self.env.step(np.asarray(a).reshape(3))
+                act = np.asarray(a).reshape(self.env.action_space.shape)
+                obs, r, term, trunc, info = self.env.step(act)
                 ret += float(r)
                 n += 1
                 off = max(off, float(info.get("offset", 0.0)))
