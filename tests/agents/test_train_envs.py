@@ -98,7 +98,7 @@ def test_rllib_trains_every_env_and_evaluates_it(env_id, tmp_path):
     out = tmp_path / "rllib"
     hp = {"train_batch_size": 100, "minibatch_size": 50, "num_epochs": 1, "fcnet_hiddens": [16]}
     rc = main(["train", "--env", env_id, "--backend", "rllib", "--timesteps", "200",
-               "--max-episode-steps", "20", *_domain_flags(env_id), "--checkpoint-freq", "0",
+               "--max-episode-steps", "20", *_domain_flags(env_id), "--checkpoint-freq", "1000",
                "--hyperparams", json.dumps(hp), "--out", str(out),
                "--no-progress-bar"])  # fmt: skip
     assert rc == 0 and is_rllib_checkpoint(out)
