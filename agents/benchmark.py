@@ -210,7 +210,7 @@ def benchmark(
     from sim.checks import integer, positive
     from sim.study.outputs import writable_dir, write_atomic
 
-    from .episode_backends import run_logged
+    from .episode_backends import run_logged, worker_agent
     from .episode_log import LOG_FILE, EpisodeLog
     from .tasks import task
 
@@ -234,7 +234,8 @@ def benchmark(
             f"continue it with --resume {str(out)!r}, or use an empty directory"
         )
     keys = [dataclasses.asdict(c) for c in cases]
-    results = run_logged(run_job, cases, keys, EpisodeLog(out / LOG_FILE), backend=backend,
+    sent = [dataclasses.replace(c, agent=worker_agent(c.agent)) for c in cases]
+    results = run_logged(run_job, sent, keys, EpisodeLog(out / LOG_FILE), backend=backend,
                          workers=jobs, address=address, desc="benchmark", quiet=quiet)  # fmt: skip
     table: dict[str, Any] = {}
     for m in moorings:

@@ -99,6 +99,19 @@ def run_logged(
     return results
 
 
+def worker_agent(agent: str) -> str:
+    """The agent as a worker is given it: a path that exists here made absolute.
+
+    A worker (a Ray task above all) need not run in this process's working directory; a
+    name (``"baseline"``) or a path not found here is passed as it is. The episode logs
+    keep the agent as it was given.
+    """
+    from pathlib import Path
+
+    p = Path(agent)
+    return str(p.resolve()) if not p.is_absolute() and p.exists() else agent
+
+
 @dataclass(frozen=True)
 class EvalEpisode:
     """One episode of ``iceship evaluate``.

@@ -644,10 +644,11 @@ def _evaluate_parallel(
     Each episode builds its env and agent in its worker; the first one's frames come back
     for the GIF (written here), the metrics and history go to the log as each finishes.
     """
-    from .episode_backends import EvalEpisode, run_eval_episode, run_logged
+    from .episode_backends import EvalEpisode, run_eval_episode, run_logged, worker_agent
 
     every = cfg.gif_every if gif_dir is not None else 0
-    cases = [EvalEpisode(agent, cfg, k, every if k == 0 else 0) for k in range(cfg.episodes)]
+    given = worker_agent(agent)
+    cases = [EvalEpisode(given, cfg, k, every if k == 0 else 0) for k in range(cfg.episodes)]
 
     def record(k: int, r: dict[str, Any]) -> dict[str, Any]:
         if r["frames"]:

@@ -88,3 +88,13 @@ def test_a_failed_episode_on_ray_comes_back_as_text(tmp_path, capsys):
                "--out", str(out), "--quiet"])  # fmt: skip
     err = capsys.readouterr().err
     assert rc != 0 and "1 of 1 cases failed" in err and "no model at" in err
+
+
+def test_a_model_path_goes_to_the_workers_absolute(tmp_path, monkeypatch):
+    from agents.episode_backends import worker_agent
+
+    (tmp_path / "model.zip").write_bytes(b"")
+    monkeypatch.chdir(tmp_path)
+    assert worker_agent("model.zip") == str(tmp_path / "model.zip")
+    assert worker_agent("baseline") == "baseline"  # a name, not a file here
+    assert worker_agent("/elsewhere/model.zip") == "/elsewhere/model.zip"
