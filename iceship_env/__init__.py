@@ -1,7 +1,9 @@
 """Gymnasium environments of a ship in drifting pack ice (built on :mod:`sim`).
 
 Importing the package registers ``PackIceShip-v0`` (station keeping, moored) and
-``PackIceTransit-v0`` (a transit under own power, :mod:`iceship_env.transit`), idempotent,
+``PackIceTransit-v0`` (a transit under own power, :mod:`iceship_env.transit`) and
+``PackIceNavigation-v0`` (to a goal line through leads and bands,
+:mod:`iceship_env.navigation`), idempotent,
 so both ``gym.make("PackIceShip-v0")`` (after ``import iceship_env``) and
 ``gym.make("iceship_env:PackIceShip-v0")`` work (and the same for the transit).
 """
@@ -22,18 +24,25 @@ from .reward import DEFAULT_REWARD_WEIGHTS, REWARD_TERMS  # noqa: E402
 
 ENV_ID = "PackIceShip-v0"
 TRANSIT_ENV_ID = "PackIceTransit-v0"
+NAVIGATION_ENV_ID = "PackIceNavigation-v0"
 MAX_EPISODE_STEPS = 600  # 10 min of simulated time at the default 1 s control step
+#: 25 min: the 1 km passage at 1 m/s, under way from rest, with room for a detour
+NAVIGATION_MAX_EPISODE_STEPS = 1500
 _ENTRY_POINTS = {
     ENV_ID: "iceship_env.env:PackIceShipEnv",
     TRANSIT_ENV_ID: "iceship_env.transit:PackIceTransitEnv",
+    NAVIGATION_ENV_ID: "iceship_env.navigation:PackIceNavigationEnv",
 }
 
 
 def register_envs() -> None:
-    """Register ``PackIceShip-v0`` and ``PackIceTransit-v0`` (no-op when registered)."""
+    """Register the three envs (no-op when registered)."""
     for env_id, entry in _ENTRY_POINTS.items():
         if env_id not in registry:
-            register(id=env_id, entry_point=entry, max_episode_steps=MAX_EPISODE_STEPS)
+            steps = (
+                NAVIGATION_MAX_EPISODE_STEPS if env_id == NAVIGATION_ENV_ID else MAX_EPISODE_STEPS
+            )
+            register(id=env_id, entry_point=entry, max_episode_steps=steps)
 
 
 register_envs()
@@ -43,6 +52,8 @@ __all__ = [
     "DEFAULT_REWARD_WEIGHTS",
     "ENV_ID",
     "MAX_EPISODE_STEPS",
+    "NAVIGATION_ENV_ID",
+    "NAVIGATION_MAX_EPISODE_STEPS",
     "TRANSIT_ENV_ID",
     "OBS_FIELDS",
     "REWARD_TERMS",

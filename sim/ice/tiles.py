@@ -166,7 +166,7 @@ def tile_floes(
         xy = pack_floes(rng, lt, width, cls_outer[cls], dist, strip)
     xy = np.ascontiguousarray(xy, dtype=np.float64)
     xy[:, 0] += i * lt
-    return TileFloes(
+    out = TileFloes(
         xy=xy,
         classes=cls,
         outer_radius=cls_outer[cls].copy(),
@@ -174,3 +174,6 @@ def tile_floes(
         lead=(i * lt, i * lt + lead_w) if has_lead else None,
         dense=dense,
     )
+    # features of bounded extent (sim.ice.tile_features.FeatureTiles) refine the plain tile
+    refine = getattr(tiles, "refine", None)
+    return out if refine is None else refine(out, ice, seed, width)
