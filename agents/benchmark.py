@@ -81,7 +81,8 @@ def run_job(job: EpisodeJob) -> dict[str, Any]:
     m = run_episode(env, policy, job.seed)["metrics"]
     env.close()
     m["score"] = m["episode_return"]
-    m["survived"] = not m["terminated"]
+    # a navigation survives by reaching its goal (a termination too)
+    m["survived"] = bool(m["success"]) if "success" in m else not m["terminated"]
     return m
 
 

@@ -25,7 +25,11 @@ SWEEP_PARAMS = ("thickness", "speed", "concentration", "floe_diameter", "normal_
 MOORINGS = ("spread", "turret", "rigid", "dp")
 PRESETS = ("calm", "moderate", "severe")  # iceship_env.presets.PRESETS, checked by a test
 RESIDUAL_BASES = ("baseline-pid-ff", "pid")  # agents.residual.RESIDUAL_BASES, checked by a test
-ENV_IDS = ("PackIceShip-v0", "PackIceTransit-v0")  # agents.tasks.ENV_IDS, checked by a test
+ENV_IDS = (
+    "PackIceShip-v0",
+    "PackIceTransit-v0",
+    "PackIceNavigation-v0",
+)  # agents.tasks.ENV_IDS, checked by a test
 
 
 def real(

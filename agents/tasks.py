@@ -26,6 +26,7 @@ import numpy as np
 
 SHIP_ENV = "PackIceShip-v0"
 TRANSIT_ENV = "PackIceTransit-v0"
+NAVIGATION_ENV = "PackIceNavigation-v0"
 
 #: The per-episode metrics of a transit (the keys of the mean, in this order).
 TRANSIT_METRIC_KEYS = (
@@ -86,7 +87,7 @@ class Task:
 
 
 #: The env ids the tools take (``--env``), the first the default.
-ENV_IDS = (SHIP_ENV, TRANSIT_ENV)
+ENV_IDS = (SHIP_ENV, TRANSIT_ENV, NAVIGATION_ENV)
 
 
 def task(env_id: str) -> Task:
@@ -111,15 +112,38 @@ def task(env_id: str) -> Task:
             run_episode=run_transit_episode,
             plot=plot_transit,
         )
+    if env_id == NAVIGATION_ENV:
+        from .navigation_task import (
+            NAVIGATION_METRIC_KEYS,
+            NAVIGATION_TABLE_KEYS,
+            plot_navigation,
+            run_navigation_episode,
+        )
+
+        return Task(
+            env_id=NAVIGATION_ENV,
+            agents=("straight", "planner"),
+            default_agent="straight",
+            takes_mooring=False,
+            policies="agents.navigation",
+            metric_keys=NAVIGATION_METRIC_KEYS,
+            table_keys=NAVIGATION_TABLE_KEYS,
+            benchmark_keys=NAVIGATION_TABLE_KEYS,
+            run_episode=run_navigation_episode,
+            plot=plot_navigation,
+        )
     raise ValueError(f"env must be one of {ENV_IDS}, got {env_id!r}")
 
 
 def task_of_env(env: Any) -> Task:
-    """The task of an env (wrapped or not): the transit's for a ``PackIceTransitEnv``."""
+    """The task of an env (wrapped or not): the navigation's, the transit's or the ship's."""
+    from iceship_env.navigation import PackIceNavigationEnv
     from iceship_env.transit import PackIceTransitEnv
 
-    transit = isinstance(getattr(env, "unwrapped", env), PackIceTransitEnv)
-    return task(TRANSIT_ENV if transit else SHIP_ENV)
+    u = getattr(env, "unwrapped", env)
+    if isinstance(u, PackIceNavigationEnv):
+        return task(NAVIGATION_ENV)
+    return task(TRANSIT_ENV if isinstance(u, PackIceTransitEnv) else SHIP_ENV)
 
 
 # the runner and plots are defined below the registry that names them

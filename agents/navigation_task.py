@@ -1,0 +1,177 @@
+"""The episode runner, metrics and plots of ``PackIceNavigation-v0`` (:mod:`agents.tasks`).
+
+Per episode (:data:`NAVIGATION_METRIC_KEYS`), the metrics the 2-D peers report (BenchNPIN,
+AUTO-IceNav) on our 3-D model: success (the goal line reached), time, path length (the
+reference point's track over ground), propulsion energy (the ideal propeller power
+integrated), the mean and the largest horizontal ice force on the hull (the time mean
+|F_h| and the largest control-step mean), the collision impulse (the sum of |F_h| dt over
+the DEM steps, every hull contact together), the work the hull did on the ice
+(:func:`iceship_env.navigation.hull_work`), the peak hull load (the largest horizontal
+|F_ice| of any DEM step), the return, the length and the termination reason. The floes hit
+(the ids of the floes each contact touched) need per-contact outputs of the kernels that
+this model does not yet give (docs/navigation.md).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+#: The per-episode metrics of a navigation (the keys of the mean, in this order).
+NAVIGATION_METRIC_KEYS = (
+    "success",
+    "time_s",
+    "path_length_m",
+    "propulsion_energy_MJ",
+    "mean_ice_force_kN",
+    "max_ice_force_kN",
+    "collision_impulse_kNs",
+    "ice_work_MJ",
+    "peak_hull_load_kN",
+    "max_channel_offset_m",
+    "episode_return",
+    "length_s",
+    "terminated",
+)
+#: The columns of the printed table and the benchmark's statistics.
+NAVIGATION_TABLE_KEYS = NAVIGATION_METRIC_KEYS[:10]
+
+_HISTORY = (
+    "t", "x", "y", "goal_x", "channel_offset", "speed", "ice_force", "hull_load_peak",
+    "ice_work", "ice_impulse", "energy", "propeller", "rudder", "reward",
+)  # fmt: skip
+
+
+def run_navigation_episode(
+    env: Any,
+    policy: Callable[[Any], np.ndarray],
+    seed: int,
+    options: dict[str, float] | None = None,
+    frame_every: int = 0,
+    on_step: Callable[[], None] | None = None,
+) -> dict[str, Any]:
+    """One seeded navigation episode; its metrics (:data:`NAVIGATION_METRIC_KEYS`), history.
+
+    Args:
+        env: a ``PackIceNavigation-v0`` env.
+        policy: ``policy(obs) -> action``; its ``reset()`` is called first if it has one.
+        seed: the reset seed.
+        options: reset options.
+        frame_every: if > 0, ``env.render()`` every this many steps (``"frames"``).
+        on_step: called after every control step.
+
+    Returns:
+        ``{"metrics", "history", "frames"}``; the history per step of t [s], x, y [m]
+        (world), goal_x, channel_offset [m], speed [m/s], ice_force (horizontal |F|, step
+        mean), hull_load_peak [N], ice_work [J], ice_impulse [N s], energy [J], propeller
+        [-], rudder [rad], reward.
+    """
+    if hasattr(policy, "reset"):
+        policy.reset()
+    obs, info = env.reset(seed=int(seed), options=dict(options or {}))
+    conditions = info["conditions"]
+    x0, y0 = float(info["eta"][0]), float(info["eta"][1])
+    dt = float(env.unwrapped.dt)
+    hist: dict[str, list[float]] = {k: [] for k in _HISTORY}
+    frames = [env.render()] if frame_every > 0 else []
+    ret, term, trunc = 0.0, False, False
+    while not (term or trunc):
+        obs, r, term, trunc, info = env.step(policy(obs))
+        ret += float(r)
+        f = np.asarray(info["ice_force_world"], dtype=float)
+        row = {
+            "t": info["t"], "x": info["eta"][0], "y": info["eta"][1], "goal_x": info["goal_x"],
+            "channel_offset": info["channel_offset"], "speed": info["speed"],
+            "ice_force": math.hypot(f[0], f[1]), "hull_load_peak": info["ice_force_h_peak"],
+            "ice_work": info["ice_work"], "ice_impulse": info["ice_impulse"],
+            "energy": info["energy"], "propeller": info["propeller"], "rudder": info["rudder"],
+            "reward": r,
+        }  # fmt: skip
+        for k, v in row.items():
+            hist[k].append(float(v))
+        if on_step is not None:
+            on_step()
+        if frame_every > 0 and len(hist["t"]) % frame_every == 0:
+            frames.append(env.render())
+    h = {k: np.asarray(v, dtype=float) for k, v in hist.items()}
+    m = navigation_metrics(h, (x0, y0), ret, dt, bool(term), info.get("termination_reason"))
+    return {"metrics": {"seed": int(seed), **m, "conditions": conditions}, "history": h,
+            "frames": frames}  # fmt: skip
+
+
+def navigation_metrics(
+    h: dict[str, np.ndarray],
+    start: tuple[float, float],
+    ret: float,
+    dt: float,
+    terminated: bool,
+    reason: str | None,
+) -> dict[str, Any]:
+    """The metrics (:data:`NAVIGATION_METRIC_KEYS`) of one navigation episode's history.
+
+    Args:
+        h: the history of :func:`run_navigation_episode`.
+        start: the start's world x, y [m].
+        ret: the episode's return.
+        dt: control step [s].
+        terminated: it ended by termination (not the time limit).
+        reason: the termination reason, or None.
+    """
+    x = np.concatenate([[start[0]], h["x"]])
+    y = np.concatenate([[start[1]], h["y"]])
+    time = float(h["t"][-1]) if h["t"].size else 0.0
+    impulse = float(h["ice_impulse"].sum())
+    return {
+        "success": bool(reason == "goal"),
+        "time_s": time,
+        "path_length_m": float(np.hypot(np.diff(x), np.diff(y)).sum()),
+        "propulsion_energy_MJ": float(h["energy"].sum() / 1e6),
+        "mean_ice_force_kN": impulse / time / 1e3 if time > 0 else 0.0,
+        "max_ice_force_kN": float(h["ice_force"].max() / 1e3),
+        "collision_impulse_kNs": impulse / 1e3,
+        "ice_work_MJ": float(h["ice_work"].sum() / 1e6),
+        "peak_hull_load_kN": float(h["hull_load_peak"].max() / 1e3),
+        "max_channel_offset_m": float(np.abs(h["channel_offset"]).max()),
+        "episode_return": float(ret),
+        "length_s": float(h["t"].size * dt),
+        "terminated": bool(terminated),
+        "termination_reason": reason,
+    }
+
+
+def plot_navigation(out: Path, hists: Sequence[dict[str, np.ndarray]], title: str) -> None:
+    """track.png (the offset in the channel along it) and passage.png (in time)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8, 3.5))
+    ax = fig.subplots()
+    for k, h in enumerate(hists):
+        ax.plot(h["x"] - h["x"][0], h["channel_offset"], lw=0.8, label=f"ep {k}")
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_xlabel("distance along the channel [m]")
+    ax.set_ylabel("offset from the centre line, to port [m]")
+    ax.set_title(f"{title}: track")
+    if len(hists) <= 12:
+        ax.legend(fontsize=6, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(out / "track.png", dpi=110)
+
+    fig = Figure(figsize=(8, 8))
+    axs = fig.subplots(4, 1, sharex=True)
+    for h in hists:
+        axs[0].plot(h["t"], h["speed"], lw=0.7)
+        axs[1].plot(h["t"], h["ice_force"] / 1e3, lw=0.7)
+        axs[2].plot(h["t"], np.cumsum(h["ice_work"]) / 1e6, lw=0.7)
+        axs[3].plot(h["t"], h["propeller"], lw=0.7)
+    for a, label in zip(axs, ("speed [m/s]", "ice force [kN]", "ice work [MJ]",
+                              "propeller n / n_max"), strict=True):  # fmt: skip
+        a.set_ylabel(label)
+        a.grid(alpha=0.3)
+    axs[3].set_xlabel("t [s]")
+    axs[0].set_title(f"{title}: speed, ice force, work on the ice, propeller")
+    fig.tight_layout()
+    fig.savefig(out / "passage.png", dpi=110)

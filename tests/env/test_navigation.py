@@ -1,0 +1,294 @@
+"""PackIceNavigation-v0: API, checkers, determinism, reward, terminations, pickling, vectors."""
+
+import math
+import pickle
+import re
+import warnings
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from test_env import assert_same
+
+import iceship_env
+from iceship_env import observation as obs_mod
+from iceship_env.ice_map import IceMapParams
+from iceship_env.navigation import (
+    NAVIGATION_OBS_FIELDS,
+    NAVIGATION_REWARD_TERMS,
+    PackIceNavigationEnv,
+    hull_work,
+)
+from iceship_env.navigation_presets import NAVIGATION_TILES
+from sim.ice.tile_features import FeatureTiles, tile_features
+from sim.ice.tiles import tile_floes
+from sim.step.world_step import LOAD_COLUMNS, LOAD_SLICES
+
+#: A small navigation: a 240 m x 200 m window, open pack of 10 m floes, a 4 x 4 map.
+SMALL = dict(
+    domain=(240.0, 200.0),
+    concentration_range=0.35,
+    thickness_choices=0.4,
+    floe_diameter_choices=10.0,
+    ice_map=IceMapParams(x_min=0.0, x_max=100.0, half_width=40.0, rows=4, cols=4),
+)
+N_STATE = len(NAVIGATION_OBS_FIELDS)
+SB3_IMAGE_WARNINGS = (
+    "It seems that your observation ice_map is an image",
+    "It seems that your observation space ice_map is an image",
+    "The minimal resolution for an image is 36x36",
+)
+
+
+@pytest.fixture
+def small():
+    return dict(SMALL)
+
+
+def _steps(env, n, seed=0, lo=0.3):
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        a = np.array([rng.uniform(lo, 1.0), rng.uniform(-1.0, 1.0)], np.float32)
+        out.append(env.step(a))
+        if out[-1][2]:
+            break
+    return out
+
+
+def test_registration_make_and_spaces(small):
+    iceship_env.register_envs()
+    assert gym.spec("PackIceNavigation-v0").max_episode_steps == 1500
+    env = gym.make("PackIceNavigation-v0", **small)
+    u = env.unwrapped
+    assert isinstance(u, PackIceNavigationEnv)
+    assert env.action_space == gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
+    space = env.observation_space
+    assert list(space) == ["ice_map", "state"]
+    assert space["state"].shape == (N_STATE,) and space["ice_map"].shape == (3, 4, 4)
+    obs, info = env.reset(seed=1)
+    assert space.contains(obs)
+    assert isinstance(u.sim.scenario.domain.tiles, FeatureTiles)
+    assert info["eta"][1] == pytest.approx(100.0) and info["channel_offset"] == pytest.approx(0)
+    assert info["goal_x"] == pytest.approx(1000.0, abs=1e-9)
+    assert np.all(obs["ice_map"][2] == 1.0)  # the map wholly inside the channel at the start
+    default = PackIceNavigationEnv()
+    assert default.domain == (400.0, 200.0)
+    assert default.observation_space["ice_map"].shape == (3, 20, 14)
+
+
+def test_gymnasium_check_env(small):
+    env = PackIceNavigationEnv(render_mode="rgb_array", render_size=(160, 96), **small)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        gym_check_env(env, skip_render_check=False)
+
+
+def test_sb3_check_env(small):
+    sb3_checker = pytest.importorskip("stable_baselines3.common.env_checker")
+    env = PackIceNavigationEnv(**small)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        sb3_checker.check_env(env, warn=True)
+    said = [str(w.message) for w in caught]
+    assert [m for m in said if not m.startswith(SB3_IMAGE_WARNINGS)] == []
+
+
+def test_same_seed_same_episode_bitwise(small):
+    envs = [PackIceNavigationEnv(**small), PackIceNavigationEnv(**small)]
+    first = [e.reset(seed=7) for e in envs]
+    assert_same(first[0][0], first[1][0], "obs")
+    r0, r1 = _steps(envs[0], 25), _steps(envs[1], 25)
+    assert len(r0) == len(r1)
+    for a, b in zip(r0, r1, strict=True):
+        assert_same(a[0], b[0], "obs")
+        assert type(a[1]) is float and a[1:4] == b[1:4]
+        assert_same(a[4], b[4])
+    o, _ = PackIceNavigationEnv(**small).reset(seed=8)
+    assert not np.array_equal(o["ice_map"], first[0][0]["ice_map"])
+
+
+def test_reward_is_the_sum_of_its_terms(small):
+    env = PackIceNavigationEnv(**small)
+    env.reset(seed=3)
+    steps = _steps(env, 30, lo=0.9)
+    for _, reward, _, _, info in steps:
+        terms = info["reward_terms"]
+        assert tuple(terms) == NAVIGATION_REWARD_TERMS
+        total = 0.0
+        for v in terms.values():
+            total += v
+        assert reward == total and type(reward) is float
+        assert terms["progress"] == pytest.approx(info["progress"] / 10.0)
+        assert terms["ice_work"] == pytest.approx(-info["ice_work"] / 1e7)
+        assert terms["energy"] == pytest.approx(-info["energy"] / 1e8) and terms["energy"] <= 0
+        assert terms["goal"] == 0.0
+    assert sum(i["progress"] for *_, i in steps) > 0.0
+
+
+def test_hull_work_is_the_power_into_the_ice():
+    rows = np.zeros((2, LOAD_COLUMNS))
+    f, m = LOAD_SLICES["force"], LOAD_SLICES["moment"]
+    eta, nu = LOAD_SLICES["eta"], LOAD_SLICES["nu"]
+    rows[:, f] = (-1.0e5, 2.0e4, 3.0e4)  # z does not work on a ship in the plane
+    rows[:, m] = (0.0, 0.0, 5.0e5)
+    rows[:, eta] = (0.0, 0.0, 0.5 * math.pi)  # heading +y: body u is world +y
+    rows[:, nu] = (2.0, 0.0, 0.01)
+    work, impulse = hull_work(rows, 0.01)
+    power = -(2.0e4 * 2.0 + 5.0e5 * 0.01)
+    assert work == pytest.approx(2 * 0.01 * power)
+    assert impulse == pytest.approx(2 * 0.01 * math.hypot(1.0e5, 2.0e4))
+    assert hull_work(np.zeros((0, LOAD_COLUMNS)), 0.01) == (0.0, 0.0)
+
+
+def test_the_goal_is_reached(small):
+    env = PackIceNavigationEnv(goal_distance=40.0, **small)
+    env.reset(seed=2)
+    for _ in range(200):
+        *_, term, trunc, info = env.step(np.array([1.0, 0.0], np.float32))
+        if term:
+            break
+    assert info["termination_reason"] == "goal" and info["goal_x"] <= 0.0
+    assert info["reward_terms"]["goal"] == 100.0
+    with pytest.raises(RuntimeError):
+        env.step(np.zeros(2))
+
+
+def test_leaving_the_channel_terminates(small):
+    env = PackIceNavigationEnv(channel=(88.0, 112.0), **small)
+    env.reset(seed=2)
+    for _ in range(300):
+        *_, term, _, info = env.step(np.array([1.0, 1.0], np.float32))
+        if term:
+            break
+    assert info["termination_reason"] == "left_channel"
+    assert abs(info["channel_offset"]) > 12.0
+
+
+def test_stuck_terminates(small):
+    env = PackIceNavigationEnv(stuck_speed=5.0, stuck_time=3.0, stuck_grace=0.0, **small)
+    env.reset(seed=2)
+    reasons = [s[4]["termination_reason"] for s in _steps(env, 10)]
+    assert reasons == [None, None, "stuck"]
+
+
+def test_hull_load_terminates(small):
+    kw = {**small, "concentration_range": 0.6}
+    env = PackIceNavigationEnv(hull_load_threshold=0.5, hull_load_limit=1.0, **kw)
+    env.reset(seed=4)
+    for _ in range(200):
+        *_, term, _, info = env.step(np.array([1.0, 0.0], np.float32))
+        if term:
+            break
+    assert info["termination_reason"] == "hull_load" and info["ice_force_h_peak"] > 1.0
+    assert info["reward_terms"]["hull_load"] < 0.0
+
+
+def test_pickle_round_trip_continues_identically(small):
+    env = gym.make("PackIceNavigation-v0", **small)
+    env.reset(seed=11)
+    _steps(env, 2)
+    clone = pickle.loads(pickle.dumps(env))
+    for a, b in zip(_steps(env, 3, seed=5), _steps(clone, 3, seed=5), strict=True):
+        assert_same(a[0], b[0], "obs")
+        assert a[1:4] == b[1:4]
+        assert_same(a[4], b[4])
+
+
+@pytest.mark.parametrize("mode", ["sync", "async"])
+def test_make_vec(small, mode):
+    envs = gym.make_vec("PackIceNavigation-v0", num_envs=2, vectorization_mode=mode, **small)
+    obs, _ = envs.reset(seed=[0, 1])
+    assert obs["state"].shape == (2, N_STATE) and obs["ice_map"].shape == (2, 3, 4, 4)
+    for _ in range(2):
+        obs, rew, *_ = envs.step(envs.action_space.sample())
+        assert np.all(np.isfinite(obs["state"])) and rew.shape == (2,)
+    envs.close()
+
+
+def test_sb3_vec_env(small):
+    vec_env = pytest.importorskip("stable_baselines3.common.vec_env")
+    from stable_baselines3.common.env_util import make_vec_env
+
+    envs = make_vec_env("iceship_env:PackIceNavigation-v0", n_envs=2, seed=3, env_kwargs=small,
+                        vec_env_cls=vec_env.DummyVecEnv)  # fmt: skip
+    obs = envs.reset()
+    assert obs["state"].shape == (2, N_STATE)
+    obs, rew, *_ = envs.step(np.zeros((2, 2), np.float32))
+    assert np.all(np.isfinite(obs["state"])) and np.all(np.isfinite(rew))
+    envs.close()
+
+
+@pytest.mark.parametrize(
+    "kw, name",
+    [
+        ({"preset": "stormy"}, "preset"),
+        ({"channel": (50.0, 40.0)}, "channel"),
+        ({"channel": (0.0, 250.0)}, "channel"),
+        ({"goal_distance": 0.0}, "goal_distance"),
+        ({"hull_load_threshold": 3e7}, "hull_load_threshold"),
+        ({"reward_weights": {"alive": 1.0}}, "alive"),
+    ],
+)
+def test_bad_settings_are_refused_at_make(kw, name):
+    with pytest.raises(ValueError, match=name):
+        PackIceNavigationEnv(**kw)
+
+
+def test_the_layout_is_documented():
+    md = (Path(__file__).resolve().parents[2] / "docs" / "navigation.md").read_text()
+    block = re.search(r"^\| index \| name .*?(?=\n(?!\|))", md, re.S | re.M).group(0)
+    assert block == obs_mod.observation_table(fields=NAVIGATION_OBS_FIELDS)
+
+
+# ---------------------------------------------------------------- tile features
+def _min_gap(t, width):
+    d = t.xy[:, None, :] - t.xy[None, :, :]
+    d[..., 1] -= width * np.round(d[..., 1] / width)
+    dist = np.hypot(d[..., 0], d[..., 1])
+    np.fill_diagonal(dist, np.inf)
+    return (dist - t.outer_radius[:, None] - t.outer_radius[None, :]).min()
+
+
+@pytest.mark.parametrize("preset", ["moderate", "severe"])
+def test_features_are_deterministic_dense_open_and_overlap_free(preset):
+    env = PackIceNavigationEnv(preset=preset)
+    env.reset(seed=5)
+    sc = env.sim.scenario
+    tiles = NAVIGATION_TILES[preset]
+    width = sc.domain.width
+    seen_band = seen_lead = False
+    for i in range(6):
+        t = tile_floes(sc, 5, i)
+        again = tile_floes(sc, 5, i)
+        assert np.array_equal(t.xy, again.xy) and np.array_equal(t.classes, again.classes)
+        assert _min_gap(t, width) >= 0.5 * tiles.edge_gap - 1e-9
+        x, y, r = t.xy[:, 0], t.xy[:, 1], t.outer_radius
+        assert np.all(x - r >= i * tiles.length) and np.all(x + r <= (i + 1) * tiles.length)
+        f = tile_features(tiles, 5, i)
+        area = np.pi * r**2
+        if f.lead is not None:
+            seen_lead = True
+            assert not np.any((y + r > f.lead[0]) & (y - r < f.lead[1]))  # open water
+        if f.patch is not None and f.lead is None:
+            seen_band = True
+            x0, x1, y0, y1 = f.patch
+            inside = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
+            band_c = area[inside].sum() / ((x1 - x0) * (y1 - y0))
+            rest = area[~inside].sum() / (tiles.length * width - (x1 - x0) * (y1 - y0))
+            assert band_c > rest + 0.1  # close ice
+    assert seen_band and seen_lead
+
+
+def test_plain_tiles_are_unchanged_by_the_feature_hook():
+    import sim
+
+    ice = sim.IceParams(thickness=0.5, floe_diameter=10.0, concentration=0.5)
+    base = sim.TileParams(length=100.0, lead_probability=0.5)
+    feat = FeatureTiles(length=100.0, lead_probability=0.5)  # no features: the same floes
+    for i in range(3):
+        a = tile_floes(ice, 9, i, width=140.0, tiles=base)
+        b = tile_floes(ice, 9, i, width=140.0, tiles=feat)
+        assert np.array_equal(a.xy, b.xy) and a.lead == b.lead
