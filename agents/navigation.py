@@ -10,14 +10,17 @@ heading loop, PI speed loop), fed the errors against a desired course chi_d:
 * ``planner``: a receding-horizon A* over the map of the ice ahead (:func:`plan`), replanned
   every ``replan_every`` control steps (5 s), its path kept in the channel frame between
   replans and followed by pure pursuit: chi_d the bearing of the first path point at least
-  ``lookahead`` ahead. The grid's nodes are the map's cells (rows along the ship's x,
-  columns across); from row i the path steps to row i + 1 in the same column or one to
-  either side (a lattice of 0 and +-45 deg), never into a cell less than wholly inside the
-  channel; the cost of entering a cell is the step's length times
+  ``lookahead`` (160 m) ahead, kept within ``max_course`` (0.2 rad) of the axis. The grid's
+  nodes are the map's cells (rows along the ship's x, columns across); from row i the path
+  steps to row i + 1 in the same column or one to either side (a lattice of 0 and +-45
+  deg), never into a cell less than wholly inside the channel or whose centre lies within
+  ``bank_margin`` (30 m) of a bank; the cost of entering a cell is the step's length times
   ``1 + w_c c + w_v c H`` (c the concentration, H the ice's mean thickness [m], so c H is
   the ice volume per area the hull must push aside, the kinetic energy lost in AUTO-IceNav's
-  terms up to a factor), the heuristic the rows left times the row length (admissible:
-  every step costs at least that), ties broken by (f, g, row, column): deterministic.
+  terms up to a factor; w_c = w_v = 4), plus ``lateral`` (60 m) for a step aside (a 100 m
+  ship pays for every turn in ice: its hull sweeps a wider track); the heuristic is the rows
+  left times the row length (admissible), ties broken by (f, g, row, column):
+  deterministic. Tuned on 3 moderate seeds (the first three benchmark seeds; docs/navigation.md).
 
 Both hold the preset's speed over ground (:data:`iceship_env.navigation_presets.NAVIGATION_SPEEDS`).
 """
@@ -56,13 +59,17 @@ _T = {k: obs_mod.index_of(k, TRANSIT_OBS_FIELDS) for k in _TRANSIT_NAMES}
 NAVIGATION_AGENTS = ("straight", "planner")
 
 
-def plan(cost: np.ndarray, start: int, dx: float, dy: float) -> tuple[list[tuple[int, int]], float]:
+def plan(
+    cost: np.ndarray, start: int, dx: float, dy: float, lateral: float = 0.0
+) -> tuple[list[tuple[int, int]], float]:
     """The least-cost path from (0, start) to any cell of the last row (grid A*).
 
     Args:
         cost: (rows, cols) cost per metre of entering each cell (>= 1; ``inf``: forbidden).
         start: the start column.
         dx: the cells' length along the rows [m]; dy: across [m].
+        lateral: extra cost of each step to a neighbouring column [m] (>= 0: a smoother
+            path; the heuristic stays admissible).
 
     Returns:
         (the path's cells (row, column) from the start to the last row, its cost); ([], inf)
@@ -94,7 +101,7 @@ def plan(cost: np.ndarray, start: int, dx: float, dy: float) -> tuple[list[tuple
             c = cost[i + 1, k]
             if not math.isfinite(c):
                 continue
-            ng = gc + (diag if dj else dx) * c
+            ng = gc + ((diag * c + lateral) if dj else dx * c)
             if ng < g[i + 1, k]:
                 g[i + 1, k] = ng
                 parent[(i + 1, k)] = (i, j)
@@ -195,28 +202,37 @@ class Planner:
         x_edges: (rows + 1,) the map's cell edges along the ship's x [m].
         y_edges: (cols + 1,) across, starboard to port [m].
         thickness_scale: the map's thickness channel unit [m].
+        half_width: the channel's half width [m].
         replan_every: control steps between replans.
         lookahead: pure-pursuit distance ahead along the path [m].
         w_c, w_v: the cost's weights on concentration and on ice volume per area [1/m].
+        lateral: the extra cost of a step aside [m] (:func:`plan`).
+        bank_margin: cells whose centre lies within this of a bank are forbidden [m].
+        max_course: the desired course is kept within this of the channel axis [rad].
     """
 
     nav: NavigationKeeper
     x_edges: np.ndarray
     y_edges: np.ndarray
     thickness_scale: float
+    half_width: float
     replan_every: int = 5
-    lookahead: float = 80.0
+    lookahead: float = 160.0
     w_c: float = 4.0
     w_v: float = 4.0
+    lateral: float = 60.0
+    bank_margin: float = 30.0
+    max_course: float = 0.2
     _path: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)), init=False)
     _count: int = field(default=0, init=False)
 
     @classmethod
     def from_env(cls, env: Any, **kwargs: Any) -> Planner:
         """The planner of a navigation env (its map's geometry)."""
-        m = env.unwrapped.transit.ice_map
+        u = env.unwrapped
+        m = u.transit.ice_map
         return cls(NavigationKeeper.from_env(env), m.x_edges, m.y_edges, m.thickness_scale,
-                   **kwargs)  # fmt: skip
+                   float(u.navigation.half_width), **kwargs)  # fmt: skip
 
     def reset(self) -> None:
         """At an episode's start: no path."""
@@ -233,16 +249,22 @@ class Planner:
         cost = map_cost(np.asarray(ice_map), self.w_c, self.w_v, self.thickness_scale)
         yc = 0.5 * (self.y_edges[:-1] + self.y_edges[1:])
         xc = 0.5 * (self.x_edges[:-1] + self.x_edges[1:])
+        psi = float(x[INDEX["heading"]])
+        c, s = math.cos(psi), math.sin(psi)
+        x0, y0 = -float(x[INDEX["goal_x"]]), float(x[INDEX["channel_offset"]])
+        # the banks' margin: the ship's half beam and its overshoot in a turn
+        offset = y0 + s * xc[:, None] + c * yc[None, :]
+        cost[np.abs(offset) > self.half_width - self.bank_margin] = math.inf
         start = int(np.argmin(np.abs(yc)))
-        cells, _ = plan(cost, start, float(xc[1] - xc[0]) if xc.size > 1 else 1.0,
-                        float(yc[1] - yc[0]) if yc.size > 1 else 1.0)  # fmt: skip
+        if not math.isfinite(cost[0, start]):  # the ship is where it is
+            cost[0, start] = 1.0
+        dx = float(xc[1] - xc[0]) if xc.size > 1 else 1.0
+        dy = float(yc[1] - yc[0]) if yc.size > 1 else 1.0
+        cells, _ = plan(cost, start, dx, dy, self.lateral)
         if not cells:
             return np.zeros((0, 2))
         ij = np.array(cells)
         px, py = xc[ij[:, 0]], yc[ij[:, 1]]
-        psi = float(x[INDEX["heading"]])
-        c, s = math.cos(psi), math.sin(psi)
-        x0, y0 = -float(x[INDEX["goal_x"]]), float(x[INDEX["channel_offset"]])
         return np.column_stack([x0 + c * px - s * py, y0 + s * px + c * py])
 
     def __call__(self, obs: Any) -> np.ndarray:
@@ -257,7 +279,8 @@ class Planner:
         ahead = self._path[:, 0] - x0
         far = np.flatnonzero(ahead >= self.lookahead)
         px, py = self._path[far[0]] if far.size else self._path[-1]
-        return self.nav.command(x, math.atan2(py - y0, px - x0))
+        chi_d = min(max(math.atan2(py - y0, px - x0), -self.max_course), self.max_course)
+        return self.nav.command(x, chi_d)
 
     def describe(self) -> dict[str, Any]:
         """What the controller is (JSON-able)."""
@@ -267,6 +290,9 @@ class Planner:
             "replan_every_steps": self.replan_every,
             "lookahead_m": self.lookahead,
             "cost_weights": [self.w_c, self.w_v],
+            "lateral_m": self.lateral,
+            "bank_margin_m": self.bank_margin,
+            "max_course_rad": self.max_course,
         }
 
 

@@ -10,7 +10,7 @@ import pytest
 from agents.navigation import map_cost, plan
 
 
-def brute_force(cost, start, dx, dy):
+def brute_force(cost, start, dx, dy, lateral=0.0):
     """The least cost over every path of the lattice (each row: the column moves -1, 0, +1)."""
     rows, cols = cost.shape
     best = math.inf
@@ -22,7 +22,7 @@ def brute_force(cost, start, dx, dy):
             if j < 0 or j >= cols or not math.isfinite(cost[i, j]):
                 total = math.inf
                 break
-            total += (diag if m else dx) * cost[i, j]
+            total += (diag * cost[i, j] + lateral) if m else dx * cost[i, j]
         best = min(best, total)
     return best
 
@@ -50,6 +50,14 @@ def test_straight_in_open_water():
     cells, c = plan(cost, 3, 10.0, 10.0)
     assert cells == [(i, 3) for i in range(8)]
     assert c == pytest.approx(70.0)
+
+
+def test_a_lateral_cost_straightens_the_path():
+    conc = np.full((8, 7), 0.5)
+    conc[2:, 4] = 0.45  # a little less ice one column to port
+    cost = map_cost(nav_map(conc), 4.0, 4.0, 2.0)
+    assert plan(cost, 3, 10.0, 10.0)[0][-1][1] == 4  # worth the step aside
+    assert plan(cost, 3, 10.0, 10.0, lateral=60.0)[0] == [(i, 3) for i in range(8)]
 
 
 def test_goes_round_a_band():
@@ -109,6 +117,11 @@ def test_random_maps_against_brute_force(seed):
         assert path_cost(cells, cost, 10.0, 7.0) == pytest.approx(c, rel=1e-12)
         assert cells[0] == (0, 2) and cells[-1][0] == rows - 1
     assert plan(cost, 2, 10.0, 7.0) == (cells, c)  # deterministic
+    smooth, cs = plan(cost, 2, 10.0, 7.0, lateral=25.0)
+    assert cs == pytest.approx(brute_force(cost, 2, 10.0, 7.0, lateral=25.0), rel=1e-12)
+    if smooth:
+        turns = sum(a[1] != b[1] for a, b in zip(smooth, smooth[1:], strict=False))
+        assert turns <= sum(a[1] != b[1] for a, b in zip(cells, cells[1:], strict=False))
 
 
 def test_a_replan_on_the_default_map_is_fast():
