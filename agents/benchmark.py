@@ -112,7 +112,9 @@ PAIRED_KEYS = ("max_offset_m", "peak_line_tension_kN", "peak_ice_force_kN",
                "mean_thrust_utilisation", "max_thrust_utilisation")  # fmt: skip
 
 
-def paired_differences(cell: dict[str, Any], reference: dict[str, Any]) -> dict[str, Any]:
+def paired_differences(
+    cell: dict[str, Any], reference: dict[str, Any], keys: tuple[str, ...] = PAIRED_KEYS
+) -> dict[str, Any]:
     """An agent against a reference agent on the same episodes (paired by seed).
 
     ``d_k = x_k(agent) - x_k(reference)`` per episode k (same seed: same ice and drift);
@@ -124,6 +126,7 @@ def paired_differences(cell: dict[str, Any], reference: dict[str, Any]) -> dict[
     Args:
         cell: the agent's benchmark cell (:func:`summarise`).
         reference: the reference agent's cell of the same mooring and preset.
+        keys: the per-episode metrics compared besides the score and survival.
 
     Raises:
         ValueError: the two cells do not hold the same seeds.
@@ -133,7 +136,7 @@ def paired_differences(cell: dict[str, Any], reference: dict[str, Any]) -> dict[
         raise ValueError("paired comparison needs the same episode seeds in both cells")
     n = len(a)
     out: dict[str, Any] = {"n_episodes": n}
-    for k in ("score", "survived", *PAIRED_KEYS):
+    for k in ("score", "survived", *keys):
         d = np.array([float(x[k]) - float(y[k]) for x, y in zip(a, b, strict=True)])
         se = float(d.std(ddof=1) / math.sqrt(n)) if n > 1 else 0.0
         out[k] = {"mean": float(d.mean()), "se": se, "n_positive": int(np.sum(d > 0))}
@@ -143,7 +146,9 @@ def paired_differences(cell: dict[str, Any], reference: dict[str, Any]) -> dict[
     return out
 
 
-def add_paired(table: dict[str, Any], reference: str = REFERENCE_AGENT) -> None:
+def add_paired(
+    table: dict[str, Any], reference: str = REFERENCE_AGENT, keys: tuple[str, ...] = PAIRED_KEYS
+) -> None:
     """Add ``"paired_vs_<reference>"`` (:func:`paired_differences`) to every other agent's cells."""
     for by_agent in table.values():
         if reference not in by_agent:
@@ -154,7 +159,7 @@ def add_paired(table: dict[str, Any], reference: str = REFERENCE_AGENT) -> None:
             for p, cell in by_preset.items():
                 if p in by_agent[reference]:
                     cell[f"paired_vs_{reference}"] = paired_differences(
-                        cell, by_agent[reference][p]
+                        cell, by_agent[reference][p], keys
                     )
 
 
@@ -255,7 +260,10 @@ def benchmark(
                     else summarise(eps, tk.benchmark_keys)
                 )
                 table[m][a][p] = cell  # type: ignore[assignment]
-    add_paired(table)
+    if tk.benchmark_keys is None:
+        add_paired(table)
+    else:  # another task's agents against its default agent, on its own metrics
+        add_paired(table, tk.default_agent, tk.benchmark_keys)
     write_atomic(out / "benchmark.json", json.dumps(table, indent=1) + "\n")
     md = format_markdown(table, episodes, duration, env_id)
     write_atomic(out / "benchmark.md", md + "\n")

@@ -295,4 +295,25 @@ def format_cells(table: dict[str, Any], episodes: int, duration: float, keys: Se
                     f"| {a} | {p} | {s['score_mean']:.1f} ± {s['score_se']:.1f} | "
                     f"{s['survival_rate']:.2f} | {vals} |"
                 )
+        lines += _paired_lines(by_agent, keys)
     return "\n".join(lines)
+
+
+def _paired_lines(by_agent: dict[str, Any], keys: Sequence[str]) -> list[str]:
+    """The paired comparison's table of a mooring's cells (none without ``paired_vs_*``)."""
+    rows = [(a, p, k, d) for a, by_preset in by_agent.items() for p, s in by_preset.items()
+            for k, d in s.items() if k.startswith("paired_vs_")]  # fmt: skip
+    if not rows:
+        return []
+    ref = rows[0][2].removeprefix("paired_vs_")
+    head = " | ".join(keys)
+    out = ["", f"Paired by seed against {ref} (agent minus {ref}: mean ± standard error of the "
+           "per-episode difference; beats: mean score difference > 2 SE, survival no lower):",
+           "", f"| agent | preset | score | episodes better | {head} | beats |",
+           "|---|---|---:|---:|" + "---:|" * len(keys) + "---|"]  # fmt: skip
+    for a, p, _, d in rows:
+        vals = " | ".join(f"{d[k]['mean']:+.4g} ± {d[k]['se']:.2g}" for k in keys)
+        out.append(f"| {a} | {p} | {d['score']['mean']:+.1f} ± {d['score']['se']:.1f} | "
+                   f"{d['score']['n_positive']}/{d['n_episodes']} | {vals} | "
+                   f"{'yes' if d['beats'] else 'no'} |")  # fmt: skip
+    return out

@@ -73,7 +73,11 @@ def test_benchmark_a_navigation(tmp_path):
         assert cell["n_episodes"] == 2 and cell["survival_rate"] == 0.0  # no goal in 3 s
         for k in task("PackIceNavigation-v0").benchmark_keys:
             assert k in cell
-    assert "ice_work_MJ" in (out / "benchmark.md").read_text()
+    paired = table["none"]["planner"]["calm"]["paired_vs_straight"]
+    assert paired["n_episodes"] == 2 and "ice_work_MJ" in paired
+    assert "paired_vs_straight" not in table["none"]["straight"]["calm"]
+    md = (out / "benchmark.md").read_text()
+    assert "ice_work_MJ" in md and "Paired by seed against straight" in md
 
 
 def test_evaluate_a_navigation(tmp_path):
