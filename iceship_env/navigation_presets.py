@@ -14,7 +14,7 @@ preset    C [-]       H [m]    D [m]        band C [-]   band x, y [m]         l
 ========  ==========  =======  ===========  ===========  ====================  ===========
 calm      0.3-0.45    0.4-0.6  10, 15       0.7 (p 0.4)  20-40 x 40-70         15-30 (0.4)
 moderate  0.45-0.6    0.6-0.8  10, 15       0.8 (p 0.5)  20-50 x 40-80         12-25 (0.4)
-severe    0.55-0.65   0.8-1.2  5-25 (FSD)   0.8 (p 0.6)  20-50 x 40-80         10-20 (0.4)
+severe    0.55-0.65   0.8-1.2  5-25 (FSD)   0.72 (p 0.6) 20-50 x 40-80         10-20 (0.4)
 ========  ==========  =======  ===========  ===========  ====================  ===========
 
 Sources of the ranges. Concentrations: WMO Sea-Ice Nomenclature (WMO-No. 259): open pack
@@ -79,7 +79,8 @@ def _tiles(
 NAVIGATION_TILES: dict[str, FeatureTiles] = {
     "calm": _tiles(0.4, 0.7, (20.0, 40.0), (40.0, 70.0), (15.0, 30.0)),
     "moderate": _tiles(0.5, 0.8, (20.0, 50.0), (40.0, 80.0), (12.0, 25.0)),
-    "severe": _tiles(0.6, 0.8, (20.0, 50.0), (40.0, 80.0), (10.0, 20.0)),
+    # the size distribution's packer does not reach 0.8 in every band (0.77-0.80 failed)
+    "severe": _tiles(0.6, 0.72, (20.0, 50.0), (40.0, 80.0), (10.0, 20.0)),
 }
 
 #: The ice and drift of each preset (the keyword arguments of ``PackIceShipEnv``'s presets).
