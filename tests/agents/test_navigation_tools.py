@@ -90,3 +90,14 @@ def test_evaluate_a_navigation(tmp_path):
     assert m["config"]["env"] == "PackIceNavigation-v0"
     assert set(NAVIGATION_METRIC_KEYS) <= set(m["episodes"][0])
     assert (out / "track.png").exists() and (out / "passage.png").exists()
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_the_hyperparameters_name_the_env_and_a_dict_policy(algo):
+    from pathlib import Path
+
+    yaml = pytest.importorskip("yaml")
+    path = Path(__file__).resolve().parents[2] / "hyperparams" / f"navigation_{algo}.yml"
+    hp = yaml.safe_load(path.read_text())["PackIceNavigation-v0"]
+    assert hp["policy"] == "MultiInputPolicy" and hp["n_timesteps"] >= 2e5
+    PackIceNavigationEnv(**hp["env_kwargs"])  # the kwargs make the env
