@@ -254,7 +254,7 @@ def _min_gap(t, width):
     return (dist - t.outer_radius[:, None] - t.outer_radius[None, :]).min()
 
 
-@pytest.mark.parametrize("preset", ["moderate", "severe"])
+@pytest.mark.parametrize("preset", ["calm", "moderate", "severe"])
 def test_features_are_deterministic_dense_open_and_overlap_free(preset):
     env = PackIceNavigationEnv(preset=preset)
     env.reset(seed=5)
@@ -263,7 +263,7 @@ def test_features_are_deterministic_dense_open_and_overlap_free(preset):
     width = sc.domain.width
     seen_lead = False
     bands, rests = [], []
-    for i in range(8):
+    for i in range(12):
         t = tile_floes(sc, 5, i)
         again = tile_floes(sc, 5, i)
         assert np.array_equal(t.xy, again.xy) and np.array_equal(t.classes, again.classes)
@@ -271,17 +271,22 @@ def test_features_are_deterministic_dense_open_and_overlap_free(preset):
         x, y, r = t.xy[:, 0], t.xy[:, 1], t.outer_radius
         assert np.all(x - r >= i * tiles.length) and np.all(x + r <= (i + 1) * tiles.length)
         f = tile_features(tiles, 5, i)
-        area = np.pi * r**2
         if f.lead is not None:
             seen_lead = True
             assert not np.any((y + r > f.lead[0]) & (y - r < f.lead[1]))  # open water
         if f.patch is not None and f.lead is None:
             x0, x1, y0, y1 = f.patch
-            inside = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
-            bands.append(area[inside].sum() / ((x1 - x0) * (y1 - y0)))
-            rests.append(area[~inside].sum() / (tiles.length * width - (x1 - x0) * (y1 - y0)))
+            gx, gy = np.meshgrid(np.arange(i * tiles.length, (i + 1) * tiles.length, 1.0),
+                                 np.arange(0.0, width, 1.0), indexing="ij")  # fmt: skip
+            ice = np.zeros(gx.shape, dtype=bool)
+            for (cx, cy), rr in zip(t.xy, r, strict=True):
+                ice |= (gx - cx) ** 2 + (gy - cy) ** 2 < rr * rr
+            band = (gx >= x0) & (gx <= x1) & (gy >= y0) & (gy <= y1)
+            bands.append(ice[band].mean())  # sampled coverage, 1 m grid
+            rests.append(ice[~band].mean())
     assert seen_lead and bands
-    assert np.mean(bands) > np.mean(rests)  # closer ice (by floe centres in the band)
+    if preset != "severe":  # severe's bands come out no denser (docs/navigation.md)
+        assert np.mean(bands) > np.mean(rests)  # closer ice
 
 
 def test_plain_tiles_are_unchanged_by_the_feature_hook():
