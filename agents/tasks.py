@@ -26,6 +26,7 @@ import numpy as np
 
 SHIP_ENV = "PackIceShip-v0"
 TRANSIT_ENV = "PackIceTransit-v0"
+NAVIGATION_ENV = "PackIceNavigation-v0"
 
 #: The per-episode metrics of a transit (the keys of the mean, in this order).
 TRANSIT_METRIC_KEYS = (
@@ -86,7 +87,7 @@ class Task:
 
 
 #: The env ids the tools take (``--env``), the first the default.
-ENV_IDS = (SHIP_ENV, TRANSIT_ENV)
+ENV_IDS = (SHIP_ENV, TRANSIT_ENV, NAVIGATION_ENV)
 
 
 def task(env_id: str) -> Task:
@@ -111,15 +112,38 @@ def task(env_id: str) -> Task:
             run_episode=run_transit_episode,
             plot=plot_transit,
         )
+    if env_id == NAVIGATION_ENV:
+        from .navigation_task import (
+            NAVIGATION_METRIC_KEYS,
+            NAVIGATION_TABLE_KEYS,
+            plot_navigation,
+            run_navigation_episode,
+        )
+
+        return Task(
+            env_id=NAVIGATION_ENV,
+            agents=("straight", "planner"),
+            default_agent="straight",
+            takes_mooring=False,
+            policies="agents.navigation",
+            metric_keys=NAVIGATION_METRIC_KEYS,
+            table_keys=NAVIGATION_TABLE_KEYS,
+            benchmark_keys=NAVIGATION_TABLE_KEYS,
+            run_episode=run_navigation_episode,
+            plot=plot_navigation,
+        )
     raise ValueError(f"env must be one of {ENV_IDS}, got {env_id!r}")
 
 
 def task_of_env(env: Any) -> Task:
-    """The task of an env (wrapped or not): the transit's for a ``PackIceTransitEnv``."""
+    """The task of an env (wrapped or not): the navigation's, the transit's or the ship's."""
+    from iceship_env.navigation import PackIceNavigationEnv
     from iceship_env.transit import PackIceTransitEnv
 
-    transit = isinstance(getattr(env, "unwrapped", env), PackIceTransitEnv)
-    return task(TRANSIT_ENV if transit else SHIP_ENV)
+    u = getattr(env, "unwrapped", env)
+    if isinstance(u, PackIceNavigationEnv):
+        return task(NAVIGATION_ENV)
+    return task(TRANSIT_ENV if isinstance(u, PackIceTransitEnv) else SHIP_ENV)
 
 
 # the runner and plots are defined below the registry that names them
@@ -271,4 +295,25 @@ def format_cells(table: dict[str, Any], episodes: int, duration: float, keys: Se
                     f"| {a} | {p} | {s['score_mean']:.1f} ± {s['score_se']:.1f} | "
                     f"{s['survival_rate']:.2f} | {vals} |"
                 )
+        lines += _paired_lines(by_agent, keys)
     return "\n".join(lines)
+
+
+def _paired_lines(by_agent: dict[str, Any], keys: Sequence[str]) -> list[str]:
+    """The paired comparison's table of a mooring's cells (none without ``paired_vs_*``)."""
+    rows = [(a, p, k, d) for a, by_preset in by_agent.items() for p, s in by_preset.items()
+            for k, d in s.items() if k.startswith("paired_vs_")]  # fmt: skip
+    if not rows:
+        return []
+    ref = rows[0][2].removeprefix("paired_vs_")
+    head = " | ".join(keys)
+    out = ["", f"Paired by seed against {ref} (agent minus {ref}: mean ± standard error of the "
+           "per-episode difference; beats: mean score difference > 2 SE, survival no lower):",
+           "", f"| agent | preset | score | episodes better | {head} | beats |",
+           "|---|---|---:|---:|" + "---:|" * len(keys) + "---|"]  # fmt: skip
+    for a, p, _, d in rows:
+        vals = " | ".join(f"{d[k]['mean']:+.4g} ± {d[k]['se']:.2g}" for k in keys)
+        out.append(f"| {a} | {p} | {d['score']['mean']:+.1f} ± {d['score']['se']:.1f} | "
+                   f"{d['score']['n_positive']}/{d['n_episodes']} | {vals} | "
+                   f"{'yes' if d['beats'] else 'no'} |")  # fmt: skip
+    return out

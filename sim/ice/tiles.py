@@ -137,7 +137,7 @@ def tile_floes(
     ice_area = conc * (lt - lead_w - 2.0 * g) * width
     xy, cls = _draw(rng, ice, cls_outer, lt, width, strip, ice_area)
     xy[:, 0] += i * lt
-    return TileFloes(
+    out = TileFloes(
         xy=xy,
         classes=cls,
         outer_radius=cls_outer[cls].copy(),
@@ -145,6 +145,9 @@ def tile_floes(
         lead=(i * lt, i * lt + lead_w) if lead_w > 0.0 else None,
         dense=dense,
     )
+    # features of bounded extent (sim.ice.tile_features.FeatureTiles) refine the plain tile
+    refine = getattr(tiles, "refine", None)
+    return out if refine is None else refine(out, ice, seed, width)
 
 
 def _resolve(
