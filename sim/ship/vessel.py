@@ -149,6 +149,7 @@ from .propulsion import (
     propulsion_ramp,
 )
 from .thrusters import ThrusterParams, thrust_ramp
+from .towing import KIND_TOWED, TowingParams
 
 HULL_DERIVATIVES = ("none", "clarke")
 CROSSFLOW_STRIPS = 32  # strips of the free-running hull's cross-flow integral
@@ -185,6 +186,9 @@ class VesselParams:
         hull_derivatives: the hull's linear sway-yaw derivatives: "none" or "clarke"
             (Clarke et al. 1983, see the module notes); None = "clarke" with a
             propulsion, "none" without (the moored model, unchanged).
+        towing: a towed ship (:mod:`sim.ship.towing`): its pose prescribed at constant
+            speed along its heading; needs mooring kind "none" and no propulsion. None =
+            the ship moves under its loads.
     """
 
     mass: float | None = None
@@ -201,6 +205,7 @@ class VesselParams:
     thrusters: ThrusterParams = field(default_factory=ThrusterParams)
     propulsion: PropulsionParams | None = None
     hull_derivatives: str | None = None
+    towing: TowingParams | None = None
 
     def __post_init__(self) -> None:
         if self.mass is not None:
@@ -232,6 +237,18 @@ class VesselParams:
                 f"vessel.hull_derivatives must be one of {HULL_DERIVATIVES} or None, "
                 f"got {self.hull_derivatives!r}"
             )
+        if self.towing is not None:
+            if not isinstance(self.towing, TowingParams):
+                raise ValueError(
+                    f"vessel.towing must be a sim.ship.towing.TowingParams or None, "
+                    f"got {self.towing!r}"
+                )
+            if self.mooring.kind != "none" or self.propulsion is not None:
+                raise ValueError(
+                    'vessel.towing needs mooring kind "none" and propulsion None (the carriage '
+                    f"holds the ship), got mooring {self.mooring.kind!r} and propulsion "
+                    f"{self.propulsion!r}"
+                )
 
     @property
     def derivatives(self) -> str:
@@ -245,7 +262,7 @@ class VesselKernelParams(NamedTuple):
     """Constants of :func:`vessel_substep` (SI).
 
     Attributes:
-        kind: KIND_SPREAD, KIND_TURRET, KIND_RIGID or KIND_DP.
+        kind: KIND_SPREAD, KIND_TURRET, KIND_RIGID, KIND_DP, KIND_NONE or KIND_TOWED.
         mass: rigid-body mass m [kg]. a11, a22: surge and sway added mass [kg].
         m11, m22, m66: M_RB + M_A diagonal [kg, kg, kg m^2].
         xuu, yvv: [kg/m]; nrr: [kg m^2]: quadratic damping coefficients.
@@ -261,6 +278,7 @@ class VesselKernelParams(NamedTuple):
             N'_v [kg] (the sway and yaw loads are these times V_r v_r or V_r r).
         propulsion: the propeller's and rudder's constants (``active`` False: none).
         length: L [m] (the cross-flow integral's span).
+        tow_speed: the towing speed U [m/s] of KIND_TOWED (0 otherwise).
     """
 
     kind: int
@@ -289,6 +307,7 @@ class VesselKernelParams(NamedTuple):
     hnv: float
     propulsion: PropulsionKernelParams
     length: float
+    tow_speed: float
 
 
 class VesselState(NamedTuple):
@@ -425,6 +444,14 @@ def vessel_substep(
     pk = vprm.propulsion
     if pk.active:
         propulsion_ramp(state.prop, state.prop_command, pk, dt)
+    if vprm.kind == KIND_TOWED:  # the carriage: nu prescribed, eta advanced by it
+        eta = state.eta
+        state.nu[0] = vprm.tow_speed
+        state.nu[1] = 0.0
+        state.nu[2] = 0.0
+        eta[0] += dt * (np.cos(eta[2]) * vprm.tow_speed)
+        eta[1] += dt * (np.sin(eta[2]) * vprm.tow_speed)
+        return
     if vprm.kind == KIND_RIGID:
         for k in range(state.tension.shape[0]):
             state.tension[k] = vprm.pretension
@@ -546,7 +573,7 @@ def vessel_kernel_params(vp: VesselParams, geometry: Any, rho_w: float) -> Vesse
     linear = vp.derivatives == "clarke"
     hyv, hyr, hnv = hull_derivatives(geometry, rho_w) if linear else (0.0, 0.0, 0.0)
     return VesselKernelParams(
-        kind=MOORING_KINDS[mo.kind],
+        kind=KIND_TOWED if vp.towing is not None else MOORING_KINDS[mo.kind],
         mass=float(m),
         a11=float(a11),
         a22=float(a22),
@@ -574,6 +601,7 @@ def vessel_kernel_params(vp: VesselParams, geometry: Any, rho_w: float) -> Vesse
         hnv=float(hnv),
         propulsion=propulsion_kernel_params(vp.propulsion, geometry, rho_w),
         length=float(length),
+        tow_speed=0.0 if vp.towing is None else float(vp.towing.speed),
     )
 
 
@@ -602,9 +630,12 @@ def make_vessel_state(vp: VesselParams, geometry: Any, station: np.ndarray) -> V
         dx, dy = anchors[k, 0] - wx, anchors[k, 1] - wy
         length0[k] = math.sqrt(dx * dx + dy * dy + mo.water_depth**2)
     tension = np.full(n, float(mo.pretension))
+    nu = np.zeros(3)
+    if vp.towing is not None:  # a towed ship is under way from the start
+        nu[0] = vp.towing.speed
     return VesselState(
         eta=st.copy(),
-        nu=np.zeros(3),
+        nu=nu,
         thrust=np.zeros(3),
         command=np.zeros(3),
         tension=tension,
@@ -664,6 +695,7 @@ def dummy_vessel() -> tuple[VesselState, VesselKernelParams]:
         hnv=0.0,
         propulsion=propulsion_kernel_params(None, None, 1.0),
         length=1.0,
+        tow_speed=0.0,
     )
     return st, kp
 

@@ -384,9 +384,10 @@ class Simulation:
         if scenario.hull is not None:
             self.hull_geometry = hull_geometry(scenario.hull)
             # a turret-moored ship weathervanes and a DP ship has no lines (any heading); a
-            # spread-moored one is held near its station heading, which step() checks
+            # spread-moored one is held near its station heading, which step() checks; a
+            # towed one keeps its heading
             vp = scenario.vessel
-            can_turn = vp is not None and vp.mooring.free_heading
+            can_turn = vp is not None and vp.mooring.free_heading and vp.towing is None
             check_hull_fits(
                 self.hull_geometry,
                 None if can_turn else scenario.hull_heading,
