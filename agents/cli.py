@@ -26,6 +26,9 @@ MOORINGS = ("spread", "turret", "rigid", "dp")
 PRESETS = ("calm", "moderate", "severe")  # iceship_env.presets.PRESETS, checked by a test
 RESIDUAL_BASES = ("baseline-pid-ff", "pid")  # agents.residual.RESIDUAL_BASES, checked by a test
 ENV_IDS = ("PackIceShip-v0", "PackIceTransit-v0")  # agents.tasks.ENV_IDS, checked by a test
+RESISTANCE_HULLS = ("paper", "ship")  # sim.study.resistance.HULLS, checked by a test
+RESISTANCE_MODES = ("towed", "fixed")  # sim.study.resistance.MODES, checked by a test
+MANOEUVRE_KINDS = ("turning", "zigzag")  # sim.study.manoeuvre_ice.KINDS, checked by a test
 
 
 def real(
@@ -546,6 +549,64 @@ def add_sweep_parser(sub: Any) -> argparse.ArgumentParser:
     return s
 
 
+def cmd_resistance(args: argparse.Namespace) -> int:
+    """The towed ship's ice resistance study (:mod:`sim.study.resistance`)."""
+    from sim.study import resistance
+
+    return resistance.main(args)
+
+
+def cmd_manoeuvre(args: argparse.Namespace) -> int:
+    """A standard manoeuvre in ice (:mod:`sim.study.manoeuvre_ice`)."""
+    from sim.study import manoeuvre_ice
+
+    return manoeuvre_ice.main(args)
+
+
+def add_resistance_parser(sub: Any) -> argparse.ArgumentParser:
+    """Add ``iceship resistance`` (the towed ship's ice resistance) to the subparsers ``sub``."""
+    r = sub.add_parser("resistance", help="ice resistance of a towed ship (resistance.csv)")
+    for flag, default, what in (
+        ("--speed", [1.0], "towing speeds V [m/s]"),
+        ("--concentration", [0.6], "ice concentrations C"),
+        ("--thickness", [0.6], "ice thicknesses h [m]"),
+        ("--floe-diameter", [10.0], "floe diameters D [m]"),
+    ):
+        r.add_argument(flag, type=real(0.0, lo_open=True), nargs="+", default=default, help=what)
+    r.add_argument("--seeds", type=count(1), default=3, help="seeds per point")
+    r.add_argument("--seed", type=count(0), default=0, help="the first seed")
+    r.add_argument("--duration", type=real(0.0, lo_open=True), default=150.0, help="[s]")
+    r.add_argument("--transient", type=real(0.0), default=30.0,
+                   help="the start skipped before the statistics [s]")  # fmt: skip
+    r.add_argument("--hull", nargs="+", choices=RESISTANCE_HULLS, default=list(RESISTANCE_HULLS))
+    r.add_argument("--mode", nargs="+", choices=RESISTANCE_MODES, default=["towed"],
+                   help="towed (still ice); fixed (drifting ice: the Galilean check)")  # fmt: skip
+    r.add_argument("--out", help="output directory (resistance.csv, resistance.png)")
+    r.add_argument("--backend", choices=("process", "ray"), default="process")
+    r.add_argument("--address", default=None, help="a running Ray cluster (--backend ray)")
+    r.add_argument("--jobs", type=count(1), default=1, help="parallel runs")
+    r.add_argument("--quiet", action="store_true")
+    r.add_argument("--table", metavar="CSV", help="print the tables of a resistance.csv")
+    r.add_argument("--plot", metavar="CSV", help="draw a resistance.csv's figure to --out")
+    r.set_defaults(func=cmd_resistance)
+    return r
+
+
+def add_manoeuvre_parser(sub: Any) -> argparse.ArgumentParser:
+    """Add ``iceship manoeuvre`` (turning circle, zig-zag in ice) to the subparsers ``sub``."""
+    m = sub.add_parser("manoeuvre", help="turning circle or 10/10 zig-zag in ice")
+    m.add_argument("--kind", choices=MANOEUVRE_KINDS, required=True)
+    m.add_argument("--preset", choices=("none", *PRESETS), required=True)
+    m.add_argument("--out", required=True, help="output directory (manoeuvre.json, plots)")
+    m.add_argument("--seed", type=count(0), default=0)
+    m.add_argument("--propeller", type=real(0.0, 1.0, lo_open=True), default=0.6,
+                   help="propeller command (fraction of the maximum rate)")  # fmt: skip
+    m.add_argument("--approach", type=real(0.0), default=60.0, help="run before the order [s]")
+    m.add_argument("--duration", type=real(0.0, lo_open=True), default=400.0, help="[s]")
+    m.set_defaults(func=cmd_manoeuvre)
+    return m
+
+
 def add_hull_parser(sub: Any) -> argparse.ArgumentParser:
     """Add ``iceship hull`` (the hull report) to the subparsers ``sub``."""
     h = sub.add_parser("hull", help="hull design report and picture")
@@ -747,6 +808,8 @@ COMMAND_PARSERS = (
     add_train_parser,
     add_curves_parser,
     add_benchmark_parser,
+    add_resistance_parser,
+    add_manoeuvre_parser,
 )
 
 
