@@ -36,8 +36,11 @@ def test_towing_params_validated():
     with pytest.raises(ValueError, match="towing needs mooring"):
         VesselParams(towing=TowingParams(1.0))  # a spread mooring: lines
     with pytest.raises(ValueError, match="towing needs mooring"):
-        VesselParams(mooring=MooringParams(kind="none"), propulsion=PropulsionParams(),
-                     towing=TowingParams(1.0))  # fmt: skip
+        VesselParams(
+            mooring=MooringParams(kind="none"),
+            propulsion=PropulsionParams(),
+            towing=TowingParams(1.0),
+        )
     with pytest.raises(ValueError, match="vessel.towing must be"):
         VesselParams(mooring=MooringParams(kind="none"), towing=1.0)
     vp = towed_vessel(1.25)

@@ -47,8 +47,19 @@ def test_preset_scenarios_hold_the_transit_ship():
 def test_zigzag_in_ice_short_run_records_the_ice_loads(tmp_path):
     from agents import cli
 
-    argv = ["manoeuvre", "--kind", "zigzag", "--preset", "calm", "--out", str(tmp_path),
-            "--approach", "2", "--duration", "3"]  # fmt: skip
+    argv = [
+        "manoeuvre",
+        "--kind",
+        "zigzag",
+        "--preset",
+        "calm",
+        "--out",
+        str(tmp_path),
+        "--approach",
+        "2",
+        "--duration",
+        "3",
+    ]
     assert cli.main(argv) == 0
     data = json.loads((tmp_path / "manoeuvre.json").read_text())
     assert data["preset"] == "calm" and data["ice"]["concentration"] == 0.4

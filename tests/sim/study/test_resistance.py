@@ -26,8 +26,11 @@ def test_published_exponents_are_those_of_the_formula():
     for form in rs.PUBLISHED:
         e = rs.published_exponents(form)
         r0 = rs.published_resistance(1.0, 0.5, 0.5, 20.0, form)
-        for name, args in (("speed", (2.0, 0.5, 0.5)), ("thickness", (1.0, 1.0, 0.5)),
-                           ("concentration", (1.0, 0.5, 1.0))):  # fmt: skip
+        for name, args in (
+            ("speed", (2.0, 0.5, 0.5)),
+            ("thickness", (1.0, 1.0, 0.5)),
+            ("concentration", (1.0, 0.5, 1.0)),
+        ):
             r1 = rs.published_resistance(*args, 20.0, form)
             assert math.isclose(math.log(r1 / r0) / math.log(2.0), e[name], rel_tol=1e-12)
 
@@ -40,8 +43,14 @@ def test_fit_recovers_known_exponents():
             for h in (0.4, 0.6, 0.8):
                 for _ in range(3):
                     r = 50.0 * v**1.2 * h**1.5 * c**2.5 * math.exp(rng.normal(0.0, 0.05))
-                    rows.append({"resistance_mean_kN": r, "speed_m_s": v, "thickness_m": h,
-                                 "concentration": c})  # fmt: skip
+                    rows.append(
+                        {
+                            "resistance_mean_kN": r,
+                            "speed_m_s": v,
+                            "thickness_m": h,
+                            "concentration": c,
+                        }
+                    )
     fit = rs.fit_exponents(rows)
     for name, p in (("speed", 1.2), ("thickness", 1.5), ("concentration", 2.5)):
         assert abs(fit["exponents"][name] - p) < 3.0 * fit["se"][name], name
@@ -54,8 +63,17 @@ def test_fit_recovers_known_exponents():
 
 
 def test_cases_and_scenarios():
-    cases = rs.cases_of([0.5, 1.0], [0.6], [0.6], [10.0], hulls=("ship",),
-                        modes=("towed", "fixed"), seeds=2, duration=10.0, transient=2.0)  # fmt: skip
+    cases = rs.cases_of(
+        [0.5, 1.0],
+        [0.6],
+        [0.6],
+        [10.0],
+        hulls=("ship",),
+        modes=("towed", "fixed"),
+        seeds=2,
+        duration=10.0,
+        transient=2.0,
+    )
     assert len(cases) == 2 * 2 * 2
     towed = next(c for c in cases if c.mode == "towed").scenario()
     fixed = next(c for c in cases if c.mode == "fixed").scenario()
@@ -70,10 +88,21 @@ def test_cases_and_scenarios():
 
 
 def _rows(mode, means, v=1.0):
-    return [{"hull": "paper", "mode": mode, "speed_m_s": v, "concentration": 0.6,
-             "thickness_m": 0.6, "floe_diameter_m": 10.0, "seed": k,
-             "resistance_mean_kN": m, "resistance_sd_kN": 1.0, "resistance_peak_kN": 2 * m}
-            for k, m in enumerate(means)]  # fmt: skip
+    return [
+        {
+            "hull": "paper",
+            "mode": mode,
+            "speed_m_s": v,
+            "concentration": 0.6,
+            "thickness_m": 0.6,
+            "floe_diameter_m": 10.0,
+            "seed": k,
+            "resistance_mean_kN": m,
+            "resistance_sd_kN": 1.0,
+            "resistance_peak_kN": 2 * m,
+        }
+        for k, m in enumerate(means)
+    ]
 
 
 def test_summary_and_galilean_table():
@@ -90,8 +119,17 @@ def test_summary_and_galilean_table():
 
 def test_galilean_pair_runs_on_a_tiny_case(tmp_path):
     """The towed hull and the fixed hull in drifting ice, one short run each."""
-    cases = rs.cases_of([1.0], [0.5], [0.5], [10.0], hulls=("paper",),
-                        modes=("towed", "fixed"), seeds=1, duration=4.0, transient=1.0)  # fmt: skip
+    cases = rs.cases_of(
+        [1.0],
+        [0.5],
+        [0.5],
+        [10.0],
+        hulls=("paper",),
+        modes=("towed", "fixed"),
+        seeds=1,
+        duration=4.0,
+        transient=1.0,
+    )
     res = rs.resistance_study(cases, tmp_path, quiet=True)
     assert res["ran"] == 2 and not res["failures"]
     (g,) = rs.galilean_table(res["rows"])
@@ -106,9 +144,28 @@ def test_galilean_pair_runs_on_a_tiny_case(tmp_path):
 def test_cli_writes_the_csv_with_its_columns_and_resumes(tmp_path, capsys):
     from agents import cli
 
-    argv = ["resistance", "--speed", "1.0", "--concentration", "0.5", "--thickness", "0.5",
-            "--floe-diameter", "10", "--seeds", "1", "--duration", "3", "--transient", "1",
-            "--hull", "paper", "--out", str(tmp_path), "--quiet"]  # fmt: skip
+    argv = [
+        "resistance",
+        "--speed",
+        "1.0",
+        "--concentration",
+        "0.5",
+        "--thickness",
+        "0.5",
+        "--floe-diameter",
+        "10",
+        "--seeds",
+        "1",
+        "--duration",
+        "3",
+        "--transient",
+        "1",
+        "--hull",
+        "paper",
+        "--out",
+        str(tmp_path),
+        "--quiet",
+    ]
     assert cli.main(argv) == 0
     with open(tmp_path / "resistance.csv") as f:
         reader = csv.DictReader(f)
@@ -118,9 +175,13 @@ def test_cli_writes_the_csv_with_its_columns_and_resumes(tmp_path, capsys):
     assert float(rows[0]["resistance_peak_kN"]) >= float(rows[0]["resistance_mean_kN"])
     assert (tmp_path / "resistance.png").stat().st_size > 0
     before = (tmp_path / "resistance.csv").read_text()
-    res = rs.resistance_study(rs.cases_of([1.0], [0.5], [0.5], [10.0], hulls=("paper",),
-                                          seeds=1, duration=3.0, transient=1.0),
-                              tmp_path, quiet=True)  # fmt: skip
+    res = rs.resistance_study(
+        rs.cases_of(
+            [1.0], [0.5], [0.5], [10.0], hulls=("paper",), seeds=1, duration=3.0, transient=1.0
+        ),
+        tmp_path,
+        quiet=True,
+    )
     assert res["ran"] == 0 and res["skipped"] == 1  # a rerun skips the finished run
     assert (tmp_path / "resistance.csv").read_text() == before
     assert cli.main(["resistance", "--table", str(tmp_path / "resistance.csv")]) == 0
