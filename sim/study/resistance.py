@@ -102,6 +102,8 @@ COLUMNS = (
     "wall_s",
 )
 FAILURE_COLUMNS = (*KEY, "error")
+SUMMARY_COLUMNS = ("hull", "mode", "speed_m_s", "concentration", "thickness_m",
+                   "floe_diameter_m", "seeds", "mean_kN", "se_kN", "sd_kN", "peak_kN")  # fmt: skip
 
 
 @dataclasses.dataclass(frozen=True)
@@ -277,6 +279,16 @@ def write_rows(path: str | Path, rows: Sequence[dict[str, Any]], columns: Sequen
     w.writeheader()
     for r in sorted(rows, key=_sort_key):
         w.writerow({k: _fmt(r[k]) for k in columns})
+    write_atomic(path, buf.getvalue())
+
+
+def write_summary(path: str | Path, rows: Sequence[dict[str, Any]]) -> None:
+    """Write the per-point :func:`summary` of ``rows`` to ``path`` (CSV, kN)."""
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(SUMMARY_COLUMNS), lineterminator="\n")
+    w.writeheader()
+    for p in summary(rows):
+        w.writerow({k: _fmt(p[k]) for k in SUMMARY_COLUMNS})
     write_atomic(path, buf.getvalue())
 
 
@@ -488,7 +500,8 @@ def resistance_study(
 
     Each finished run is merged into ``resistance.csv`` at once (so an interrupted study
     keeps what ran); a failed run's error goes to ``failures.csv`` as text and the others
-    go on; ``resistance.png`` (:func:`plot_resistance`) is drawn at the end.
+    go on; ``summary.csv`` (:func:`summary`: per point the mean over seeds and its SE)
+    and ``resistance.png`` (:func:`plot_resistance`) are written at the end.
 
     Returns:
         {"rows": the table, "failures": the failure rows, "ran": runs done now,
@@ -526,6 +539,7 @@ def resistance_study(
             ran += 1
             write_rows(csv_path, rows, COLUMNS)
     if rows:
+        write_summary(out / "summary.csv", rows)
         plot_resistance(out / "resistance.png", rows)
     return {"rows": rows, "failures": fails, "ran": ran, "skipped": len(cases) - len(todo)}
 

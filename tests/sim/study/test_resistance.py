@@ -174,6 +174,9 @@ def test_cli_writes_the_csv_with_its_columns_and_resumes(tmp_path, capsys):
     assert len(rows) == 1 and rows[0]["hull"] == "paper" and rows[0]["seed"] == "0"
     assert float(rows[0]["resistance_peak_kN"]) >= float(rows[0]["resistance_mean_kN"])
     assert (tmp_path / "resistance.png").stat().st_size > 0
+    with open(tmp_path / "summary.csv") as f:
+        (point,) = list(csv.DictReader(f))
+    assert point["seeds"] == "1" and point["mean_kN"] == rows[0]["resistance_mean_kN"]
     before = (tmp_path / "resistance.csv").read_text()
     res = rs.resistance_study(
         rs.cases_of(
