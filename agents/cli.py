@@ -601,7 +601,7 @@ def add_manoeuvre_parser(sub: Any) -> argparse.ArgumentParser:
     m.add_argument("--seed", type=count(0), default=0)
     m.add_argument("--propeller", type=real(0.0, 1.0, lo_open=True), default=0.6,
                    help="propeller command (fraction of the maximum rate)")  # fmt: skip
-    m.add_argument("--approach", type=real(0.0), default=60.0, help="run before the order [s]")
+    m.add_argument("--approach", type=real(0.0), default=150.0, help="run before the order [s]")
     m.add_argument("--duration", type=real(0.0, lo_open=True), default=400.0, help="[s]")
     m.set_defaults(func=cmd_manoeuvre)
     return m

@@ -13,10 +13,10 @@ rudder order) and the approach speed against open water at the same propeller co
 Procedure: the ship starts at the open-water steady speed of the propeller command
 (``propeller``, default 0.6 of the maximum rate: at full rate the ship makes 6.4 m/s in
 open water, beyond what the DEM's unbreakable floes hold in close pack, docs/transit.md),
-its propeller at that command, and runs ``approach`` (60 s) straight through the ice; then
-the rudder is ordered and the manoeuvre runs ``duration`` seconds. The open-water case
-(``preset="none"``) steps the same vessel kernel alone at the DEM's time step
-(:class:`sim.ship.manoeuvre.OpenWater`).
+its propeller spinning up to that command, and runs ``approach`` (150 s, the speed then near
+its steady value) straight through the ice; then the rudder is ordered and the manoeuvre
+runs ``duration`` seconds. The open-water case (``preset="none"``) steps the same vessel
+kernel alone at the DEM's time step (:class:`sim.ship.manoeuvre.OpenWater`).
 
 The ice of each preset (:data:`PRESET_ICE`) is one representative condition inside the
 ranges of the transit env's presets (``iceship_env.transit_presets``; sim does not import
@@ -26,8 +26,8 @@ distribution.
 A turning circle needs the window to follow the ship in y as well as in x: with a window
 that follows in x only and is periodic in y the ship meets its own track (and, heading
 back along -x, open water: the ice behind the window is dropped). :func:`window_kind`
-takes ``"follow_xy"`` when the domain offers it, else ``"follow"``; ``manoeuvre.json``
-says which.
+takes ``"follow_xy"`` (a square window, :data:`WINDOW_XY`) when the domain offers it, else
+``"follow"`` (the transit env's 400 m x 140 m); ``manoeuvre.json`` says which.
 
 Run::
 
@@ -89,6 +89,8 @@ PRESET_ICE: dict[str, dict[str, Any]] = {
     },
 }
 WINDOW = (400.0, 140.0)  # [m] the transit env's window
+#: the window following in x and y: square, 80 m of ice ahead of the bow in any heading
+WINDOW_XY = (260.0, 260.0)
 TILES = TileParams(length=100.0)
 DT_MAX = 0.02  # [s]
 TRACK_COLUMNS = (
@@ -118,12 +120,12 @@ def preset_scenario(preset: str, window: str | None = None) -> Scenario:
     if preset not in PRESET_ICE:
         raise ValueError(f"preset must be one of {tuple(PRESET_ICE)}, got {preset!r}")
     ice = IceParams(**PRESET_ICE[preset])
+    window = window or window_kind()
+    size = WINDOW_XY if window == "follow_xy" else WINDOW
     sc = Scenario(
         ice=ice,
         water=WaterParams(current=(0.0, 0.0)),
-        domain=DomainParams(
-            *WINDOW, ice_inflow="fresh", window=window or window_kind(), tiles=TILES
-        ),
+        domain=DomainParams(*size, ice_inflow="fresh", window=window, tiles=TILES),
         hull=HullParams.ship_shaped(),
         hull_heading=0.0,
         variant="custom",
@@ -144,7 +146,7 @@ def run_manoeuvre(
     *,
     seed: int = 0,
     propeller: float = 0.6,
-    approach: float = 60.0,
+    approach: float = 150.0,
     duration: float = 400.0,
     sample: float = 0.5,
 ) -> dict[str, Any]:
@@ -432,7 +434,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, help="output directory (manoeuvre.json, plots)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--propeller", type=float, default=0.6, help="propeller command (0, 1]")
-    p.add_argument("--approach", type=float, default=60.0, help="straight run before the order [s]")
+    p.add_argument(
+        "--approach", type=float, default=150.0, help="straight run before the order [s]"
+    )
     p.add_argument("--duration", type=float, default=400.0, help="the manoeuvre [s]")
 
 
