@@ -38,6 +38,12 @@ def test_preset_scenarios_hold_the_transit_ship():
         assert sc.water.current == (0.0, 0.0) and sc.domain.ice_inflow == "fresh"
         assert sc.domain.window == mi.window_kind()
     assert mi.preset_scenario("severe").ice.distribution is not None
+    # a turning ship needs the window to follow in x and y: square, about the ship
+    assert mi.window_kind() == "follow_xy"
+    dom = mi.preset_scenario("calm").domain
+    assert (dom.length, dom.width) == mi.WINDOW_XY
+    strip = mi.preset_scenario("calm", window="follow").domain
+    assert (strip.length, strip.width) == mi.WINDOW
     with pytest.raises(ValueError, match="preset"):
         mi.preset_scenario("arctic")
     with pytest.raises(ValueError, match="kind"):
