@@ -15,9 +15,9 @@ no propeller, both checked): the measured load is the ice's alone, as in a model
 the open-water resistance at the same speed is subtracted.
 
 ``VesselParams(mooring=MooringParams(kind="none"), towing=TowingParams(speed=U))``, or
-:func:`towed_vessel`; the course is the scenario's ``hull_heading``. The towed pose is
-state (``VesselState.eta``, ``.nu``), saved and restored with the simulation; the speed is
-a parameter (in the scenario's fingerprint).
+:func:`sim.ship.vessel.towed_vessel`; the course is the scenario's ``hull_heading``. The
+towed pose is state (``VesselState.eta``, ``.nu``), saved and restored with the
+simulation; the speed is a parameter (in the scenario's fingerprint).
 """
 
 from __future__ import annotations
@@ -47,22 +47,6 @@ class TowingParams:
         if not ok or not 0.0 <= v <= 20.0:
             raise ValueError(f"towing.speed must be a number in [0, 20] [m/s], got {v!r}")
         object.__setattr__(self, "speed", float(v))
-
-
-def towed_vessel(speed: float, vessel: Any = None) -> Any:
-    """``vessel`` (default ``VesselParams()``) as a ship towed at ``speed`` [m/s].
-
-    Its mooring becomes ``MooringParams(kind="none")`` (no lines) and its propulsion None.
-    """
-    from dataclasses import replace
-
-    from .mooring import MooringParams
-    from .vessel import VesselParams
-
-    vp = VesselParams() if vessel is None else vessel
-    return replace(
-        vp, mooring=MooringParams(kind="none"), propulsion=None, towing=TowingParams(speed)
-    )
 
 
 def ship_frame_resistance(fx: Any, fy: Any, psi: Any) -> Any:

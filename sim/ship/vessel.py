@@ -258,6 +258,19 @@ class VesselParams:
         return "clarke" if self.propulsion is not None else "none"
 
 
+def towed_vessel(speed: float, vessel: VesselParams | None = None) -> VesselParams:
+    """``vessel`` (default ``VesselParams()``) as a ship towed at ``speed`` [m/s].
+
+    Its mooring becomes ``MooringParams(kind="none")`` (no lines) and its propulsion None.
+    """
+    from dataclasses import replace
+
+    vp = VesselParams() if vessel is None else vessel
+    return replace(
+        vp, mooring=MooringParams(kind="none"), propulsion=None, towing=TowingParams(speed)
+    )
+
+
 class VesselKernelParams(NamedTuple):
     """Constants of :func:`vessel_substep` (SI).
 

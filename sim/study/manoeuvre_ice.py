@@ -377,13 +377,11 @@ def _json_default(v: Any) -> Any:
 
 def plot_track(path: str | Path, res: dict[str, Any]) -> None:
     """The midship track (x, y) [m], the rudder order marked."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     tr = res["track"]
-    fig, ax = plt.subplots(figsize=(6, 5))
+    fig = Figure(figsize=(6, 5))
+    ax = fig.subplots()
     ax.plot(tr[:, 1], tr[:, 2], lw=1.2)
     i = min(
         int(round(res["approach_s"] / (tr[1, 0] - tr[0, 0]))) if len(tr) > 1 else 0, len(tr) - 1
@@ -397,18 +395,15 @@ def plot_track(path: str | Path, res: dict[str, Any]) -> None:
     ax.legend()
     fig.tight_layout()
     save_figure(fig, path, dpi=110)
-    plt.close(fig)
 
 
 def plot_ice_load(path: str | Path, res: dict[str, Any]) -> None:
     """The ice load history: resistance, lateral force [kN] (ship frame), yaw moment [MN m]."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     tr = res["track"]
-    fig, axes = plt.subplots(3, 1, figsize=(7, 6), sharex=True)
+    fig = Figure(figsize=(7, 6))
+    axes = fig.subplots(3, 1, sharex=True)
     for ax, col, scale, lab in (
         (axes[0], 9, 1e3, "resistance -F_x' [kN]"),
         (axes[1], 10, 1e3, "lateral F_y' [kN]"),
@@ -424,7 +419,6 @@ def plot_ice_load(path: str | Path, res: dict[str, Any]) -> None:
     )
     fig.tight_layout()
     save_figure(fig, path, dpi=110)
-    plt.close(fig)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

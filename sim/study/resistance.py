@@ -167,7 +167,7 @@ class ResistanceCase:
     def scenario(self) -> Scenario:
         """The run's scenario (see the module notes)."""
         from ..ship.hull import HullParams
-        from ..ship.towing import towed_vessel
+        from ..ship.vessel import towed_vessel
 
         hp = HullParams() if self.hull == "paper" else HullParams.ship_shaped()
         length, width = WINDOWS[self.hull]
@@ -557,15 +557,12 @@ def plot_resistance(path: str | Path, rows: Sequence[dict[str, Any]]) -> None:
     blunt dashed) at the same C and h with the hull's beam.
     """
     import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     pts = [s for s in summary(rows) if s["mode"] == "towed"]
     hulls = [h for h in HULLS if any(s["hull"] == h for s in pts)]
-    fig, axes = plt.subplots(
-        1, max(len(hulls), 1), figsize=(5.5 * max(len(hulls), 1), 4.2), squeeze=False
-    )
+    fig = Figure(figsize=(5.5 * max(len(hulls), 1), 4.2))
+    axes = fig.subplots(1, max(len(hulls), 1), squeeze=False)
     for ax, hull in zip(axes[0], hulls, strict=False):
         mine = [s for s in pts if s["hull"] == hull]
         h = _mode([s["thickness_m"] for s in mine])
@@ -574,7 +571,7 @@ def plot_resistance(path: str | Path, rows: Sequence[dict[str, Any]]) -> None:
         concs = sorted({s["concentration"] for s in mine})
         vmax = max(s["speed_m_s"] for s in mine)
         vv = np.linspace(0.05, 1.05 * vmax, 100)
-        colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+        colours = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
         for j, c in enumerate(concs):
             col = colours[j % len(colours)]
             sel = sorted((s for s in mine if s["concentration"] == c), key=lambda s: s["speed_m_s"])
@@ -600,7 +597,6 @@ def plot_resistance(path: str | Path, rows: Sequence[dict[str, Any]]) -> None:
         ax.legend(fontsize=7)
     fig.tight_layout()
     save_figure(fig, path, dpi=120)
-    plt.close(fig)
 
 
 def _mode(values: Sequence[float]) -> float:

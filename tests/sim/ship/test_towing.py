@@ -9,8 +9,8 @@ import sim
 from sim.ship.hull import HullParams
 from sim.ship.mooring import MooringParams
 from sim.ship.propulsion import PropulsionParams
-from sim.ship.towing import KIND_TOWED, TowingParams, ship_frame_resistance, towed_vessel
-from sim.ship.vessel import VesselParams, vessel_kernel_params
+from sim.ship.towing import KIND_TOWED, TowingParams, ship_frame_resistance
+from sim.ship.vessel import VesselParams, towed_vessel, vessel_kernel_params
 from sim.step.world_step import LOAD_SLICES
 
 
