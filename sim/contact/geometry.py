@@ -71,11 +71,15 @@ Contact point (:func:`contact_geometry`):
 
 All kernels take float64 arrays of shape (3,) and floats in SI units [m]; they are
 ``numba.njit(cache=True)`` without fastmath and work on scalars internally (the only allocations
-are the returned arrays). The helpers on a pair's path, from ``contact_geometry_scalar`` down to
+are the returned arrays). The helpers on a pair's path, from ``contact_geometry_warm`` down to
 the circle-disk evaluation, are inlined into their callers (``inline="always"``): a call with
 ~15 scalar arguments and a tuple result cost ~20 ns, and inlined, the outputs a caller does not
 use (the derivatives, at the samples of the circle-disk search) are not computed. Inlining
-changes no floating-point operation, so results are bitwise those of the calls.
+changes no floating-point operation, so results are bitwise those of the calls. Each inlined
+copy of the path costs its caller's compilation ~20-40 s, so it is inlined once for the
+floe-floe pairs (:func:`sim.contact.forces.pair_span`) and once in ``contact_geometry_scalar``,
+which the floe-hull pairs call (a few to ~100 pairs a step, each 0.1-1.2 us: the call costs
+4-10 ns).
 """
 
 from __future__ import annotations
@@ -1670,7 +1674,7 @@ def contact_geometry_warm(
     return dl, fnx, fny, fnz, fpx, fpy, fpz, kind, area, half, ox, oy, oz
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)  # called: its callers inline none of the pair's path (compile time)
 def contact_geometry_scalar(
     c1x: float,
     c1y: float,

@@ -758,6 +758,7 @@ class Simulation:
                     self._stats,
                     self._vessel,
                     self._vprm,
+                    True if self._prm.parallel else None,  # None: compiled without threads
                 )
             except ArithmeticError as e:  # e.g. a division by zero of a broken state
                 self._failed = SimulationError(

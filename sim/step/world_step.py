@@ -32,7 +32,9 @@ Per DEM step:
      (:func:`_check_floes`).
 
 With ``StepParams.parallel`` the per-floe and per-pair kernels of 1, 3, 4 and 6 run on
-numba's threads (:mod:`sim.step.parallel`), bitwise the same results for any thread count.
+numba's threads (:mod:`sim.step.parallel`), bitwise the same results for any thread count;
+they are compiled in only with ``world_step(..., threads=True)`` (the serial step's
+compilation skips them).
 
 The kernels take the step's structures whole (:mod:`sim.step.state`: ``Floes``,
 ``FloeProps``, ``Buffers``, ``Hull``, ``StepParams``, also importable from here, and a
@@ -180,6 +182,7 @@ def _neighbour_list(
     prm: StepParams,
     scratch: np.ndarray,
     part: np.ndarray,
+    threads: bool | None = None,
 ) -> tuple[int, int]:
     """The step's candidate floe pairs: the neighbour list, rebuilt when due.
 
@@ -187,7 +190,7 @@ def _neighbour_list(
     0.49 skin (2 b < skin keeps every overlapping pair listed; the 2 % spares round-off).
     ``scratch`` (3,) receives the half ranges of the displacements [m]; ``part``
     (:func:`sim.step.parallel.n_blocks` (n), 6) is the threaded check's scratch (unused, and
-    may be empty, when ``prm.parallel`` is False).
+    may be empty, when ``prm.parallel`` is False). ``threads``: as in :func:`world_step`.
 
     Returns:
         (STATUS_OK, number of pairs in ``buf.pair_i``, ``buf.pair_j``), or on overflow
@@ -196,7 +199,7 @@ def _neighbour_list(
     """
     pos = floes.pos
     if buf.nl_info[0] == 1:
-        if prm.parallel:
+        if threads is not None and prm.parallel:
             b = displacement_bound_par(pos, buf.nl_ref, prm.length, prm.width, scratch, part)
         else:
             b = displacement_bound(pos, buf.nl_ref, prm.length, prm.width, scratch)
@@ -422,6 +425,7 @@ def world_step(
     stats: np.ndarray,
     vessel: VesselState,
     vprm: VesselKernelParams,
+    threads: bool | None = None,
 ) -> tuple[int, int, int]:
     """Advance the world by up to ``n_steps`` DEM steps.
 
@@ -441,6 +445,11 @@ def world_step(
             [m], kinetic energy [J]].
         vessel, vprm: the ship's state and constants (:mod:`sim.ship.vessel`; placeholders
             when ``prm.has_vessel`` is False).
+        threads: whether the threaded kernels (:mod:`sim.step.parallel`) are compiled in,
+            a switch of the compilation: ``None`` (the default) types as ``none``, and numba
+            prunes every ``threads is not None`` branch before typing, so the serial step
+            compiles without them (they are most of a cold start's parallel lowering); with
+            True, ``prm.parallel`` chooses at run time.
 
     Returns:
         (status, steps completed, offending floe or -1); status 0 ok, 1 pair buffer
@@ -459,11 +468,11 @@ def world_step(
     drag = np.empty(3)  # the floes' total drag, each step
     part = np.empty((n_blocks(n) if prm.parallel else 0, 6))  # the threaded check's ranges
     for step in range(n_steps):
-        if prm.parallel:
+        if threads is not None and prm.parallel:
             normals_into_par(floes.quat, buf.normals)
         else:
             normals_into(floes.quat, buf.normals)
-        status, n_pairs = _neighbour_list(floes, props, buf, prm, disp, part)
+        status, n_pairs = _neighbour_list(floes, props, buf, prm, disp, part, threads)
         if status != STATUS_OK:
             return _settle_history(buf, flip, status, step, n_pairs)
         n_hp = 0
@@ -472,12 +481,12 @@ def world_step(
             if status != STATUS_OK:
                 return _settle_history(buf, flip, status, step, n_hp)
         # hydrodynamics first: it overwrites the force/torque accumulators (and buf.v_sub)
-        if prm.parallel:
+        if threads is not None and prm.parallel:
             hydro_loads_par(floes, props, buf, prm, table, current)
         else:
             hydro_block(0, n, floes, props, buf, prm, table, current)
         drag_total_into(buf.par_drag, n, drag)  # serially, in floe order
-        if prm.parallel:
+        if threads is not None and prm.parallel:
             pair_forces_par(floes, props, buf, prm, prev, n_pairs)
             n_new, status, bad = compact_pairs(props, buf, n_pairs, new, stats)
             if status == STATUS_OK:
@@ -499,7 +508,7 @@ def world_step(
             if status != STATUS_OK:
                 return _settle_history(buf, flip, status, step, bad)
         accel = current_accel if step == 0 else zero3
-        if prm.parallel:
+        if threads is not None and prm.parallel:
             integrate_floes_par(floes, props, buf, prm, accel)  # and the periodic wrap
         else:
             integrate_block(0, n, floes, props, buf, prm, accel)
