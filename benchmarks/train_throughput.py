@@ -2,8 +2,8 @@
 
 Runs ``python -m agents.cli train`` for each algo and env count (``--preset severe
 --max-episode-steps 600``, no validation, no checkpoints, numba cache warm after the first
-run) and reads the run's ``progress.json`` (env steps, training wall time every 1000
-steps). The rate is taken after ``--skip`` steps, so that the start (SAC's
+run) and reads the run's Monitor CSVs (each episode's length and end time). The rate is
+taken between episode ends after ``--skip`` steps, so that the start (SAC's
 ``learning_starts``, the first PPO update, the envs' start-up) does not dominate. Prints
 one row per run: steps/s, hours per 10^6 steps, process CPU time (the children's user +
 sys) and the load average before and after; the runs are written under ``--out``.
@@ -26,18 +26,36 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def rate(progress: list[list[float]], skip: int) -> float:
-    """Env steps per second between the first entry at or after ``skip`` steps and the last.
+def episode_ends(run: Path) -> list[tuple[float, int]]:
+    """(wall time since the start [s], env steps of all envs by then) at each episode's end.
+
+    From the run's Monitor CSVs (``monitor/*.monitor.csv``: one row per episode, its length
+    ``l`` and end time ``t``), all envs merged in time order.
+    """
+    rows = []
+    for f in sorted((run / "monitor").rglob("*.monitor.csv")):
+        lines = f.read_text().splitlines()[2:]  # a JSON comment, then the header r,l,t
+        rows += [(float(t), int(ln)) for _, ln, t in (x.split(",")[:3] for x in lines)]
+    rows.sort()
+    out, n = [], 0
+    for t, ln in rows:
+        n += ln
+        out.append((t, n))
+    return out
+
+
+def rate(ends: list[tuple[float, int]], skip: int) -> float:
+    """Env steps per second between the first episode end at or after ``skip`` steps and the last.
 
     Args:
-        progress: [[env steps, training wall time [s]], ...] as ``progress.json`` holds.
+        ends: :func:`episode_ends`.
         skip: steps left out at the start.
     """
-    rows = [r for r in progress if r[0] >= skip]
+    rows = [r for r in ends if r[1] >= skip]
     if len(rows) < 2:
-        raise ValueError(f"progress has fewer than 2 entries after {skip} steps: {progress}")
-    (s0, w0), (s1, w1) = rows[0], rows[-1]
-    return (s1 - s0) / (w1 - w0)
+        raise ValueError(f"fewer than 2 episode ends after {skip} steps: {ends}")
+    (t0, s0), (t1, s1) = rows[0], rows[-1]
+    return (s1 - s0) / (t1 - t0)
 
 
 def run(algo: str, n_envs: int, timesteps: int, out: Path, seed: int) -> dict:
@@ -46,7 +64,8 @@ def run(algo: str, n_envs: int, timesteps: int, out: Path, seed: int) -> dict:
     cmd = [
         sys.executable, "-m", "agents.cli", "train", "--algo", algo, "--n-envs", str(n_envs),
         "--preset", "severe", "--max-episode-steps", "600", "--timesteps", str(timesteps),
-        "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress-bar", "--seed", str(seed),
+        "--eval-freq", "1000000000", "--checkpoint-freq", "1000000000", "--no-progress-bar",
+        "--seed", str(seed),
         "--out", str(d),
     ]  # fmt: skip
     env = dict(os.environ, PYTHONPATH=str(ROOT), NUMBA_NUM_THREADS="1")
@@ -57,7 +76,6 @@ def run(algo: str, n_envs: int, timesteps: int, out: Path, seed: int) -> dict:
     wall = time.perf_counter() - t0
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     cfg = json.loads((d / "config.json").read_text())
-    progress = json.loads((d / "progress.json").read_text())
     return {
         "algo": algo,
         "n_envs": n_envs,
@@ -66,7 +84,7 @@ def run(algo: str, n_envs: int, timesteps: int, out: Path, seed: int) -> dict:
         "process_wall_s": wall,
         "cpu_s": (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime),
         "steps_per_s_all": float(cfg["steps_per_s"]),
-        "progress": progress,
+        "episode_ends": episode_ends(d),
         "load": [load0, os.getloadavg()[0]],
     }
 
@@ -85,7 +103,7 @@ def main() -> None:
     for algo in a.algos:
         for k in a.n_envs:
             r = run(algo, k, a.timesteps, a.out, a.seed)
-            r["steps_per_s"] = rate(r["progress"], a.skip)
+            r["steps_per_s"] = rate(r["episode_ends"], a.skip)
             with open(a.out / "throughput.jsonl", "a") as fh:
                 fh.write(json.dumps(r) + "\n")
             print(
