@@ -94,21 +94,40 @@ def test_the_real_cache_reads_as_compiled_after_a_step():
     not os.environ.get("ICESHIP_FULL"), reason="compiles every kernel (ICESHIP_FULL=1)"
 )
 def test_first_start_says_it_compiles_and_the_second_loads(tmp_path):
-    code = "import sim; s = sim.Simulation(sim.Scenario.paper_reference(), seed=0); s.step(1)"
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
-    runs = [
-        subprocess.run(
-            [sys.executable, "-c", code],
+    # the README's main command, cut to 2 steps: the notice comes before its progress bar
+    cache = tmp_path / "cache"
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache), PYTHONPATH=str(ROOT))
+    env.pop("ICESHIP_FULL", None)
+
+    def evaluate(k):
+        argv = ["evaluate", "--agent", "baseline", "--episodes", "1", "--max-steps", "2"]
+        argv += ["--gif-every", "10", "--out", str(tmp_path / f"run{k}")]
+        return subprocess.run(
+            [sys.executable, "-m", "agents.cli", *argv],
             env=env,
             cwd=ROOT,
             capture_output=True,
             text=True,
             check=True,
         )
-        for _ in range(2)
-    ]
-    assert "compiling the physics kernels for this machine, once" in runs[0].stderr
-    assert "compiling the physics kernels" not in runs[1].stderr
+
+    first = evaluate(0)
+    notice = "compiling the physics kernels for this machine, once"
+    assert notice in first.stderr
+    bar = first.stderr.find("0/2")  # the progress bar's first display
+    assert bar > first.stderr.index(notice), first.stderr
+    (keyed,) = cache.glob("numba-*")
+    assert str(keyed) in first.stderr
+    assert kernel_cache.kernels_compiled(keyed)
+    second = evaluate(1)
+    assert "compiling the physics kernels" not in second.stderr
+    assert "0/2" in second.stderr
+    # a script of the simulation alone loads the same cache
+    code = "import sim; s = sim.Simulation(sim.Scenario.paper_reference(), seed=0); s.step(1)"
+    third = subprocess.run(
+        [sys.executable, "-c", code], env=env, cwd=ROOT, capture_output=True, text=True, check=True
+    )
+    assert "compiling the physics kernels" not in third.stderr
 
 
 def _fake_cache(root: Path) -> Path:
