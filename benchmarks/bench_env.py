@@ -233,6 +233,17 @@ def main() -> None:
         in_window[0] += time.perf_counter() - t
 
     sim_simulation.Simulation._update_window = timed_update
+    rebuild = sim_simulation.replace_floes
+    rebuilds = [0, 0.0]
+
+    def timed_rebuild(*args):
+        t = time.perf_counter()
+        rebuild(*args)
+        rebuilds[0] += 1
+        rebuilds[1] += time.perf_counter() - t
+
+    sim_simulation.replace_floes = timed_rebuild
+    upd0 = s._step_count // s._inflow.every if s._inflow is not None else 0
     t0 = time.perf_counter()
     n = 0
     counts = []
@@ -247,6 +258,7 @@ def main() -> None:
     finally:
         sim_simulation.world_step = kernel
         sim_simulation.Simulation._update_window = update
+        sim_simulation.replace_floes = rebuild
     wall = time.perf_counter() - t0
     print(f"env steps/s: {n / wall:8.1f}   ({n} steps, {wall:.2f} s; 1 step = {u.dt:g} s sim)")
     rest = wall - in_kernel[0] - in_window[0]
@@ -256,6 +268,14 @@ def main() -> None:
         f"the rest (env, observation, reward, vessel snapshot) {rest / n * 1e3:.2f} ms; "
         f"floes {min(counts)}-{max(counts)}"
     )
+    if s._inflow is not None:
+        n_upd = s._step_count // s._inflow.every - upd0
+        print(
+            f"window: {n_upd} updates ({in_window[0] / max(n_upd, 1) * 1e3:.3f} ms each), "
+            f"{rebuilds[0]} of them dropped or added floes (the arrays rebuilt, "
+            f"{rebuilds[1] / max(rebuilds[0], 1) * 1e3:.2f} ms each); window "
+            f"{s.ice_window.get('start', 0.0):.1f} m, {s._inflow.inserted} floes let in so far"
+        )
     t0 = time.perf_counter()
     s2 = s  # the same field, raw DEM only
     s2.step(u.substeps * 10)

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..contact.broadphase import neighbour_grid
-from .state import Floes
+from .state import FloeProps, Floes
 
 
 class NewFloes:
@@ -41,6 +41,47 @@ class NewFloes:
     def n(self) -> int:
         """Number of floes m."""
         return int(self.pos.shape[0])
+
+
+def _class_table(sim: Any) -> FloeProps:
+    """The per-floe constants of one floe of each class, in class order (fresh inflow).
+
+    Computed once by the driver's own :meth:`_set_floe_props` (every class is present with
+    fresh inflow, so a floe's kind is its class).
+    """
+    table = getattr(sim, "_class_props", None)
+    if table is None:
+        props = sim._props
+        core, dil = sim.scenario.ice.class_radii()
+        sim._set_floe_props(np.arange(core.size, dtype=np.int64), core, dil, core + dil)
+        table = sim._props
+        sim._props = props
+        sim._class_props = table
+    return table
+
+
+def _grid(sim: Any) -> Any:
+    """The neighbour list's grid for the floes now (:func:`neighbour_grid`).
+
+    Its cost model sees only the radii's multiset: with fresh inflow (every radius a class's)
+    the class counts, so the grid is kept per count.
+    """
+    dom, p = sim.scenario.domain, sim._prm
+    r = sim._props.outer_radius
+    if dom.ice_inflow != "fresh":
+        return neighbour_grid(r, p.max_outer_radius, dom.length, dom.width, p.skin)
+    k = sim.scenario.ice.class_radii()[0].size
+    key = tuple(np.bincount(sim._props.kind, minlength=k).tolist())
+    cache = getattr(sim, "_grid_cache", None)
+    if cache is None:
+        cache = sim._grid_cache = {}
+    g = cache.get(key)
+    if g is None:
+        g = neighbour_grid(r, p.max_outer_radius, dom.length, dom.width, p.skin)
+        if len(cache) > 256:
+            cache.clear()
+        cache[key] = g
+    return g
 
 
 def replace_floes(sim: Any, keep: np.ndarray, new: NewFloes | None) -> None:
@@ -72,11 +113,19 @@ def replace_floes(sim: Any, keep: np.ndarray, new: NewFloes | None) -> None:
     else:
         extra = (None, None, None, None)
     sim._floes = Floes(*(cat(a, e) for a, e in zip(f, extra, strict=True)))
-    cls = sim._class_of_kind[props.kind][kept]
-    if new is not None:
-        cls = np.concatenate([cls, new.cls])
-    core, dil = sim.scenario.ice.class_radii()
-    sim._set_floe_props(cls.astype(np.int64), core, dil, core + dil)
+    if dom.ice_inflow == "fresh":
+        # every class is present (its hydro table stacked): the kept rows' constants and
+        # the new floes' class rows, as _set_floe_props would compute them
+        table = _class_table(sim)
+        nk = None if new is None else new.cls
+        rows = (cat(a, None if nk is None else t[nk]) for a, t in zip(props, table, strict=True))
+        sim._props = FloeProps(*rows)
+    else:
+        cls = sim._class_of_kind[props.kind][kept]
+        if new is not None:
+            cls = np.concatenate([cls, new.cls])
+        core, dil = sim.scenario.ice.class_radii()
+        sim._set_floe_props(cls.astype(np.int64), core, dil, core + dil)
     # public order: kept floes by their old public rank, then the new
     ids = None  # the identity stays the identity (kept rows in order, new ones after)
     if sim._ids is not None:
@@ -89,8 +138,7 @@ def replace_floes(sim: Any, keep: np.ndarray, new: NewFloes | None) -> None:
         sim._rank = np.empty(n, np.int64)
         sim._rank[ids] = np.arange(n)
     # the step's scalars and buffers for the new count
-    outer = sim._prm.max_outer_radius
-    nlg = neighbour_grid(sim._props.outer_radius, outer, dom.length, dom.width, sim._prm.skin)
+    nlg = _grid(sim)
     sim._prm = sim._prm._replace(
         ke_max=float(sim.scenario.solver.max_kinetic_energy_per_floe * max(n, 1)),
         nl_split=nlg.r_split,

@@ -97,6 +97,10 @@ class IceInflow:
         self.dropped = 0
         self.skipped = 0
         self._cache: dict[int, TileFloes] = {}
+        # the floes of the tiles about the window not in ``covered`` (xy, classes, radii)
+        # and the ice-frame x span of those tiles (None: gather them at the next update)
+        self._pending: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._pending_span: tuple[float, float] | None = None
 
     # ------------------------------------------------------------------ frame
     def drift(self, current: np.ndarray, dt: float) -> np.ndarray:
@@ -123,57 +127,57 @@ class IceInflow:
         return t
 
     # ------------------------------------------------------------------ fill
-    def _candidates(
-        self, lo: float, hi: float, spans: list[tuple[float, float]]
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Tile floes whose disk lies in [lo, hi] and that touch one of ``spans`` (ice frame).
+    def _refresh(self, lo: float, hi: float) -> None:
+        """Gather the floes of the tiles about [lo, hi] (ice frame) not inside ``covered``.
 
-        Returns:
-            (xy (k, 2) ice frame [m], classes (k,), outer radii (k,) [m]), by tile then row.
+        In (tile, row) order; tiles beyond them are not kept drawn.
         """
         lt = self.tiles.length
-        idx: list[int] = []
-        for s0, s1 in spans:
-            for i in range(int(np.floor(s0 / lt)), int(np.floor(s1 / lt)) + 1):
-                if i not in idx:
-                    idx.append(i)
+        m = max(0.25 * lt, 4.0 * self.r_max)
+        i0, i1 = int(np.floor((lo - m) / lt)), int(np.floor((hi + m) / lt))
+        for i in [i for i in self._cache if i < i0 or i > i1]:
+            del self._cache[i]
         xy, cls, rad = [np.zeros((0, 2))], [np.zeros(0, np.int64)], [np.zeros(0)]
-        for i in sorted(idx):
+        for i in range(i0, i1 + 1):
             t = self.tile(i)
-            x, r = t.xy[:, 0], t.outer_radius
-            ok = (x - r >= lo) & (x + r <= hi)
-            xy.append(t.xy[ok])
-            cls.append(t.classes[ok])
-            rad.append(r[ok])
-        return np.concatenate(xy), np.concatenate(cls), np.concatenate(rad)
+            xy.append(t.xy)
+            cls.append(t.classes)
+            rad.append(t.outer_radius)
+        self._pending = (np.concatenate(xy), np.concatenate(cls), np.concatenate(rad))
+        self._pending_span = (i0 * lt, (i1 + 1) * lt)
+        self._drop_covered()
+
+    def _drop_covered(self) -> None:
+        """Leave out of the pending floes those whose disk lies inside ``covered``."""
+        if self.covered is None:
+            return
+        xy, cls, rad = self._pending
+        c0, c1 = self.covered
+        seen = (xy[:, 0] - rad >= c0) & (xy[:, 0] + rad <= c1)
+        if seen.any():
+            self._pending = (xy[~seen], cls[~seen], rad[~seen])
 
     def _fresh(self, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The tile floes newly inside the ice-frame window [lo, hi]; updates ``covered``."""
-        reach = 2.0 * self.r_max
-        if self.covered is None:
-            spans = [(lo, hi)]
-        else:
-            c0, c1 = self.covered
-            spans = []
-            if lo < c0:
-                spans.append((lo, min(hi, c0 + reach)))
-            if hi > c1:
-                spans.append((max(lo, c1 - reach), hi))
-        if not spans:
-            return np.zeros((0, 2)), np.zeros(0, np.int64), np.zeros(0)
-        xy, cls, rad = self._candidates(lo, hi, spans)
-        if self.covered is not None:
-            c0, c1 = self.covered
-            seen = (xy[:, 0] - rad >= c0) & (xy[:, 0] + rad <= c1)
-            xy, cls, rad = xy[~seen], cls[~seen], rad[~seen]
-            self.covered = (min(c0, lo), max(c1, hi))
-        else:
-            self.covered = (lo, hi)
-        # tiles the window has passed are not needed again
-        lt = self.tiles.length
-        for i in [i for i in self._cache if (i + 1) * lt < lo - lt or i * lt > hi + lt]:
-            del self._cache[i]
-        return xy, cls, rad
+        """The tile floes newly inside the ice-frame window [lo, hi]; updates ``covered``.
+
+        A floe is new when its disk lies in [lo, hi] and not in ``covered``; the candidates
+        are the pending floes (those of the tiles about the window not in ``covered``,
+        gathered again when the window leaves their tiles), in (tile, row) order.
+        """
+        empty = np.zeros((0, 2)), np.zeros(0, np.int64), np.zeros(0)
+        c = self.covered
+        if c is not None and lo >= c[0] and hi <= c[1]:
+            return empty  # the window inside the ice seen: nothing new
+        span = self._pending_span
+        if span is None or lo < span[0] or hi > span[1]:
+            self._refresh(lo, hi)
+        xy, cls, rad = self._pending
+        x = xy[:, 0]
+        new = (x - rad >= lo) & (x + rad <= hi)
+        self.covered = (lo, hi) if c is None else (min(c[0], lo), max(c[1], hi))
+        out = (xy[new], cls[new], rad[new]) if new.any() else empty
+        self._drop_covered()
+        return out
 
     def _window(self, sim: Any, x0: float) -> tuple[float, float, float]:
         """(a, lo, hi): the window's world start and its insertion interval, ice frame [m].
@@ -238,6 +242,7 @@ class IceInflow:
         self.dropped += int(keep.size - keep.sum())
         if self.covered is None:  # explicit floes: they are the window's ice so far
             self.covered = (lo, hi)
+            self._pending_span = None
             return keep, None
         xy, cls, rad = self._fresh(lo, hi)
         if xy.shape[0] == 0:
@@ -267,4 +272,5 @@ class IceInflow:
         self.steps = int(state["steps"])
         c = state["covered"]
         self.covered = None if c is None else (float(c[0]), float(c[1]))
+        self._pending_span = None
         self.inserted, self.dropped, self.skipped = (int(v) for v in state["counts"])

@@ -175,3 +175,62 @@ def test_fresh_needs_a_seed_and_no_count():
         sim.Simulation(_moored(), seed=None)
     with pytest.raises(ValueError, match="n_floes"):
         sim.Simulation(_moored().replace(n_floes=100), seed=0)
+
+
+# the runs of the code before the window's updates were made cheap (pending floes, class
+# constants and grids kept): bitwise the same
+GOLDEN = {
+    "moored": (
+        "d9d8f043bc31436f5acd611db8a79b2bef04dd4482f1d913acb433dc1703987a",
+        "d5aa38d9dc528334",
+    ),
+    "towed": (
+        "324a0335739281693408f33d7b304387a8c573917add76f2e165836d84da158c",
+        "4aae4aaad34c7d7a",
+    ),
+}
+
+
+def _golden_case(name: str) -> sim.Simulation:
+    if name == "moored":
+        return sim.Simulation(_moored(speed=1.0), seed=2)
+    sc = sim.Scenario(
+        ice=sim.IceParams(distribution=sim.FloeDistribution(d_max=15.0), concentration=0.5),
+        water=sim.WaterParams(current=(0.1, 0.02)),
+        domain=sim.DomainParams(100.0, 60.0, ice_inflow="fresh", window="follow"),
+        solver=sim.SolverParams(dt=DT),
+        hull=HullParams(),
+        hull_heading=0.0,
+    )
+    s = sim.Simulation(sc, seed=3)
+    s.set_hull_motion(velocity=(2.0, 0.0))
+    return s
+
+
+@pytest.mark.parametrize("name", sorted(GOLDEN))
+def test_window_updates_bitwise_as_before(name):
+    """One size drifting past the moored hull; a size distribution past a towed one."""
+    import hashlib
+
+    s = _golden_case(name)
+    h = s.run(20.0)
+    w = s.ice_window
+    assert w["inserted"] > 50 and w["dropped"] > 10
+    assert name == "moored" or w["skipped"] > 0  # the overlap test at work
+    assert (history_digest(h), hashlib.sha256(s.positions.tobytes()).hexdigest()[:16]) == GOLDEN[
+        name
+    ]
+
+
+def test_a_window_update_that_changes_nothing_rebuilds_nothing():
+    """Ice at rest about a hull at rest: after the start every update drops and adds none."""
+    sc = _towed()
+    s = sim.Simulation(sc, seed=3)
+    s.step(s._inflow.every + 1)  # the first update
+    buf, props, floes = s._buf, s._props, s._floes
+    w0 = s.ice_window
+    for _ in range(20):
+        s.step(s._inflow.every)
+    w = s.ice_window
+    assert (w["inserted"], w["dropped"]) == (w0["inserted"], w0["dropped"])
+    assert s._buf is buf and s._props is props and s._floes is floes  # not rebuilt
