@@ -215,7 +215,16 @@ class IceInflow:
         rel = pos[:, :2] - ref[:2]
         min_image_inplace(rel[:, 0], self.length)
         min_image_inplace(rel[:, 1], self.width)
-        return polygon_distance(rel + ref[:2], poly) >= rad + HULL_CLEARANCE
+        # the waterline lies in the circle of radius reach about the reference point: a
+        # floe whose disk is clear of that circle (by a metre more) is clear of the hull,
+        # so the exact distance is taken only for the few near it (the same answers)
+        reach = float(np.sqrt(np.max(np.sum((poly - ref[:2]) ** 2, axis=1))))
+        need = rad + HULL_CLEARANCE
+        ok = np.hypot(rel[:, 0], rel[:, 1]) > reach + need + 1.0
+        near = np.flatnonzero(~ok)
+        if near.size:
+            ok[near] = polygon_distance(rel[near] + ref[:2], poly) >= need[near]
+        return ok
 
     def initial(self, sim: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The window's first ice: the tile floes inside it, clear of the hull.
