@@ -11,15 +11,13 @@ episode does not stop the others and comes back as text
 (:class:`sim.study.backends.CasesFailed`). Every episode is independent and seeded, so the
 results do not depend on the backend or on the number of workers.
 
-:class:`EvalEpisode` and :func:`run_eval_episode` are one episode of ``iceship evaluate``
-(the env and the agent built in the worker from their names).
+:class:`agents.evaluate.EvalEpisode` and :func:`agents.evaluate.run_eval_episode` are one
+episode of ``iceship evaluate`` (the env and the agent built in the worker from their names).
 """
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 from sim.study.backends import warm_numba
@@ -110,44 +108,3 @@ def worker_agent(agent: str) -> str:
 
     p = Path(agent)
     return str(p.resolve()) if not p.is_absolute() and p.exists() else agent
-
-
-@dataclass(frozen=True)
-class EvalEpisode:
-    """One episode of ``iceship evaluate``.
-
-    Attributes:
-        agent: the agent's name or path (:func:`agents.evaluate.make_agent`).
-        cfg: the evaluation (:class:`agents.evaluate.EvalConfig`).
-        k: the episode's index (seed ``cfg.seed + k``, options ``cfg.reset_options(k)``).
-        frame_every: if > 0, the rendered frames every this many control steps (the GIF).
-    """
-
-    agent: str
-    cfg: Any
-    k: int
-    frame_every: int = 0
-
-
-def run_eval_episode(job: EvalEpisode) -> dict[str, Any]:
-    """Run one evaluation episode in this process (a worker).
-
-    Returns:
-        ``{"metrics", "history", "frames"}``: the episode's metrics, its history as lists
-        (:func:`agents.episode_log.history_record`) and its frames (empty unless
-        ``frame_every``).
-    """
-    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-    from .episode_log import history_record
-    from .evaluate import make_agent, run_episode
-
-    cfg = job.cfg
-    env = cfg.make_env(render_mode="rgb_array") if job.frame_every else cfg.make_env()
-    try:
-        policy = make_agent(job.agent, env)
-        r = run_episode(env, policy, cfg.seed + job.k, cfg.reset_options(job.k),
-                        frame_every=job.frame_every)  # fmt: skip
-    finally:
-        env.close()
-    return {"metrics": r["metrics"], "history": history_record(r["history"]),
-            "frames": r["frames"]}  # fmt: skip

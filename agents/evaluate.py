@@ -20,6 +20,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -632,6 +633,44 @@ def _evaluate_here(
     return eps, hists
 
 
+@dataclass(frozen=True)
+class EvalEpisode:
+    """One episode of ``iceship evaluate``.
+
+    Attributes:
+        agent: the agent's name or path (:func:`make_agent`).
+        cfg: the evaluation (:class:`EvalConfig`).
+        k: the episode's index (seed ``cfg.seed + k``, options ``cfg.reset_options(k)``).
+        frame_every: if > 0, the rendered frames every this many control steps (the GIF).
+    """
+
+    agent: str
+    cfg: Any
+    k: int
+    frame_every: int = 0
+
+
+def run_eval_episode(job: EvalEpisode) -> dict[str, Any]:
+    """Run one evaluation episode in this process (a worker).
+
+    Returns:
+        ``{"metrics", "history", "frames"}``: the episode's metrics, its history as lists
+        (:func:`agents.episode_log.history_record`) and its frames (empty unless
+        ``frame_every``).
+    """
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+    cfg = job.cfg
+    env = cfg.make_env(render_mode="rgb_array") if job.frame_every else cfg.make_env()
+    try:
+        policy = make_agent(job.agent, env)
+        r = run_episode(env, policy, cfg.seed + job.k, cfg.reset_options(job.k),
+                        frame_every=job.frame_every)  # fmt: skip
+    finally:
+        env.close()
+    return {"metrics": r["metrics"], "history": history_record(r["history"]),
+            "frames": r["frames"]}  # fmt: skip
+
+
 def _evaluate_parallel(
     agent: str,
     cfg: EvalConfig,
@@ -644,7 +683,7 @@ def _evaluate_parallel(
     Each episode builds its env and agent in its worker; the first one's frames come back
     for the GIF (written here), the metrics and history go to the log as each finishes.
     """
-    from .episode_backends import EvalEpisode, run_eval_episode, run_logged, worker_agent
+    from .episode_backends import run_logged, worker_agent
 
     every = cfg.gif_every if gif_dir is not None else 0
     given = worker_agent(agent)
