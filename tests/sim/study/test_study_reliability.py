@@ -49,8 +49,11 @@ def test_without_keep_going_the_first_failure_is_raised_with_its_message():
 
 POOL_SCRIPT = textwrap.dedent(
     """
-    import os, sys, time
+    import os, signal, sys, time
     from sim.study.backends import map_cases
+
+    # Ctrl-C as a terminal delivers it, whatever disposition the test process passed down
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
     def nap(x):
         os.write(1, f"worker {os.getpid()}\\n".encode())  # one write: no interleaving
