@@ -25,6 +25,12 @@ SWEEP_PARAMS = ("thickness", "speed", "concentration", "floe_diameter", "normal_
 MOORINGS = ("spread", "turret", "rigid", "dp")
 PRESETS = ("calm", "moderate", "severe")  # iceship_env.presets.PRESETS, checked by a test
 RESIDUAL_BASES = ("baseline-pid-ff", "pid")  # agents.residual.RESIDUAL_BASES, checked by a test
+# agents.residual.RESIDUAL_BASES_BY_ENV, checked by a test; --residual takes their union
+RESIDUAL_BASES_BY_ENV = {
+    "PackIceShip-v0": RESIDUAL_BASES,
+    "PackIceTransit-v0": ("course-keeper",),
+    "PackIceNavigation-v0": ("straight", "planner"),
+}
 ENV_IDS = (
     "PackIceShip-v0",
     "PackIceTransit-v0",
@@ -752,7 +758,14 @@ def add_train_parser(sub: Any) -> argparse.ArgumentParser:
     )
     t.add_argument("--seed", type=SEED, default=0)
     t.add_argument("--out", default="runs/train")
-    t.add_argument("--max-episode-steps", type=count(1), default=200)
+    t.add_argument(
+        "--max-episode-steps",
+        type=count(1),
+        default=None,
+        help="control steps per training and validation episode (default: 200 for "
+        "PackIceShip-v0; the env's registered time limit for PackIceTransit-v0 (600) and "
+        "PackIceNavigation-v0 (1500), whose episodes must be whole to reach the goal)",
+    )
     t.add_argument("--mooring", choices=list(MOORINGS), default="spread",
                    help="(an env with a mooring: PackIceShip-v0)")  # fmt: skip
     t.add_argument("--domain", type=POSITIVE, nargs=2, metavar=("L", "W"), help="domain [m]")
@@ -769,9 +782,10 @@ def add_train_parser(sub: Any) -> argparse.ArgumentParser:
     )
     t.add_argument(
         "--residual",
-        choices=list(RESIDUAL_BASES),
+        choices=list(dict.fromkeys(b for v in RESIDUAL_BASES_BY_ENV.values() for b in v)),
         default=None,
-        help="learn a residual on this controller: clip(base(obs) + beta pi(obs), -1, 1)",
+        help="learn a residual on this controller: clip(base(obs) + beta pi(obs), -1, 1); "
+        + "; ".join(f"{e}: {', '.join(v)}" for e, v in RESIDUAL_BASES_BY_ENV.items()),
     )
     t.add_argument(
         "--residual-scale",
@@ -785,7 +799,7 @@ def add_train_parser(sub: Any) -> argparse.ArgumentParser:
         type=count(1, 64),
         default=1,
         metavar="K",
-        help="stack the last K observations into the policy's input",
+        help="stack the last K observations into the policy's input (PackIceShip-v0 only)",
     )
     t.add_argument(
         "--resume",

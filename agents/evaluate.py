@@ -136,8 +136,9 @@ class SB3Agent:
 
     ``config.json`` beside the model (written by :func:`agents.train.train`) may name the
     algo and how the policy's input and command were composed: ``residual`` (a residual on
-    that controller, scale ``residual_scale``) and ``frame_stack``
-    (:class:`agents.residual.PolicyInput`); the observation is normalised with the
+    that controller, scale ``residual_scale``; a ``Dict`` observation gains the base's
+    ``"base_action"``) and ``frame_stack`` (:class:`agents.residual.PolicyInput`, the same
+    composer as in training); the observation is normalised with the
     training statistics (``vecnormalize.json`` beside the model, or the checkpoint's own;
     a pickled ``vecnormalize.pkl`` is refused, :mod:`agents.normalization`).
 
@@ -147,7 +148,7 @@ class SB3Agent:
     """
 
     def __init__(self, path: str | Path, env: Any = None) -> None:
-        from .residual import DEFAULT_RESIDUAL_SCALE, PolicyInput
+        from .residual import DEFAULT_RESIDUAL_SCALE, PolicyInput, policy_space
 
         self.path = Path(path)
         if not self.path.exists():
@@ -165,11 +166,16 @@ class SB3Agent:
         self.input = PolicyInput(env, self.residual, self.residual_scale, self.frame_stack)
         self.n_act = int(np.prod(self.model.action_space.shape))
         space = self.model.observation_space
-        if is_dict(space):  # a Dict observation goes in as it is (no residual, no stack)
-            if env is not None and not same_space(space, env.observation_space):
+        if is_dict(space):  # a Dict observation: with the base command if a residual
+            if env is None:
+                return
+            want = env.observation_space
+            if self.residual is not None and is_dict(want):
+                want = policy_space(want, self.n_act)
+            if not same_space(space, want):
                 raise ValueError(
-                    f"{self.path} expects observations {describe(space)}, the env gives "
-                    f"{describe(env.observation_space)}"
+                    f"{self.path} expects observations {describe(space)}, the env and its config "
+                    f"give {describe(want)}"
                 )
             return
         n = space.shape[0]
@@ -192,12 +198,11 @@ class SB3Agent:
 
     def __call__(self, obs: Any) -> np.ndarray:
         """The deterministic command (the env's action, float32 in [-1, 1]) for one observation."""
-        o = batch(obs) if isinstance(obs, dict) else self.input.observe(obs)[None]
+        o = self.input.observe(obs)
+        o = batch(o) if isinstance(o, dict) else o[None]
         if self.vecnorm is not None:
             o = self.vecnorm.normalize_obs(o)
         a, _ = self.model.predict(o, deterministic=True)
-        if isinstance(obs, dict):
-            return np.clip(np.asarray(a, dtype=np.float32).reshape(self.n_act), -1.0, 1.0)
         return self.input.command(np.asarray(a, dtype=np.float32).reshape(self.n_act))
 
     def describe(self) -> dict[str, Any]:
@@ -353,42 +358,51 @@ def load_obs_normalizer(model: Path, trained_here: bool) -> ObsNormalizer | None
     return None
 
 
-#: The reserved name of the policy shipped with the package (:data:`PRETRAINED_DIR`).
+#: The reserved name of the policies shipped with the package (:data:`PRETRAINED_DIR`).
 PRETRAINED = "pretrained"
-#: Where the shipped policy lives: ``model.zip``, ``vecnormalize.json``, ``config.json``.
+#: Where the shipped policies live: ``model.zip``, ``vecnormalize.json``, ``config.json``;
+#: ``PackIceShip-v0``'s in the directory itself, any other env's in a subdirectory named by
+#: its id (``agents/pretrained/PackIceNavigation-v0/``).
 PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 
 
-def pretrained_model() -> Path:
-    """The shipped policy's model file (``agents/pretrained/model.zip``).
+def pretrained_model(env_id: str = "PackIceShip-v0") -> Path:
+    """The model file of the policy shipped for ``env_id`` (one per env).
+
+    ``agents/pretrained/model.zip`` for ``PackIceShip-v0``,
+    ``agents/pretrained/<env_id>/model.zip`` for any other env.
 
     Raises:
-        ValueError: the package holds no shipped policy.
+        ValueError: the package holds no policy for that env.
     """
-    p = PRETRAINED_DIR / "model.zip"
+    d = PRETRAINED_DIR if env_id == "PackIceShip-v0" else PRETRAINED_DIR / env_id
+    p = d / "model.zip"
     if not p.is_file():
-        raise ValueError(f"agent 'pretrained': no shipped policy at {p}")
+        raise ValueError(f"agent 'pretrained': no policy shipped for {env_id} (no {p})")
     return p
 
 
 def make_agent(agent: str, env: Any) -> Any:
     """A policy by name, an SB3 ``.zip`` or an RLlib checkpoint directory.
 
-    Names ("baseline", "pid", "passive", and "pretrained", the policy shipped in
-    ``agents/pretrained/``) are resolved before paths: a file called ``pretrained`` is not
-    looked at.
+    Names ("baseline", "pid", "passive", and "pretrained", the env's policy shipped in
+    ``agents/pretrained/``, :func:`pretrained_model`) are resolved before paths: a file
+    called ``pretrained`` is not looked at. A training run's directory stands for its
+    ``model.zip``.
     """
     from .tasks import task_of_env
 
     t = task_of_env(env)
     if agent in t.agents:
         return t.make_policy(agent, env)
-    if t.env_id != "PackIceShip-v0" and (agent in CLASSICAL or agent == PRETRAINED):
+    if t.env_id != "PackIceShip-v0" and agent in CLASSICAL:
         raise ValueError(f"agent {agent!r} does not act in {t.env_id}; its agents: {t.agents}")
     if agent == PRETRAINED:
-        return SB3Agent(pretrained_model(), env)
+        return SB3Agent(pretrained_model(t.env_id), env)
     if is_rllib_checkpoint(agent):
         return RLlibAgent(agent, observation_space=env.observation_space)
+    if Path(agent).is_dir() and (Path(agent) / "model.zip").is_file():
+        return SB3Agent(Path(agent) / "model.zip", env)
     if agent.endswith(".zip") or Path(agent).is_file():
         return SB3Agent(agent, env)
     raise ValueError(

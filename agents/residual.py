@@ -6,14 +6,19 @@ command sent to the thrusters is
 
     a = clip(a_base(o) + beta * pi(o'), -1, 1)
 
-with ``a_base`` a classical controller (:mod:`agents.station_keeping`, stateful: its
-integrators and filters run on every observation), ``beta`` the residual scale and ``pi``
-the learnt policy. ``pi`` sees ``o' = [o, a_base(o)]``: the env's observation with the base
-command appended, so that it can tell where the base saturates. With ``pi = 0`` the agent is
-the base controller: learning starts from its performance.
+with ``a_base`` a classical controller of the env (:data:`RESIDUAL_BASES_BY_ENV`: the
+station keepers of :mod:`agents.station_keeping`, the transit's course keeper, the
+navigation's ``straight`` and ``planner``; stateful: reset at an episode's start and run
+once on every observation), ``beta`` the residual scale and ``pi`` the learnt policy, over
+the env's actions (3 thrusts, or propeller and rudder). ``pi`` sees ``o'``: the env's
+observation with the base command ``a_base(o)`` added, so that it can tell where the base
+saturates: appended to a ``Box`` vector, or under the key ``"base_action"`` (a ``Box(-1, 1,
+(n_act,))`` entry) of a ``Dict`` observation. With ``pi = 0`` the agent is the base
+controller: learning starts from its performance.
 
-Frame stacking: ``o'' = [o'_(t-K+1), ..., o'_t]`` (oldest first; at an episode's start the
-first observation repeated), for a policy that needs history to anticipate.
+Frame stacking (``PackIceShip-v0`` only, a flat ``Box`` observation): ``o'' = [o'_(t-K+1),
+..., o'_t]`` (oldest first; at an episode's start the first observation repeated), for a
+policy that needs history to anticipate.
 
 The same composition (:class:`ResidualComposer`, :class:`FrameHistory`) serves the training
 wrappers (:class:`ResidualAction`, :class:`FrameStack`) and the evaluation agent
@@ -28,21 +33,38 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-#: Controllers a residual can be trained on: the PID with ice-load feedforward (the base of
-#: the shipped residual policy) and the plain PID.
+#: Controllers a residual can be trained on in ``PackIceShip-v0``: the PID with ice-load
+#: feedforward (the base of the shipped residual policy) and the plain PID.
 RESIDUAL_BASES = ("baseline-pid-ff", "pid")
+#: The env id whose observation is a flat ``Box`` (the only one that takes a frame stack).
+SHIP_ENV = "PackIceShip-v0"
+#: The bases of a residual per env (``agents.tasks.ENV_IDS``): each a classical agent of it.
+RESIDUAL_BASES_BY_ENV: dict[str, tuple[str, ...]] = {
+    SHIP_ENV: RESIDUAL_BASES,
+    "PackIceTransit-v0": ("course-keeper",),
+    "PackIceNavigation-v0": ("straight", "planner"),
+}
+#: Every base of any env (the CLI's ``--residual`` choices), in the table's order.
+ALL_RESIDUAL_BASES = tuple(dict.fromkeys(b for v in RESIDUAL_BASES_BY_ENV.values() for b in v))
+#: The key of the base command in a ``Dict`` observation.
+BASE_ACTION_KEY = "base_action"
 #: Default residual scale beta [-] (of the normalised command).
 DEFAULT_RESIDUAL_SCALE = 0.5
 
 
-def check_residual(base: str | None, scale: float, frame_stack: int) -> None:
-    """Check the residual and frame-stack settings.
+def check_residual(
+    base: str | None, scale: float, frame_stack: int, env_id: str = SHIP_ENV
+) -> None:
+    """Check the residual and frame-stack settings for the env ``env_id``.
 
     Raises:
-        ValueError: naming the setting and its valid range.
+        ValueError: naming the setting and its valid range (the env's bases).
     """
-    if base is not None and base not in RESIDUAL_BASES:
-        raise ValueError(f"residual must be one of {RESIDUAL_BASES} or None, got {base!r}")
+    bases = RESIDUAL_BASES_BY_ENV.get(env_id)
+    if bases is None:
+        raise ValueError(f"env must be one of {tuple(RESIDUAL_BASES_BY_ENV)}, got {env_id!r}")
+    if base is not None and base not in bases:
+        raise ValueError(f"residual for {env_id} must be one of {bases} or None, got {base!r}")
     if not (isinstance(scale, (int, float)) and 0.0 < float(scale) <= 2.0):
         raise ValueError(f"residual_scale must be in (0, 2], got {scale!r}")
     if (
@@ -51,38 +73,77 @@ def check_residual(base: str | None, scale: float, frame_stack: int) -> None:
         or not (1 <= frame_stack <= 64)
     ):
         raise ValueError(f"frame_stack must be an integer in [1, 64], got {frame_stack!r}")
+    if frame_stack != 1 and env_id != SHIP_ENV:
+        raise ValueError(
+            f"frame_stack applies to {SHIP_ENV} only (a flat Box observation), not {env_id}: "
+            f"got {frame_stack}"
+        )
+
+
+def env_id_of(env: Any) -> str:
+    """The Gymnasium id of an env's task (wrapped or not; :func:`agents.tasks.task_of_env`)."""
+    from .tasks import task_of_env
+
+    return task_of_env(env).env_id
+
+
+def policy_space(space: gym.Space, n_act: int) -> gym.Space:
+    """The residual policy's observation space: the env's ``space`` with the base command.
+
+    Args:
+        space: the env's observation space (a ``Box`` vector or a ``Dict``).
+        n_act: the env's actions (the base command's length).
+
+    Returns:
+        A ``Box`` (n + n_act,) (the base command appended, bounds [-1, 1]), or the ``Dict``
+        with a ``"base_action"`` entry ``Box(-1, 1, (n_act,))``.
+    """
+    one = np.ones(n_act)
+    if isinstance(space, gym.spaces.Dict):
+        if BASE_ACTION_KEY in space.spaces:
+            raise ValueError(f"the observation already has a {BASE_ACTION_KEY!r} entry")
+        return gym.spaces.Dict({**space.spaces, BASE_ACTION_KEY: _box(-one, one)})
+    return _box(np.concatenate([space.low, -one]), np.concatenate([space.high, one]))
 
 
 class ResidualComposer:
     """The base controller and the residual sum ``clip(a_base + beta * a, -1, 1)``.
 
     Args:
-        base: the base controller's name (:data:`RESIDUAL_BASES`).
+        base: the base controller's name (one of the env's :data:`RESIDUAL_BASES_BY_ENV`).
         env: the env the controller is designed for (its scales, control step, ship).
         scale: the residual scale beta [-].
     """
 
     def __init__(self, base: str, env: Any, scale: float = DEFAULT_RESIDUAL_SCALE) -> None:
-        from .station_keeping import make_policy
+        from .tasks import task
 
-        check_residual(base, scale, 1)
+        env_id = env_id_of(env)
+        check_residual(base, scale, 1, env_id)
         self.base_name = base
         self.scale = float(scale)
-        self.base = make_policy(base, env)
-        self.base_action = np.zeros(3, dtype=np.float32)
+        self.base = task(env_id).make_policy(base, env)
+        self.n_act = int(np.prod(env.action_space.shape))
+        self.base_action = np.zeros(self.n_act, dtype=np.float32)
 
     def reset(self) -> None:
         """Clear the base controller's state (at an episode's start)."""
         self.base.reset()
 
-    def observe(self, obs: np.ndarray) -> np.ndarray:
-        """Run the base on ``obs``; return ``[obs, a_base]`` (n + 3,) float32."""
-        self.base_action = np.asarray(self.base(obs), dtype=np.float32).reshape(3)
+    def observe(self, obs: Any) -> Any:
+        """Run the base on ``obs``; the policy's input :func:`policy_space`.
+
+        A ``Box`` observation gives ``[obs, a_base]`` (n + n_act,) float32; a ``Dict`` the
+        same dict with ``"base_action"`` (n_act,) float32 added.
+        """
+        self.base_action = np.asarray(self.base(obs), dtype=np.float32).reshape(self.n_act)
+        if isinstance(obs, dict):
+            return {**obs, BASE_ACTION_KEY: self.base_action.copy()}
         return np.concatenate([np.asarray(obs, dtype=np.float32), self.base_action])
 
     def command(self, residual: np.ndarray) -> np.ndarray:
-        """The thrust command (3,) float32 in [-1, 1] for the residual ``residual`` (3,)."""
-        r = np.clip(np.asarray(residual, dtype=np.float32).reshape(3), -1.0, 1.0)
+        """The command (n_act,) float32 in [-1, 1] for the residual ``residual`` (n_act,)."""
+        r = np.clip(np.asarray(residual, dtype=np.float32).reshape(self.n_act), -1.0, 1.0)
         return np.clip(self.base_action + np.float32(self.scale) * r, -1.0, 1.0)
 
 
@@ -122,13 +183,14 @@ def _box(low: np.ndarray, high: np.ndarray) -> gym.spaces.Box:
 class ResidualAction(gym.Wrapper):
     """Train a residual on a base controller: see the module docstring.
 
-    The observation is ``[o, a_base(o)]`` (n + 3,); the action the residual in [-1, 1]^3;
+    The observation is ``[o, a_base(o)]`` (n + n_act,), or the ``Dict`` with
+    ``"base_action"`` (:func:`policy_space`); the action the residual in [-1, 1]^n_act;
     ``info["base_action"]`` and ``info["command"]`` give what the base asked and what was
     sent. Rewards, termination and the env's info are the env's.
 
     Args:
-        env: a ``PackIceShip-v0`` env (``gym.make``).
-        base: the base controller (:data:`RESIDUAL_BASES`).
+        env: an env of :data:`RESIDUAL_BASES_BY_ENV` (``gym.make``).
+        base: the base controller (one of the env's :data:`RESIDUAL_BASES_BY_ENV`).
         scale: the residual scale beta [-].
     """
 
@@ -137,19 +199,17 @@ class ResidualAction(gym.Wrapper):
     ) -> None:
         super().__init__(env)
         self.composer = ResidualComposer(base, env, scale)
-        sp = env.observation_space
-        self.observation_space = _box(
-            np.concatenate([sp.low, -np.ones(3)]), np.concatenate([sp.high, np.ones(3)])
-        )
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
+        n = self.composer.n_act
+        self.observation_space = policy_space(env.observation_space, n)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (n,), dtype=np.float32)
 
-    def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
         """Reset the env and the base controller."""
         obs, info = self.env.reset(**kwargs)
         self.composer.reset()
         return self.composer.observe(obs), info
 
-    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+    def step(self, action: np.ndarray) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         """Send ``clip(a_base + beta * action, -1, 1)``."""
         base = self.composer.base_action.copy()
         cmd = self.composer.command(action)
@@ -191,7 +251,7 @@ def wrap_env(
     frame_stack: int = 1,
 ) -> gym.Env:
     """The training env: ``env`` with the residual (if any), then the frame stack (if k > 1)."""
-    check_residual(residual, residual_scale, frame_stack)
+    check_residual(residual, residual_scale, frame_stack, env_id_of(env))
     if residual is not None:
         env = ResidualAction(env, residual, residual_scale)
     if frame_stack > 1:
@@ -203,7 +263,7 @@ class PolicyInput:
     """What a trained policy sees, rebuilt from the env's observation for evaluation.
 
     Args:
-        env: the env (for the base controller).
+        env: the env (for the base controller; None without a residual: a ship's id assumed).
         residual: the base controller, or None.
         residual_scale: beta [-].
         frame_stack: frames [-].
@@ -212,7 +272,8 @@ class PolicyInput:
     def __init__(
         self, env: Any, residual: str | None, residual_scale: float, frame_stack: int
     ) -> None:
-        check_residual(residual, residual_scale, frame_stack)
+        env_id = SHIP_ENV if env is None else env_id_of(env)
+        check_residual(residual, residual_scale, frame_stack, env_id)
         self.composer = (
             None if residual is None else ResidualComposer(residual, env, residual_scale)
         )
@@ -225,20 +286,21 @@ class PolicyInput:
             self.composer.reset()
         self._started = False
 
-    def observe(self, obs: np.ndarray) -> np.ndarray:
-        """The policy's input for the env's observation ``obs``."""
-        o = (
-            self.composer.observe(obs)
-            if self.composer is not None
-            else np.asarray(obs, dtype=np.float32)
-        )
+    def observe(self, obs: Any) -> Any:
+        """The policy's input for the env's observation ``obs`` (a vector or a dict)."""
+        if self.composer is not None:
+            o = self.composer.observe(obs)
+        elif isinstance(obs, dict):
+            o = obs
+        else:
+            o = np.asarray(obs, dtype=np.float32)
         if self.history is not None:
             o = self.history.push(o) if self._started else self.history.reset(o)
         self._started = True
         return o
 
     def command(self, action: np.ndarray) -> np.ndarray:
-        """The thrust command for the policy's action (3,)."""
+        """The env's command for the policy's action (n_act,)."""
         if self.composer is not None:
             return self.composer.command(action)
-        return np.clip(np.asarray(action, dtype=np.float32).reshape(3), -1.0, 1.0)
+        return np.clip(np.asarray(action, dtype=np.float32).reshape(-1), -1.0, 1.0)

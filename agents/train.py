@@ -99,12 +99,15 @@ class TrainConfig:
         seed: seed of the algo and the envs (env k is seeded ``seed + k``); with ``n_envs``
             it must keep the env seeds below :data:`iceship_env.seeds.TRAINING_SEED_BOUND`.
         out: output directory.
-        max_episode_steps: control steps per training (and validation) episode.
+        max_episode_steps: control steps per training (and validation) episode; None: the
+            default of the env (:func:`default_episode_steps`: 200 for ``PackIceShip-v0``,
+            the registered time limit of the transit and the navigation).
         mooring: "spread", "turret", "dp" or "rigid".
         env_kwargs: other ``gym.make`` keyword arguments (``preset``, ``domain``, ...).
         hyperparams: overrides of :data:`DEFAULT_HYPERPARAMS` of the algo.
-        residual: train a residual on this controller (:data:`agents.residual.RESIDUAL_BASES`),
-            or None (the policy commands the thrusters itself).
+        residual: train a residual on this controller (one of the env's
+            :data:`agents.residual.RESIDUAL_BASES_BY_ENV`), or None (the policy commands
+            the env itself).
         residual_scale: the residual scale beta [-] (:mod:`agents.residual`).
         frame_stack: observations stacked into the policy's input [-] (1: none).
         eval_freq: evaluate every this many env steps (total) [steps]; 0: no evaluation.
@@ -115,8 +118,8 @@ class TrainConfig:
         tensorboard: write TensorBoard logs (needs tensorboard).
         verbose: SB3 verbosity.
         env_id: the env (:data:`agents.tasks.ENV_IDS`); ``mooring`` applies to an env that
-            takes one (:attr:`agents.tasks.Task.takes_mooring`), ``residual`` and
-            ``frame_stack`` to ``PackIceShip-v0``.
+            takes one (:attr:`agents.tasks.Task.takes_mooring`), ``frame_stack`` to
+            ``PackIceShip-v0``.
     """
 
     algo: str = "sac"
@@ -124,7 +127,7 @@ class TrainConfig:
     n_envs: int = 1
     seed: int = 0
     out: str = "runs/train"
-    max_episode_steps: int = 200
+    max_episode_steps: int | None = None
     mooring: str = "spread"
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     hyperparams: dict[str, Any] = field(default_factory=dict)
@@ -144,11 +147,18 @@ class TrainConfig:
         """The condition preset of the training env (the env's default: "moderate")."""
         return str(self.env_kwargs.get("preset") or "moderate")
 
+    @property
+    def episode_steps(self) -> int:
+        """The control steps per episode: ``max_episode_steps``, or the env's default."""
+        if self.max_episode_steps is None:
+            return default_episode_steps(self.env_id)
+        return int(self.max_episode_steps)
+
     def make_kwargs(self) -> dict[str, Any]:
         """The ``gym.make`` keyword arguments of the training env (mooring, time limit, ...)."""
         from .tasks import task
 
-        kw: dict[str, Any] = {"max_episode_steps": int(self.max_episode_steps)}
+        kw: dict[str, Any] = {"max_episode_steps": self.episode_steps}
         if task(self.env_id).takes_mooring:
             kw["mooring"] = self.mooring
         kw.update(self.env_kwargs)
@@ -161,6 +171,25 @@ class TrainConfig:
             "residual_scale": float(self.residual_scale),
             "frame_stack": int(self.frame_stack),
         }
+
+
+#: The training episode of ``PackIceShip-v0`` [control steps] (its registered limit is 600).
+SHIP_TRAINING_EPISODE_STEPS = 200
+
+
+def default_episode_steps(env_id: str) -> int:
+    """The default training episode [control steps] of an env.
+
+    ``PackIceShip-v0``: :data:`SHIP_TRAINING_EPISODE_STEPS`; the transit and the navigation:
+    their registered time limit (the navigation needs whole episodes, ~1400 steps to the goal).
+    """
+    if env_id == "PackIceShip-v0":
+        return SHIP_TRAINING_EPISODE_STEPS
+    import gymnasium as gym
+
+    import iceship_env  # noqa: F401  (registers the envs)
+
+    return int(gym.spec(env_id).max_episode_steps)
 
 
 def _worker_init() -> None:
@@ -222,15 +251,15 @@ def check_config(cfg: TrainConfig) -> None:
     from iceship_env.seeds import PRESET_ORDER, check_training_seed
 
     from .residual import check_residual
-    from .tasks import SHIP_ENV, task
+    from .tasks import task
 
     task(cfg.env_id)  # a ValueError naming the known ids
-    if cfg.env_id != SHIP_ENV and (cfg.residual is not None or cfg.frame_stack != 1):
-        raise ValueError(f"residual and frame_stack apply to {SHIP_ENV}, not {cfg.env_id}")
     if cfg.algo not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}, got {cfg.algo!r}")
     for name in ("timesteps", "n_envs", "max_episode_steps", "eval_episodes"):
         v = getattr(cfg, name)
+        if name == "max_episode_steps" and v is None:
+            continue  # the env's default
         if isinstance(v, bool) or not isinstance(v, int) or v < 1:
             raise ValueError(f"{name} must be an integer >= 1, got {v!r}")
     for name in ("eval_freq", "checkpoint_freq"):
@@ -240,7 +269,7 @@ def check_config(cfg: TrainConfig) -> None:
     if cfg.eval_episodes > 1000:
         raise ValueError(f"eval_episodes must be in [1, 1000], got {cfg.eval_episodes}")
     check_training_seed(cfg.seed, cfg.n_envs)
-    check_residual(cfg.residual, cfg.residual_scale, cfg.frame_stack)
+    check_residual(cfg.residual, cfg.residual_scale, cfg.frame_stack, cfg.env_id)
     if cfg.preset not in PRESET_ORDER:
         raise ValueError(f"preset must be one of {PRESET_ORDER}, got {cfg.preset!r}")
 
@@ -415,6 +444,7 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
     config = asdict(cfg)
     config.update(
         {
+            "max_episode_steps": cfg.episode_steps,  # the env's default resolved
             "env_id": cfg.env_id,
             "env_kwargs_full": {k: repr(v) for k, v in cfg.make_kwargs().items()},
             "hyperparams_full": {k: repr(v) for k, v in hp.items()},

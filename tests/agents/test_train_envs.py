@@ -122,11 +122,14 @@ def test_rllib_trains_every_env_and_evaluates_it(env_id, tmp_path):
     assert saved["flatten_observations"] == isinstance(obs, dict)
 
 
-def test_residual_applies_to_the_ship_only(tmp_path, capsys):
+def test_residual_bases_are_the_envs_own(tmp_path, capsys):
+    from agents.residual import RESIDUAL_BASES_BY_ENV
+
     other = [e for e in ENV_IDS if e != "PackIceShip-v0"]
     for env_id in other:
         rc = main(["train", "--env", env_id, "--residual", "pid", "--out", str(tmp_path / env_id)])
-        assert rc == 2 and "apply to PackIceShip-v0" in capsys.readouterr().err
+        want = f"residual for {env_id} must be one of {RESIDUAL_BASES_BY_ENV[env_id]}"
+        assert rc == 2 and want in capsys.readouterr().err
 
 
 class _DictEnv:
