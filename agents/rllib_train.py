@@ -208,6 +208,7 @@ def train_rllib(cfg: TrainConfig, address: str | None = None) -> dict[str, Any]:
         config = asdict(cfg)
         config.update({
             "backend": "rllib",
+            "max_episode_steps": cfg.episode_steps,  # the env's default resolved
             "address": address,
             "env_id": cfg.env_id,
             "flatten_observations": dict_obs,
