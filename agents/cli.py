@@ -371,8 +371,10 @@ def cmd_train(args: argparse.Namespace) -> int:
             f"--out {args.out!r} is not empty (another run's files would mix with this one's): "
             f"continue the run there with --resume {args.out!r}, or use an empty directory"
         )
-    if args.backend == "rllib" and (args.residual is not None or args.frame_stack != 1):
-        raise ValueError("--residual and --frame-stack need --backend sb3")
+    if args.backend == "rllib" and (
+        args.residual is not None or args.frame_stack != 1 or args.presets
+    ):
+        raise ValueError("--residual, --frame-stack and --presets need --backend sb3")
     cfg = TrainConfig(
         algo=args.algo or ("ppo" if args.backend == "rllib" else "sac"),
         timesteps=args.timesteps if args.timesteps is not None else 20000,
@@ -395,6 +397,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         progress_bar=not args.no_progress_bar,
         verbose=args.verbose,
         env_id=args.env,
+        presets=tuple(args.presets or ()),
     )
     if args.backend == "rllib":
         from .rllib_train import train_rllib
@@ -770,6 +773,14 @@ def add_train_parser(sub: Any) -> argparse.ArgumentParser:
                    help="(an env with a mooring: PackIceShip-v0)")  # fmt: skip
     t.add_argument("--domain", type=POSITIVE, nargs=2, metavar=("L", "W"), help="domain [m]")
     t.add_argument("--preset", choices=list(PRESETS), default=None, help="condition preset")
+    t.add_argument(
+        "--presets",
+        choices=list(PRESETS),
+        nargs="+",
+        default=None,
+        help="several presets at once: env k of --n-envs takes the k-th (mod their number; "
+        "--n-envs a multiple of it); validation runs --eval-episodes of each",
+    )
     t.add_argument(
         "--hyperparams", type=json_dict, default=None, help="JSON dict of algo overrides"
     )

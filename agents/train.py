@@ -120,6 +120,10 @@ class TrainConfig:
         env_id: the env (:data:`agents.tasks.ENV_IDS`); ``mooring`` applies to an env that
             takes one (:attr:`agents.tasks.Task.takes_mooring`), ``frame_stack`` to
             ``PackIceShip-v0``.
+        presets: condition presets across the vector env, or empty (``env_kwargs``'s
+            preset for every env): env k takes ``presets[k % len(presets)]``, so that one
+            policy learns several presets at once; validation runs ``eval_episodes`` of
+            each preset's validation seeds. ``n_envs`` must be a multiple of its length.
     """
 
     algo: str = "sac"
@@ -141,11 +145,18 @@ class TrainConfig:
     tensorboard: bool = True
     verbose: int = 0
     env_id: str = "PackIceShip-v0"
+    presets: tuple[str, ...] = ()
 
     @property
     def preset(self) -> str:
         """The condition preset of the training env (the env's default: "moderate")."""
+        if self.presets:
+            return str(self.presets[0])
         return str(self.env_kwargs.get("preset") or "moderate")
+
+    def rank_preset(self, rank: int) -> str:
+        """The preset of vector env ``rank``."""
+        return str(self.presets[rank % len(self.presets)]) if self.presets else self.preset
 
     @property
     def episode_steps(self) -> int:
@@ -154,14 +165,20 @@ class TrainConfig:
             return default_episode_steps(self.env_id)
         return int(self.max_episode_steps)
 
-    def make_kwargs(self) -> dict[str, Any]:
-        """The ``gym.make`` keyword arguments of the training env (mooring, time limit, ...)."""
+    def make_kwargs(self, rank: int | None = None) -> dict[str, Any]:
+        """The ``gym.make`` keyword arguments of the training env (mooring, time limit, ...).
+
+        Args:
+            rank: the vector env's index, for :attr:`presets` (None: the first preset).
+        """
         from .tasks import task
 
         kw: dict[str, Any] = {"max_episode_steps": self.episode_steps}
         if task(self.env_id).takes_mooring:
             kw["mooring"] = self.mooring
         kw.update(self.env_kwargs)
+        if self.presets:
+            kw["preset"] = self.rank_preset(0 if rank is None else rank)
         return kw
 
     def wrap_kwargs(self) -> dict[str, Any]:
@@ -272,6 +289,16 @@ def check_config(cfg: TrainConfig) -> None:
     check_residual(cfg.residual, cfg.residual_scale, cfg.frame_stack, cfg.env_id)
     if cfg.preset not in PRESET_ORDER:
         raise ValueError(f"preset must be one of {PRESET_ORDER}, got {cfg.preset!r}")
+    if cfg.presets:
+        bad = [p for p in cfg.presets if p not in PRESET_ORDER]
+        if bad or len(set(cfg.presets)) != len(cfg.presets):
+            raise ValueError(f"presets must be distinct names of {PRESET_ORDER}, got {cfg.presets}")
+        if "preset" in cfg.env_kwargs:
+            raise ValueError("give either presets or env_kwargs['preset'], not both")
+        if cfg.n_envs % len(cfg.presets):
+            raise ValueError(
+                f"n_envs must be a multiple of len(presets) = {len(cfg.presets)}, got {cfg.n_envs}"
+            )
 
 
 def _config_fields() -> tuple[str, ...]:
@@ -290,6 +317,7 @@ def load_config(run_dir: str | Path) -> TrainConfig:
     kw = {k: saved[k] for k in _config_fields() if k in saved}
     if isinstance(kw.get("env_kwargs", {}).get("domain"), list):
         kw["env_kwargs"]["domain"] = tuple(kw["env_kwargs"]["domain"])
+    kw["presets"] = tuple(kw.get("presets", ()))
     kw["out"] = str(run_dir)
     return TrainConfig(**kw)
 
@@ -391,17 +419,24 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
     env_seed = check_training_seed(cfg.seed + done, cfg.n_envs)
     monitor = out / "monitor" if not done else out / "monitor" / f"from_{done}"
     monitor.mkdir(parents=True, exist_ok=True)
-    env_fn = make_env_fn(cfg.make_kwargs(), cfg.wrap_kwargs(), cfg.env_id)
     vec_cls = SubprocVecEnv if cfg.n_envs > 1 else DummyVecEnv
     vec_kw = {"start_method": "spawn"} if cfg.n_envs > 1 else None
-    raw = make_vec_env(
-        env_fn,
-        n_envs=cfg.n_envs,
-        seed=env_seed,
-        monitor_dir=str(monitor),
-        vec_env_cls=vec_cls,
-        vec_env_kwargs=vec_kw,
-    )
+    if cfg.presets:  # make_vec_env's envs, each rank with its own preset
+        raw = vec_cls(
+            [_Monitored(make_env_fn(cfg.make_kwargs(k), cfg.wrap_kwargs(), cfg.env_id), k,
+                        env_seed, str(monitor)) for k in range(cfg.n_envs)],
+            **(vec_kw or {}),
+        )  # fmt: skip
+        raw.seed(env_seed)
+    else:
+        raw = make_vec_env(
+            make_env_fn(cfg.make_kwargs(), cfg.wrap_kwargs(), cfg.env_id),
+            n_envs=cfg.n_envs,
+            seed=env_seed,
+            monitor_dir=str(monitor),
+            vec_env_cls=vec_cls,
+            vec_env_kwargs=vec_kw,
+        )
     hp = dict(DEFAULT_HYPERPARAMS[cfg.algo])
     hp.update(cfg.hyperparams)
     gamma = float(hp.get("gamma", 0.99))
@@ -510,9 +545,32 @@ def train(cfg: TrainConfig, resume_from: dict[str, Any] | None = None) -> dict[s
 
 
 def _validation_seeds(cfg: TrainConfig) -> list[int]:
+    return [s for _, s in _validation_episodes(cfg)]
+
+
+def _validation_episodes(cfg: TrainConfig) -> list[tuple[int, int]]:
+    """The validation episodes: (the rank whose preset it is in, its reset seed)."""
     from iceship_env.seeds import validation_seeds
 
-    return validation_seeds(cfg.preset, cfg.eval_episodes)
+    if not cfg.presets:
+        return [(0, s) for s in validation_seeds(cfg.preset, cfg.eval_episodes)]
+    return [(k, s) for k, p in enumerate(cfg.presets)
+            for s in validation_seeds(p, cfg.eval_episodes)]  # fmt: skip
+
+
+class _Monitored:
+    """Picklable: one rank of ``make_vec_env`` (action-space seed, ``Monitor`` CSV)."""
+
+    def __init__(self, factory: Any, rank: int, seed: int, monitor_dir: str) -> None:
+        self.factory, self.rank, self.seed, self.monitor_dir = factory, rank, seed, monitor_dir
+
+    def __call__(self) -> Any:
+        from stable_baselines3.common.monitor import Monitor
+
+        env = self.factory()
+        env.action_space.seed(self.seed + self.rank)
+        os.makedirs(self.monitor_dir, exist_ok=True)
+        return Monitor(env, filename=os.path.join(self.monitor_dir, str(self.rank)))
 
 
 def _write_config(out: Path, config: dict[str, Any]) -> None:
@@ -644,8 +702,12 @@ class ValidationCallback:
         super().__init__()  # BaseCallback's, in the class that validation_callback makes
         self.cfg, self.train_env, self.out, self.eval_freq = cfg, train_env, out, eval_freq
         self.t0, self.wall0 = t0, wall0
-        self.seeds = _validation_seeds(cfg)
-        self.env = make_env_fn(cfg.make_kwargs(), cfg.wrap_kwargs(), cfg.env_id)()
+        self.episodes = _validation_episodes(cfg)
+        self.seeds = [s for _, s in self.episodes]
+        ranks = sorted({k for k, _ in self.episodes})
+        self.envs = {k: make_env_fn(cfg.make_kwargs(k), cfg.wrap_kwargs(), cfg.env_id)()
+                     for k in ranks}  # fmt: skip
+        self.env = self.envs[ranks[0]]
         self.path = out / "eval" / "evaluations.npz"
         self.log: dict[str, list] = {k: [] for k in EVAL_KEYS}
         if done and self.path.exists():
@@ -663,14 +725,15 @@ class ValidationCallback:
     def evaluate(self) -> float:
         """Run the validation episodes now; returns their mean return."""
         rets, lens, surv, offs = [], [], [], []
-        for s in self.seeds:
-            obs, _ = self.env.reset(seed=int(s))
+        for k, s in self.episodes:
+            env = self.envs[k]
+            obs, _ = env.reset(seed=int(s))
             ret, n, off = 0.0, 0, 0.0
             while True:
                 o = self.train_env.normalize_obs(batch(obs))
                 a, _ = self.model.predict(o, deterministic=True)
-                act = np.asarray(a).reshape(self.env.action_space.shape)
-                obs, r, term, trunc, info = self.env.step(act)
+                act = np.asarray(a).reshape(env.action_space.shape)
+                obs, r, term, trunc, info = env.step(act)
                 ret += float(r)
                 n += 1
                 off = max(off, float(info.get("offset", 0.0)))

@@ -215,3 +215,47 @@ def test_ship_pretrained_stays_where_it_is():
     if not (PRETRAINED_DIR / "model.zip").is_file():
         pytest.skip("no shipped station-keeping policy")
     assert pretrained_model() == pretrained_model("PackIceShip-v0") == PRETRAINED_DIR / "model.zip"
+
+
+def test_presets_across_the_vector_env():
+    """Env k takes presets[k mod len]; validation runs each preset's own seeds."""
+    from agents.train import TrainConfig, _validation_episodes, check_config
+    from iceship_env.seeds import validation_seeds
+
+    cfg = TrainConfig(env_id=NAVIGATION_ENV, n_envs=4, presets=("moderate", "severe"),
+                      eval_episodes=2)  # fmt: skip
+    check_config(cfg)
+    assert [cfg.make_kwargs(k)["preset"] for k in range(4)] == ["moderate", "severe"] * 2
+    assert cfg.make_kwargs()["preset"] == "moderate"
+    assert _validation_episodes(cfg) == [(0, s) for s in validation_seeds("moderate", 2)] + [
+        (1, s) for s in validation_seeds("severe", 2)
+    ]
+    bad = [
+        dict(n_envs=3, presets=("moderate", "severe")),
+        dict(n_envs=2, presets=("moderate", "moderate")),
+        dict(n_envs=2, presets=("moderate", "stormy")),
+        dict(n_envs=2, presets=("moderate", "severe"), env_kwargs={"preset": "calm"}),
+    ]
+    for kw in bad:
+        with pytest.raises(ValueError, match="presets|n_envs"):
+            check_config(TrainConfig(env_id=NAVIGATION_ENV, **kw))
+
+
+@pytest.mark.slow
+@needs_sb3
+def test_train_with_two_presets_writes_both_ranks(tmp_path):
+    """A tiny 2-env run with a preset each: both ranks' monitors, both presets validated."""
+    out = tmp_path / "run"
+    main(["train", "--algo", "ppo", "--timesteps", "32", "--n-envs", "2", "--presets", "calm",
+          "moderate", "--max-episode-steps", "8", "--eval-freq", "32", "--eval-episodes", "1",
+          "--checkpoint-freq", "1000", "--hyperparams", '{"n_steps": 16, "batch_size": 16}',
+          "--no-progress-bar", "--out", str(out)])  # fmt: skip
+    cfg = json.loads((out / "config.json").read_text())
+    assert cfg["presets"] == ["calm", "moderate"]
+    assert cfg["env_kwargs_full"]["preset"] == "'calm'"
+    assert sorted(p.name for p in (out / "monitor").glob("*.monitor.csv")) == [
+        "0.monitor.csv",
+        "1.monitor.csv",
+    ]
+    ev = np.load(out / "eval" / "evaluations.npz")
+    assert ev["results"].shape == (1, 2)
