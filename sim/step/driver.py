@@ -43,6 +43,7 @@ from ..ship.vessel import (
     make_vessel_state,
     vessel_kernel_params,
 )
+from . import window_run
 from .capacity import check_field_memory, check_hull_fits, planned_floes
 from .floe_set import NewFloes, replace_floes
 from .inflow import IceInflow
@@ -733,12 +734,17 @@ class Simulation:
         t_prm = self._table
         while done < n_steps:
             k = min(_CHUNK, n_steps - done)
+            fused = False
             if self._inflow is not None:
                 # window updates fall on fixed step counts, however the run is split
                 r = self._step_count % self._inflow.every
+                fused = window_run.fused(self)  # quiet updates passed in the kernel
                 if r == 0 and self._step_count != self._inflow_done:
-                    self._update_window()
-                k = min(k, self._inflow.every - r)
+                    if not (fused and window_run.pass_due_update(self)):
+                        self._update_window()
+                        fused = window_run.fused(self)
+                if not fused:
+                    k = min(k, self._inflow.every - r)
             if self._sort_steps:
                 # sorts fall on fixed step counts, however the run is split into calls
                 r = self._step_count % self._sort_steps
@@ -747,22 +753,25 @@ class Simulation:
                 k = min(k, self._sort_steps - r)
             loads = out[done : done + k]
             try:
-                status, steps, bad = world_step(
-                    k,
-                    self._floes,
-                    self._props,
-                    self._buf,
-                    self._hull,
-                    self._prm,
-                    t_prm,
-                    self._current,
-                    self._current_accel,
-                    loads,
-                    self._stats,
-                    self._vessel,
-                    self._vprm,
-                    True if self._prm.parallel else None,  # None: compiled without threads
-                )
+                if fused:
+                    status, steps, bad = window_run.run(self, k, loads)
+                else:
+                    status, steps, bad = world_step(
+                        k,
+                        self._floes,
+                        self._props,
+                        self._buf,
+                        self._hull,
+                        self._prm,
+                        t_prm,
+                        self._current,
+                        self._current_accel,
+                        loads,
+                        self._stats,
+                        self._vessel,
+                        self._vprm,
+                        True if self._prm.parallel else None,  # None: compiled without threads
+                    )
             except ArithmeticError as e:  # e.g. a division by zero of a broken state
                 self._failed = SimulationError(
                     f"the kernel step failed ({type(e).__name__}: {e})", self.t, -1, "nonfinite"

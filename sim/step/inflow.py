@@ -184,9 +184,27 @@ class IceInflow:
 
         ``x0``: the ice frame's drift X(t) along x [m].
         """
-        a = self.window_start(sim)
+        return self._window_from(self.window_start(sim), x0)
+
+    def _window_from(self, a: float, x0: float) -> tuple[float, float, float]:
+        """(a, lo, hi) of :meth:`_window` for the window's world start ``a`` [m]."""
         g = 0.5 * self.tiles.seam_band
         return a, a + g - x0, a + self.length - g - x0
+
+    def pass_quiet(self, ref_x: float, steps: int, current: np.ndarray, dt: float) -> None:
+        """Advance ``covered`` as an update that drops and adds nothing does.
+
+        For an update passed in the kernel (:mod:`sim.step.window_run`), with its own
+        arithmetic: the hull's reference point at world x ``ref_x`` [m] then, ``steps``
+        the ice frame's steps since its last rebase, ``current`` (>= 2,) [m/s], ``dt`` [s].
+        """
+        c = self.covered
+        d = self.base + current[:2] * (dt * steps)
+        a = ref_x - 0.5 * self.length if self.follow else 0.0
+        _, lo, hi = self._window_from(a, float(d[0]))
+        if lo >= c[0] and hi <= c[1]:
+            return
+        self.covered = (min(c[0], lo), max(c[1], hi))
 
     def _place(
         self, xy: np.ndarray, cls: np.ndarray, d: np.ndarray, current: np.ndarray
