@@ -21,11 +21,13 @@ drawn for ``--seed`` (the severe preset's heterogeneous field included).
 
 ``--env PackIceTransit-v0`` times the transit (its presets, at drawn conditions; any
 ``--policy`` but random is the course keeper, so that the ship is under way and the window
-moves): also the time in the window's updates (dropping the wake, letting the tiles' fresh
-ice in) per env step.
+moves; ``PackIceNavigation-v0`` likewise): also the window's size, the floes in it, its
+updates (those run in Python, which drop the wake or let the tiles' fresh ice in, and the
+quiet ones passed in the kernel, :mod:`sim.step.window_run`) and their share of the step.
 
 Run: python benchmarks/bench_env.py [--steps 100] [--warm-runs 3] [--preset NAME]
-     [--no-episode] [--num-envs K] [--env PackIceShip-v0|PackIceTransit-v0]
+     [--no-episode] [--num-envs K]
+     [--env PackIceShip-v0|PackIceTransit-v0|PackIceNavigation-v0]
 """
 
 from __future__ import annotations
@@ -163,7 +165,9 @@ def main() -> None:
         help="also time K async copies (one process each), one episode each (0: skip)",
     )
     p.add_argument(
-        "--env", choices=["PackIceShip-v0", "PackIceTransit-v0"], default="PackIceShip-v0"
+        "--env",
+        choices=["PackIceShip-v0", "PackIceTransit-v0", "PackIceNavigation-v0"],
+        default="PackIceShip-v0",
     )
     a = p.parse_args()
     if a.num_envs < 0:
@@ -173,7 +177,7 @@ def main() -> None:
 
     import iceship_env  # noqa: F401
 
-    transit = a.env == "PackIceTransit-v0"
+    transit = a.env in ("PackIceTransit-v0", "PackIceNavigation-v0")
     if a.preset is not None or transit:
         a.nominal = False
     env = gym.make(a.env, **({} if a.preset is None else {"preset": a.preset}))
@@ -214,23 +218,31 @@ def main() -> None:
     # the DEM kernel's share: time sim.step.world_step.world_step as the Simulation calls it
     import sim.step.driver as sim_simulation
 
-    kernel = sim_simulation.world_step
+    # and the window's steps through its quiet updates (sim.step.window_run.window_run)
+    import sim.step.window_run as window_run
+
+    kernel, fused_kernel = sim_simulation.world_step, window_run.window_run
     in_kernel = [0.0]
 
-    def timed_kernel(*args):
-        t = time.perf_counter()
-        out = kernel(*args)
-        in_kernel[0] += time.perf_counter() - t
-        return out
+    def timed(f):
+        def g(*args):
+            t = time.perf_counter()
+            out = f(*args)
+            in_kernel[0] += time.perf_counter() - t
+            return out
 
-    sim_simulation.world_step = timed_kernel
+        return g
+
+    sim_simulation.world_step, window_run.window_run = timed(kernel), timed(fused_kernel)
     update = sim_simulation.Simulation._update_window
     in_window = [0.0]
+    n_python = [0]
 
     def timed_update(self):
         t = time.perf_counter()
         update(self)
         in_window[0] += time.perf_counter() - t
+        n_python[0] += 1
 
     sim_simulation.Simulation._update_window = timed_update
     rebuild = sim_simulation.replace_floes
@@ -257,6 +269,7 @@ def main() -> None:
                 break
     finally:
         sim_simulation.world_step = kernel
+        window_run.window_run = fused_kernel
         sim_simulation.Simulation._update_window = update
         sim_simulation.replace_floes = rebuild
     wall = time.perf_counter() - t0
@@ -270,10 +283,14 @@ def main() -> None:
     )
     if s._inflow is not None:
         n_upd = s._step_count // s._inflow.every - upd0
+        dom = s.scenario.domain
         print(
-            f"window: {n_upd} updates ({in_window[0] / max(n_upd, 1) * 1e3:.3f} ms each), "
-            f"{rebuilds[0]} of them dropped or added floes (the arrays rebuilt, "
-            f"{rebuilds[1] / max(rebuilds[0], 1) * 1e3:.2f} ms each); window "
+            f"window: {dom.length:g} m x {dom.width:g} m, {sum(counts) / n:.0f} floes in it; "
+            f"{n_upd} updates, {n_python[0]} of them in Python "
+            f"({in_window[0] / max(n_python[0], 1) * 1e3:.3f} ms each; the others quiet, "
+            f"passed in the kernel), {rebuilds[0]} dropped or added floes (the arrays rebuilt, "
+            f"{rebuilds[1] / max(rebuilds[0], 1) * 1e3:.2f} ms each); the window's updates "
+            f"{in_window[0] / wall * 100:.1f} % of the step time; window at "
             f"{s.ice_window.get('start', 0.0):.1f} m, {s._inflow.inserted} floes let in so far"
         )
     t0 = time.perf_counter()

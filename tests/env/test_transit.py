@@ -124,6 +124,25 @@ def test_same_seed_same_episode_bitwise(small):
     assert not np.array_equal(o["ice_map"], first[0][0]["ice_map"])  # the seed matters
 
 
+def test_the_window_s_quiet_updates_in_the_kernel_change_nothing(monkeypatch):
+    """The default transit (400 m x 140 m, moderate) with every window update in Python."""
+    from sim.step import window_run
+
+    out, last_update = [], []
+    for enabled in (False, True):
+        monkeypatch.setattr(window_run, "ENABLED", enabled)
+        env = PackIceTransitEnv()
+        out.append((env.reset(seed=5), _steps(env, 30)))
+        last_update.append(env.sim._inflow_done)
+    (f0, r0), (f1, r1) = out
+    assert_same(f0[0], f1[0], "obs")
+    for a, b in zip(r0, r1, strict=True):
+        assert_same(a[0], b[0], "obs")
+        assert a[1:4] == b[1:4]
+        assert_same(a[4], b[4])
+    assert last_update[0] == last_update[1] == 30 * 50 - 5  # the one at 1500 is the next step's
+
+
 def test_reward_is_the_sum_of_its_terms(small):
     env = PackIceTransitEnv(**small)
     env.reset(seed=3)
