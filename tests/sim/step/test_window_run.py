@@ -13,13 +13,13 @@ from sim.step import window_run
 DT = 0.01
 
 
-def _towed(dt: float = DT) -> sim.Simulation:
+def _towed(dt: float = DT, parallel: bool = False) -> sim.Simulation:
     """A size distribution drifting in y past a hull towed at 2 m/s (window following)."""
     sc = sim.Scenario(
         ice=sim.IceParams(distribution=sim.FloeDistribution(d_max=15.0), concentration=0.5),
         water=sim.WaterParams(current=(0.1, 0.02)),
         domain=sim.DomainParams(100.0, 60.0, ice_inflow="fresh", window="follow"),
-        solver=sim.SolverParams(dt=dt),
+        solver=sim.SolverParams(dt=dt, parallel=parallel),
         hull=HullParams(),
         hull_heading=0.0,
     )
@@ -86,6 +86,17 @@ def test_quiet_updates_in_the_kernel_bitwise(make, monkeypatch):
     assert na == sum(calls) // a._inflow.every - 1  # the last is due at the next call
     print(f"window updates in Python: {na} -> {nb}")
     assert nb < 0.7 * na
+
+
+def test_the_threaded_step_through_quiet_updates_bitwise(monkeypatch):
+    """SolverParams(parallel=True): the kernel's threaded step, with and without them."""
+    calls = [7, 200, 93]
+    a, ra, _ = _run(lambda: _towed(parallel=True), False, calls, monkeypatch)
+    b, rb, nb = _run(lambda: _towed(parallel=True), True, calls, monkeypatch)
+    for x, y in zip(ra, rb, strict=True):
+        assert x.tobytes() == y.tobytes()
+    _same(a.get_state(), b.get_state())
+    assert nb < 0.7 * (sum(calls) // b._inflow.every)
 
 
 def test_a_quiet_update_is_one_the_exact_update_finds_quiet(monkeypatch):
