@@ -197,6 +197,13 @@ def _features(
     return lead_w, dense, tiles.band_concentration if dense else concentration
 
 
+#: Redraws of a size-distribution tile that does not pack, and the ice area's factor per
+#: redraw: at most 6, to 0.95^6 = 0.74 of the target area (the packer separates floes of
+#: 5-25 m to ~0.6-0.7 of a 200 m tile with a lead, not always to the preset's 0.65).
+REDRAWS = 6
+REDRAW_FACTOR = 0.95
+
+
 def _draw(
     rng: np.random.Generator,
     ice: IceParams,
@@ -214,7 +221,9 @@ def _draw(
         cls_outer: (k,) outer radius of each class [m].
         lx, ly: the box [m].
         strip: (m, 2) counter-clockwise polygon kept free (its periodic images too) [m].
-        ice_area: the floes' plan area to aim at [m^2].
+        ice_area: the floes' plan area to aim at [m^2]; a size distribution's draw that
+            does not pack is drawn again with ``REDRAW_FACTOR`` times less, up to
+            ``REDRAWS`` times.
 
     Returns:
         (xy (n, 2) in the box [m], classes (n,) int64).
@@ -235,8 +244,17 @@ def _draw(
             xy = generate_ice_field(rng, lx, ly, r, n_floes=cap, exclude=strip)
         cls = np.zeros(xy.shape[0], dtype=np.int64)
     else:
-        _, _, cls = draw_floes(rng, dist, ice_area)
-        xy = pack_floes(rng, lx, ly, cls_outer[cls], dist, strip)
+        # a draw the packer cannot separate round the tile's strip (a dense draw of large
+        # floes beside a lead) is drawn again from the same generator with less ice: still
+        # a pure function of (seed, tile); a tile that packs at the first draw is unchanged
+        for k in range(REDRAWS + 1):
+            _, _, cls = draw_floes(rng, dist, ice_area * REDRAW_FACTOR**k)
+            try:
+                xy = pack_floes(rng, lx, ly, cls_outer[cls], dist, strip)
+                break
+            except ValueError:
+                if k == REDRAWS:
+                    raise
     return np.ascontiguousarray(xy, dtype=np.float64), cls
 
 

@@ -299,3 +299,16 @@ def test_plain_tiles_are_unchanged_by_the_feature_hook():
         a = tile_floes(ice, 9, i, width=140.0, tiles=base)
         b = tile_floes(ice, 9, i, width=140.0, tiles=feat)
         assert np.array_equal(a.xy, b.xy) and a.lead == b.lead
+
+
+def test_severe_seeds_whose_tiles_did_not_pack_now_reset_and_draw():
+    """Seeds 3, 22, 24 failed at reset and seed 28's tile 4 on the way (the packer):
+    each tile that does not pack is drawn again with less ice (sim.ice.tiles.REDRAWS)."""
+    env = gym.make(iceship_env.NAVIGATION_ENV_ID, preset="severe")
+    for seed in (3, 22, 24):
+        env.reset(seed=seed)
+    env.reset(seed=28)
+    inflow = env.unwrapped.sim._inflow
+    t = tile_floes(inflow.scenario, inflow.seed, 4)
+    assert t.xy.shape[0] > 0
+    env.close()

@@ -189,3 +189,44 @@ def test_strip_tiles_unchanged():
     t = tile_floes(sim.IceParams(concentration=0.6), 3, -2, width=W, tiles=TileParams(40.0))
     assert t.xy.shape == (STRIP_COUNT, 2)
     assert hashlib.sha256(t.xy.tobytes()).hexdigest()[:16] == STRIP_DIGEST
+
+
+def test_a_tile_that_does_not_pack_is_drawn_again_with_less_ice(monkeypatch):
+    """The packer's failure: redrawn from the same generator, REDRAW_FACTOR less ice a time."""
+    import sim.ice.tiles as tiles
+
+    ice = sim.IceParams(distribution=sim.FloeDistribution(d_max=15.0))
+    tp = TileParams(length=40.0)
+    first = tile_floes(ice, 3, 1, width=W, tiles=tp)
+    areas, real_draw, real_pack = [], tiles.draw_floes, tiles.pack_floes
+    fails = {"left": 2}
+
+    def draw(rng, dist, ice_area):
+        areas.append(ice_area)
+        return real_draw(rng, dist, ice_area)
+
+    def pack(*args, **kwargs):
+        if fails["left"]:
+            fails["left"] -= 1
+            real_pack(*args, **kwargs)  # the generator advances as a real failure's would
+            raise ValueError("could not be separated")
+        return real_pack(*args, **kwargs)
+
+    monkeypatch.setattr(tiles, "draw_floes", draw)
+    monkeypatch.setattr(tiles, "pack_floes", pack)
+    again = tile_floes(ice, 3, 1, width=W, tiles=tp)
+    assert len(areas) == 3
+    assert np.allclose(
+        np.array(areas[1:]) / areas[0], [tiles.REDRAW_FACTOR, tiles.REDRAW_FACTOR**2]
+    )
+    cover = lambda t: float(np.sum(t.outer_radius**2))  # noqa: E731
+    assert cover(again) < cover(first)
+    gap = _gaps(again.xy, again.outer_radius, W)
+    assert gap[np.triu(np.ones_like(gap, dtype=bool), 1)].min() >= 0.0
+    # a pure function still: the same redraws give the same tile
+    fails["left"], areas[:] = 2, []
+    assert tile_floes(ice, 3, 1, width=W, tiles=tp).xy.tobytes() == again.xy.tobytes()
+    # and a tile that never packs raises
+    fails["left"] = tiles.REDRAWS + 1
+    with pytest.raises(ValueError, match="separated"):
+        tile_floes(ice, 3, 1, width=W, tiles=tp)
