@@ -5,11 +5,10 @@ AUTO-IceNav) on our 3-D model: success (the goal line reached), time, path lengt
 reference point's track over ground), propulsion energy (the ideal propeller power
 integrated), the mean and the largest horizontal ice force on the hull (the time mean
 |F_h| and the largest control-step mean), the collision impulse (the sum of |F_h| dt over
-the DEM steps, every hull contact together), the work the hull did on the ice
-(:func:`iceship_env.navigation.hull_work`), the peak hull load (the largest horizontal
-|F_ice| of any DEM step), the return, the length and the termination reason. The floes hit
-(the ids of the floes each contact touched) need per-contact outputs of the kernels that
-this model does not yet give (docs/navigation.md).
+the DEM steps, every hull contact together), the floes hit and the impulse of single
+collisions (:class:`ContactTally`, from ``info["hull_contacts"]``), the work the hull did
+on the ice (:func:`iceship_env.navigation.hull_work`), the peak hull load (the largest
+horizontal |F_ice| of any DEM step), the return, the length and the termination reason.
 """
 
 from __future__ import annotations
@@ -30,6 +29,9 @@ NAVIGATION_METRIC_KEYS = (
     "mean_ice_force_kN",
     "max_ice_force_kN",
     "collision_impulse_kNs",
+    "floes_hit",
+    "max_contact_impulse_kNs",
+    "mean_contact_impulse_kNs",
     "ice_work_MJ",
     "peak_hull_load_kN",
     "max_channel_offset_m",
@@ -38,12 +40,52 @@ NAVIGATION_METRIC_KEYS = (
     "terminated",
 )
 #: The columns of the printed table and the benchmark's statistics.
-NAVIGATION_TABLE_KEYS = NAVIGATION_METRIC_KEYS[:10]
+NAVIGATION_TABLE_KEYS = NAVIGATION_METRIC_KEYS[:13]
 
 _HISTORY = (
     "t", "x", "y", "goal_x", "channel_offset", "speed", "ice_force", "hull_load_peak",
     "ice_work", "ice_impulse", "energy", "propeller", "rudder", "reward",
 )  # fmt: skip
+
+
+class ContactTally:
+    """The floes an episode's hull touched and the impulse of each collision.
+
+    A collision is one floe's contact with the hull over control steps in a row in which it
+    touches it (``info["hull_contacts"]``: the floe's id among the step's); its impulse the
+    sum of the floe's impulses on the hull over those steps (vectors, world frame), of
+    which the metrics take the horizontal magnitude. A floe that leaves the hull and comes
+    back within one control step counts one collision there.
+    """
+
+    def __init__(self) -> None:
+        self.hit: set[int] = set()
+        self._open: dict[int, np.ndarray] = {}  # floe id -> horizontal impulse so far [N s]
+        self._closed: list[float] = []  # |J_h| of the collisions that ended [N s]
+
+    def add(self, contacts: dict[str, np.ndarray]) -> None:
+        """Take one control step's ``info["hull_contacts"]``."""
+        ids = np.asarray(contacts["floe_ids"], dtype=np.int64)
+        imp = np.asarray(contacts["impulse"], dtype=float).reshape(-1, 3)
+        now: dict[int, np.ndarray] = {}
+        for i, j in zip(ids.tolist(), imp[:, :2], strict=True):
+            now[i] = self._open.pop(i, 0.0) + j
+        self._closed.extend(float(np.hypot(*j)) for j in self._open.values())
+        self._open = now
+        self.hit.update(now)
+
+    def metrics(self) -> dict[str, float | int]:
+        """The contact metrics, so far.
+
+        ``floes_hit`` (distinct floes), ``max_contact_impulse_kNs`` and
+        ``mean_contact_impulse_kNs`` (the largest and the mean collision's |J_h|; 0 for none).
+        """
+        done = self._closed + [float(np.hypot(*j)) for j in self._open.values()]
+        return {
+            "floes_hit": len(self.hit),
+            "max_contact_impulse_kNs": max(done) / 1e3 if done else 0.0,
+            "mean_contact_impulse_kNs": sum(done) / len(done) / 1e3 if done else 0.0,
+        }
 
 
 def run_navigation_episode(
@@ -79,9 +121,11 @@ def run_navigation_episode(
     hist: dict[str, list[float]] = {k: [] for k in _HISTORY}
     frames = [env.render()] if frame_every > 0 else []
     ret, term, trunc = 0.0, False, False
+    tally = ContactTally()
     while not (term or trunc):
         obs, r, term, trunc, info = env.step(policy(obs))
         ret += float(r)
+        tally.add(info["hull_contacts"])
         f = np.asarray(info["ice_force_world"], dtype=float)
         row = {
             "t": info["t"], "x": info["eta"][0], "y": info["eta"][1], "goal_x": info["goal_x"],
@@ -98,7 +142,7 @@ def run_navigation_episode(
         if frame_every > 0 and len(hist["t"]) % frame_every == 0:
             frames.append(env.render())
     h = {k: np.asarray(v, dtype=float) for k, v in hist.items()}
-    m = navigation_metrics(h, (x0, y0), ret, dt, bool(term), info.get("termination_reason"))
+    m = navigation_metrics(h, (x0, y0), ret, dt, bool(term), info.get("termination_reason"), tally)
     return {"metrics": {"seed": int(seed), **m, "conditions": conditions}, "history": h,
             "frames": frames}  # fmt: skip
 
@@ -110,6 +154,7 @@ def navigation_metrics(
     dt: float,
     terminated: bool,
     reason: str | None,
+    contacts: ContactTally | None = None,
 ) -> dict[str, Any]:
     """The metrics (:data:`NAVIGATION_METRIC_KEYS`) of one navigation episode's history.
 
@@ -120,6 +165,7 @@ def navigation_metrics(
         dt: control step [s].
         terminated: it ended by termination (not the time limit).
         reason: the termination reason, or None.
+        contacts: the episode's hull contacts (None: none, the contact metrics 0).
     """
     x = np.concatenate([[start[0]], h["x"]])
     y = np.concatenate([[start[1]], h["y"]])
@@ -133,6 +179,7 @@ def navigation_metrics(
         "mean_ice_force_kN": impulse / time / 1e3 if time > 0 else 0.0,
         "max_ice_force_kN": float(h["ice_force"].max() / 1e3),
         "collision_impulse_kNs": impulse / 1e3,
+        **(contacts or ContactTally()).metrics(),
         "ice_work_MJ": float(h["ice_work"].sum() / 1e6),
         "peak_hull_load_kN": float(h["hull_load_peak"].max() / 1e3),
         "max_channel_offset_m": float(np.abs(h["channel_offset"]).max()),

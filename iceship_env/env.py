@@ -51,6 +51,7 @@ from .config import (
     default_dem_dt,
     lightest_time_step_limit,
 )
+from .contacts import hull_contacts_info
 from .record import StepRecord, step_record
 from .termination import termination_reason
 from .vessel_io import ShipIO, ship_limits
@@ -693,6 +694,7 @@ class PackIceShipEnv(gym.Env):
             "current": rec.current.copy(),
             "reward_terms": dict(terms) if terms is not None else {},
             "termination_reason": reason,
+            "hull_contacts": hull_contacts_info(self.sim, rec),
         }
 
     # ------------------------------------------------------------------ render / pickle

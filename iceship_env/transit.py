@@ -24,6 +24,7 @@ from sim.step.world_step import LOAD_SLICES
 
 from . import observation as obs_mod
 from .conditions import CONDITION_KEYS, Conditions, check_range, draw
+from .contacts import hull_contacts_info
 from .env import PackIceShipEnv, checked_action
 from .ice_map import IceMapParams, ice_map
 from .observation import ObsField, wrap_angle
@@ -854,4 +855,5 @@ class PackIceTransitEnv(PackIceShipEnv):
             "current": r.current.copy(),
             "reward_terms": dict(terms) if terms is not None else {},
             "termination_reason": reason,
+            "hull_contacts": hull_contacts_info(self.sim, rec),
         }

@@ -42,6 +42,7 @@ STATUS_INTERPENETRATION = 3
 STATUS_ENERGY = 4
 STATUS_CELL_OVERFLOW = 5  # the neighbour list's cell entries (sim.step.state.Buffers.nl_floes)
 STATUS_HULL_OVERFLOW = 6  # the floe-hull list (sim.step.state.Buffers.hp_floes)
+STATUS_CONTACT_OVERFLOW = 7  # the hull contacts' record (sim.step.state.Buffers.hc_force)
 
 
 @njit(cache=True, inline="always")
@@ -570,6 +571,7 @@ def _hull_overlaps(
             work_w[i] += delta
             if delta > work_d[i]:
                 work_d[i] = delta
+                buf.hull_disk[i] = h
             work_n[i, 0] += delta * nx
             work_n[i, 1] += delta * ny
             work_n[i, 2] += delta * nz
@@ -604,6 +606,9 @@ def _hull_forces(
     kn, kt, mu, zeta, dt = prm.kn, prm.kt, prm.mu_hull, prm.zeta, prm.dt
     hv = hull.vel.reshape((1, 3))
     hw = hull.omega.reshape((1, 3))
+    rec_idx, rec_f = buf.hc_idx, buf.hc_force
+    r0 = buf.hc_n[0]
+    fits = r0 + n_touch <= rec_f.shape[0]
     for q in range(n_touch):
         i = tl[q]
         w = work_w[i]
@@ -646,6 +651,15 @@ def _hull_forces(
         hull_load[3] -= ahy * fz - ahz * fy
         hull_load[4] -= ahz * fx - ahx * fz
         hull_load[5] -= ahx * fy - ahy * fx
+        if fits:  # the contact's record: its force on the hull, the terms of hull_load
+            r = r0 + q
+            rec_idx[r, 1] = i
+            rec_idx[r, 2] = buf.hull_disk[i]
+            rec_f[r, 0] = -fx
+            rec_f[r, 1] = -fy
+            rec_f[r, 2] = -fz
+    if fits:
+        buf.hc_n[0] = r0 + n_touch
 
 
 @njit(cache=True, inline="always")
@@ -733,6 +747,11 @@ def floe_hull_contacts(
             ``hull.ref``, world frame; with ``prm.disk_loads`` also ``hull.disk_force``
             (m, 3), each disk's share [N] (the overlap-weighted split of each floe's
             combined contact; the rows sum to the force to round-off).
+            Each contact is also recorded from row ``buf.hc_n[0]`` on (then advanced by
+            the contacts): ``buf.hc_idx[r, 1:]`` its floe row and the hull disk of its
+            largest overlap, ``buf.hc_force[r]`` its force on the hull [N] (the force
+            rows, summed in order from zero, give ``hull_load[:3]`` bitwise); nothing is
+            recorded (and ``hc_n`` stays) when the contacts do not fit.
         stats: (4,) running [max overlap, max overlap / (r_i + r_j), max hull overlap, -].
 
     Returns:

@@ -20,6 +20,7 @@ from ..contact.broadphase import build_cells, grid_shape, level_cells, min_image
 from ..contact.forces import (
     PAIR_RECORD,
     STATUS_CELL_OVERFLOW,
+    STATUS_CONTACT_OVERFLOW,
     STATUS_ENERGY,
     STATUS_HULL_OVERFLOW,
     STATUS_INTERPENETRATION,
@@ -45,6 +46,16 @@ from ..ship.vessel import (
 )
 from .capacity import check_field_memory, check_hull_fits, planned_floes
 from .floe_set import NewFloes, replace_floes
+from .hull_contacts import (
+    RECORD_ROWS,
+    HullContacts,
+    floe_impulses,
+    grown_record,
+    join_contacts,
+    no_contacts,
+    record_buffers,
+    take_contacts,
+)
 from .inflow import IceInflow
 from .inflow_xy import IceInflowXY
 from .integrate import kinetic_energy
@@ -368,6 +379,10 @@ class Simulation:
         if sol.sort_interval > 0.0 and n >= int(sol.sort_min_floes):
             self._sort_steps = max(1, int(round(sol.sort_interval / sol.dt)))
         self._inflow_done = 0  # the step count of the last window update (none at the start)
+        # each storage row's run-unique floe id, and the next id to give (hull_contacts)
+        self._uid = np.arange(n, dtype=np.int64)
+        self._next_uid = n
+        self._contacts = no_contacts()  # the hull contacts of the last step() call
 
     # ------------------------------------------------------------------ construction
     def _place_hull(self, outer: float) -> tuple[np.ndarray, np.ndarray]:
@@ -612,7 +627,9 @@ class Simulation:
         self._vprm = vessel_kernel_params(vp, self.hull_geometry, self.scenario.water.density)
 
     @staticmethod
-    def _make_buffers(n: int, cap: int, nl_entries: int, m: int) -> Buffers:
+    def _make_buffers(
+        n: int, cap: int, nl_entries: int, m: int, hc_rows: int = RECORD_ROWS
+    ) -> Buffers:
         ncell = 1  # grown lazily by _ensure_cells
         return Buffers(
             pair_i=np.zeros(cap, np.int64),
@@ -660,6 +677,8 @@ class Simulation:
             hp_ref_o=np.zeros(3),
             hp_info=np.zeros(3, np.int64),  # floe-hull list invalid: built at the first step
             wall_ft=np.zeros((n, 3)),
+            hull_disk=np.zeros(n, np.int64),
+            **record_buffers(hc_rows),  # grown on STATUS_CONTACT_OVERFLOW
         )
 
     def _ensure_cells(self) -> None:
@@ -731,6 +750,8 @@ class Simulation:
         out = np.zeros((n_steps, LOAD_COLUMNS))
         done = 0
         t_prm = self._table
+        contacts: list[HullContacts] = []
+        self._contacts = no_contacts()
         while done < n_steps:
             k = min(_CHUNK, n_steps - done)
             if self._inflow is not None:
@@ -746,6 +767,7 @@ class Simulation:
                     self._sort_by_cell()
                 k = min(k, self._sort_steps - r)
             loads = out[done : done + k]
+            step0 = self._step_count
             try:
                 status, steps, bad = world_step(
                     k,
@@ -768,6 +790,9 @@ class Simulation:
                     f"the kernel step failed ({type(e).__name__}: {e})", self.t, -1, "nonfinite"
                 )
                 raise self._failed from None
+            taken = take_contacts(self._buf, self._uid, step0)
+            if taken is not None:
+                contacts.append(taken)
             if steps > 0:
                 self._current_accel = np.zeros(3)
                 self._step_count += steps
@@ -795,6 +820,9 @@ class Simulation:
                     )
                 )
                 continue
+            if status == STATUS_CONTACT_OVERFLOW:
+                self._buf = grown_record(self._buf, bad)
+                continue
             if status == STATUS_OK and self._yaw_checked:
                 self._check_yawed_hull()
             if status != STATUS_OK:
@@ -803,7 +831,35 @@ class Simulation:
                     bad = self._ids[bad]  # the caller's floe index
                 self._failed = SimulationError(msg, self.t, int(bad), reason)
                 raise self._failed
+        self._contacts = join_contacts(contacts)
         return out
+
+    @property
+    def floe_ids(self) -> np.ndarray:
+        """(n,) int64 each floe's id, unique in the run and kept for the floe's life.
+
+        Public order. The floes of the start hold 0 .. n - 1; a floe added later (the fresh
+        ice window's, :meth:`add_floes`) the next unused value (:mod:`sim.step.hull_contacts`).
+        """
+        return self._public(self._uid)
+
+    def hull_contacts(self) -> HullContacts:
+        """The floe-hull contacts of the last :meth:`step` call, one row per floe and DEM step.
+
+        Empty before the first step and after a failed one (see
+        :class:`sim.step.hull_contacts.HullContacts`: DEM step, floe id, hull disk, force on
+        the hull [N], world). A step's forces sum in row order to its load row's force.
+        """
+        return self._contacts
+
+    def hull_impulses(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per floe that touched the hull in the last :meth:`step` call, the impulse it gave.
+
+        Returns:
+            (floe_ids (u,) int64 increasing, impulse (u, 3) [N s] on the hull, world: the
+            sum of F dt over the floe's contacts, :func:`sim.step.hull_contacts.floe_impulses`).
+        """
+        return floe_impulses(self._contacts, self._prm.dt)
 
     def _fits_every_heading(self) -> bool:
         """Whether the circle the hull sweeps about its reference point fits the domain."""
@@ -858,6 +914,7 @@ class Simulation:
         self._props = FloeProps(*(np.ascontiguousarray(a[perm]) for a in self._props))
         ids = np.arange(n) if self._ids is None else self._ids
         self._ids = ids[perm]
+        self._uid = self._uid[perm]
         self._rank = np.empty(n, np.int64)
         self._rank[self._ids] = np.arange(n)
         k = int(b.n_prev[0])
@@ -1474,6 +1531,9 @@ class Simulation:
             # the window on the tiled field (fresh inflow), None for a periodic domain
             "inflow": None if self._inflow is None else self._inflow.state(),
             "inflow_done": self._inflow_done,
+            # each floe's run-unique id (internal order) and the next id to give
+            "floe_uid": self._uid.copy(),
+            "next_floe_uid": self._next_uid,
         }
 
     @classmethod
@@ -1563,6 +1623,14 @@ class Simulation:
             self._ids = np.array(ids, dtype=np.int64)
             self._rank = np.empty(self._ids.size, np.int64)
             self._rank[self._ids] = np.arange(self._ids.size)
+        uid = state.get("floe_uid")
+        if uid is None:  # a state saved before floe ids: the public order's indices
+            uid = np.arange(f.pos.shape[0]) if self._ids is None else self._ids
+        self._uid = np.array(uid, dtype=np.int64)
+        nxt = state.get("next_floe_uid")
+        if nxt is None:
+            nxt = int(self._uid.max()) + 1 if self._uid.size else 0
+        self._next_uid = int(nxt)
         if self._inflow is not None and state.get("inflow") is not None:
             self._inflow.restore(state["inflow"])
             self._inflow_done = int(state.get("inflow_done", 0))

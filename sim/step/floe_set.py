@@ -133,6 +133,9 @@ def replace_floes(sim: Any, keep: np.ndarray, new: NewFloes | None) -> None:
         rank = np.argsort(np.argsort(old_pub, kind="stable"), kind="stable")
         ids = np.concatenate([rank, kept.size + np.arange(m)]).astype(np.int64)
     sim._ids = ids
+    # run-unique floe ids: the kept floes keep theirs, the new ones take the next
+    sim._uid = np.concatenate([sim._uid[kept], sim._next_uid + np.arange(m, dtype=np.int64)])
+    sim._next_uid += m
     sim._rank = None
     if ids is not None:
         sim._rank = np.empty(n, np.int64)
@@ -148,7 +151,9 @@ def replace_floes(sim: Any, keep: np.ndarray, new: NewFloes | None) -> None:
         nby=nlg.mcy,
     )
     cap = b.pair_i.shape[0]
-    nb = sim._make_buffers(n, cap, max(nlg.n_entries, 1), sim._hull.world_c.shape[0])
+    nb = sim._make_buffers(
+        n, cap, max(nlg.n_entries, 1), sim._hull.world_c.shape[0], b.hc_force.shape[0]
+    )
     k = int(b.n_prev[0])
     ci, cj = label[b.prev_i[:k]], label[b.prev_j[:k]]
     live = (ci >= 0) & (cj >= 0)

@@ -68,6 +68,13 @@ class Buffers(NamedTuple):
     positions); whoever reorders or replaces the floes sets ``hp_info[0] = 0``.
     ``wall_ft`` (n, 3): each floe's tangential force history against a lateral wall [N]
     (:mod:`sim.contact.walls`; zero rows without walls).
+    The record of the hull contacts (:func:`sim.contact.forces.floe_hull_contacts`, one
+    row per touching floe and DEM step, in the order the hull load sums them): ``hc_idx``
+    (capacity, 3) int64 [DEM step of the kernel call, floe row, hull disk of the floe's
+    largest overlap], ``hc_force`` (capacity, 3) the contact's force on the hull [N], world;
+    ``hc_n`` (1,) int64 the rows written (the step returns before a step whose contacts
+    might not fit, as for the other buffers; the caller reads and resets it);
+    ``hull_disk`` (n,) int64 scratch: each touching floe's disk of largest overlap.
     """
 
     pair_i: np.ndarray
@@ -115,6 +122,10 @@ class Buffers(NamedTuple):
     hp_ref_o: np.ndarray
     hp_info: np.ndarray
     wall_ft: np.ndarray
+    hc_idx: np.ndarray
+    hc_force: np.ndarray
+    hc_n: np.ndarray
+    hull_disk: np.ndarray
 
 
 class Hull(NamedTuple):

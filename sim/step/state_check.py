@@ -16,6 +16,7 @@ import numpy as np
 
 from ..checks import integer
 from ..ship.vessel import VesselState
+from .hull_contacts import check_floe_uid
 from .world_step import LOAD_COLUMNS, LOAD_SLICES
 
 # a hull's state in get_state: key -> shape
@@ -116,6 +117,8 @@ def check_state(state: dict[str, Any]) -> None:
         arr = _indices(_key("floe_ids"), ids, n)
         if arr.size != n or np.unique(arr).size != n:
             raise ValueError(f"state['floe_ids'] must be a permutation of the {n} floe indices")
+    if state.get("floe_uid") is not None:  # absent in a state saved before floe ids
+        check_floe_uid(state["floe_uid"], state.get("next_floe_uid"), n)
     ves = state.get("vessel")
     if ves is not None:
         required = set(VesselState._fields) - set(LATER_VESSEL_FIELDS)

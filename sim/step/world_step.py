@@ -18,7 +18,8 @@ Per DEM step:
   4. floe-floe contacts (narrow phase, forces, history merge), in three passes: each
      pair's force to a record, the contact list compacted, each floe's sum gathered in
      the order of the sorted list (:func:`sim.contact.forces.floe_floe_contacts`);
-  5. floe-hull contacts (one combined contact per floe) and the hull's ice load; with
+  5. floe-hull contacts (one combined contact per floe), the hull's ice load and the
+     record of each contact's force on the hull (``Buffers.hc_*``); with
      lateral walls (``prm.walls``) the floe-wall contacts (:mod:`sim.contact.walls`);
   6. integration (gravity, added mass, exact free rotation after the torque kick,
      :func:`sim.step.integrate.integrate_block`);
@@ -63,6 +64,7 @@ from ..contact.broadphase import (
 )
 from ..contact.forces import (
     STATUS_CELL_OVERFLOW,
+    STATUS_CONTACT_OVERFLOW,
     STATUS_ENERGY,
     STATUS_HULL_OVERFLOW,
     STATUS_NONFINITE,
@@ -456,7 +458,10 @@ def world_step(
         overflow (the step was not taken; the third entry: pairs needed), 2 NaN/Inf, 3
         interpenetration, 4 energy blow-up, 5 overflow of the neighbour list's cell entries
         ``buf.nl_floes`` (not taken; entries needed), 6 overflow of the floe-hull list
-        ``buf.hp_floes`` (not taken; pairs needed).
+        ``buf.hp_floes`` (not taken; pairs needed), 7 no room for the step's hull contacts
+        in ``buf.hc_idx``, ``buf.hc_force`` (not taken; rows needed). Each step's hull
+        contacts are appended to that record (``buf.hc_idx[:, 0]`` the step's index in
+        this call; :func:`sim.contact.forces.floe_hull_contacts`).
     """
     n = floes.pos.shape[0]
     zero3 = np.zeros(3)
@@ -480,6 +485,10 @@ def world_step(
             status, n_hp = _hull_list(floes, props, buf, hull, prm)
             if status != STATUS_OK:
                 return _settle_history(buf, flip, status, step, n_hp)
+            # room in the contacts' record for every floe the list holds (a bound)
+            need = buf.hc_n[0] + min(n_hp, n)
+            if need > buf.hc_force.shape[0]:
+                return _settle_history(buf, flip, STATUS_CONTACT_OVERFLOW, step, need)
         # hydrodynamics first: it overwrites the force/torque accumulators (and buf.v_sub)
         if threads is not None and prm.parallel:
             hydro_loads_par(floes, props, buf, prm, table, current)
@@ -500,9 +509,12 @@ def world_step(
         hull_load[:] = 0.0
         n_hull = 0
         if prm.has_hull:
+            r0 = buf.hc_n[0]
             n_hull, status, bad = floe_hull_contacts(floes, props, buf, hull, prm, hull_load, stats)
             if status != STATUS_OK:
                 return _settle_history(buf, flip, status, step, bad)
+            for r in range(r0, buf.hc_n[0]):
+                buf.hc_idx[r, 0] = step
         if prm.walls:
             _, status, bad = floe_wall_contacts(floes, props, buf, prm)
             if status != STATUS_OK:
