@@ -120,8 +120,11 @@ def floe_impulses(contacts: HullContacts, dt: float) -> tuple[np.ndarray, np.nda
         each floe's sum runs over its contacts in step order (deterministic).
     """
     ids, inv = np.unique(contacts.floe_id, return_inverse=True)
-    imp = np.zeros((ids.size, 3))
-    np.add.at(imp, inv.reshape(-1), contacts.force * dt)
+    inv = inv.reshape(-1)
+    f = contacts.force * dt
+    imp = np.empty((ids.size, 3))
+    for a in range(3):  # bincount adds in row order
+        imp[:, a] = np.bincount(inv, weights=f[:, a], minlength=ids.size)
     return ids, imp
 
 
