@@ -39,10 +39,10 @@ from __future__ import annotations
 
 import math
 
-import sim
 from sim.ice.tile_features import FeatureTiles
 
 from .presets import Preset
+from .transit_presets import window_preset
 
 DEFAULT_NAVIGATION_PRESET = "moderate"
 #: (length along x, width) of the DEM window [m]: the map reaches 200 m ahead of midship,
@@ -85,40 +85,8 @@ NAVIGATION_TILES: dict[str, FeatureTiles] = {
 
 #: The ice and drift of each preset (the keyword arguments of ``PackIceShipEnv``'s presets).
 NAVIGATION_PRESETS: dict[str, Preset] = {
-    "calm": Preset(
-        current_speed_range=(0.0, 0.1),
-        current_direction_range=_ALONG,
-        drift_turn_rate_range=(0.0, 0.0),
-        thickness_choices=(0.4, 0.5, 0.6),
-        floe_diameter_choices=(10.0, 15.0),
-        concentration_range=(0.3, 0.45),
-        domain=NAVIGATION_WINDOW,
-    ),
-    "moderate": Preset(
-        current_speed_range=(0.0, 0.1),
-        current_direction_range=_ALONG,
-        drift_turn_rate_range=(0.0, 0.0),
-        thickness_choices=(0.6, 0.7, 0.8),
-        floe_diameter_choices=(10.0, 15.0),
-        concentration_range=(0.45, 0.6),
-        domain=NAVIGATION_WINDOW,
-    ),
-    "severe": Preset(
-        current_speed_range=(0.0, 0.1),
-        current_direction_range=_ALONG,
-        drift_turn_rate_range=(0.0, 0.0),
-        thickness_choices=(0.8, 1.0, 1.2),
-        floe_diameter_choices=(5.0, 25.0),
-        concentration_range=(0.55, 0.65),
-        domain=NAVIGATION_WINDOW,
-        floe_distribution=sim.FloeDistribution(
-            d_min=5.0,
-            d_max=25.0,
-            alpha=2.0,
-            size_classes=4,
-            thicknesses=(0.8, 1.0, 1.2),
-        ),
-    ),
+    level: window_preset(level, (0.0, 0.1), _ALONG, (0.0, 0.0), c, NAVIGATION_WINDOW)
+    for level, c in (("calm", (0.3, 0.45)), ("moderate", (0.45, 0.6)), ("severe", (0.55, 0.65)))
 }
 
 #: The start heading's range from the channel axis [rad] (the transit's commanded course).

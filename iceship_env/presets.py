@@ -81,6 +81,20 @@ class Preset:
         }
 
 
+def broken_pack(**bands: float) -> sim.FloeDistribution:
+    """The severe presets' heterogeneous ice: diameters 5-25 m, 4 classes, 0.8-1.2 m thick.
+
+    ``N(>D) ∝ D^-2`` (Rothrock & Thorndike 1984; Toyota et al. 2006), three equally frequent
+    thickness classes 0.8, 1.0, 1.2 m.
+
+    Args:
+        bands: the dense bands (``band_spacing`` [m], ``band_contrast`` [-]); none: none.
+    """
+    return sim.FloeDistribution(
+        d_min=5.0, d_max=25.0, alpha=2.0, size_classes=4, thicknesses=(0.8, 1.0, 1.2), **bands
+    )
+
+
 PRESETS: dict[str, Preset] = {
     "calm": Preset(
         current_speed_range=(0.1, 0.3),
@@ -108,15 +122,7 @@ PRESETS: dict[str, Preset] = {
         floe_diameter_choices=(5.0, 25.0),
         concentration_range=(0.7, 0.8),
         domain=(250.0, 250.0),
-        floe_distribution=sim.FloeDistribution(
-            d_min=5.0,
-            d_max=25.0,
-            alpha=2.0,
-            size_classes=4,
-            thicknesses=(0.8, 1.0, 1.2),
-            band_spacing=125.0,
-            band_contrast=0.2,
-        ),
+        floe_distribution=broken_pack(band_spacing=125.0, band_contrast=0.2),
         drift_direction_limits=(-0.5 * math.pi, 0.5 * math.pi),
     ),
 }

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import sim
 
-from .presets import Preset
+from .presets import Preset, broken_pack
 
 DEFAULT_TRANSIT_PRESET = "moderate"
 #: The tiles of the endless field: 100 m long (a 25 m floe's tile of 50 m packs the severe
@@ -62,41 +62,54 @@ class TransitCommand:
     course_range: tuple[float, float]
 
 
+#: The floes of the tiled window's levels (transit and navigation presets): thickness and
+#: diameter choices [m]; "severe" draws :func:`~iceship_env.presets.broken_pack` instead.
+WINDOW_FLOES: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
+    "calm": ((0.4, 0.5, 0.6), (10.0, 15.0)),
+    "moderate": ((0.6, 0.7, 0.8), (10.0, 15.0)),
+    "severe": ((0.8, 1.0, 1.2), (5.0, 25.0)),
+}
+
+
+def window_preset(
+    level: str,
+    current_speed_range: tuple[float, float],
+    current_direction_range: tuple[float, float],
+    drift_turn_rate_range: tuple[float, float],
+    concentration_range: tuple[float, float],
+    domain: tuple[float, float],
+) -> Preset:
+    """A preset of a window in the tiled field: the floes of ``level``, the given drift.
+
+    Args:
+        level: a key of :data:`WINDOW_FLOES`.
+        current_speed_range: (lo, hi) drift speed [m/s].
+        current_direction_range: (lo, hi) drift direction from +x [rad].
+        drift_turn_rate_range: (lo, hi) rate of turn of the drift [rad/s].
+        concentration_range: (lo, hi) ice concentration [-].
+        domain: (length, width) of the window [m].
+    """
+    thicknesses, diameters = WINDOW_FLOES[level]
+    return Preset(
+        current_speed_range=current_speed_range,
+        current_direction_range=current_direction_range,
+        drift_turn_rate_range=drift_turn_rate_range,
+        thickness_choices=thicknesses,
+        floe_diameter_choices=diameters,
+        concentration_range=concentration_range,
+        domain=domain,
+        floe_distribution=broken_pack() if level == "severe" else None,
+    )
+
+
 #: The ice and drift of each preset (the keyword arguments of ``PackIceShipEnv``'s presets).
 TRANSIT_PRESETS: dict[str, Preset] = {
-    "calm": Preset(
-        current_speed_range=(0.0, 0.1),
-        current_direction_range=_DRIFT_DIR,
-        drift_turn_rate_range=(0.0, 0.0),
-        thickness_choices=(0.4, 0.5, 0.6),
-        floe_diameter_choices=(10.0, 15.0),
-        concentration_range=(0.3, 0.5),
-        domain=TRANSIT_WINDOW,
+    "calm": window_preset("calm", (0.0, 0.1), _DRIFT_DIR, (0.0, 0.0), (0.3, 0.5), TRANSIT_WINDOW),
+    "moderate": window_preset(
+        "moderate", (0.0, 0.2), _DRIFT_DIR, (-5.0e-4, 5.0e-4), (0.5, 0.7), TRANSIT_WINDOW
     ),
-    "moderate": Preset(
-        current_speed_range=(0.0, 0.2),
-        current_direction_range=_DRIFT_DIR,
-        drift_turn_rate_range=(-5.0e-4, 5.0e-4),
-        thickness_choices=(0.6, 0.7, 0.8),
-        floe_diameter_choices=(10.0, 15.0),
-        concentration_range=(0.5, 0.7),
-        domain=TRANSIT_WINDOW,
-    ),
-    "severe": Preset(
-        current_speed_range=(0.1, 0.3),
-        current_direction_range=_DRIFT_DIR,
-        drift_turn_rate_range=(-1.0e-3, 1.0e-3),
-        thickness_choices=(0.8, 1.0, 1.2),
-        floe_diameter_choices=(5.0, 25.0),
-        concentration_range=(0.65, 0.75),
-        domain=TRANSIT_WINDOW,
-        floe_distribution=sim.FloeDistribution(
-            d_min=5.0,
-            d_max=25.0,
-            alpha=2.0,
-            size_classes=4,
-            thicknesses=(0.8, 1.0, 1.2),
-        ),
+    "severe": window_preset(
+        "severe", (0.1, 0.3), _DRIFT_DIR, (-1.0e-3, 1.0e-3), (0.65, 0.75), TRANSIT_WINDOW
     ),
 }
 
