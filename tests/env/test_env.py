@@ -7,25 +7,13 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env as gym_check_env
+from env_checks import assert_same, check_gymnasium
 
 import iceship_env
 from iceship_env import PackIceShipEnv
 from iceship_env.drift import Drift
 from iceship_env.reward import REWARD_TERMS
 from sim.step.world_step import LOAD_COLUMNS
-
-
-def assert_same(a, b, path="info"):
-    if isinstance(a, dict):
-        assert isinstance(b, dict) and a.keys() == b.keys(), path
-        for k in a:
-            assert_same(a[k], b[k], f"{path}[{k!r}]")
-    elif isinstance(a, np.ndarray):
-        assert isinstance(b, np.ndarray) and a.dtype == b.dtype, path
-        np.testing.assert_array_equal(a, b, err_msg=path)
-    else:
-        assert type(a) is type(b) and a == b, (path, a, b)
 
 
 def test_registration_and_make(small_kwargs):
@@ -46,12 +34,7 @@ def test_registration_and_make(small_kwargs):
 
 
 def test_gymnasium_check_env(small_kwargs):
-    env = gym.make(
-        "PackIceShip-v0", render_mode="rgb_array", render_size=(160, 96), **small_kwargs
-    ).unwrapped
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        gym_check_env(env, skip_render_check=False)
+    check_gymnasium("PackIceShip-v0", small_kwargs)
 
 
 def test_sb3_check_env(small_kwargs):

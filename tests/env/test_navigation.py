@@ -1,20 +1,16 @@
 """PackIceNavigation-v0: API, checkers, determinism, reward, terminations, pickling, vectors."""
 
 import math
-import pickle
-import re
-import warnings
-from pathlib import Path
 
+import env_checks as ec
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env as gym_check_env
-from test_env import assert_same
+from env_checks import assert_same
+from env_checks import random_steps as _steps
 
 import iceship_env
 from iceship_env import observation as obs_mod
-from iceship_env.ice_map import IceMapParams
 from iceship_env.navigation import (
     NAVIGATION_OBS_FIELDS,
     NAVIGATION_REWARD_TERMS,
@@ -27,35 +23,13 @@ from sim.ice.tiles import tile_floes
 from sim.step.world_step import LOAD_COLUMNS, LOAD_SLICES
 
 #: A small navigation: a 240 m x 200 m window, open pack of 10 m floes, a 4 x 4 map.
-SMALL = dict(
-    domain=(240.0, 200.0),
-    concentration_range=0.35,
-    thickness_choices=0.4,
-    floe_diameter_choices=10.0,
-    ice_map=IceMapParams(x_min=0.0, x_max=100.0, half_width=40.0, rows=4, cols=4),
-)
+SMALL = ec.small_window((240.0, 200.0), 0.35)
 N_STATE = len(NAVIGATION_OBS_FIELDS)
-SB3_IMAGE_WARNINGS = (
-    "It seems that your observation ice_map is an image",
-    "It seems that your observation space ice_map is an image",
-    "The minimal resolution for an image is 36x36",
-)
 
 
 @pytest.fixture
 def small():
     return dict(SMALL)
-
-
-def _steps(env, n, seed=0, lo=0.3):
-    rng = np.random.default_rng(seed)
-    out = []
-    for _ in range(n):
-        a = np.array([rng.uniform(lo, 1.0), rng.uniform(-1.0, 1.0)], np.float32)
-        out.append(env.step(a))
-        if out[-1][2]:
-            break
-    return out
 
 
 def test_registration_make_and_spaces(small):
@@ -80,34 +54,18 @@ def test_registration_make_and_spaces(small):
 
 
 def test_gymnasium_check_env(small):
-    env = gym.make(
-        "PackIceNavigation-v0", render_mode="rgb_array", render_size=(160, 96), **small
-    ).unwrapped
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        gym_check_env(env, skip_render_check=False)
+    ec.check_gymnasium("PackIceNavigation-v0", small)
 
 
 def test_sb3_check_env(small):
-    sb3_checker = pytest.importorskip("stable_baselines3.common.env_checker")
-    env = PackIceNavigationEnv(**small)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        sb3_checker.check_env(env, warn=True)
-    said = [str(w.message) for w in caught]
-    assert [m for m in said if not m.startswith(SB3_IMAGE_WARNINGS)] == []
+    assert ec.sb3_warnings(PackIceNavigationEnv(**small))[1] == []
 
 
 def test_same_seed_same_episode_bitwise(small):
     envs = [PackIceNavigationEnv(**small), PackIceNavigationEnv(**small)]
     first = [e.reset(seed=7) for e in envs]
     assert_same(first[0][0], first[1][0], "obs")
-    r0, r1 = _steps(envs[0], 25), _steps(envs[1], 25)
-    assert len(r0) == len(r1)
-    for a, b in zip(r0, r1, strict=True):
-        assert_same(a[0], b[0], "obs")
-        assert type(a[1]) is float and a[1:4] == b[1:4]
-        assert_same(a[4], b[4])
+    ec.assert_same_steps(_steps(envs[0], 25), _steps(envs[1], 25))
     o, _ = PackIceNavigationEnv(**small).reset(seed=8)
     assert not np.array_equal(o["ice_map"], first[0][0]["ice_map"])
 
@@ -189,38 +147,16 @@ def test_hull_load_terminates(small):
 
 
 def test_pickle_round_trip_continues_identically(small):
-    env = gym.make("PackIceNavigation-v0", **small)
-    env.reset(seed=11)
-    _steps(env, 2)
-    clone = pickle.loads(pickle.dumps(env))
-    for a, b in zip(_steps(env, 3, seed=5), _steps(clone, 3, seed=5), strict=True):
-        assert_same(a[0], b[0], "obs")
-        assert a[1:4] == b[1:4]
-        assert_same(a[4], b[4])
+    ec.pickled_clone_steps_the_same("PackIceNavigation-v0", small)
 
 
 @pytest.mark.parametrize("mode", ["sync", "async"])
 def test_make_vec(small, mode):
-    envs = gym.make_vec("PackIceNavigation-v0", num_envs=2, vectorization_mode=mode, **small)
-    obs, _ = envs.reset(seed=[0, 1])
-    assert obs["state"].shape == (2, N_STATE) and obs["ice_map"].shape == (2, 3, 4, 4)
-    for _ in range(2):
-        obs, rew, *_ = envs.step(envs.action_space.sample())
-        assert np.all(np.isfinite(obs["state"])) and rew.shape == (2,)
-    envs.close()
+    ec.check_make_vec("PackIceNavigation-v0", small, mode, N_STATE, (3, 4, 4))
 
 
 def test_sb3_vec_env(small):
-    vec_env = pytest.importorskip("stable_baselines3.common.vec_env")
-    from stable_baselines3.common.env_util import make_vec_env
-
-    envs = make_vec_env("iceship_env:PackIceNavigation-v0", n_envs=2, seed=3, env_kwargs=small,
-                        vec_env_cls=vec_env.DummyVecEnv)  # fmt: skip
-    obs = envs.reset()
-    assert obs["state"].shape == (2, N_STATE)
-    obs, rew, *_ = envs.step(np.zeros((2, 2), np.float32))
-    assert np.all(np.isfinite(obs["state"])) and np.all(np.isfinite(rew))
-    envs.close()
+    ec.check_sb3_vec_env("PackIceNavigation-v0", small, N_STATE)
 
 
 @pytest.mark.parametrize(
@@ -240,9 +176,8 @@ def test_bad_settings_are_refused_at_make(kw, name):
 
 
 def test_the_layout_is_documented():
-    md = (Path(__file__).resolve().parents[2] / "docs" / "navigation.md").read_text()
-    block = re.search(r"^\| index \| name .*?(?=\n(?!\|))", md, re.S | re.M).group(0)
-    assert block == obs_mod.observation_table(fields=NAVIGATION_OBS_FIELDS)
+    table = obs_mod.observation_table(fields=NAVIGATION_OBS_FIELDS)
+    assert ec.documented_layout("navigation.md") == table
 
 
 # ---------------------------------------------------------------- tile features

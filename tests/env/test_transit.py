@@ -1,17 +1,14 @@
 """PackIceTransit-v0: API, checkers, determinism, reward, observation, map, pickling, end."""
 
 import math
-import pickle
-import re
-import warnings
-from pathlib import Path
 
+import env_checks as ec
 import gymnasium as gym
 import numpy as np
 import pytest
+from env_checks import assert_same
+from env_checks import random_steps as _steps
 from gymnasium.utils import seeding
-from gymnasium.utils.env_checker import check_env as gym_check_env
-from test_env import assert_same
 
 import iceship_env
 from iceship_env import observation as obs_mod
@@ -26,14 +23,7 @@ from iceship_env.transit_presets import TRANSIT_COMMANDS, TRANSIT_PRESETS
 from sim.step.world_step import LOAD_SLICES
 
 #: A small transit: a 240 m x 130 m window, open pack of 10 m floes, a 4 x 4 map.
-SMALL = dict(
-    domain=(240.0, 130.0),
-    concentration_range=0.3,
-    thickness_choices=0.4,
-    floe_diameter_choices=10.0,
-    ice_map=IceMapParams(x_min=0.0, x_max=100.0, half_width=40.0, rows=4, cols=4),
-    commanded_speed_range=(2.0, 3.0),
-)
+SMALL = ec.small_window((240.0, 130.0), 0.3, commanded_speed_range=(2.0, 3.0))
 N_STATE = len(TRANSIT_OBS_FIELDS)
 
 
@@ -68,44 +58,13 @@ def test_registration_make_and_spaces(small):
 
 
 def test_gymnasium_check_env(small):
-    env = gym.make(
-        "PackIceTransit-v0", render_mode="rgb_array", render_size=(160, 96), **small
-    ).unwrapped
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        gym_check_env(env, skip_render_check=False)
-
-
-#: What SB3's checker says of any 3-D Box, the ice map (a map, not a camera image: SB3's
-#: MultiInputPolicy flattens it; a CNN over it needs its own feature extractor)
-SB3_IMAGE_WARNINGS = (
-    "It seems that your observation ice_map is an image",
-    "It seems that your observation space ice_map is an image",
-    "The minimal resolution for an image is 36x36",
-)
+    ec.check_gymnasium("PackIceTransit-v0", small)
 
 
 def test_sb3_check_env(small):
-    sb3_checker = pytest.importorskip("stable_baselines3.common.env_checker")
-    env = PackIceTransitEnv(**small)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        sb3_checker.check_env(env, warn=True)
-    said = [str(w.message) for w in caught]
-    others = [m for m in said if not m.startswith(SB3_IMAGE_WARNINGS)]
+    said, others = ec.sb3_warnings(PackIceTransitEnv(**small))
     assert others == []
-    assert any(m.startswith(SB3_IMAGE_WARNINGS[0]) for m in said)  # the filter is needed
-
-
-def _steps(env, n, seed=0):
-    rng = np.random.default_rng(seed)
-    out = []
-    for _ in range(n):
-        a = np.array([rng.uniform(0.3, 1.0), rng.uniform(-1.0, 1.0)], np.float32)
-        out.append(env.step(a))
-        if out[-1][2]:
-            break
-    return out
+    assert any(m.startswith(ec.SB3_IMAGE_WARNINGS[0]) for m in said)  # the filter is needed
 
 
 def test_same_seed_same_episode_bitwise(small):
@@ -114,11 +73,8 @@ def test_same_seed_same_episode_bitwise(small):
     assert_same(first[0][0], first[1][0], "obs")
     assert_same(first[0][1], first[1][1])
     r0, r1 = _steps(envs[0], 40), _steps(envs[1], 40)
-    assert len(r0) == len(r1) == 40
-    for a, b in zip(r0, r1, strict=True):
-        assert_same(a[0], b[0], "obs")
-        assert type(a[1]) is float and a[1:4] == b[1:4]
-        assert_same(a[4], b[4])
+    assert len(r0) == 40
+    ec.assert_same_steps(r0, r1)
     other = PackIceTransitEnv(**small)
     o, _ = other.reset(seed=8)
     assert not np.array_equal(o["ice_map"], first[0][0]["ice_map"])  # the seed matters
@@ -301,14 +257,7 @@ def test_no_step_after_a_simulation_failure(small):
 
 
 def test_pickle_round_trip_continues_identically(small):
-    env = gym.make("PackIceTransit-v0", **small)
-    env.reset(seed=11)
-    _steps(env, 2)
-    clone = pickle.loads(pickle.dumps(env))
-    for a, b in zip(_steps(env, 3, seed=5), _steps(clone, 3, seed=5), strict=True):
-        assert_same(a[0], b[0], "obs")
-        assert a[1:4] == b[1:4]
-        assert_same(a[4], b[4])
+    env, clone = ec.pickled_clone_steps_the_same("PackIceTransit-v0", small)
     o1, i1 = env.reset()
     o2, i2 = clone.reset()
     assert_same(o1, o2, "obs")
@@ -317,29 +266,12 @@ def test_pickle_round_trip_continues_identically(small):
 
 @pytest.mark.parametrize("mode", ["sync", "async"])
 def test_make_vec(small, mode):
-    envs = gym.make_vec("PackIceTransit-v0", num_envs=2, vectorization_mode=mode, **small)
-    obs, _ = envs.reset(seed=[0, 1])
-    assert obs["state"].shape == (2, N_STATE) and obs["ice_map"].shape == (2, 2, 4, 4)
-    for _ in range(2):
-        obs, rew, term, trunc, _ = envs.step(envs.action_space.sample())
-        assert np.all(np.isfinite(obs["state"])) and rew.shape == (2,)
-    envs.close()
+    ec.check_make_vec("PackIceTransit-v0", small, mode, N_STATE, (2, 4, 4))
 
 
 @pytest.mark.parametrize("kind", ["dummy", "subproc"])
 def test_sb3_vec_envs(small, kind):
-    vec_env = pytest.importorskip("stable_baselines3.common.vec_env")
-    from stable_baselines3.common.env_util import make_vec_env
-
-    cls = vec_env.DummyVecEnv if kind == "dummy" else vec_env.SubprocVecEnv
-    kw = {"start_method": "spawn"} if kind == "subproc" else {}
-    envs = make_vec_env("iceship_env:PackIceTransit-v0", n_envs=2, seed=3, env_kwargs=small,
-                        vec_env_cls=cls, vec_env_kwargs=kw)  # fmt: skip
-    obs = envs.reset()
-    assert obs["state"].shape == (2, N_STATE)
-    obs, rew, done, _ = envs.step(np.zeros((2, 2), np.float32))
-    assert np.all(np.isfinite(obs["state"])) and np.all(np.isfinite(rew))
-    envs.close()
+    ec.check_sb3_vec_env("PackIceTransit-v0", small, N_STATE, kind)
 
 
 @pytest.mark.parametrize(
@@ -362,9 +294,8 @@ def test_bad_settings_are_refused_at_make(kw, name):
 
 
 def test_the_layout_is_documented():
-    md = (Path(__file__).resolve().parents[2] / "docs" / "transit.md").read_text()
-    block = re.search(r"^\| index \| name .*?(?=\n(?!\|))", md, re.S | re.M).group(0)
-    assert block == obs_mod.observation_table(fields=TRANSIT_OBS_FIELDS)
+    table = obs_mod.observation_table(fields=TRANSIT_OBS_FIELDS)
+    assert ec.documented_layout("transit.md") == table
 
 
 def test_the_window_in_x_and_y_holds_any_course(small):
