@@ -233,11 +233,7 @@ class IceInflow:
             (positions (n, 3) [m], velocities (n, 3) [m/s], classes (n,) int64).
         """
         _, lo, hi = self._window(sim, 0.0)
-        xy, cls, rad = self._fresh(lo, hi)
-        new = self._place(xy, cls, np.zeros(2), np.array(self.scenario.water.current))
-        ok = self._clear_of_hull(sim, new.pos, rad)
-        self.inserted += int(ok.sum())
-        return new.pos[ok], new.vel[ok], new.cls[ok]
+        return self._first_ice(sim, *self._fresh(lo, hi))
 
     def update(self, sim: Any) -> tuple[np.ndarray, NewFloes | None]:
         """The floes to keep (bool (n,) over internal rows) and the fresh floes to add."""
@@ -254,16 +250,7 @@ class IceInflow:
             self._pending_span = None
             return keep, None
         xy, cls, rad = self._fresh(lo, hi)
-        if xy.shape[0] == 0:
-            return keep, None
-        new = self._place(xy, cls, d, sim._current)
-        ok = self._clear_of_hull(sim, new.pos, rad)
-        ok &= clear_of_floes(sim, keep, new.pos, rad)
-        self.skipped += int(ok.size - ok.sum())
-        self.inserted += int(ok.sum())
-        if not np.any(ok):
-            return keep, None
-        return keep, NewFloes(new.pos[ok], new.quat[ok], new.vel[ok], new.omega[ok], new.cls[ok])
+        return keep, self._admit(sim, keep, xy, cls, rad, d)
 
     # ------------------------------------------------------------------ state
     def state(self) -> dict[str, Any]:
@@ -283,3 +270,49 @@ class IceInflow:
         self.covered = None if c is None else (float(c[0]), float(c[1]))
         self._pending_span = None
         self.inserted, self.dropped, self.skipped = (int(v) for v in state["counts"])
+
+    # ------------------------------------------------------------------ fresh floes
+    def _first_ice(
+        self, sim: Any, xy: np.ndarray, cls: np.ndarray, rad: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The fresh floes at ice-frame ``xy`` (k, 2) [m] clear of the hull, drifting.
+
+        Args:
+            sim: the simulation.
+            xy: (k, 2) ice-frame positions [m]; cls: (k,) classes; rad: (k,) outer radii [m].
+
+        Returns:
+            (positions (n, 3) [m], velocities (n, 3) [m/s], classes (n,) int64).
+        """
+        new = self._place(xy, cls, np.zeros(2), np.array(self.scenario.water.current))
+        ok = self._clear_of_hull(sim, new.pos, rad)
+        self.inserted += int(ok.sum())
+        return new.pos[ok], new.vel[ok], new.cls[ok]
+
+    def _admit(
+        self,
+        sim: Any,
+        keep: np.ndarray,
+        xy: np.ndarray,
+        cls: np.ndarray,
+        rad: np.ndarray,
+        d: np.ndarray,
+    ) -> NewFloes | None:
+        """The fresh floes clear of the hull and of the kept floes (None: none, or none clear).
+
+        Args:
+            sim: the simulation.
+            keep: (n,) bool over internal rows, the floes kept.
+            xy: (k, 2) ice-frame positions [m]; cls: (k,) classes; rad: (k,) outer radii [m].
+            d: (2,) the ice frame's drift [m].
+        """
+        if xy.shape[0] == 0:
+            return None
+        new = self._place(xy, cls, d, sim._current)
+        ok = self._clear_of_hull(sim, new.pos, rad)
+        ok &= clear_of_floes(sim, keep, new.pos, rad)
+        self.skipped += int(ok.size - ok.sum())
+        self.inserted += int(ok.sum())
+        if not np.any(ok):
+            return None
+        return NewFloes(new.pos[ok], new.quat[ok], new.vel[ok], new.omega[ok], new.cls[ok])

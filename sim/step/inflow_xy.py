@@ -38,7 +38,7 @@ import numpy as np
 from ..ice.tiles import TileFloes, tile_floes_xy
 from ..params import Scenario
 from .floe_set import NewFloes
-from .inflow import IceInflow, clear_of_floes
+from .inflow import IceInflow
 
 Rect = tuple[float, float, float, float]  # (x0, x1, y0, y1) [m]
 
@@ -149,10 +149,7 @@ class IceInflowXY(IceInflow):
         _, _, rect = self._rect(sim, np.zeros(2))
         xy, cls, rad = self._fresh(rect)
         self.started = True
-        new = self._place(xy, cls, np.zeros(2), np.array(self.scenario.water.current))
-        ok = self._clear_of_hull(sim, new.pos, rad)
-        self.inserted += int(ok.sum())
-        return new.pos[ok], new.vel[ok], new.cls[ok]
+        return self._first_ice(sim, xy, cls, rad)
 
     def keep_mask(self, sim: Any, a: float, b: float) -> np.ndarray:
         """(n,) bool over internal rows: the floes clear of the seam band on all 4 sides."""
@@ -173,16 +170,7 @@ class IceInflowXY(IceInflow):
         if not self.started:  # explicit floes: they are the window's ice so far
             self.started = True
             return keep, None
-        if xy.shape[0] == 0:
-            return keep, None
-        new = self._place(xy, cls, d, sim._current)
-        ok = self._clear_of_hull(sim, new.pos, rad)
-        ok &= clear_of_floes(sim, keep, new.pos, rad)
-        self.skipped += int(ok.size - ok.sum())
-        self.inserted += int(ok.sum())
-        if not np.any(ok):
-            return keep, None
-        return keep, NewFloes(new.pos[ok], new.quat[ok], new.vel[ok], new.omega[ok], new.cls[ok])
+        return keep, self._admit(sim, keep, xy, cls, rad, d)
 
     # ------------------------------------------------------------------ state
     def state(self) -> dict[str, Any]:
