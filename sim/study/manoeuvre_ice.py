@@ -43,7 +43,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -455,12 +454,6 @@ def main(args: argparse.Namespace) -> int:
 
 
 if __name__ == "__main__":
-    ap = argparse.ArgumentParser(
-        prog="python -m sim.study.manoeuvre_ice", description=__doc__.splitlines()[0]
-    )
-    add_arguments(ap)
-    try:
-        sys.exit(main(ap.parse_args()))
-    except ValueError as e:
-        print(f"manoeuvre: error: {e}", file=sys.stderr)
-        sys.exit(2)
+    from .module_cli import run_module
+
+    run_module("python -m sim.study.manoeuvre_ice", __doc__, add_arguments, main, "manoeuvre")

@@ -45,7 +45,6 @@ import dataclasses
 import io
 import itertools
 import math
-import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -740,12 +739,6 @@ def main(args: argparse.Namespace) -> int:
 
 
 if __name__ == "__main__":
-    ap = argparse.ArgumentParser(
-        prog="python -m sim.study.resistance", description=__doc__.splitlines()[0]
-    )
-    add_arguments(ap)
-    try:
-        sys.exit(main(ap.parse_args()))
-    except ValueError as e:
-        print(f"resistance: error: {e}", file=sys.stderr)
-        sys.exit(2)
+    from .module_cli import run_module
+
+    run_module("python -m sim.study.resistance", __doc__, add_arguments, main, "resistance")
