@@ -21,6 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from .episode_loop import record_episode
+
 #: The per-episode metrics of a navigation (the keys of the mean, in this order).
 NAVIGATION_METRIC_KEYS = (
     "success",
@@ -70,37 +72,24 @@ def run_navigation_episode(
         mean), hull_load_peak [N], ice_work [J], ice_impulse [N s], energy [J], propeller
         [-], rudder [rad], reward.
     """
-    if hasattr(policy, "reset"):
-        policy.reset()
-    obs, info = env.reset(seed=int(seed), options=dict(options or {}))
-    conditions = info["conditions"]
-    x0, y0 = float(info["eta"][0]), float(info["eta"][1])
-    dt = float(env.unwrapped.dt)
-    hist: dict[str, list[float]] = {k: [] for k in _HISTORY}
-    frames = [env.render()] if frame_every > 0 else []
-    ret, term, trunc = 0.0, False, False
-    while not (term or trunc):
-        obs, r, term, trunc, info = env.step(policy(obs))
-        ret += float(r)
-        f = np.asarray(info["ice_force_world"], dtype=float)
-        row = {
-            "t": info["t"], "x": info["eta"][0], "y": info["eta"][1], "goal_x": info["goal_x"],
-            "channel_offset": info["channel_offset"], "speed": info["speed"],
-            "ice_force": math.hypot(f[0], f[1]), "hull_load_peak": info["ice_force_h_peak"],
-            "ice_work": info["ice_work"], "ice_impulse": info["ice_impulse"],
-            "energy": info["energy"], "propeller": info["propeller"], "rudder": info["rudder"],
-            "reward": r,
-        }  # fmt: skip
-        for k, v in row.items():
-            hist[k].append(float(v))
-        if on_step is not None:
-            on_step()
-        if frame_every > 0 and len(hist["t"]) % frame_every == 0:
-            frames.append(env.render())
-    h = {k: np.asarray(v, dtype=float) for k, v in hist.items()}
-    m = navigation_metrics(h, (x0, y0), ret, dt, bool(term), info.get("termination_reason"))
-    return {"metrics": {"seed": int(seed), **m, "conditions": conditions}, "history": h,
-            "frames": frames}  # fmt: skip
+    run = record_episode(env, policy, seed, options, frame_every, on_step, _HISTORY, _row)
+    start = float(run.reset_info["eta"][0]), float(run.reset_info["eta"][1])
+    m = navigation_metrics(run.history, start, run.ret, run.dt, run.terminated, run.reason)
+    return {"metrics": {"seed": int(seed), **m, "conditions": run.reset_info["conditions"]},
+            "history": run.history, "frames": run.frames}  # fmt: skip
+
+
+def _row(info: dict[str, Any], r: float) -> dict[str, Any]:
+    """One control step's history row (the keys of ``_HISTORY``)."""
+    f = np.asarray(info["ice_force_world"], dtype=float)
+    return {
+        "t": info["t"], "x": info["eta"][0], "y": info["eta"][1], "goal_x": info["goal_x"],
+        "channel_offset": info["channel_offset"], "speed": info["speed"],
+        "ice_force": math.hypot(f[0], f[1]), "hull_load_peak": info["ice_force_h_peak"],
+        "ice_work": info["ice_work"], "ice_impulse": info["ice_impulse"],
+        "energy": info["energy"], "propeller": info["propeller"], "rudder": info["rudder"],
+        "reward": r,
+    }  # fmt: skip
 
 
 def navigation_metrics(

@@ -24,6 +24,8 @@ from typing import Any
 
 import numpy as np
 
+from .episode_loop import record_episode
+
 SHIP_ENV = "PackIceShip-v0"
 TRANSIT_ENV = "PackIceTransit-v0"
 NAVIGATION_ENV = "PackIceNavigation-v0"
@@ -182,36 +184,24 @@ def run_transit_episode(
         hull_load_peak (peak horizontal |F|) [N], energy [J], propeller [-], rudder
         [rad], reward.
     """
-    if hasattr(policy, "reset"):
-        policy.reset()
-    obs, info = env.reset(seed=int(seed), options=dict(options or {}))
-    conditions = info["conditions"]
-    dt = float(env.unwrapped.dt)
-    hist: dict[str, list[float]] = {k: [] for k in _TRANSIT_HISTORY}
-    frames = [env.render()] if frame_every > 0 else []
-    ret, term, trunc = 0.0, False, False
-    while not (term or trunc):
-        obs, r, term, trunc, info = env.step(policy(obs))
-        ret += float(r)
-        row = {
-            "t": info["t"], "x": info["eta"][0], "y": info["eta"][1],
-            "along_track": info["along_track"], "cross_track": info["cross_track"],
-            "speed": info["speed"], "speed_error": info["speed_error"],
-            "course_error": info["course_error"], "ice_resistance": info["ice_resistance"],
-            "ice_resistance_peak": info["ice_force_peak"][0],
-            "hull_load_peak": info["ice_force_h_peak"], "energy": info["energy"],
-            "propeller": info["propeller"], "rudder": info["rudder"], "reward": r,
-        }  # fmt: skip
-        for k, v in row.items():
-            hist[k].append(float(v))
-        if on_step is not None:
-            on_step()
-        if frame_every > 0 and len(hist["t"]) % frame_every == 0:
-            frames.append(env.render())
-    h = {k: np.asarray(v, dtype=float) for k, v in hist.items()}
-    m = transit_metrics(h, ret, dt, bool(term), info.get("termination_reason"))
-    return {"metrics": {"seed": int(seed), **m, "conditions": conditions}, "history": h,
-            "frames": frames}  # fmt: skip
+    run = record_episode(env, policy, seed, options, frame_every, on_step, _TRANSIT_HISTORY,
+                         _transit_row)  # fmt: skip
+    m = transit_metrics(run.history, run.ret, run.dt, run.terminated, run.reason)
+    return {"metrics": {"seed": int(seed), **m, "conditions": run.reset_info["conditions"]},
+            "history": run.history, "frames": run.frames}  # fmt: skip
+
+
+def _transit_row(info: dict[str, Any], r: float) -> dict[str, Any]:
+    """One control step's transit history row (the keys of ``_TRANSIT_HISTORY``)."""
+    return {
+        "t": info["t"], "x": info["eta"][0], "y": info["eta"][1],
+        "along_track": info["along_track"], "cross_track": info["cross_track"],
+        "speed": info["speed"], "speed_error": info["speed_error"],
+        "course_error": info["course_error"], "ice_resistance": info["ice_resistance"],
+        "ice_resistance_peak": info["ice_force_peak"][0],
+        "hull_load_peak": info["ice_force_h_peak"], "energy": info["energy"],
+        "propeller": info["propeller"], "rudder": info["rudder"], "reward": r,
+    }  # fmt: skip
 
 
 def transit_metrics(
