@@ -19,7 +19,9 @@ Per control step, from the observation only (no simulator state), see ``docs/age
    F_h^2)``: at 30 kN the bow stays near the station heading, at 350 kN it follows the
    drift), limited to the mooring's yaw authority and rate-limited. Spread: the station
    heading (turning the bow stretches the corner lines).
-4. **MPC** over the horizon with the thrust limits and the ramp as constraints (OSQP).
+4. **MPC** over the horizon with the thrust limits and the ramp as constraints (OSQP);
+   on the spread mooring with the soft constraint on the predicted peak line tension
+   (:mod:`agents.mpc_tension`: the lines' tensions linearised about the present state).
 5. **Allocation** (:func:`agents.allocation.allocate`): the first planned thrust, served
    yaw first, then surge; sway is given up first.
 """
@@ -36,6 +38,7 @@ from iceship_env import observation as obs_mod
 
 from .allocation import DEFAULT_PRIORITY, allocate
 from .mpc import SL_Q, SL_T, SL_W, SL_XI, CondensedMPC, MPCWeights, build_model
+from .mpc_tension import LineModel, TensionMPC, line_linearisation, line_model_from_env
 from .station_keeping import (
     DEFAULT_SCALES,
     I_DRIFT_X,
@@ -101,6 +104,11 @@ class MPCStationKeeper:
         min_drift_speed: below this ice drift speed [m/s] the set-point holds.
         integral_limit: clamp of each integral, in its weight's ``integral`` max [-].
         priority: the allocation's axis order (:mod:`agents.allocation`).
+        lines: the mooring's lines (:func:`agents.mpc_tension.line_model_from_env`; set by
+            :meth:`from_env` on the spread mooring); None: no line-tension term.
+        tension_max: the predicted peak line-tension rise above the pretension that costs
+            as much as a position error at its max (Bryson) [N].
+        tension_weight: multiplier of the line-tension term (0: off, the MPC without it).
         name: the policy's name.
     """
 
@@ -122,6 +130,9 @@ class MPCStationKeeper:
     min_drift_speed: float = 0.05
     integral_limit: float = 3.0
     priority: tuple[int, int, int] = DEFAULT_PRIORITY
+    lines: LineModel | None = None
+    tension_max: float = 3.0e3
+    tension_weight: float = 1.0
     name: str = "baseline"
 
     def __post_init__(self) -> None:
@@ -135,7 +146,22 @@ class MPCStationKeeper:
         self.model = build_model(
             self.plant.mass, k, self.capacity, self.dt, self.ramp_time, self.turret_offset
         )
-        self.mpc = CondensedMPC(self.model, self.weights, self.horizon)
+        if not (self.tension_weight >= 0 and math.isfinite(self.tension_weight)):
+            raise ValueError(
+                f"tension_weight must be a finite number >= 0, got {self.tension_weight!r}"
+            )
+        if self.lines is not None and self.tension_weight > 0:
+            self.mpc = TensionMPC(
+                self.model,
+                self.weights,
+                self.horizon,
+                n_lines=self.lines.n_lines,
+                pretension=self.lines.pretension,
+                tension_max=self.tension_max,
+                tension_weight=self.tension_weight,
+            )
+        else:
+            self.mpc = CondensedMPC(self.model, self.weights, self.horizon)
         if self.max_heading_offset is None:
             self.max_heading_offset = (
                 yaw_authority(self.plant) if self.plant.kind in ("turret", "dp") else 0.0
@@ -157,6 +183,8 @@ class MPCStationKeeper:
         radius = getattr(u, "radar_radius", None)
         if radius is not None:
             kw["radar_radius"] = float(radius)
+        if kw["plant"].kind == "spread":  # the line-tension term: the spread mooring's lines
+            kw["lines"] = line_model_from_env(u)
         kw.update(kwargs)
         return cls(**kw)
 
@@ -251,7 +279,11 @@ class MPCStationKeeper:
         self._xi = np.clip(self._xi, -lim, lim)
         z[SL_XI] = self._xi
         d = (self.ff_gain * self._ice / cap)[None, :] * self._preview(o, x)[:, None]
-        plan = self.mpc.solve(z, d)
+        if isinstance(self.mpc, TensionMPC):
+            tension, jac = line_linearisation(self.lines, z[SL_Q], float(x[I_HEAD]), self._psi_ref)
+            plan = self.mpc.solve_with_tension(z, d, tension, jac)
+        else:
+            plan = self.mpc.solve(z, d)
         self.last_plan = plan
         target = thrust + self.dt * plan[0]
         # the allocation: the generalised force at the control point, served by priority
@@ -291,4 +323,7 @@ class MPCStationKeeper:
             "max_heading_offset_rad": self.max_heading_offset,
             "heading_load_N": self.heading_load,
             "priority": list(self.priority),
+            "tension_term": isinstance(self.mpc, TensionMPC),
+            "tension_max_N": self.tension_max,
+            "tension_weight": self.tension_weight,
         }
