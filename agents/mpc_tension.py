@@ -256,10 +256,11 @@ class TensionMPC(CondensedMPC):
 
         nh, ns = self.horizon, self._ns
         self._solver = osqp.OSQP()
+        # copies: the solver may keep the arrays it is given and write its updates into them
         self._solver.setup(
-            P=self._tqp[0],
+            P=self._tqp[0].copy(),
             q=np.zeros(self._nu + ns),
-            A=self._tqp[1],
+            A=self._tqp[1].copy(),
             l=np.concatenate([-self._rate, -np.ones(nh * 3), np.zeros(self._n_t + ns)]),
             u=np.concatenate([self._rate, np.ones(nh * 3), np.full(self._n_t + ns, np.inf)]),
             verbose=False,
