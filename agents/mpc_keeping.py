@@ -131,7 +131,7 @@ class MPCStationKeeper:
     integral_limit: float = 3.0
     priority: tuple[int, int, int] = DEFAULT_PRIORITY
     lines: LineModel | None = None
-    tension_max: float = 1.0e3
+    tension_max: float = 3.0e3
     tension_weight: float = 1.0
     name: str = "baseline"
 

@@ -19,13 +19,14 @@ Linearised about the present state ``q_0`` (:func:`line_linearisation`)::
 (zero for a slack line). With the predicted ``q_i`` linear in the plan ``U`` (the condensed
 prediction), each line's predicted tension is affine in ``U``. The term
 (:class:`TensionMPC`) is a soft constraint on the predicted *peak* over the lines: one
-slack ``s_i >= 0`` per horizon step with ``s_i >= (T_k,i - T_0) / T_max`` for every line
-``k``, costing ``w s_i^2`` (Bryson's rule: a peak rise of ``T_max`` costs as much as a
+slack ``s_j >= 0`` per sampled horizon step (every 3rd) with ``s_j >= (T_k,i - T_0) /
+T_max`` for the most loaded lines now (2: the loaded corner's pair), costing ``w s_j^2``
+(Bryson's rule: a peak rise of ``T_max`` costs as much as a
 position error at its own max). So the plan spends thrust where the peak tension would
 rise, and with the thrust saturated it gives up the position that costs the least tension
 (on the spread mooring: the heading turned so that the two loaded corner lines share the
 load, sway before surge along the loaded lines). Tension-aware positioning: Berntsen,
-Aamo & Leira 2008, "Ensuring mooring line integrity by dynamic positioning: controller
+Aamo & Leira 2009, "Ensuring mooring line integrity by dynamic positioning: controller
 design and experimental tests", Automatica 45(5) (and Berntsen, Aamo, Leira & Sørensen
 2008, "Structural reliability-based control of moored interconnected structures", Control
 Engineering Practice 16(4)); the mooring model, Fossen 2011, *Handbook of Marine Craft
