@@ -8,6 +8,9 @@ turns) and of the wall time. The target is a median of at most
 5 ms per control step. Also checks that a second pass gives the same actions (determinism).
 
     NUMBA_NUM_THREADS=1 python benchmarks/bench_mpc.py --mooring spread --preset severe
+
+``--tension-weight 0`` times the keeper without the line-tension term (spread), for the
+ratio of the two on the same observations.
 """
 
 import argparse
@@ -26,6 +29,13 @@ def main() -> None:
     p.add_argument("--preset", default="severe")
     p.add_argument("--steps", type=int, default=300)
     p.add_argument("--seed", type=int, default=2**31 + 2000)
+    p.add_argument(
+        "--tension-weight",
+        type=float,
+        nargs="+",
+        default=[1.0],
+        help="the line-tension term's weight(s), timed in turn (0: without it)",
+    )
     a = p.parse_args()
     env = gym.make("PackIceShip-v0", preset=a.preset, mooring=a.mooring,
                    max_episode_steps=a.steps)  # fmt: skip
@@ -37,20 +47,23 @@ def main() -> None:
         if term or trunc:
             break
         seq.append(obs)
-    keeper = make_policy("baseline", env)
-    times, walls, acts = [], [], []
-    for o in seq:
-        t, w = time.thread_time(), time.perf_counter()
-        acts.append(keeper(o))
-        times.append(time.thread_time() - t)
-        walls.append(time.perf_counter() - w)
-    keeper.reset()
-    same = all(np.array_equal(keeper(o), x) for o, x in zip(seq, acts, strict=True))
-    ms, wall = 1e3 * np.array(times), 1e3 * np.array(walls)
-    print(f"{a.mooring} {a.preset}: {len(seq)} control steps, MPC horizon {keeper.horizon}: "
-          f"act CPU median {np.median(ms):.2f} ms, p95 {np.percentile(ms, 95):.2f} ms, "
-          f"max {ms.max():.2f} ms; wall median {np.median(wall):.2f} ms, p95 "
-          f"{np.percentile(wall, 95):.2f} ms; same actions on a second pass: {same}")  # fmt: skip
+    for tw in a.tension_weight:
+        keeper = make_policy("baseline", env, tension_weight=tw)
+        times, walls, acts = [], [], []
+        for o in seq:
+            t, w = time.thread_time(), time.perf_counter()
+            acts.append(keeper(o))
+            times.append(time.thread_time() - t)
+            walls.append(time.perf_counter() - w)
+        keeper.reset()
+        same = all(np.array_equal(keeper(o), x) for o, x in zip(seq, acts, strict=True))
+        ms, wall = 1e3 * np.array(times), 1e3 * np.array(walls)
+        term = type(keeper.mpc).__name__
+        print(f"{a.mooring} {a.preset} ({term}, tension weight {tw:g}): {len(seq)} control "
+              f"steps, MPC horizon {keeper.horizon}: act CPU median {np.median(ms):.2f} ms, "
+              f"p95 {np.percentile(ms, 95):.2f} ms, max {ms.max():.2f} ms; wall median "
+              f"{np.median(wall):.2f} ms, p95 {np.percentile(wall, 95):.2f} ms; same actions "
+              f"on a second pass: {same}")  # fmt: skip
 
 
 if __name__ == "__main__":
