@@ -189,6 +189,20 @@ def lqr(model: LinearModel, q: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, n
     return k, 0.5 * (p + p.T)
 
 
+#: OSQP's settings of every MPC solve: a fixed tolerance, warm starts, no polishing, and
+#: the step size ``rho`` adapted on a fixed iteration schedule (deterministic).
+OSQP_SETTINGS: dict[str, object] = {
+    "verbose": False,
+    "warm_starting": True,
+    "polishing": False,
+    "eps_abs": 1e-6,
+    "eps_rel": 1e-6,
+    "check_termination": 10,
+    "adaptive_rho": True,
+    "adaptive_rho_interval": 25,
+}
+
+
 class CondensedMPC:
     """The condensed QP of the module notes over ``horizon`` steps, solved by OSQP.
 
@@ -265,15 +279,8 @@ class CondensedMPC:
             A=self._qp[1],
             l=np.concatenate([-self._rate, -np.ones(nh * 3)]),
             u=np.concatenate([self._rate, np.ones(nh * 3)]),
-            verbose=False,
-            warm_starting=True,
-            polishing=False,
-            eps_abs=1e-6,
-            eps_rel=1e-6,
             max_iter=self._max_iter,
-            check_termination=10,
-            adaptive_rho=True,
-            adaptive_rho_interval=25,
+            **OSQP_SETTINGS,
         )
         self._x_prev = np.zeros(self._nvar)
         self._y_prev = np.zeros(self._ncon)
@@ -287,6 +294,41 @@ class CondensedMPC:
             ref[i * n + SL_T.start : i * n + SL_T.stop] = np.clip(-d[i], -1.0, 1.0)
         return ref
 
+    def bounds(
+        self, z0: np.ndarray, d: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """A solve's free response, linear cost and rate/thrust bounds.
+
+        Args:
+            z0: (12,) the state now; d: (N, 3) the predicted disturbance.
+
+        Returns:
+            (free (N n,) the response with no input, lin (N m,) the cost's linear term,
+            lo, hi (N m + 3 N,) the rates' and the thrusts' bounds).
+        """
+        free = self._phi @ z0 + self._psi @ d.reshape(-1)
+        lin = self._gtq @ (free - self.reference(d))
+        tt = self._sel @ free
+        lo = np.concatenate([-self._rate, -1.0 - tt])
+        hi = np.concatenate([self._rate, 1.0 - tt])
+        # a thrust already beyond its limit (a changed capacity): let the bound follow it
+        return free, lin, np.minimum(lo, hi), hi
+
+    def run_solver(self) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """Solve the QP as updated, warm-started from the last plan: (x, y), or Nones."""
+        self._solver.warm_start(x=self._x_prev, y=self._y_prev)
+        res = self._solver.solve(raise_error=False)
+        self.last_status = str(res.info.status)
+        x = res.x
+        if x is None or not np.all(np.isfinite(x)):
+            return None, None
+        return x, res.y
+
+    def lqr_plan(self, z0: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """No plan: the unconstrained LQR move, rate-limited (the allocation clips it), (N m,)."""
+        u0 = -self.k_lqr @ (z0 - self.reference(d)[:N_STATE])
+        return np.tile(np.clip(u0, -self.model.max_rate, self.model.max_rate), self.horizon)
+
     def solve(self, z0: np.ndarray, d: np.ndarray) -> np.ndarray:
         """The plan ``U`` (N, 3) of thrust rates [1/s] from the state ``z0`` (12,).
 
@@ -295,28 +337,16 @@ class CondensedMPC:
             d: (N, 3) predicted disturbance per step (fraction of capacity).
         """
         d = np.asarray(d, dtype=float).reshape(self.horizon, 3)
-        free = self._phi @ z0 + self._psi @ d.reshape(-1)
-        lin = self._gtq @ (free - self.reference(d))
-        tt = self._sel @ free
-        lo = np.concatenate([-self._rate, -1.0 - tt])
-        hi = np.concatenate([self._rate, 1.0 - tt])
-        # a thrust already beyond its limit (a changed capacity): let the bound follow it
-        lo = np.minimum(lo, hi)
+        _, lin, lo, hi = self.bounds(z0, d)
         self._solver.update(q=lin, l=lo, u=hi)
-        self._solver.warm_start(x=self._x_prev, y=self._y_prev)
-        res = self._solver.solve(raise_error=False)
-        x = res.x
-        self.last_status = str(res.info.status)
-        if x is None or not np.all(np.isfinite(x)):
-            # no plan: the unconstrained LQR move, rate-limited (the allocation clips it)
-            u0 = -self.k_lqr @ (z0 - self.reference(d)[:N_STATE])
-            x = np.tile(np.clip(u0, -self.model.max_rate, self.model.max_rate), self.horizon)
+        x, y = self.run_solver()
+        if x is None:
+            x = self.lqr_plan(z0, d)
             self._x_prev = np.zeros(self._nvar)
             self._y_prev = np.zeros(self._ncon)
         else:
             m = N_INPUT
             self._x_prev = np.concatenate([x[m:], x[-m:]])
-            y = res.y
             nh3 = self.horizon * 3
             self._y_prev = np.concatenate(
                 [y[m : self._nvar], y[self._nvar - m : self._nvar],

@@ -47,7 +47,7 @@ from typing import Any
 
 import numpy as np
 
-from .mpc import N_INPUT, N_STATE, SL_Q, CondensedMPC, LinearModel, MPCWeights
+from .mpc import N_INPUT, N_STATE, OSQP_SETTINGS, SL_Q, CondensedMPC, LinearModel, MPCWeights
 
 
 @dataclass(frozen=True)
@@ -264,15 +264,8 @@ class TensionMPC(CondensedMPC):
             A=self._tqp[1].copy(),
             l=np.concatenate([-self._rate, -np.ones(nh * 3), np.zeros(self._n_t + ns)]),
             u=np.concatenate([self._rate, np.ones(nh * 3), np.full(self._n_t + ns, np.inf)]),
-            verbose=False,
-            warm_starting=True,
-            polishing=False,
-            eps_abs=1e-6,
-            eps_rel=1e-6,
             max_iter=self._max_iter,
-            check_termination=10,
-            adaptive_rho=True,
-            adaptive_rho_interval=25,
+            **OSQP_SETTINGS,
         )
         self._x_prev = np.zeros(self._nu + ns)
         self._y_prev = np.zeros(self._tqp[1].shape[0])
@@ -312,12 +305,7 @@ class TensionMPC(CondensedMPC):
         """
         nh, m, ns, nu = self.horizon, N_INPUT, self._ns, self._nu
         d = np.asarray(d, dtype=float).reshape(nh, 3)
-        free = self._phi @ z0 + self._psi @ d.reshape(-1)
-        lin_u = self._gtq @ (free - self.reference(d))
-        tt = self._sel @ free
-        lo = np.concatenate([-self._rate, -1.0 - tt])
-        hi = np.concatenate([self._rate, 1.0 - tt])
-        lo = np.minimum(lo, hi)
+        _, lin_u, lo, hi = self.bounds(z0, d)
         act = self.active_lines(tension)
         c, g = self.tension_rows(z0, d, tension[act], jac[act])
         tm = self.tension_max
@@ -332,13 +320,9 @@ class TensionMPC(CondensedMPC):
             u=np.concatenate([hi, np.full(self._n_t + ns, np.inf)]),
             Ax=ax,
         )
-        self._solver.warm_start(x=self._x_prev, y=self._y_prev)
-        res = self._solver.solve(raise_error=False)
-        x = res.x
-        self.last_status = str(res.info.status)
-        if x is None or not np.all(np.isfinite(x)):
-            u0 = -self.k_lqr @ (z0 - self.reference(d)[:N_STATE])
-            u = np.tile(np.clip(u0, -self.model.max_rate, self.model.max_rate), nh)
+        x, y = self.run_solver()
+        if x is None:
+            u = self.lqr_plan(z0, d)
             self._x_prev = np.zeros(nu + ns)
             self._y_prev = np.zeros(self._tqp[1].shape[0])
         else:
@@ -346,7 +330,6 @@ class TensionMPC(CondensedMPC):
             # the plan shifted by a step; the slacks and the tension rows' duals kept (the
             # sampled steps are fixed relative to now)
             self._x_prev = np.concatenate([u[m:], u[-m:], x[nu:]])
-            y = res.y
             yu, yt = y[:nu], y[nu : nu + 3 * nh]
             self._y_prev = np.concatenate(
                 [yu[m:], yu[-m:], yt[3:], yt[-3:], y[nu + 3 * nh :]]

@@ -8,6 +8,7 @@ pytest.importorskip("osqp")
 pytest.importorskip("scipy")
 
 import iceship_env  # noqa: E402, F401
+from policy_checks import assert_replays  # noqa: E402
 from agents.allocation import allocate  # noqa: E402
 from agents.mpc import (  # noqa: E402
     N_STATE,
@@ -134,17 +135,10 @@ def test_registry_names(env):
 
 
 def test_keeper_is_deterministic_and_bounded(env):
-    obs = _observations(env)
-    a, b = make_policy("baseline", env), make_policy("baseline", env)
-    first = [a(o) for o in obs]
-    a.reset()
-    again = [a(o) for o in obs]
-    other = [b(o) for o in obs]
-    for x, y, z in zip(first, again, other, strict=True):
+    a, first = assert_replays(lambda: make_policy("baseline", env), _observations(env))
+    for x in first:
         assert x.dtype == np.float32 and x.shape == (3,)
         assert np.all(np.abs(x) <= 1.0)
-        np.testing.assert_array_equal(x, y)
-        np.testing.assert_array_equal(x, z)
     nan = a(np.full(env.observation_space.shape, np.nan, dtype=np.float32))
     assert np.all(np.isfinite(nan))
 

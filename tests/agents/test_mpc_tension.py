@@ -12,6 +12,7 @@ pytest.importorskip("osqp")
 pytest.importorskip("scipy")
 
 import iceship_env  # noqa: E402, F401
+from policy_checks import assert_replays  # noqa: E402
 from agents.mpc import N_STATE, SL_Q, SL_T, CondensedMPC, MPCWeights, build_model  # noqa: E402
 from agents.mpc_keeping import MPCStationKeeper, stiffness_matrix  # noqa: E402
 from agents.mpc_tension import (  # noqa: E402
@@ -161,15 +162,9 @@ def test_the_term_lowers_the_predicted_peak_tension(envs):
 def test_keeper_with_the_term_is_deterministic(envs):
     env = envs["spread"]
     obs = _observations(env.observation_space.shape[0])
-    a, b = make_policy("baseline", env), make_policy("baseline", env)
-    first = [a(o) for o in obs]
-    a.reset()
-    again = [a(o) for o in obs]
-    other = [b(o) for o in obs]
-    for x, y, z in zip(first, again, other, strict=True):
+    _, first = assert_replays(lambda: make_policy("baseline", env), obs)
+    for x in first:
         assert x.dtype == np.float32 and np.all(np.abs(x) <= 1.0)
-        np.testing.assert_array_equal(x, y)
-        np.testing.assert_array_equal(x, z)
 
 
 @pytest.mark.parametrize(
