@@ -7,8 +7,9 @@ import pytest
 pytest.importorskip("osqp")
 pytest.importorskip("scipy")
 
-import iceship_env  # noqa: E402, F401
 from policy_checks import assert_replays  # noqa: E402
+
+import iceship_env  # noqa: E402, F401
 from agents.allocation import allocate  # noqa: E402
 from agents.mpc import (  # noqa: E402
     N_STATE,

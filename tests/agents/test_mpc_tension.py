@@ -11,8 +11,9 @@ import pytest
 pytest.importorskip("osqp")
 pytest.importorskip("scipy")
 
-import iceship_env  # noqa: E402, F401
 from policy_checks import assert_replays  # noqa: E402
+
+import iceship_env  # noqa: E402, F401
 from agents.mpc import N_STATE, SL_Q, SL_T, CondensedMPC, MPCWeights, build_model  # noqa: E402
 from agents.mpc_keeping import MPCStationKeeper, stiffness_matrix  # noqa: E402
 from agents.mpc_tension import (  # noqa: E402
