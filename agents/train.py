@@ -707,7 +707,6 @@ class ValidationCallback:
         ranks = sorted({k for k, _ in self.episodes})
         self.envs = {k: make_env_fn(cfg.make_kwargs(k), cfg.wrap_kwargs(), cfg.env_id)()
                      for k in ranks}  # fmt: skip
-        self.env = self.envs[ranks[0]]
         self.path = out / "eval" / "evaluations.npz"
         self.log: dict[str, list] = {k: [] for k in EVAL_KEYS}
         if done and self.path.exists():
