@@ -33,6 +33,7 @@ from .episode_log import EpisodeLog, history_arrays, history_record
 from .extras import require_sb3
 from .normalization import ObsNormalizer, read_stats
 from .spaces import batch, describe, is_dict, rllib_flatten, same_space
+from .tasks import SHIP_ENV
 
 #: The per-episode metrics (and the keys of the mean).
 METRIC_KEYS = (
@@ -366,7 +367,7 @@ PRETRAINED = "pretrained"
 PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 
 
-def pretrained_model(env_id: str = "PackIceShip-v0") -> Path:
+def pretrained_model(env_id: str = SHIP_ENV) -> Path:
     """The model file of the policy shipped for ``env_id`` (one per env).
 
     ``agents/pretrained/model.zip`` for ``PackIceShip-v0``,
@@ -375,7 +376,7 @@ def pretrained_model(env_id: str = "PackIceShip-v0") -> Path:
     Raises:
         ValueError: the package holds no policy for that env.
     """
-    d = PRETRAINED_DIR if env_id == "PackIceShip-v0" else PRETRAINED_DIR / env_id
+    d = PRETRAINED_DIR if env_id == SHIP_ENV else PRETRAINED_DIR / env_id
     p = d / "model.zip"
     if not p.is_file():
         raise ValueError(f"agent 'pretrained': no policy shipped for {env_id} (no {p})")
@@ -395,7 +396,7 @@ def make_agent(agent: str, env: Any) -> Any:
     t = task_of_env(env)
     if agent in t.agents:
         return t.make_policy(agent, env)
-    if t.env_id != "PackIceShip-v0" and agent in CLASSICAL:
+    if t.env_id != SHIP_ENV and agent in CLASSICAL:
         raise ValueError(f"agent {agent!r} does not act in {t.env_id}; its agents: {t.agents}")
     if agent == PRETRAINED:
         return SB3Agent(pretrained_model(t.env_id), env)

@@ -33,11 +33,11 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from .tasks import SHIP_ENV  # the flat-Box env, the only one that takes a frame stack
+
 #: Controllers a residual can be trained on in ``PackIceShip-v0``: the PID with ice-load
 #: feedforward (the base of the shipped residual policy) and the plain PID.
 RESIDUAL_BASES = ("baseline-pid-ff", "pid")
-#: The env id whose observation is a flat ``Box`` (the only one that takes a frame stack).
-SHIP_ENV = "PackIceShip-v0"
 #: The bases of a residual per env (``agents.tasks.ENV_IDS``): each a classical agent of it.
 RESIDUAL_BASES_BY_ENV: dict[str, tuple[str, ...]] = {
     SHIP_ENV: RESIDUAL_BASES,

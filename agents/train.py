@@ -39,6 +39,7 @@ from .extras import has_module, require_sb3
 from .normalization import STATS_FILE, load_vecnormalize, save_stats
 from .residual import DEFAULT_RESIDUAL_SCALE
 from .spaces import batch, obs_keys, sb3_policy
+from .tasks import SHIP_ENV
 
 ALGOS = ("sac", "ppo", "td3")
 
@@ -200,7 +201,7 @@ def default_episode_steps(env_id: str) -> int:
     ``PackIceShip-v0``: :data:`SHIP_TRAINING_EPISODE_STEPS`; the transit and the navigation:
     their registered time limit (the navigation needs whole episodes, ~1400 steps to the goal).
     """
-    if env_id == "PackIceShip-v0":
+    if env_id == SHIP_ENV:
         return SHIP_TRAINING_EPISODE_STEPS
     import gymnasium as gym
 
