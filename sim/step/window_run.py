@@ -166,10 +166,14 @@ def window_run(
     zero3 = np.zeros(3)
     while done < n_steps:
         k = min(n_steps - done, every - r)
+        h0 = buf.hc_n[0]
         status, steps, bad = world_step(
             k, floes, props, buf, hull, prm, table, current, accel, loads[done : done + k],
             stats, vessel, vprm, threads,
         )  # fmt: skip
+        # the stretch's hull contacts carry its own step index: this call's is done + it
+        for row in range(h0, buf.hc_n[0]):
+            buf.hc_idx[row, 0] += done
         if steps > 0:
             accel = zero3
         done += steps

@@ -215,3 +215,21 @@ def test_floe_impulses_sum_per_floe():
     ids, imp = floe_impulses(c, 0.5)
     assert ids.tolist() == [3, 7]
     assert np.array_equal(imp, [[0.0, 1.0, 2.0], [2.0, 0.0, 0.5]])
+
+
+def test_the_steps_of_contacts_through_the_windows_quiet_updates():
+    """The fresh-ice window's quiet updates run several kernel stretches in one call
+    (sim.step.window_run): each contact keeps the step it was made in, so each step's
+    forces still sum to its own load row."""
+    from sim.step import window_run
+
+    s = sim.Simulation(_fresh(speed=1.0), seed=2)
+    s.step(1500)
+    assert window_run.fused(s)  # the window's updates pass in the kernel
+    rows = s.step(300)
+    c = s.hull_contacts()
+    step0 = s._step_count - rows.shape[0]
+    assert c.step.size > 300
+    assert np.all(np.diff(c.step) >= 0) and c.step.min() >= step0
+    assert c.step.max() < s._step_count
+    assert np.array_equal(_step_sums(c, step0, rows.shape[0]), rows[:, F])
