@@ -365,16 +365,21 @@ def cmd_train(args: argparse.Namespace) -> int:
     if args.resume is not None:
         return _resume(args)
     refuse_idle_flags(args, {"residual_scale": "--residual"}, needs="residual")
+    if args.backend == "rllib" and (
+        args.residual is not None
+        or args.frame_stack != 1
+        or args.presets
+        or args.time_limit_terminal
+    ):
+        raise ValueError(
+            "--residual, --frame-stack, --presets and --time-limit-terminal need --backend sb3"
+        )
     out = writable_dir(args.out)
     if any(out.iterdir()):
         raise ValueError(
             f"--out {args.out!r} is not empty (another run's files would mix with this one's): "
             f"continue the run there with --resume {args.out!r}, or use an empty directory"
         )
-    if args.backend == "rllib" and (
-        args.residual is not None or args.frame_stack != 1 or args.presets
-    ):
-        raise ValueError("--residual, --frame-stack and --presets need --backend sb3")
     cfg = TrainConfig(
         algo=args.algo or ("ppo" if args.backend == "rllib" else "sac"),
         timesteps=args.timesteps if args.timesteps is not None else 20000,
@@ -391,6 +396,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         residual=args.residual,
         residual_scale=args.residual_scale,
         frame_stack=args.frame_stack,
+        time_limit_terminal=args.time_limit_terminal,
         eval_freq=args.eval_freq,
         eval_episodes=args.eval_episodes,
         checkpoint_freq=args.checkpoint_freq,
@@ -811,6 +817,12 @@ def add_train_parser(sub: Any) -> argparse.ArgumentParser:
         default=1,
         metavar="K",
         help="stack the last K observations into the policy's input (PackIceShip-v0 only)",
+    )
+    t.add_argument(
+        "--time-limit-terminal",
+        action="store_true",
+        help="end a training episode at the time limit as a termination, not bootstrapped "
+        "(a task whose limit is part of it: the navigation's passage; agents.time_limit)",
     )
     t.add_argument(
         "--resume",

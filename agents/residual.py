@@ -249,13 +249,22 @@ def wrap_env(
     residual: str | None = None,
     residual_scale: float = DEFAULT_RESIDUAL_SCALE,
     frame_stack: int = 1,
+    time_limit_terminal: bool = False,
 ) -> gym.Env:
-    """The training env: ``env`` with the residual (if any), then the frame stack (if k > 1)."""
+    """The training env: ``env`` with the residual (if any), then the frame stack (if k > 1).
+
+    ``time_limit_terminal``: the time limit's truncation reported as a termination
+    (:class:`agents.time_limit.TimeLimitAsTermination`), outermost.
+    """
     check_residual(residual, residual_scale, frame_stack, env_id_of(env))
     if residual is not None:
         env = ResidualAction(env, residual, residual_scale)
     if frame_stack > 1:
         env = FrameStack(env, frame_stack)
+    if time_limit_terminal:
+        from .time_limit import TimeLimitAsTermination
+
+        env = TimeLimitAsTermination(env)
     return env
 
 

@@ -111,6 +111,9 @@ class TrainConfig:
             the env itself).
         residual_scale: the residual scale beta [-] (:mod:`agents.residual`).
         frame_stack: observations stacked into the policy's input [-] (1: none).
+        time_limit_terminal: the time limit ends a training episode as a termination (no
+            bootstrap of its last state: :mod:`agents.time_limit`), for a task whose limit
+            is part of it (the navigation's passage); validation and evaluation unchanged.
         eval_freq: evaluate every this many env steps (total) [steps]; 0: no evaluation.
         eval_episodes: fixed validation episodes per evaluation, the first of
             :func:`iceship_env.seeds.validation_seeds` of the preset (the same every time).
@@ -139,6 +142,7 @@ class TrainConfig:
     residual: str | None = None
     residual_scale: float = DEFAULT_RESIDUAL_SCALE
     frame_stack: int = 1
+    time_limit_terminal: bool = False
     eval_freq: int = 2000
     eval_episodes: int = 5
     checkpoint_freq: int = 5000
@@ -182,12 +186,18 @@ class TrainConfig:
             kw["preset"] = self.rank_preset(0 if rank is None else rank)
         return kw
 
-    def wrap_kwargs(self) -> dict[str, Any]:
-        """The :func:`agents.residual.wrap_env` keyword arguments (residual, frame stack)."""
+    def wrap_kwargs(self, training: bool = True) -> dict[str, Any]:
+        """The :func:`agents.residual.wrap_env` keyword arguments (residual, frame stack).
+
+        Args:
+            training: for the learner's envs (False: the validation envs, which run the
+                time limit as registered).
+        """
         return {
             "residual": self.residual,
             "residual_scale": float(self.residual_scale),
             "frame_stack": int(self.frame_stack),
+            "time_limit_terminal": bool(self.time_limit_terminal) and training,
         }
 
 
@@ -706,8 +716,8 @@ class ValidationCallback:
         self.episodes = _validation_episodes(cfg)
         self.seeds = [s for _, s in self.episodes]
         ranks = sorted({k for k, _ in self.episodes})
-        self.envs = {k: make_env_fn(cfg.make_kwargs(k), cfg.wrap_kwargs(), cfg.env_id)()
-                     for k in ranks}  # fmt: skip
+        val = cfg.wrap_kwargs(training=False)  # the time limit as registered
+        self.envs = {k: make_env_fn(cfg.make_kwargs(k), val, cfg.env_id)() for k in ranks}
         self.path = out / "eval" / "evaluations.npz"
         self.log: dict[str, list] = {k: [] for k in EVAL_KEYS}
         if done and self.path.exists():

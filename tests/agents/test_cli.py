@@ -196,6 +196,7 @@ BAD_FLAGS = [
     (["train", "--frame-stack", "0"], "--frame-stack"),
     (["train", "--frame-stack", "65"], "--frame-stack"),
     (["train", "--eval-episodes", "1001"], "--eval-episodes"),
+    (["train", "--backend", "rllib", "--time-limit-terminal"], "--time-limit-terminal"),
     (["curves", "--group", "a=x", "--reference", "b"], "--reference"),
 ]
 
