@@ -96,10 +96,10 @@ def keyed_cache_dir() -> Iterator[Path]:
 
 
 # said once, before the first compilation of a source, so that no progress display stands
-# still without a word (the env's cold start: 154.5 s on an idle 2-core machine, all of it
+# still without a word (the env's cold start: 122-155 s on an idle 2-core machine, all of it
 # on one core; docs/performance.md, "Cold start")
 COMPILE_NOTICE = (
-    "compiling the physics kernels for this machine, once: about 2.5 min on a free core, "
+    "compiling the physics kernels for this machine, once: about 2-2.5 min on a free core, "
     "longer on busy ones (cached in {path})"
 )
 

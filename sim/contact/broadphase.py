@@ -223,8 +223,8 @@ def build_cells(
         cell_floes: (n,) int64 output, floe indices grouped by cell, increasing within a cell.
     """
     build_level_cells(
-        pos, np.empty(0), 0.0, 0.0, length, width, ncx, ncy, 0, 0, cell_of, cell_start,
-        cell_floes,
+        pos, np.empty(0), 0.0, 0.0, length, width, ncx, ncy, np.int64(0), np.int64(0), cell_of,
+        cell_start, cell_floes,
     )  # fmt: skip
 
 

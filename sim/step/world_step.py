@@ -468,7 +468,7 @@ def world_step(
     hull_load = np.zeros(6)
     prev = ContactList(buf.prev_i, buf.prev_j, buf.prev_ft, buf.prev_warm)
     new = ContactList(buf.new_i, buf.new_j, buf.new_ft, buf.new_warm)
-    flip = False
+    flip = np.bool_(False)  # typed bool, not a literal: one specialisation of the exits
     disp = np.empty(3)
     drag = np.empty(3)  # the floes' total drag, each step
     part = np.empty((n_blocks(n) if prm.parallel else 0, 6))  # the threaded check's ranges
@@ -488,7 +488,7 @@ def world_step(
             # room in the contacts' record for every floe the list holds (a bound)
             need = buf.hc_n[0] + min(n_hp, n)
             if need > buf.hc_force.shape[0]:
-                return _settle_history(buf, flip, STATUS_CONTACT_OVERFLOW, step, need)
+                return _settle_history(buf, flip, np.int64(STATUS_CONTACT_OVERFLOW), step, need)
         # hydrodynamics first: it overwrites the force/torque accumulators (and buf.v_sub)
         if threads is not None and prm.parallel:
             hydro_loads_par(floes, props, buf, prm, table, current)
@@ -535,4 +535,4 @@ def world_step(
             status, bad = _check_floes(floes, props, buf, prm, stats)
             if status != STATUS_OK:
                 return _settle_history(buf, flip, status, step + 1, bad)
-    return _settle_history(buf, flip, STATUS_OK, n_steps, -1)
+    return _settle_history(buf, flip, np.int64(STATUS_OK), n_steps, np.int64(-1))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
@@ -232,3 +233,46 @@ def test_a_corrupted_kernel_cache_heals_on_the_next_start(tmp_path):
     assert "compiled-kernel cache" in second.stderr and "rebuilding" in second.stderr
     third = run()
     assert third.returncode == 0 and "compiled-kernel cache" not in third.stderr
+
+
+# Kernels the env's first step may compile more than once, each with its reason; any other
+# kernel of sim with a second specialisation is a first run's compile paid twice.
+_SPECIALISED = {
+    "sim.contact.geometry._arc_in_disk": "a literal flag choosing the arc's side",
+    "sim.contact.geometry._sample_dir": "the literal -1 (no sample) on one path; a lookup",
+}
+
+_LIST_SPECIALISATIONS = r"""
+import json, sys
+import gymnasium as gym
+import iceship_env
+from numba.core.registry import CPUDispatcher
+
+env = gym.make("PackIceShip-v0")
+env.reset(seed=0)
+env.step(env.action_space.sample())
+out = {}
+for name, mod in list(sys.modules.items()):
+    if not name.startswith("sim.") or mod is None:
+        continue
+    for attr in vars(mod).values():
+        if isinstance(attr, CPUDispatcher) and attr.py_func.__module__ == name:
+            out[f"{name}.{attr.py_func.__qualname__}"] = len(attr.signatures)
+print(json.dumps(out))
+"""
+
+
+def test_the_env_step_types_each_kernel_once():
+    """A fresh interpreter's env step compiles (or loads) one specialisation per kernel.
+
+    A literal argument (``f(..., 0)``, ``f(..., False)`` from jitted code) makes numba compile
+    a callee again for that value; the first run's compile pays each copy in full.
+    """
+    r = subprocess.run([sys.executable, "-c", _LIST_SPECIALISATIONS], capture_output=True,
+                       text=True, cwd=ROOT, timeout=900)  # fmt: skip
+    assert r.returncode == 0, r.stderr[-2000:]
+    counts = json.loads(r.stdout.strip().splitlines()[-1])
+    assert "sim.step.world_step.world_step" in counts
+    assert counts["sim.step.world_step._settle_history"] == 1  # 6 with literal exits
+    extra = {k: n for k, n in counts.items() if n > 1 and k not in _SPECIALISED}
+    assert not extra, extra
