@@ -761,7 +761,7 @@ def floe_hull_contacts(
     if status != STATUS_OK:
         return n_touch, status, bad
     # canonical order: by floe index
-    sort_indices(buf.touched, n_touch)
+    sort_indices(buf.touched, np.int64(n_touch))  # typed: one specialisation
     _hull_forces(floes, props, buf, hull, prm, n_touch, hull_load, stats)
     if prm.disk_loads:
         hull.disk_force[:] = 0.0

@@ -262,14 +262,19 @@ print(json.dumps(out))
 """
 
 
-def test_the_env_step_types_each_kernel_once():
-    """A fresh interpreter's env step compiles (or loads) one specialisation per kernel.
+@pytest.mark.skipif(
+    not os.environ.get("ICESHIP_FULL"), reason="compiles every kernel (ICESHIP_FULL=1)"
+)
+def test_the_env_step_types_each_kernel_once(tmp_path):
+    """A first run's env step compiles one specialisation per kernel (an empty cache).
 
     A literal argument (``f(..., 0)``, ``f(..., False)`` from jitted code) makes numba compile
-    a callee again for that value; the first run's compile pays each copy in full.
+    a callee again for that value; the first run's compile pays each copy in full. (From a
+    filled cache the callees are not loaded at all: the step's code holds them.)
     """
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), PYTHONPATH=str(ROOT))
     r = subprocess.run([sys.executable, "-c", _LIST_SPECIALISATIONS], capture_output=True,
-                       text=True, cwd=ROOT, timeout=900)  # fmt: skip
+                       text=True, cwd=ROOT, env=env, timeout=1800)  # fmt: skip
     assert r.returncode == 0, r.stderr[-2000:]
     counts = json.loads(r.stdout.strip().splitlines()[-1])
     assert "sim.step.world_step.world_step" in counts
