@@ -3,7 +3,8 @@
 Runs ``PackIceNavigation-v0`` under the ``straight`` baseline (agents.navigation) with its
 speed over ground set to each ``--speeds`` value, on training seeds (not the benchmark's),
 and prints per episode and per speed: success, time, ice work, propulsion energy and the
-two penalties of the reward they give (ice work / 10 MJ + energy / 100 MJ, default weights).
+two penalties of the reward they give (the env's weights and scales: by default ice work /
+10 MJ + energy / 100 MJ).
 
 Run: python benchmarks/navigation_speed.py --preset moderate --speeds 1.5 1.0 0.7
      [--seeds 101 202 303]
@@ -42,10 +43,15 @@ def main() -> None:
             nav = NavigationKeeper.from_env(env)
             nav.speed = speed
             m = run_navigation_episode(env, Straight(nav), seed)["metrics"]
+            u = env.unwrapped  # the reward's own weights and scales [J]
+            w, sc = u.navigation.reward_weights, u._nav_scales
             env.close()
             row = {k: m[k] for k in ("seed", "success", "time_s", "ice_work_MJ",
                                      "propulsion_energy_MJ")}  # fmt: skip
-            row["penalties"] = m["ice_work_MJ"] / 10.0 + m["propulsion_energy_MJ"] / 100.0
+            row["penalties"] = (
+                w["ice_work"] * m["ice_work_MJ"] * 1e6 / sc["work_scale"]
+                + w["energy"] * m["propulsion_energy_MJ"] * 1e6 / sc["energy_scale"]
+            )
             rows.append(row)
             print(json.dumps({"speed_mps": speed, **row}), flush=True)
         n = len(rows)

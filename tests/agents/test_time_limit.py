@@ -69,10 +69,6 @@ def test_training_envs_take_it_validation_envs_do_not() -> None:
     assert TrainConfig().wrap_kwargs()["time_limit_terminal"] is False
 
 
-def _outer_is_time_limit_terminal(env: gym.Env) -> bool:
-    return isinstance(env, TimeLimitAsTermination)
-
-
 def test_the_factory_wraps_training_envs_and_the_validation_callback_does_not(tmp_path) -> None:
     pytest.importorskip("stable_baselines3")
     from agents.train import make_env_fn, validation_callback
@@ -80,15 +76,15 @@ def test_the_factory_wraps_training_envs_and_the_validation_callback_does_not(tm
     cfg = TrainConfig(time_limit_terminal=True, max_episode_steps=3, eval_episodes=1,
                       out=str(tmp_path))  # fmt: skip
     env = make_env_fn(cfg.make_kwargs(), cfg.wrap_kwargs(), cfg.env_id)()
-    assert _outer_is_time_limit_terminal(env)
+    assert isinstance(env, TimeLimitAsTermination)
     env.reset(seed=0)
-    steps = [env.step(env.action_space.sample() * 0.0) for _ in range(3)]
+    steps = [env.step(np.zeros(env.action_space.shape, np.float32)) for _ in range(3)]
     assert [s[2:4] for s in steps] == [(False, False), (False, False), (True, False)]
     assert steps[-1][4][TIME_LIMIT_KEY] is True
     env.close()
     plain = make_env_fn(cfg.make_kwargs(), TrainConfig().wrap_kwargs(), cfg.env_id)()
-    assert not _outer_is_time_limit_terminal(plain)
+    assert not isinstance(plain, TimeLimitAsTermination)
     plain.close()
     (tmp_path / "eval").mkdir()
     cb = validation_callback(cfg, None, tmp_path, 100, 0.0)
-    assert cb.envs and not any(_outer_is_time_limit_terminal(e) for e in cb.envs.values())
+    assert cb.envs and not any(isinstance(e, TimeLimitAsTermination) for e in cb.envs.values())
