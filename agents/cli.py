@@ -29,7 +29,7 @@ RESIDUAL_BASES = ("baseline-pid-ff", "pid")  # agents.residual.RESIDUAL_BASES, c
 RESIDUAL_BASES_BY_ENV = {
     "PackIceShip-v0": RESIDUAL_BASES,
     "PackIceTransit-v0": ("course-keeper",),
-    "PackIceNavigation-v0": ("straight", "planner"),
+    "PackIceNavigation-v0": ("straight", "planner", "straight-setpoint"),
 }
 ENV_IDS = (
     "PackIceShip-v0",
@@ -801,7 +801,9 @@ def add_train_parser(sub: Any) -> argparse.ArgumentParser:
         "--residual",
         choices=list(dict.fromkeys(b for v in RESIDUAL_BASES_BY_ENV.values() for b in v)),
         default=None,
-        help="learn a residual on this controller: clip(base(obs) + beta pi(obs), -1, 1); "
+        help="learn a residual on this controller: clip(base(obs) + beta pi(obs), -1, 1), "
+        "or on its setpoints (straight-setpoint: speed U0 (1 + beta pi_0), course "
+        "beta 30 deg pi_1); "
         + "; ".join(f"{e}: {', '.join(v)}" for e, v in RESIDUAL_BASES_BY_ENV.items()),
     )
     t.add_argument(

@@ -147,19 +147,23 @@ class NavigationKeeper:
         s = obs["state"] if isinstance(obs, dict) else obs
         return np.asarray(s, dtype=np.float64) * self.scales
 
-    def command(self, x: np.ndarray, chi_d: float, cross_track: float = 0.0) -> np.ndarray:
+    def command(
+        self, x: np.ndarray, chi_d: float, cross_track: float = 0.0, speed: float | None = None
+    ) -> np.ndarray:
         """The propulsion command (2,) float32 steering the course chi_d [rad] (from the axis).
 
         ``cross_track``: the offset from the line to keep (0: chi_d is the course itself).
+        ``speed``: the speed over ground to hold [m/s] (None: :attr:`speed`).
         """
+        speed = self.speed if speed is None else float(speed)
         chi, psi = float(x[INDEX["course"]]), float(x[INDEX["heading"]])
         t = np.zeros(len(TRANSIT_OBS_FIELDS))
         t[_T["u"]], t[_T["v"]], t[_T["r"]] = x[INDEX["u"]], x[INDEX["v"]], x[INDEX["r"]]
         t[_T["course_err"]] = obs_mod.wrap_angle(chi - chi_d)
         t[_T["heading_err"]] = obs_mod.wrap_angle(psi - chi_d)
         along = float(x[INDEX["speed"]]) * math.cos(chi - chi_d)
-        t[_T["speed_err"]] = along - self.speed
-        t[_T["speed_cmd"]] = self.speed
+        t[_T["speed_err"]] = along - speed
+        t[_T["speed_cmd"]] = speed
         t[_T["cross_track"]] = cross_track
         return self.keeper(t)
 
@@ -185,8 +189,20 @@ class Straight:
 
     def __call__(self, obs: Any) -> np.ndarray:
         """The propulsion command (2,) float32."""
+        return self.steer(obs)
+
+    def steer(self, obs: Any, course: float = 0.0, speed: float | None = None) -> np.ndarray:
+        """The propulsion command (2,) float32 for a course and a speed other than the line's.
+
+        Args:
+            obs: the env's observation (a dict or its ``"state"``).
+            course: the desired course chi_d from the channel axis [rad]; with the LOS pull
+                back to the line, a constant chi_d holds the ship at a cross-track offset
+                Delta tan(chi_d) from it (Delta the lookahead).
+            speed: the speed over ground to hold [m/s] (None: the preset's).
+        """
         x = self.nav.state(obs)
-        return self.nav.command(x, 0.0, float(x[INDEX["channel_offset"]]))
+        return self.nav.command(x, course, float(x[INDEX["channel_offset"]]), speed)
 
     def describe(self) -> dict[str, Any]:
         """What the controller is (JSON-able)."""

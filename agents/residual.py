@@ -16,6 +16,19 @@ saturates: appended to a ``Box`` vector, or under the key ``"base_action"`` (a `
 (n_act,))`` entry) of a ``Dict`` observation. With ``pi = 0`` the agent is the base
 controller: learning starts from its performance.
 
+A residual can move a keeper's setpoints instead of its command (:data:`SETPOINT_BASES`,
+:class:`SetpointComposer`): on ``straight-setpoint`` the policy's two actions set the speed
+and the course the navigation's course keeper holds,
+
+    U_d = U_0 max(0, 1 + beta pi_0(o')),    chi_d = beta chi_max pi_1(o')
+
+(U_0 the preset's speed, chi_max = :data:`COURSE_SPAN` from the channel axis), and the
+keeper's PI and LOS loops track them. A command residual on a PI speed loop is undone by its
+integrator (a held cut in propeller lowers the speed, the error winds the integral up and the
+base command rises to restore it), so a slower passage needs an ever larger residual; a
+setpoint residual says "hold 0.8 U_0" with one constant action. The policy sees the last
+command sent under ``"base_action"`` (zeros at an episode's start).
+
 Frame stacking (``PackIceShip-v0`` only, a flat ``Box`` observation): ``o'' = [o'_(t-K+1),
 ..., o'_t]`` (oldest first; at an episode's start the first observation repeated), for a
 policy that needs history to anticipate.
@@ -42,8 +55,12 @@ RESIDUAL_BASES = ("baseline-pid-ff", "pid")
 RESIDUAL_BASES_BY_ENV: dict[str, tuple[str, ...]] = {
     SHIP_ENV: RESIDUAL_BASES,
     "PackIceTransit-v0": ("course-keeper",),
-    "PackIceNavigation-v0": ("straight", "planner"),
+    "PackIceNavigation-v0": ("straight", "planner", "straight-setpoint"),
 }
+#: Bases whose setpoints the residual moves (:class:`SetpointComposer`): name -> the agent.
+SETPOINT_BASES = {"straight-setpoint": "straight"}
+#: chi_max: the course setpoint's span per unit of ``beta pi_1`` [rad] (30 deg).
+COURSE_SPAN = float(np.pi / 6.0)
 #: Every base of any env (the CLI's ``--residual`` choices), in the table's order.
 ALL_RESIDUAL_BASES = tuple(dict.fromkeys(b for v in RESIDUAL_BASES_BY_ENV.values() for b in v))
 #: The key of the base command in a ``Dict`` observation.
@@ -147,6 +164,73 @@ class ResidualComposer:
         return np.clip(self.base_action + np.float32(self.scale) * r, -1.0, 1.0)
 
 
+class SetpointComposer:
+    """A residual on a course keeper's speed and course setpoints (module notes).
+
+    The same interface as :class:`ResidualComposer`: :meth:`observe` then :meth:`command`
+    once a step; the keeper runs once a step, in :meth:`command`, on the setpoints the
+    residual gives.
+
+    Args:
+        base: a name of :data:`SETPOINT_BASES`.
+        env: the env (a navigation env; its keeper, speed and scales).
+        scale: the residual scale beta [-].
+    """
+
+    def __init__(self, base: str, env: Any, scale: float = DEFAULT_RESIDUAL_SCALE) -> None:
+        from .tasks import task
+
+        env_id = env_id_of(env)
+        check_residual(base, scale, 1, env_id)
+        if base not in SETPOINT_BASES:
+            raise ValueError(f"base must be one of {tuple(SETPOINT_BASES)}, got {base!r}")
+        self.base_name = base
+        self.scale = float(scale)
+        self.base = task(env_id).make_policy(SETPOINT_BASES[base], env)
+        self.speed0 = float(self.base.nav.speed)
+        self.n_act = int(np.prod(env.action_space.shape))
+        self.base_action = np.zeros(self.n_act, dtype=np.float32)
+        self._obs: Any = None
+
+    def reset(self) -> None:
+        """Clear the keeper's state and the last command (at an episode's start)."""
+        self.base.reset()
+        self.base_action = np.zeros(self.n_act, dtype=np.float32)
+        self._obs = None
+
+    def observe(self, obs: Any) -> Any:
+        """Keep ``obs`` for the next command; the policy's input (the last command added)."""
+        self._obs = obs
+        if isinstance(obs, dict):
+            return {**obs, BASE_ACTION_KEY: self.base_action.copy()}
+        return np.concatenate([np.asarray(obs, dtype=np.float32), self.base_action])
+
+    def setpoints(self, residual: np.ndarray) -> tuple[float, float]:
+        """(U_d [m/s], chi_d [rad]) for the residual (2,) (clipped to [-1, 1])."""
+        r = np.clip(np.asarray(residual, dtype=np.float64).reshape(self.n_act), -1.0, 1.0)
+        speed = self.speed0 * max(0.0, 1.0 + self.scale * float(r[0]))
+        return speed, self.scale * COURSE_SPAN * float(r[1])
+
+    def command(self, residual: np.ndarray) -> np.ndarray:
+        """The keeper's command (n_act,) float32 holding the residual's setpoints."""
+        if self._obs is None:
+            raise RuntimeError("command() before observe(): reset the env and observe first")
+        speed, course = self.setpoints(residual)
+        self.base_action = np.asarray(
+            self.base.steer(self._obs, course, speed), dtype=np.float32
+        ).reshape(self.n_act)
+        return self.base_action.copy()
+
+
+def make_composer(
+    base: str, env: Any, scale: float = DEFAULT_RESIDUAL_SCALE
+) -> ResidualComposer | SetpointComposer:
+    """The composer of a residual on ``base``: on its setpoints or on its command."""
+    if base in SETPOINT_BASES:
+        return SetpointComposer(base, env, scale)
+    return ResidualComposer(base, env, scale)
+
+
 class FrameHistory:
     """The last ``k`` observations, concatenated oldest first.
 
@@ -198,7 +282,7 @@ class ResidualAction(gym.Wrapper):
         self, env: gym.Env, base: str = "baseline-pid-ff", scale: float = DEFAULT_RESIDUAL_SCALE
     ) -> None:
         super().__init__(env)
-        self.composer = ResidualComposer(base, env, scale)
+        self.composer = make_composer(base, env, scale)
         n = self.composer.n_act
         self.observation_space = policy_space(env.observation_space, n)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (n,), dtype=np.float32)
@@ -283,9 +367,7 @@ class PolicyInput:
     ) -> None:
         env_id = SHIP_ENV if env is None else env_id_of(env)
         check_residual(residual, residual_scale, frame_stack, env_id)
-        self.composer = (
-            None if residual is None else ResidualComposer(residual, env, residual_scale)
-        )
+        self.composer = None if residual is None else make_composer(residual, env, residual_scale)
         self.history = FrameHistory(frame_stack) if frame_stack > 1 else None
         self._started = False
 
