@@ -47,8 +47,11 @@ def test_bases_table_covers_every_env_and_keeps_the_ship_bases():
     assert RESIDUAL_BASES_BY_ENV["PackIceShip-v0"] == RESIDUAL_BASES == ("baseline-pid-ff", "pid")
     assert set(RESIDUAL_BASES_BY_ENV) == set(ENV_IDS)
     assert CLI_TABLE == RESIDUAL_BASES_BY_ENV
+    from agents.residual import SETPOINT_BASES
+
     for env_id, bases in RESIDUAL_BASES_BY_ENV.items():
-        assert set(bases) <= set(task(env_id).agents)  # each base is a classical agent
+        # each base is a classical agent, or the setpoints of one
+        assert {SETPOINT_BASES.get(b, b) for b in bases} <= set(task(env_id).agents)
     assert set(ALL_RESIDUAL_BASES) == {b for v in RESIDUAL_BASES_BY_ENV.values() for b in v}
 
 
@@ -71,7 +74,7 @@ def test_frame_stack_is_the_ship_only():
 def test_cli_refuses_a_wrong_base_for_the_env(tmp_path, capsys):
     rc = main(["train", "--env", NAVIGATION_ENV, "--residual", "pid", "--out", str(tmp_path / "n")])
     err = capsys.readouterr().err
-    assert rc == 2 and "must be one of ('straight', 'planner')" in err
+    assert rc == 2 and "must be one of ('straight', 'planner', 'straight-setpoint')" in err
     rc = main(["train", "--env", TRANSIT_ENV, "--residual", "baseline-pid-ff", "--out",
                str(tmp_path / "t")])  # fmt: skip
     assert rc == 2 and "('course-keeper',)" in capsys.readouterr().err
@@ -259,3 +262,91 @@ def test_train_with_two_presets_writes_both_ranks(tmp_path):
     ]
     ev = np.load(out / "eval" / "evaluations.npz")
     assert ev["results"].shape == (1, 2)
+
+
+def test_setpoint_bases_are_agents_of_their_env():
+    from agents.residual import SETPOINT_BASES
+    from agents.tasks import task
+
+    nav = task(NAVIGATION_ENV).agents
+    assert set(SETPOINT_BASES) <= set(RESIDUAL_BASES_BY_ENV[NAVIGATION_ENV])
+    assert set(SETPOINT_BASES.values()) <= set(nav)
+
+
+def test_setpoints_from_the_residual():
+    """U_d = U_0 max(0, 1 + beta r_0), chi_d = beta (pi / 6) r_1, r clipped to [-1, 1]."""
+    from agents.residual import COURSE_SPAN, SetpointComposer
+
+    env = _nav()
+    c = SetpointComposer("straight-setpoint", env, 0.5)
+    u0 = env.unwrapped.navigation.target_speed
+    assert c.speed0 == u0 == 2.0 and COURSE_SPAN == pytest.approx(np.pi / 6)
+    speed, course = c.setpoints(np.array([-0.5, 0.4]))
+    assert speed == pytest.approx(0.75 * u0) and course == pytest.approx(0.5 * np.pi / 6 * 0.4)
+    speed, course = c.setpoints(np.array([3.0, -7.0]))  # clipped to [-1, 1]
+    assert speed == pytest.approx(1.5 * u0) and course == pytest.approx(-0.5 * np.pi / 6)
+    assert SetpointComposer("straight-setpoint", env, 2.0).setpoints(np.array([-1.0, 0]))[0] == 0
+    with pytest.raises(RuntimeError, match="before observe"):
+        c.command(np.zeros(2))
+    with pytest.raises(ValueError, match="base must be one of"):
+        SetpointComposer("straight", env, 0.5)
+
+
+def test_zero_setpoint_residual_is_straight_bitwise():
+    """pi == 0 on the setpoints: the wrapper and the evaluation input act as ``straight``."""
+    from agents.navigation import make_policy
+
+    base_env, raw = _nav(), _nav()
+    wrapped = ResidualAction(_nav(), "straight-setpoint", 0.5)
+    ctrl = make_policy("straight", base_env)
+    pin = PolicyInput(raw, "straight-setpoint", 0.5, 1)
+    ctrl.reset()
+    pin.reset()
+    o1, _ = base_env.reset(seed=11)
+    o2, _ = wrapped.reset(seed=11)
+    o3, _ = raw.reset(seed=11)
+    assert wrapped.observation_space.contains(o2)
+    np.testing.assert_array_equal(o2[BASE_ACTION_KEY], np.zeros(2, np.float32))
+    zero, last, done, steps = np.zeros(2, np.float32), np.zeros(2, np.float32), False, 0
+    while not done:
+        a = ctrl(o1)
+        seen = pin.observe(o3)
+        for k in o1:
+            np.testing.assert_array_equal(o2[k], o1[k])
+            np.testing.assert_array_equal(seen[k], o1[k])
+        np.testing.assert_array_equal(o2[BASE_ACTION_KEY], last)  # the last command sent
+        np.testing.assert_array_equal(seen[BASE_ACTION_KEY], last)
+        cmd = pin.command(zero)
+        np.testing.assert_array_equal(cmd, a)
+        o1, r1, t1, t2, _ = base_env.step(a)
+        o2, r2, *_, info = wrapped.step(zero)
+        o3, r3, *_ = raw.step(cmd)
+        np.testing.assert_array_equal(info["command"], a)
+        assert r1 == r2 == r3
+        last, done, steps = a, t1 or t2, steps + 1
+    assert steps == 30
+
+
+@pytest.mark.slow
+def test_held_setpoints_are_tracked():
+    """A constant residual holds the speed U_d and the LOS offset Delta tan(chi_d) in calm ice."""
+    from agents.residual import SetpointComposer
+
+    env = ResidualAction(_nav(max_episode_steps=520), "straight-setpoint", 0.5)
+    comp = env.composer
+    assert isinstance(comp, SetpointComposer)
+    lookahead = comp.base.nav.lookahead
+    for act in ([-0.6, 0.0], [0.0, 0.5]):
+        speed_d, course_d = comp.setpoints(np.array(act))
+        env.reset(seed=3)
+        speeds, offsets = [], []
+        for _ in range(520):  # the LOS offset settles in ~5 Delta / U (overshoot once)
+            _, _, term, trunc, info = env.step(np.array(act, np.float32))
+            speeds.append(info["speed"])
+            offsets.append(info["channel_offset"])
+            assert not term
+        if act[0] != 0.0:  # the speed held
+            assert abs(np.mean(speeds[-60:]) - speed_d) < 0.05 * speed_d
+        else:  # the offset held
+            want = lookahead * np.tan(course_d)
+            assert abs(np.mean(offsets[-40:]) - want) < 0.15 * abs(want) + 2.0
