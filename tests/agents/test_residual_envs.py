@@ -155,7 +155,8 @@ def test_zero_residual_is_the_base_agent_bitwise(base):
 
 @pytest.mark.slow
 @needs_sb3
-def test_train_resume_evaluate_and_pretrained_navigation(tmp_path, monkeypatch):
+@pytest.mark.parametrize("base", ["straight", "straight-setpoint"])
+def test_train_resume_evaluate_and_pretrained_navigation(tmp_path, monkeypatch, base):
     from agents import evaluate as ev_mod
     from agents.evaluate import SB3Agent, make_agent
     from agents.navigation_task import run_navigation_episode
@@ -163,14 +164,14 @@ def test_train_resume_evaluate_and_pretrained_navigation(tmp_path, monkeypatch):
 
     out = tmp_path / "run"
     hp = {"n_steps": 64, "batch_size": 32, "n_epochs": 1, "policy_kwargs": {"net_arch": [16]}}
-    args = ["train", "--env", NAVIGATION_ENV, "--residual", "straight", "--residual-scale",
+    args = ["train", "--env", NAVIGATION_ENV, "--residual", base, "--residual-scale",
             "0.4", "--algo", "ppo", "--timesteps", "128", "--max-episode-steps", "16",
             "--preset", "calm", "--eval-freq", "64", "--eval-episodes", "1",
             "--checkpoint-freq", "64", "--hyperparams", json.dumps(hp), "--out", str(out),
             "--no-progress-bar"]  # fmt: skip
     assert main(args) == 0
     saved = json.loads((out / "config.json").read_text())
-    assert saved["residual"] == "straight" and saved["residual_scale"] == 0.4
+    assert saved["residual"] == base and saved["residual_scale"] == 0.4
     assert saved["max_episode_steps"] == 16 and saved["env_id"] == NAVIGATION_ENV
     stats = json.loads((out / "vecnormalize.json").read_text())
     assert BASE_ACTION_KEY in stats["norm_obs_keys"] and BASE_ACTION_KEY in stats["obs_rms"]
@@ -179,10 +180,10 @@ def test_train_resume_evaluate_and_pretrained_navigation(tmp_path, monkeypatch):
     ev = load_evaluations(out)
     assert ev["timesteps"].tolist() == [64, 128, 192]
     # the checkpoint at 192 is the policy validated at 192: the evaluation agent (config.json
-    # beside it: the residual on straight) reproduces that return bit for bit
+    # beside it: the residual on its base) reproduces that return bit for bit
     env = _nav(max_episode_steps=16)
     agent = make_agent(str(out / "checkpoints" / "ppo_192_steps.zip"), env)
-    assert isinstance(agent, SB3Agent) and agent.residual == "straight"
+    assert isinstance(agent, SB3Agent) and agent.residual == base
     assert agent.residual_scale == 0.4
     seed = json.loads((out / "config.json").read_text())["validation_seeds"][0]
     m = run_navigation_episode(env, agent, seed)["metrics"]
@@ -195,7 +196,7 @@ def test_train_resume_evaluate_and_pretrained_navigation(tmp_path, monkeypatch):
         assert rc == 0
         got = json.loads((tmp_path / f"ev{i}" / "metrics.json").read_text())
         assert got["config"]["env"] == NAVIGATION_ENV
-        assert got["controller"]["residual"] == "straight"
+        assert got["controller"]["residual"] == base
     # a residual model refuses an env its base does not act in
     with pytest.raises(ValueError, match=f"residual for {TRANSIT_ENV} must be one of"):
         SB3Agent(out / "model.zip", gym.make(TRANSIT_ENV, max_episode_steps=3))
@@ -205,7 +206,7 @@ def test_train_resume_evaluate_and_pretrained_navigation(tmp_path, monkeypatch):
     monkeypatch.setattr(ev_mod, "PRETRAINED_DIR", shipped)
     p = make_agent("pretrained", env)
     assert isinstance(p, SB3Agent) and p.path == shipped / NAVIGATION_ENV / "model.zip"
-    assert p.residual == "straight"
+    assert p.residual == base
     with pytest.raises(ValueError, match=f"no policy shipped for {TRANSIT_ENV}"):
         make_agent("pretrained", gym.make(TRANSIT_ENV, max_episode_steps=3))
     with pytest.raises(ValueError, match="no policy shipped for PackIceShip-v0"):
