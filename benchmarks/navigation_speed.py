@@ -44,7 +44,7 @@ def main() -> None:
             nav.speed = speed
             m = run_navigation_episode(env, Straight(nav), seed)["metrics"]
             u = env.unwrapped  # the reward's own weights and scales [J]
-            w, sc = u.navigation.reward_weights, u._nav_scales
+            w, sc = u.navigation.reward_weights, u.reward_scales
             env.close()
             row = {k: m[k] for k in ("seed", "success", "time_s", "ice_work_MJ",
                                      "propulsion_energy_MJ")}  # fmt: skip

@@ -384,6 +384,11 @@ class PackIceNavigationEnv(PackIceTransitEnv):
             "channel_half_width": float(self.navigation.half_width),
         }
 
+    @property
+    def reward_scales(self) -> dict[str, float]:
+        """The reward's scales (a copy): progress_scale [m], work_scale and energy_scale [J]."""
+        return dict(self._nav_scales)
+
     def _observation_space(self) -> spaces.Space:
         """``Dict(state=Box(OBS_FIELDS' bounds), ice_map=Box(0, [1, 10, 1], (3, rows, cols)))``."""
         rows, cols = self.transit.ice_map.rows, self.transit.ice_map.cols

@@ -175,6 +175,14 @@ def test_bad_settings_are_refused_at_make(kw, name):
         PackIceNavigationEnv(**kw)
 
 
+def test_reward_scales_are_the_given_ones_and_a_copy():
+    env = PackIceNavigationEnv(work_scale=2e6, energy_scale=5e7)
+    sc = env.reward_scales
+    assert sc["work_scale"] == 2e6 and sc["energy_scale"] == 5e7 and sc["progress_scale"] > 0
+    sc["work_scale"] = 1.0
+    assert env.reward_scales["work_scale"] == 2e6
+
+
 def test_the_layout_is_documented():
     table = obs_mod.observation_table(fields=NAVIGATION_OBS_FIELDS)
     assert ec.documented_layout("navigation.md") == table
