@@ -270,7 +270,8 @@ class ResidualAction(gym.Wrapper):
     The observation is ``[o, a_base(o)]`` (n + n_act,), or the ``Dict`` with
     ``"base_action"`` (:func:`policy_space`); the action the residual in [-1, 1]^n_act;
     ``info["base_action"]`` and ``info["command"]`` give what the base asked and what was
-    sent. Rewards, termination and the env's info are the env's.
+    sent (on a setpoint base, :class:`SetpointComposer`: the last command and this one).
+    Rewards, termination and the env's info are the env's.
 
     Args:
         env: an env of :data:`RESIDUAL_BASES_BY_ENV` (``gym.make``).
@@ -294,7 +295,7 @@ class ResidualAction(gym.Wrapper):
         return self.composer.observe(obs), info
 
     def step(self, action: np.ndarray) -> tuple[Any, float, bool, bool, dict[str, Any]]:
-        """Send ``clip(a_base + beta * action, -1, 1)``."""
+        """Send ``clip(a_base + beta * action, -1, 1)`` (on a setpoint base: its command)."""
         base = self.composer.base_action.copy()
         cmd = self.composer.command(action)
         obs, r, term, trunc, info = self.env.step(cmd)
