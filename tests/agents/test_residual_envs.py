@@ -119,20 +119,27 @@ def test_dict_space_has_base_action(env_id, base):
         policy_space(sp, 2)  # not twice
 
 
-@pytest.mark.parametrize("base", ["straight", "planner"])
+@pytest.mark.parametrize("base", ["straight", "planner", "straight-setpoint"])
 def test_zero_residual_is_the_base_agent_bitwise(base):
-    """pi == 0: the training wrapper and the evaluation composer act as the base agent."""
-    from agents.navigation import make_policy
+    """pi == 0: the training wrapper and the evaluation composer act as the base agent.
 
+    On a command base ``"base_action"`` is the base's command for this observation; on a
+    setpoint base (``straight-setpoint``: the agent ``straight``) the last command sent.
+    """
+    from agents.navigation import make_policy
+    from agents.residual import SETPOINT_BASES
+
+    on_setpoints = base in SETPOINT_BASES
     base_env, wrapped, raw = _nav(), ResidualAction(_nav(), base, 0.5), _nav()
-    ctrl = make_policy(base, base_env)
+    ctrl = make_policy(SETPOINT_BASES.get(base, base), base_env)
     pin = PolicyInput(raw, base, 0.5, 1)
     ctrl.reset()
     pin.reset()
     o1, _ = base_env.reset(seed=11)
     o2, _ = wrapped.reset(seed=11)
     o3, _ = raw.reset(seed=11)
-    zero = np.zeros(2, np.float32)
+    assert wrapped.observation_space.contains(o2)
+    zero, last = np.zeros(2, np.float32), np.zeros(2, np.float32)
     steps, t1, t2 = 0, False, False
     while not (t1 or t2):
         a = ctrl(o1)
@@ -140,8 +147,9 @@ def test_zero_residual_is_the_base_agent_bitwise(base):
         for k in o1:
             np.testing.assert_array_equal(o2[k], o1[k])
             np.testing.assert_array_equal(seen[k], o1[k])
-        np.testing.assert_array_equal(o2[BASE_ACTION_KEY], a)
-        np.testing.assert_array_equal(seen[BASE_ACTION_KEY], a)
+        want = last if on_setpoints else a
+        np.testing.assert_array_equal(o2[BASE_ACTION_KEY], want)
+        np.testing.assert_array_equal(seen[BASE_ACTION_KEY], want)
         cmd = pin.command(zero)
         np.testing.assert_array_equal(cmd, a)
         o1, r1, t1, t2, _ = base_env.step(a)
@@ -149,7 +157,7 @@ def test_zero_residual_is_the_base_agent_bitwise(base):
         o3, r3, *_ = raw.step(cmd)
         np.testing.assert_array_equal(info["command"], a)
         assert r1 == r2 == r3
-        steps += 1
+        last, steps = a, steps + 1
     assert steps == 30
 
 
@@ -291,41 +299,6 @@ def test_setpoints_from_the_residual():
         c.command(np.zeros(2))
     with pytest.raises(ValueError, match="base must be one of"):
         SetpointComposer("straight", env, 0.5)
-
-
-def test_zero_setpoint_residual_is_straight_bitwise():
-    """pi == 0 on the setpoints: the wrapper and the evaluation input act as ``straight``."""
-    from agents.navigation import make_policy
-
-    base_env, raw = _nav(), _nav()
-    wrapped = ResidualAction(_nav(), "straight-setpoint", 0.5)
-    ctrl = make_policy("straight", base_env)
-    pin = PolicyInput(raw, "straight-setpoint", 0.5, 1)
-    ctrl.reset()
-    pin.reset()
-    o1, _ = base_env.reset(seed=11)
-    o2, _ = wrapped.reset(seed=11)
-    o3, _ = raw.reset(seed=11)
-    assert wrapped.observation_space.contains(o2)
-    np.testing.assert_array_equal(o2[BASE_ACTION_KEY], np.zeros(2, np.float32))
-    zero, last, done, steps = np.zeros(2, np.float32), np.zeros(2, np.float32), False, 0
-    while not done:
-        a = ctrl(o1)
-        seen = pin.observe(o3)
-        for k in o1:
-            np.testing.assert_array_equal(o2[k], o1[k])
-            np.testing.assert_array_equal(seen[k], o1[k])
-        np.testing.assert_array_equal(o2[BASE_ACTION_KEY], last)  # the last command sent
-        np.testing.assert_array_equal(seen[BASE_ACTION_KEY], last)
-        cmd = pin.command(zero)
-        np.testing.assert_array_equal(cmd, a)
-        o1, r1, t1, t2, _ = base_env.step(a)
-        o2, r2, *_, info = wrapped.step(zero)
-        o3, r3, *_ = raw.step(cmd)
-        np.testing.assert_array_equal(info["command"], a)
-        assert r1 == r2 == r3
-        last, done, steps = a, t1 or t2, steps + 1
-    assert steps == 30
 
 
 @pytest.mark.slow
