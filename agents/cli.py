@@ -29,7 +29,7 @@ RESIDUAL_BASES = ("baseline-pid-ff", "pid")  # agents.residual.RESIDUAL_BASES, c
 RESIDUAL_BASES_BY_ENV = {
     "PackIceShip-v0": RESIDUAL_BASES,
     "PackIceTransit-v0": ("course-keeper",),
-    "PackIceNavigation-v0": ("straight", "planner", "straight-setpoint"),
+    "PackIceNavigation-v0": ("straight", "planner", "straight-setpoint", "straight-speed"),
 }
 ENV_IDS = (
     "PackIceShip-v0",
@@ -370,10 +370,14 @@ def cmd_train(args: argparse.Namespace) -> int:
         or args.frame_stack != 1
         or args.presets
         or args.time_limit_terminal
+        or args.progress_potential
     ):
         raise ValueError(
-            "--residual, --frame-stack, --presets and --time-limit-terminal need --backend sb3"
+            "--residual, --frame-stack, --presets, --time-limit-terminal and "
+            "--progress-potential need --backend sb3"
         )
+    if args.progress_potential and args.env != "PackIceNavigation-v0":
+        raise ValueError(f"--progress-potential applies to PackIceNavigation-v0, not {args.env}")
     out = writable_dir(args.out)
     if any(out.iterdir()):
         raise ValueError(
@@ -397,6 +401,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         residual_scale=args.residual_scale,
         frame_stack=args.frame_stack,
         time_limit_terminal=args.time_limit_terminal,
+        progress_potential=args.progress_potential,
         eval_freq=args.eval_freq,
         eval_episodes=args.eval_episodes,
         checkpoint_freq=args.checkpoint_freq,
@@ -803,7 +808,7 @@ def add_train_parser(sub: Any) -> argparse.ArgumentParser:
         default=None,
         help="learn a residual on this controller: clip(base(obs) + beta pi(obs), -1, 1), "
         "or on its setpoints (straight-setpoint: speed U0 (1 + beta pi_0), course "
-        "beta 30 deg pi_1); "
+        "beta 30 deg pi_1; straight-speed: the speed alone); "
         + "; ".join(f"{e}: {', '.join(v)}" for e, v in RESIDUAL_BASES_BY_ENV.items()),
     )
     t.add_argument(
@@ -825,6 +830,13 @@ def add_train_parser(sub: Any) -> argparse.ArgumentParser:
         action="store_true",
         help="end a training episode at the time limit as a termination, not bootstrapped "
         "(a task whose limit is part of it: the navigation's passage; agents.time_limit)",
+    )
+    t.add_argument(
+        "--progress-potential",
+        action="store_true",
+        help="train on the navigation's progress term as a potential (Ng et al. 1999: the "
+        "same returns less a constant; agents.progress_potential); validation scores the "
+        "env's reward",
     )
     t.add_argument(
         "--resume",

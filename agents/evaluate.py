@@ -172,7 +172,7 @@ class SB3Agent:
                 return
             want = env.observation_space
             if self.residual is not None and is_dict(want):
-                want = policy_space(want, self.n_act)
+                want = policy_space(want, int(np.prod(env.action_space.shape)))
             if not same_space(space, want):
                 raise ValueError(
                     f"{self.path} expects observations {describe(space)}, the env and its config "

@@ -27,7 +27,11 @@ keeper's PI and LOS loops track them. A command residual on a PI speed loop is u
 integrator (a held cut in propeller lowers the speed, the error winds the integral up and the
 base command rises to restore it), so a slower passage needs an ever larger residual; a
 setpoint residual says "hold 0.8 U_0" with one constant action. The policy sees the last
-command sent under ``"base_action"`` (zeros at an episode's start).
+command sent under ``"base_action"`` (zeros at an episode's start). ``straight-speed`` moves
+the speed alone (one action, ``U_d`` as above, the course on the channel's axis): with
+``beta`` 0.25 its setpoint spans 0.75-1.25 U_0, whose slowest passage still reaches the goal
+line within the time limit in every preset (docs/navigation.md, the course keeper at 0.7
+U_0: 1465-1472 s of the 1500 s).
 
 Frame stacking (``PackIceShip-v0`` only, a flat ``Box`` observation): ``o'' = [o'_(t-K+1),
 ..., o'_t]`` (oldest first; at an episode's start the first observation repeated), for a
@@ -55,14 +59,21 @@ RESIDUAL_BASES = ("baseline-pid-ff", "pid")
 RESIDUAL_BASES_BY_ENV: dict[str, tuple[str, ...]] = {
     SHIP_ENV: RESIDUAL_BASES,
     "PackIceTransit-v0": ("course-keeper",),
-    "PackIceNavigation-v0": ("straight", "planner", "straight-setpoint"),
+    "PackIceNavigation-v0": ("straight", "planner", "straight-setpoint", "straight-speed"),
 }
 #: Bases whose setpoints the residual moves (:class:`SetpointComposer`): name -> the agent.
-SETPOINT_BASES = {"straight-setpoint": "straight"}
+SETPOINT_BASES = {"straight-setpoint": "straight", "straight-speed": "straight"}
+#: The setpoints each of :data:`SETPOINT_BASES` moves, in the policy's action order.
+SETPOINT_ACTIONS: dict[str, tuple[str, ...]] = {
+    "straight-setpoint": ("speed", "course"),
+    "straight-speed": ("speed",),
+}
 #: chi_max: the course setpoint's span per unit of ``beta pi_1`` [rad] (30 deg).
 COURSE_SPAN = float(np.pi / 6.0)
 #: Every base of any env (the CLI's ``--residual`` choices), in the table's order.
 ALL_RESIDUAL_BASES = tuple(dict.fromkeys(b for v in RESIDUAL_BASES_BY_ENV.values() for b in v))
+#: The env whose progress term a training run can take as a potential (:func:`wrap_env`).
+POTENTIAL_ENV = "PackIceNavigation-v0"
 #: The key of the base command in a ``Dict`` observation.
 BASE_ACTION_KEY = "base_action"
 #: Default residual scale beta [-] (of the normalised command).
@@ -141,6 +152,7 @@ class ResidualComposer:
         self.scale = float(scale)
         self.base = task(env_id).make_policy(base, env)
         self.n_act = int(np.prod(env.action_space.shape))
+        self.n_policy = self.n_act  # the policy's actions: one per command entry
         self.base_action = np.zeros(self.n_act, dtype=np.float32)
 
     def reset(self) -> None:
@@ -169,7 +181,9 @@ class SetpointComposer:
 
     The same interface as :class:`ResidualComposer`: :meth:`observe` then :meth:`command`
     once a step; the keeper runs once a step, in :meth:`command`, on the setpoints the
-    residual gives.
+    residual gives. The policy's actions are :data:`SETPOINT_ACTIONS` of the base
+    (:attr:`n_policy`); a setpoint the base does not move stays at the keeper's own (the
+    preset's speed, the channel's axis).
 
     Args:
         base: a name of :data:`SETPOINT_BASES`.
@@ -188,7 +202,9 @@ class SetpointComposer:
         self.scale = float(scale)
         self.base = task(env_id).make_policy(SETPOINT_BASES[base], env)
         self.speed0 = float(self.base.nav.speed)
+        self.names = SETPOINT_ACTIONS[base]
         self.n_act = int(np.prod(env.action_space.shape))
+        self.n_policy = len(self.names)
         self.base_action = np.zeros(self.n_act, dtype=np.float32)
         self._obs: Any = None
 
@@ -206,10 +222,11 @@ class SetpointComposer:
         return np.concatenate([np.asarray(obs, dtype=np.float32), self.base_action])
 
     def setpoints(self, residual: np.ndarray) -> tuple[float, float]:
-        """(U_d [m/s], chi_d [rad]) for the residual (2,) (clipped to [-1, 1])."""
-        r = np.clip(np.asarray(residual, dtype=np.float64).reshape(self.n_act), -1.0, 1.0)
-        speed = self.speed0 * max(0.0, 1.0 + self.scale * float(r[0]))
-        return speed, self.scale * COURSE_SPAN * float(r[1])
+        """(U_d [m/s], chi_d [rad]) for the residual (n_policy,) (clipped to [-1, 1])."""
+        r = np.clip(np.asarray(residual, dtype=np.float64).reshape(self.n_policy), -1.0, 1.0)
+        a = dict(zip(self.names, (float(x) for x in r), strict=True))
+        speed = self.speed0 * max(0.0, 1.0 + self.scale * a.get("speed", 0.0))
+        return speed, self.scale * COURSE_SPAN * a.get("course", 0.0)
 
     def command(self, residual: np.ndarray) -> np.ndarray:
         """The keeper's command (n_act,) float32 holding the residual's setpoints."""
@@ -284,8 +301,8 @@ class ResidualAction(gym.Wrapper):
     ) -> None:
         super().__init__(env)
         self.composer = make_composer(base, env, scale)
-        n = self.composer.n_act
-        self.observation_space = policy_space(env.observation_space, n)
+        self.observation_space = policy_space(env.observation_space, self.composer.n_act)
+        n = self.composer.n_policy
         self.action_space = gym.spaces.Box(-1.0, 1.0, (n,), dtype=np.float32)
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
@@ -335,13 +352,19 @@ def wrap_env(
     residual_scale: float = DEFAULT_RESIDUAL_SCALE,
     frame_stack: int = 1,
     time_limit_terminal: bool = False,
+    progress_potential: bool = False,
 ) -> gym.Env:
     """The training env: ``env`` with the residual (if any), then the frame stack (if k > 1).
 
     ``time_limit_terminal``: the time limit's truncation reported as a termination
-    (:class:`agents.time_limit.TimeLimitAsTermination`), outermost.
+    (:class:`agents.time_limit.TimeLimitAsTermination`); ``progress_potential``: the
+    navigation's progress term as a potential (:class:`agents.progress_potential.
+    ProgressPotential`, ``PackIceNavigation-v0`` only), outermost.
     """
-    check_residual(residual, residual_scale, frame_stack, env_id_of(env))
+    env_id = env_id_of(env)
+    check_residual(residual, residual_scale, frame_stack, env_id)
+    if progress_potential and env_id != POTENTIAL_ENV:
+        raise ValueError(f"progress_potential applies to {POTENTIAL_ENV} only, not {env_id}")
     if residual is not None:
         env = ResidualAction(env, residual, residual_scale)
     if frame_stack > 1:
@@ -350,6 +373,10 @@ def wrap_env(
         from .time_limit import TimeLimitAsTermination
 
         env = TimeLimitAsTermination(env)
+    if progress_potential:
+        from .progress_potential import ProgressPotential
+
+        env = ProgressPotential(env)
     return env
 
 

@@ -114,6 +114,10 @@ class TrainConfig:
         time_limit_terminal: the time limit ends a training episode as a termination (no
             bootstrap of its last state: :mod:`agents.time_limit`), for a task whose limit
             is part of it (the navigation's passage); validation and evaluation unchanged.
+        progress_potential: the navigation's progress term replaced by its potential in the
+            training envs (:mod:`agents.progress_potential`: the same return less a constant
+            of the start, rewards without the progress's per-step swing); validation and
+            evaluation score the env's reward.
         eval_freq: evaluate every this many env steps (total) [steps]; 0: no evaluation.
         eval_episodes: fixed validation episodes per evaluation, the first of
             :func:`iceship_env.seeds.validation_seeds` of the preset (the same every time).
@@ -143,6 +147,7 @@ class TrainConfig:
     residual_scale: float = DEFAULT_RESIDUAL_SCALE
     frame_stack: int = 1
     time_limit_terminal: bool = False
+    progress_potential: bool = False
     eval_freq: int = 2000
     eval_episodes: int = 5
     checkpoint_freq: int = 5000
@@ -198,6 +203,7 @@ class TrainConfig:
             "residual_scale": float(self.residual_scale),
             "frame_stack": int(self.frame_stack),
             "time_limit_terminal": bool(self.time_limit_terminal) and training,
+            "progress_potential": bool(self.progress_potential) and training,
         }
 
 

@@ -74,7 +74,7 @@ def test_frame_stack_is_the_ship_only():
 def test_cli_refuses_a_wrong_base_for_the_env(tmp_path, capsys):
     rc = main(["train", "--env", NAVIGATION_ENV, "--residual", "pid", "--out", str(tmp_path / "n")])
     err = capsys.readouterr().err
-    assert rc == 2 and "must be one of ('straight', 'planner', 'straight-setpoint')" in err
+    assert rc == 2 and "must be one of ('straight', 'planner', 'straight-setpoint', 'straight-speed')" in err
     rc = main(["train", "--env", TRANSIT_ENV, "--residual", "baseline-pid-ff", "--out",
                str(tmp_path / "t")])  # fmt: skip
     assert rc == 2 and "('course-keeper',)" in capsys.readouterr().err
@@ -119,7 +119,7 @@ def test_dict_space_has_base_action(env_id, base):
         policy_space(sp, 2)  # not twice
 
 
-@pytest.mark.parametrize("base", ["straight", "planner", "straight-setpoint"])
+@pytest.mark.parametrize("base", ["straight", "planner", "straight-setpoint", "straight-speed"])
 def test_zero_residual_is_the_base_agent_bitwise(base):
     """pi == 0: the training wrapper and the evaluation composer act as the base agent.
 
@@ -139,7 +139,9 @@ def test_zero_residual_is_the_base_agent_bitwise(base):
     o2, _ = wrapped.reset(seed=11)
     o3, _ = raw.reset(seed=11)
     assert wrapped.observation_space.contains(o2)
-    zero, last = np.zeros(2, np.float32), np.zeros(2, np.float32)
+    n_policy = {"straight-speed": 1}.get(base, 2)
+    assert wrapped.action_space.shape == (n_policy,)
+    zero, last = np.zeros(n_policy, np.float32), np.zeros(2, np.float32)
     steps, t1, t2 = 0, False, False
     while not (t1 or t2):
         a = ctrl(o1)
@@ -163,7 +165,7 @@ def test_zero_residual_is_the_base_agent_bitwise(base):
 
 @pytest.mark.slow
 @needs_sb3
-@pytest.mark.parametrize("base", ["straight", "straight-setpoint"])
+@pytest.mark.parametrize("base", ["straight", "straight-setpoint", "straight-speed"])
 def test_train_resume_evaluate_and_pretrained_navigation(tmp_path, monkeypatch, base):
     from agents import evaluate as ev_mod
     from agents.evaluate import SB3Agent, make_agent
@@ -299,6 +301,13 @@ def test_setpoints_from_the_residual():
         c.command(np.zeros(2))
     with pytest.raises(ValueError, match="base must be one of"):
         SetpointComposer("straight", env, 0.5)
+    # straight-speed: one action, the speed; the course stays on the channel's axis
+    s = SetpointComposer("straight-speed", env, 0.25)
+    assert (s.n_policy, s.n_act) == (1, 2)
+    assert s.setpoints(np.array([-1.0])) == (pytest.approx(0.75 * u0), 0.0)
+    assert s.setpoints(np.array([9.0])) == (pytest.approx(1.25 * u0), 0.0)
+    with pytest.raises(ValueError):
+        s.setpoints(np.zeros(2))
 
 
 @pytest.mark.slow
