@@ -83,7 +83,8 @@ def test_cli_refuses_it_off_the_navigation(tmp_path, capsys) -> None:
 
     rc = main(["train", "--env", "PackIceTransit-v0", "--progress-potential", "--out",
                str(tmp_path / "t")])  # fmt: skip
-    assert rc == 2 and "--progress-potential applies to PackIceNavigation-v0" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert rc == 2 and "--progress-potential applies to PackIceNavigation-v0" in err
     rc = main(["train", "--backend", "rllib", "--env", NAV, "--progress-potential", "--out",
                str(tmp_path / "r")])  # fmt: skip
     assert rc == 2 and "--progress-potential need --backend sb3" in capsys.readouterr().err

@@ -74,7 +74,8 @@ def test_frame_stack_is_the_ship_only():
 def test_cli_refuses_a_wrong_base_for_the_env(tmp_path, capsys):
     rc = main(["train", "--env", NAVIGATION_ENV, "--residual", "pid", "--out", str(tmp_path / "n")])
     err = capsys.readouterr().err
-    assert rc == 2 and "must be one of ('straight', 'planner', 'straight-setpoint', 'straight-speed')" in err
+    bases = "('straight', 'planner', 'straight-setpoint', 'straight-speed')"
+    assert rc == 2 and f"must be one of {bases}" in err
     rc = main(["train", "--env", TRANSIT_ENV, "--residual", "baseline-pid-ff", "--out",
                str(tmp_path / "t")])  # fmt: skip
     assert rc == 2 and "('course-keeper',)" in capsys.readouterr().err
