@@ -364,7 +364,9 @@ def cmd_train(args: argparse.Namespace) -> int:
         raise ValueError("--address needs --backend rllib")
     if args.resume is not None:
         return _resume(args)
-    refuse_idle_flags(args, {"residual_scale": "--residual"}, needs="residual")
+    refuse_idle_flags(
+        args, {"residual_scale": "--residual", "residual_hold": "--residual"}, needs="residual"
+    )
     if args.backend == "rllib" and (
         args.residual is not None
         or args.frame_stack != 1
@@ -399,6 +401,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         },
         residual=args.residual,
         residual_scale=args.residual_scale,
+        residual_hold=args.residual_hold,
         frame_stack=args.frame_stack,
         time_limit_terminal=args.time_limit_terminal,
         progress_potential=args.progress_potential,
@@ -817,6 +820,13 @@ def add_train_parser(sub: Any) -> argparse.ArgumentParser:
         default=0.5,
         metavar="BETA",
         help="the residual's scale beta (0, 2]",
+    )
+    t.add_argument(
+        "--residual-hold",
+        type=count(1, 600),
+        default=1,
+        metavar="K",
+        help="env steps per policy decision: the residual's action held K steps (default 1)",
     )
     t.add_argument(
         "--frame-stack",

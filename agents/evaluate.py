@@ -164,7 +164,11 @@ class SB3Agent:
         self.frame_stack = int(cfg.get("frame_stack") or 1)
         if self.residual is not None and env is None:
             raise ValueError(f"{self.path} is a residual on {self.residual!r}: it needs the env")
-        self.input = PolicyInput(env, self.residual, self.residual_scale, self.frame_stack)
+        self.residual_hold = int(cfg.get("residual_hold") or 1)
+        self.input = PolicyInput(
+            env, self.residual, self.residual_scale, self.frame_stack, self.residual_hold
+        )
+        self._held: np.ndarray | None = None
         self.n_act = int(np.prod(self.model.action_space.shape))
         space = self.model.observation_space
         if is_dict(space):  # a Dict observation: with the base command if a residual
@@ -196,15 +200,18 @@ class SB3Agent:
     def reset(self) -> None:
         """At an episode's start: the base controller's state and the frame history."""
         self.input.reset()
+        self._held = None
 
     def __call__(self, obs: Any) -> np.ndarray:
         """The deterministic command (the env's action, float32 in [-1, 1]) for one observation."""
         o = self.input.observe(obs)
-        o = batch(o) if isinstance(o, dict) else o[None]
-        if self.vecnorm is not None:
-            o = self.vecnorm.normalize_obs(o)
-        a, _ = self.model.predict(o, deterministic=True)
-        return self.input.command(np.asarray(a, dtype=np.float32).reshape(self.n_act))
+        if self._held is None or self.input.due():  # a held decision skips the policy
+            o = batch(o) if isinstance(o, dict) else o[None]
+            if self.vecnorm is not None:
+                o = self.vecnorm.normalize_obs(o)
+            a, _ = self.model.predict(o, deterministic=True)
+            self._held = np.asarray(a, dtype=np.float32).reshape(self.n_act)
+        return self.input.command(self._held)
 
     def describe(self) -> dict[str, Any]:
         """What the agent is (JSON-able)."""
@@ -213,6 +220,7 @@ class SB3Agent:
             "model": str(self.path),
             "residual": self.residual,
             "residual_scale": self.residual_scale,
+            "residual_hold": self.residual_hold,
             "frame_stack": self.frame_stack,
         }
 

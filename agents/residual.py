@@ -33,6 +33,15 @@ the speed alone (one action, ``U_d`` as above, the course on the channel's axis)
 line within the time limit in every preset (docs/navigation.md, the course keeper at 0.7
 U_0: 1465-1472 s of the 1500 s).
 
+A decision can be held (``hold`` K > 1): the policy acts every K env steps and its residual
+stays for the K steps in between, while the base controller runs on every observation; the
+training wrapper steps the env K times per action and returns the sum of the rewards (and
+of ``info["reward_terms"]``), the evaluation input asks the policy every K-th observation.
+A ship answers a change of its speed setpoint over tens of seconds, so a 1 s decision rate
+spreads the effect of one action thinly over many; with K steps a decision, the passage is
+K times fewer decisions to assign credit over (the action repeat of Mnih et al. 2015,
+"Human-level control through deep reinforcement learning", Nature).
+
 Frame stacking (``PackIceShip-v0`` only, a flat ``Box`` observation): ``o'' = [o'_(t-K+1),
 ..., o'_t]`` (oldest first; at an episode's start the first observation repeated), for a
 policy that needs history to anticipate.
@@ -78,6 +87,20 @@ POTENTIAL_ENV = "PackIceNavigation-v0"
 BASE_ACTION_KEY = "base_action"
 #: Default residual scale beta [-] (of the normalised command).
 DEFAULT_RESIDUAL_SCALE = 0.5
+#: The largest residual hold [env steps] (a policy decision at least every 10 min).
+MAX_RESIDUAL_HOLD = 600
+#: The ``info`` key of the env steps a held decision took (:class:`ResidualAction`).
+HOLD_STEPS_KEY = "env_steps"
+
+
+def check_hold(hold: int) -> int:
+    """The residual hold [env steps], checked: an integer in [1, :data:`MAX_RESIDUAL_HOLD`]."""
+    ok = not isinstance(hold, bool) and isinstance(hold, (int, np.integer))
+    if not ok or not 1 <= int(hold) <= MAX_RESIDUAL_HOLD:
+        raise ValueError(
+            f"residual_hold must be an integer in [1, {MAX_RESIDUAL_HOLD}], got {hold!r}"
+        )
+    return int(hold)
 
 
 def check_residual(
@@ -297,10 +320,15 @@ class ResidualAction(gym.Wrapper):
     """
 
     def __init__(
-        self, env: gym.Env, base: str = "baseline-pid-ff", scale: float = DEFAULT_RESIDUAL_SCALE
+        self,
+        env: gym.Env,
+        base: str = "baseline-pid-ff",
+        scale: float = DEFAULT_RESIDUAL_SCALE,
+        hold: int = 1,
     ) -> None:
         super().__init__(env)
         self.composer = make_composer(base, env, scale)
+        self.hold = check_hold(hold)
         self.observation_space = policy_space(env.observation_space, self.composer.n_act)
         n = self.composer.n_policy
         self.action_space = gym.spaces.Box(-1.0, 1.0, (n,), dtype=np.float32)
@@ -312,14 +340,34 @@ class ResidualAction(gym.Wrapper):
         return self.composer.observe(obs), info
 
     def step(self, action: np.ndarray) -> tuple[Any, float, bool, bool, dict[str, Any]]:
-        """Send ``clip(a_base + beta * action, -1, 1)`` (on a setpoint base: its command)."""
+        """Send ``clip(a_base + beta * action, -1, 1)`` (on a setpoint base: its command).
+
+        With ``hold`` K > 1 the action acts for K env steps (fewer if the episode ends): the
+        reward and ``info["reward_terms"]`` are their sums, ``info[HOLD_STEPS_KEY]`` their
+        number, the rest of ``info`` (``base_action`` and ``command`` of the first) the last
+        step's.
+        """
         base = self.composer.base_action.copy()
         cmd = self.composer.command(action)
         obs, r, term, trunc, info = self.env.step(cmd)
         info = dict(info)
         info["base_action"] = base
         info["command"] = cmd
-        return self.composer.observe(obs), r, term, trunc, info
+        if self.hold == 1:
+            return self.composer.observe(obs), r, term, trunc, info
+        total, steps = float(r), 1
+        terms = dict(info.get("reward_terms") or {})
+        while steps < self.hold and not (term or trunc):
+            self.composer.observe(obs)
+            obs, r, term, trunc, nxt = self.env.step(self.composer.command(action))
+            total, steps = total + float(r), steps + 1
+            for k, v in (nxt.get("reward_terms") or {}).items():
+                terms[k] = terms.get(k, 0.0) + float(v)
+            info = {**nxt, "base_action": base, "command": cmd}
+        if terms:
+            info["reward_terms"] = terms
+        info[HOLD_STEPS_KEY] = steps
+        return self.composer.observe(obs), total, term, trunc, info
 
 
 class FrameStack(gym.ObservationWrapper):
@@ -353,20 +401,24 @@ def wrap_env(
     frame_stack: int = 1,
     time_limit_terminal: bool = False,
     progress_potential: bool = False,
+    residual_hold: int = 1,
 ) -> gym.Env:
     """The training env: ``env`` with the residual (if any), then the frame stack (if k > 1).
 
     ``time_limit_terminal``: the time limit's truncation reported as a termination
     (:class:`agents.time_limit.TimeLimitAsTermination`); ``progress_potential``: the
     navigation's progress term as a potential (:class:`agents.progress_potential.
-    ProgressPotential`, ``PackIceNavigation-v0`` only), outermost.
+    ProgressPotential`, ``PackIceNavigation-v0`` only), outermost; ``residual_hold``: env
+    steps per policy decision (:class:`ResidualAction`; needs a residual).
     """
     env_id = env_id_of(env)
     check_residual(residual, residual_scale, frame_stack, env_id)
     if progress_potential and env_id != POTENTIAL_ENV:
         raise ValueError(f"progress_potential applies to {POTENTIAL_ENV} only, not {env_id}")
+    if check_hold(residual_hold) > 1 and residual is None:
+        raise ValueError(f"residual_hold needs a residual, got {residual_hold} without one")
     if residual is not None:
-        env = ResidualAction(env, residual, residual_scale)
+        env = ResidualAction(env, residual, residual_scale, residual_hold)
     if frame_stack > 1:
         env = FrameStack(env, frame_stack)
     if time_limit_terminal:
@@ -388,22 +440,38 @@ class PolicyInput:
         residual: the base controller, or None.
         residual_scale: beta [-].
         frame_stack: frames [-].
+        hold: env steps per policy decision [-] (:class:`ResidualAction`): the policy is
+            asked on every ``hold``-th observation (:meth:`due`), its action held between.
     """
 
     def __init__(
-        self, env: Any, residual: str | None, residual_scale: float, frame_stack: int
+        self,
+        env: Any,
+        residual: str | None,
+        residual_scale: float,
+        frame_stack: int,
+        hold: int = 1,
     ) -> None:
         env_id = SHIP_ENV if env is None else env_id_of(env)
         check_residual(residual, residual_scale, frame_stack, env_id)
+        self.hold = check_hold(hold)
+        if self.hold > 1 and residual is None:
+            raise ValueError(f"residual_hold needs a residual, got {hold} without one")
         self.composer = None if residual is None else make_composer(residual, env, residual_scale)
         self.history = FrameHistory(frame_stack) if frame_stack > 1 else None
         self._started = False
+        self._steps = 0
 
     def reset(self) -> None:
         """At an episode's start."""
         if self.composer is not None:
             self.composer.reset()
         self._started = False
+        self._steps = 0
+
+    def due(self) -> bool:
+        """Whether the policy decides on this step's observation (every ``hold``-th)."""
+        return self._steps % self.hold == 0
 
     def observe(self, obs: Any) -> Any:
         """The policy's input for the env's observation ``obs`` (a vector or a dict)."""
@@ -419,7 +487,8 @@ class PolicyInput:
         return o
 
     def command(self, action: np.ndarray) -> np.ndarray:
-        """The env's command for the policy's action (n_act,)."""
+        """The env's command for the policy's action (n_act,); one env step on."""
+        self._steps += 1
         if self.composer is not None:
             return self.composer.command(action)
         return np.clip(np.asarray(action, dtype=np.float32).reshape(-1), -1.0, 1.0)

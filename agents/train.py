@@ -37,7 +37,7 @@ from .checkpoints import (
 )
 from .extras import has_module, require_sb3
 from .normalization import STATS_FILE, load_vecnormalize, save_stats
-from .residual import DEFAULT_RESIDUAL_SCALE
+from .residual import DEFAULT_RESIDUAL_SCALE, HOLD_STEPS_KEY, check_hold
 from .spaces import batch, obs_keys, sb3_policy
 from .tasks import SHIP_ENV
 
@@ -95,7 +95,9 @@ class TrainConfig:
 
     Attributes:
         algo: "sac", "ppo" or "td3".
-        timesteps: total env steps (all envs) [steps]; a resumed run continues to it.
+        timesteps: total env steps (all envs) [steps]; a resumed run continues to it. With a
+            ``residual_hold`` K > 1 SB3 counts the policy's decisions: this, ``eval_freq``,
+            ``checkpoint_freq`` and the algo's ``n_steps`` are in decisions (K env steps each).
         n_envs: parallel envs (``SubprocVecEnv`` when > 1).
         seed: seed of the algo and the envs (env k is seeded ``seed + k``); with ``n_envs``
             it must keep the env seeds below :data:`iceship_env.seeds.TRAINING_SEED_BOUND`.
@@ -110,6 +112,8 @@ class TrainConfig:
             :data:`agents.residual.RESIDUAL_BASES_BY_ENV`), or None (the policy commands
             the env itself).
         residual_scale: the residual scale beta [-] (:mod:`agents.residual`).
+        residual_hold: env steps per policy decision [-] (1: every step; a residual's
+            action held for the steps between, :class:`agents.residual.ResidualAction`).
         frame_stack: observations stacked into the policy's input [-] (1: none).
         time_limit_terminal: the time limit ends a training episode as a termination (no
             bootstrap of its last state: :mod:`agents.time_limit`), for a task whose limit
@@ -145,6 +149,7 @@ class TrainConfig:
     hyperparams: dict[str, Any] = field(default_factory=dict)
     residual: str | None = None
     residual_scale: float = DEFAULT_RESIDUAL_SCALE
+    residual_hold: int = 1
     frame_stack: int = 1
     time_limit_terminal: bool = False
     progress_potential: bool = False
@@ -201,6 +206,7 @@ class TrainConfig:
         return {
             "residual": self.residual,
             "residual_scale": float(self.residual_scale),
+            "residual_hold": int(self.residual_hold),
             "frame_stack": int(self.frame_stack),
             "time_limit_terminal": bool(self.time_limit_terminal) and training,
             "progress_potential": bool(self.progress_potential) and training,
@@ -304,6 +310,8 @@ def check_config(cfg: TrainConfig) -> None:
         raise ValueError(f"eval_episodes must be in [1, 1000], got {cfg.eval_episodes}")
     check_training_seed(cfg.seed, cfg.n_envs)
     check_residual(cfg.residual, cfg.residual_scale, cfg.frame_stack, cfg.env_id)
+    if check_hold(cfg.residual_hold) > 1 and cfg.residual is None:
+        raise ValueError(f"residual_hold needs a residual, got {cfg.residual_hold} without one")
     if cfg.preset not in PRESET_ORDER:
         raise ValueError(f"preset must be one of {PRESET_ORDER}, got {cfg.preset!r}")
     if cfg.presets:
@@ -751,7 +759,7 @@ class ValidationCallback:
                 act = np.asarray(a).reshape(env.action_space.shape)
                 obs, r, term, trunc, info = env.step(act)
                 ret += float(r)
-                n += 1
+                n += int(info.get(HOLD_STEPS_KEY, 1))  # env steps, held decisions included
                 off = max(off, float(info.get("offset", 0.0)))
                 if term or trunc:
                     break
