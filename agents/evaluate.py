@@ -149,7 +149,7 @@ class SB3Agent:
     """
 
     def __init__(self, path: str | Path, env: Any = None) -> None:
-        from .residual import DEFAULT_RESIDUAL_SCALE, PolicyInput, policy_space
+        from .residual import DEFAULT_RESIDUAL_SCALE, PolicyInput
 
         self.path = Path(path)
         if not self.path.exists():
@@ -176,7 +176,7 @@ class SB3Agent:
                 return
             want = env.observation_space
             if self.residual is not None and is_dict(want):
-                want = policy_space(want, int(np.prod(env.action_space.shape)))
+                want = self.input.composer.policy_space(want)
             if not same_space(space, want):
                 raise ValueError(
                     f"{self.path} expects observations {describe(space)}, the env and its config "

@@ -85,6 +85,10 @@ ALL_RESIDUAL_BASES = tuple(dict.fromkeys(b for v in RESIDUAL_BASES_BY_ENV.values
 POTENTIAL_ENV = "PackIceNavigation-v0"
 #: The key of the base command in a ``Dict`` observation.
 BASE_ACTION_KEY = "base_action"
+#: The key of a setpoint base's nominal speed U_0 [m/s] in a ``Dict`` observation.
+NOMINAL_SPEED_KEY = "nominal_speed"
+#: The nominal speed entry's upper bound [m/s].
+NOMINAL_SPEED_MAX = 10.0
 #: Default residual scale beta [-] (of the normalised command).
 DEFAULT_RESIDUAL_SCALE = 0.5
 #: The largest residual hold [env steps] (a policy decision at least every 10 min).
@@ -178,6 +182,10 @@ class ResidualComposer:
         self.n_policy = self.n_act  # the policy's actions: one per command entry
         self.base_action = np.zeros(self.n_act, dtype=np.float32)
 
+    def policy_space(self, space: gym.Space) -> gym.Space:
+        """The policy's observation space: the env's ``space`` with the base command."""
+        return policy_space(space, self.n_act)
+
     def reset(self) -> None:
         """Clear the base controller's state (at an episode's start)."""
         self.base.reset()
@@ -237,12 +245,27 @@ class SetpointComposer:
         self.base_action = np.zeros(self.n_act, dtype=np.float32)
         self._obs = None
 
+    def policy_space(self, space: gym.Space) -> gym.Space:
+        """The policy's observation space: ``space`` (a ``Dict``) with the last command and U_0.
+
+        ``"nominal_speed"`` ``Box(0, 10, (1,))``: U_0 [m/s], the speed a zero residual holds,
+        which the policy's speed action scales (the presets' U_0 differ: 2.0, 1.5, 1.0 m/s).
+        """
+        if not isinstance(space, gym.spaces.Dict):
+            raise ValueError(
+                f"a setpoint base needs a Dict observation, got {type(space).__name__}"
+            )
+        sp = policy_space(space, self.n_act)
+        one = np.ones(1)
+        return gym.spaces.Dict(
+            {**sp.spaces, NOMINAL_SPEED_KEY: _box(0.0 * one, NOMINAL_SPEED_MAX * one)}
+        )
+
     def observe(self, obs: Any) -> Any:
-        """Keep ``obs`` for the next command; the policy's input (the last command added)."""
+        """Keep ``obs`` for the next command; the policy's input (:meth:`policy_space`)."""
         self._obs = obs
-        if isinstance(obs, dict):
-            return {**obs, BASE_ACTION_KEY: self.base_action.copy()}
-        return np.concatenate([np.asarray(obs, dtype=np.float32), self.base_action])
+        u0 = np.full(1, self.speed0, dtype=np.float32)
+        return {**obs, BASE_ACTION_KEY: self.base_action.copy(), NOMINAL_SPEED_KEY: u0}
 
     def setpoints(self, residual: np.ndarray) -> tuple[float, float]:
         """(U_d [m/s], chi_d [rad]) for the residual (n_policy,) (clipped to [-1, 1])."""
@@ -329,7 +352,7 @@ class ResidualAction(gym.Wrapper):
         super().__init__(env)
         self.composer = make_composer(base, env, scale)
         self.hold = check_hold(hold)
-        self.observation_space = policy_space(env.observation_space, self.composer.n_act)
+        self.observation_space = self.composer.policy_space(env.observation_space)
         n = self.composer.n_policy
         self.action_space = gym.spaces.Box(-1.0, 1.0, (n,), dtype=np.float32)
 

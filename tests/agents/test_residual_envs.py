@@ -18,6 +18,7 @@ from agents.cli import main
 from agents.residual import (
     ALL_RESIDUAL_BASES,
     BASE_ACTION_KEY,
+    NOMINAL_SPEED_KEY,
     RESIDUAL_BASES,
     RESIDUAL_BASES_BY_ENV,
     PolicyInput,
@@ -153,6 +154,12 @@ def test_zero_residual_is_the_base_agent_bitwise(base):
         want = last if on_setpoints else a
         np.testing.assert_array_equal(o2[BASE_ACTION_KEY], want)
         np.testing.assert_array_equal(seen[BASE_ACTION_KEY], want)
+        if on_setpoints:  # the preset's U_0, which the speed action scales
+            u0 = np.float32(base_env.unwrapped.navigation.target_speed)
+            np.testing.assert_array_equal(o2[NOMINAL_SPEED_KEY], [u0])
+            np.testing.assert_array_equal(seen[NOMINAL_SPEED_KEY], [u0])
+        else:
+            assert NOMINAL_SPEED_KEY not in o2 and NOMINAL_SPEED_KEY not in seen
         cmd = pin.command(zero)
         np.testing.assert_array_equal(cmd, a)
         o1, r1, t1, t2, _ = base_env.step(a)
