@@ -2,7 +2,6 @@
 
 import itertools
 import math
-import time
 
 import numpy as np
 import pytest
@@ -124,10 +123,11 @@ def test_random_maps_against_brute_force(seed):
         assert turns <= sum(a[1] != b[1] for a, b in zip(cells, cells[1:], strict=False))
 
 
-def test_a_replan_on_the_default_map_is_fast():
+def test_a_replan_on_the_default_map_is_deterministic():
+    """The same map plans the same path and cost (its time: benchmarks/bench_navigation.py)."""
     rng = np.random.default_rng(0)
     m = nav_map(rng.uniform(0.0, 0.9, (20, 14)))
-    t0 = time.perf_counter()
-    for _ in range(20):
-        plan(map_cost(m, 4.0, 4.0, 2.0), 7, 10.0, 10.0)
-    assert (time.perf_counter() - t0) / 20 < 0.05
+    first = plan(map_cost(m, 4.0, 4.0, 2.0), 7, 10.0, 10.0)
+    for _ in range(3):
+        again = plan(map_cost(m, 4.0, 4.0, 2.0), 7, 10.0, 10.0)
+        assert again[0] == first[0] and again[1] == first[1]
