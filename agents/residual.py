@@ -97,13 +97,18 @@ MAX_RESIDUAL_HOLD = 600
 HOLD_STEPS_KEY = "env_steps"
 
 
-def check_hold(hold: int) -> int:
-    """The residual hold [env steps], checked: an integer in [1, :data:`MAX_RESIDUAL_HOLD`]."""
+def check_hold(hold: int, residual: str | None) -> int:
+    """The residual hold [env steps], checked: in [1, :data:`MAX_RESIDUAL_HOLD`].
+
+    Above 1 only with a residual (``residual``: its base, or None).
+    """
     ok = not isinstance(hold, bool) and isinstance(hold, (int, np.integer))
     if not ok or not 1 <= int(hold) <= MAX_RESIDUAL_HOLD:
         raise ValueError(
             f"residual_hold must be an integer in [1, {MAX_RESIDUAL_HOLD}], got {hold!r}"
         )
+    if int(hold) > 1 and residual is None:
+        raise ValueError(f"residual_hold needs a residual, got {hold} without one")
     return int(hold)
 
 
@@ -351,7 +356,7 @@ class ResidualAction(gym.Wrapper):
     ) -> None:
         super().__init__(env)
         self.composer = make_composer(base, env, scale)
-        self.hold = check_hold(hold)
+        self.hold = check_hold(hold, base)
         self.observation_space = self.composer.policy_space(env.observation_space)
         n = self.composer.n_policy
         self.action_space = gym.spaces.Box(-1.0, 1.0, (n,), dtype=np.float32)
@@ -438,8 +443,7 @@ def wrap_env(
     check_residual(residual, residual_scale, frame_stack, env_id)
     if progress_potential and env_id != POTENTIAL_ENV:
         raise ValueError(f"progress_potential applies to {POTENTIAL_ENV} only, not {env_id}")
-    if check_hold(residual_hold) > 1 and residual is None:
-        raise ValueError(f"residual_hold needs a residual, got {residual_hold} without one")
+    check_hold(residual_hold, residual)
     if residual is not None:
         env = ResidualAction(env, residual, residual_scale, residual_hold)
     if frame_stack > 1:
@@ -477,9 +481,7 @@ class PolicyInput:
     ) -> None:
         env_id = SHIP_ENV if env is None else env_id_of(env)
         check_residual(residual, residual_scale, frame_stack, env_id)
-        self.hold = check_hold(hold)
-        if self.hold > 1 and residual is None:
-            raise ValueError(f"residual_hold needs a residual, got {hold} without one")
+        self.hold = check_hold(hold, residual)
         self.composer = None if residual is None else make_composer(residual, env, residual_scale)
         self.history = FrameHistory(frame_stack) if frame_stack > 1 else None
         self._started = False

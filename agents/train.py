@@ -310,8 +310,7 @@ def check_config(cfg: TrainConfig) -> None:
         raise ValueError(f"eval_episodes must be in [1, 1000], got {cfg.eval_episodes}")
     check_training_seed(cfg.seed, cfg.n_envs)
     check_residual(cfg.residual, cfg.residual_scale, cfg.frame_stack, cfg.env_id)
-    if check_hold(cfg.residual_hold) > 1 and cfg.residual is None:
-        raise ValueError(f"residual_hold needs a residual, got {cfg.residual_hold} without one")
+    check_hold(cfg.residual_hold, cfg.residual)
     if cfg.preset not in PRESET_ORDER:
         raise ValueError(f"preset must be one of {PRESET_ORDER}, got {cfg.preset!r}")
     if cfg.presets:

@@ -67,10 +67,11 @@ def test_held_wrapper_is_the_env_driven_by_the_held_input(hold):
 
 
 def test_hold_is_checked_and_needs_a_residual():
-    assert check_hold(1) == 1 and check_hold(MAX_RESIDUAL_HOLD) == MAX_RESIDUAL_HOLD
+    assert check_hold(1, None) == 1
+    assert check_hold(MAX_RESIDUAL_HOLD, "straight-speed") == MAX_RESIDUAL_HOLD
     for bad in (0, MAX_RESIDUAL_HOLD + 1, 2.0, True):
         with pytest.raises(ValueError, match="residual_hold must be an integer in"):
-            check_hold(bad)
+            check_hold(bad, "straight-speed")
     with pytest.raises(ValueError, match="residual_hold needs a residual"):
         wrap_env(_nav(3), residual_hold=2)
     with pytest.raises(ValueError, match="residual_hold needs a residual"):
@@ -87,6 +88,10 @@ def test_cli_refuses_a_hold_without_a_residual(tmp_path, capsys):
     rc = main(["train", "--env", NAVIGATION_ENV, "--residual-hold", "3", "--out",
                str(tmp_path / "n")])  # fmt: skip
     assert rc == 2 and "--residual-hold does nothing without --residual" in capsys.readouterr().err
+    too_long = str(MAX_RESIDUAL_HOLD + 1)
+    rc = main(["train", "--env", NAVIGATION_ENV, "--residual", "straight-speed",
+               "--residual-hold", too_long, "--out", str(tmp_path / "m")])  # fmt: skip
+    assert rc == 2 and "--residual-hold" in capsys.readouterr().err  # its bound, the CLI's
 
 
 @pytest.mark.slow
