@@ -27,11 +27,12 @@ keeper's PI and LOS loops track them. A command residual on a PI speed loop is u
 integrator (a held cut in propeller lowers the speed, the error winds the integral up and the
 base command rises to restore it), so a slower passage needs an ever larger residual; a
 setpoint residual says "hold 0.8 U_0" with one constant action. The policy sees the last
-command sent under ``"base_action"`` (zeros at an episode's start). ``straight-speed`` moves
-the speed alone (one action, ``U_d`` as above, the course on the channel's axis): with
-``beta`` 0.25 its setpoint spans 0.75-1.25 U_0, whose slowest passage still reaches the goal
-line within the time limit in moderate and severe (docs/navigation.md: the course keeper at
-0.75 U_0 took 933 and 1381 s of the 1500 s).
+command sent under ``"base_action"`` (zeros at an episode's start) and U_0 under
+``"nominal_speed"`` (the presets' U_0 differ, and the action is a fraction of it).
+``straight-speed`` moves the speed alone (one action, ``U_d`` as above, the course on the
+channel's axis): with ``beta`` 0.25 its setpoint spans 0.75-1.25 U_0, whose slowest passage
+still reaches the goal line within the time limit in moderate and severe
+(docs/navigation.md: the course keeper at 0.75 U_0 took 933 and 1381 s of the 1500 s).
 
 A decision can be held (``hold`` K > 1): the policy acts every K env steps and its residual
 stays for the K steps in between, while the base controller runs on every observation; the
