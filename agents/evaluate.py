@@ -205,12 +205,13 @@ class SB3Agent:
     def __call__(self, obs: Any) -> np.ndarray:
         """The deterministic command (the env's action, float32 in [-1, 1]) for one observation."""
         o = self.input.observe(obs)
-        if self._held is None or self.input.due():  # a held decision skips the policy
+        if self.input.due():  # a held decision skips the policy (due at an episode's start)
             o = batch(o) if isinstance(o, dict) else o[None]
             if self.vecnorm is not None:
                 o = self.vecnorm.normalize_obs(o)
             a, _ = self.model.predict(o, deterministic=True)
             self._held = np.asarray(a, dtype=np.float32).reshape(self.n_act)
+        assert self._held is not None  # the first observation is always due
         return self.input.command(self._held)
 
     def describe(self) -> dict[str, Any]:
