@@ -373,11 +373,14 @@ def cmd_train(args: argparse.Namespace) -> int:
         or args.presets
         or args.time_limit_terminal
         or args.progress_potential
+        or args.goal_potential
     ):
         raise ValueError(
-            "--residual, --frame-stack, --presets, --time-limit-terminal and "
-            "--progress-potential need --backend sb3"
+            "--residual, --frame-stack, --presets, --time-limit-terminal, "
+            "--progress-potential and --goal-potential need --backend sb3"
         )
+    if args.goal_potential and not args.progress_potential:
+        raise ValueError("--goal-potential does nothing without --progress-potential")
     if args.progress_potential and args.env != "PackIceNavigation-v0":
         raise ValueError(f"--progress-potential applies to PackIceNavigation-v0, not {args.env}")
     out = writable_dir(args.out)
@@ -405,6 +408,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         frame_stack=args.frame_stack,
         time_limit_terminal=args.time_limit_terminal,
         progress_potential=args.progress_potential,
+        goal_potential=args.goal_potential,
         eval_freq=args.eval_freq,
         eval_episodes=args.eval_episodes,
         checkpoint_freq=args.checkpoint_freq,
@@ -847,6 +851,12 @@ def add_train_parser(sub: Any) -> argparse.ArgumentParser:
         help="train on the navigation's progress term as a potential (Ng et al. 1999: the "
         "same returns less a constant; agents.progress_potential); validation scores the "
         "env's reward",
+    )
+    t.add_argument(
+        "--goal-potential",
+        action="store_true",
+        help="with --progress-potential: the goal term in the potential too (a termination "
+        "charged the goal's weight: the rewards are the penalties alone at the goal line)",
     )
     t.add_argument(
         "--resume",

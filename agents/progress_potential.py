@@ -22,7 +22,23 @@ repayment only through the value of the distance left. A truncated advantage (GA
 the penalties saved (docs/navigation.md). Without the term on every step, the rewards are
 the penalties alone and a slower passage's saving is seen where it is made.
 
-Used by :func:`agents.residual.wrap_env` (``progress_potential``), for training only,
+**The goal term too** (``goal=True``). The goal pays ``w_g`` on the step that reaches the
+goal line: a large reward at the end of a passage that a learner's value must carry back
+over the whole passage, decision by decision. Until it has, a state nearer the goal looks
+better than it is, and so does a faster decision (it lands nearer), against the slower
+passage the penalties favour. As a potential, ``Phi(x) = w d(x) / s + w_g`` on every state
+that is not terminal (0 at a terminal one), so a termination is also charged ``w_g``:
+
+    r'_t = r_t - progress_t - [terminated] (w d_T / s + w_g),
+    sum r' = R - w d_0 / s - w_g [the episode terminated],
+
+a constant again when every training episode ends by a termination (the goal, leaving the
+channel, stuck, the hull load, or the time limit with
+:class:`agents.time_limit.TimeLimitAsTermination`). At the goal the reward is then the
+penalties alone, and an episode that fails pays ``w_g`` for the goal it did not reach.
+
+Used by :func:`agents.residual.wrap_env` (``progress_potential``, ``goal_potential``), for
+training only,
 outermost (after :class:`agents.time_limit.TimeLimitAsTermination`, whose terminal time
 limit it charges); validation, evaluation and the benchmark score the env's reward.
 """
@@ -37,20 +53,24 @@ import gymnasium as gym
 ENV_REWARD_KEY = "env_reward"
 #: The navigation's reward term the potential replaces, and the info key of the distance.
 PROGRESS_TERM = "progress"
+#: The reward term paid at the goal line (its weight is the potential's constant part).
+GOAL_TERM = "goal"
 GOAL_DISTANCE_KEY = "goal_distance"
 
 
 class ProgressPotential(gym.Wrapper):
-    """The progress term replaced by its potential (module notes); ``gamma`` 1.
+    """The progress term (and the goal term) replaced by its potential (module notes); ``gamma`` 1.
 
     ``info[ENV_REWARD_KEY]`` holds the env's reward of the step.
 
     Args:
         env: a navigation env (its ``info["reward_terms"]["progress"]`` and
             ``info["goal_distance"]``, and the weight and scale of the term), wrapped or not.
+        goal: also the goal term: ``Phi`` holds its weight on every state that is not
+            terminal, so that a termination is charged it.
     """
 
-    def __init__(self, env: gym.Env) -> None:
+    def __init__(self, env: gym.Env, goal: bool = False) -> None:
         super().__init__(env)
         base = env.unwrapped
         weights = getattr(base, "reward_weights", None)
@@ -62,10 +82,12 @@ class ProgressPotential(gym.Wrapper):
             )
         #: w / s: the potential per metre of goal distance [1/m].
         self.per_metre = float(weights[PROGRESS_TERM]) / float(scales["progress_scale"])
+        #: w_g, the potential's constant part [-] (0 without the goal term).
+        self.goal_weight = float(weights[GOAL_TERM]) if goal else 0.0
 
     def potential(self, goal_distance: float) -> float:
-        """Phi = w d / s [-] for the goal distance ``d`` [m]."""
-        return self.per_metre * float(goal_distance)
+        """Phi = w d / s (+ w_g with the goal term) [-] for the goal distance ``d`` [m]."""
+        return self.per_metre * float(goal_distance) + self.goal_weight
 
     def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
         """One env step; the reward less the progress term, less Phi(x_T) at a termination."""

@@ -431,19 +431,23 @@ def wrap_env(
     time_limit_terminal: bool = False,
     progress_potential: bool = False,
     residual_hold: int = 1,
+    goal_potential: bool = False,
 ) -> gym.Env:
     """The training env: ``env`` with the residual (if any), then the frame stack (if k > 1).
 
     ``time_limit_terminal``: the time limit's truncation reported as a termination
     (:class:`agents.time_limit.TimeLimitAsTermination`); ``progress_potential``: the
     navigation's progress term as a potential (:class:`agents.progress_potential.
-    ProgressPotential`, ``PackIceNavigation-v0`` only), outermost; ``residual_hold``: env
-    steps per policy decision (:class:`ResidualAction`; needs a residual).
+    ProgressPotential`, ``PackIceNavigation-v0`` only), outermost; ``goal_potential``: its
+    goal term as well (needs ``progress_potential``); ``residual_hold``: env steps per
+    policy decision (:class:`ResidualAction`; needs a residual).
     """
     env_id = env_id_of(env)
     check_residual(residual, residual_scale, frame_stack, env_id)
     if progress_potential and env_id != POTENTIAL_ENV:
         raise ValueError(f"progress_potential applies to {POTENTIAL_ENV} only, not {env_id}")
+    if goal_potential and not progress_potential:
+        raise ValueError("goal_potential needs progress_potential (the one potential holds both)")
     check_hold(residual_hold, residual)
     if residual is not None:
         env = ResidualAction(env, residual, residual_scale, residual_hold)
@@ -456,7 +460,7 @@ def wrap_env(
     if progress_potential:
         from .progress_potential import ProgressPotential
 
-        env = ProgressPotential(env)
+        env = ProgressPotential(env, goal=goal_potential)
     return env
 
 

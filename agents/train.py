@@ -122,6 +122,9 @@ class TrainConfig:
             training envs (:mod:`agents.progress_potential`: the same return less a constant
             of the start, rewards without the progress's per-step swing); validation and
             evaluation score the env's reward.
+        goal_potential: its goal term as well (:mod:`agents.progress_potential`: at a
+            termination the goal's weight is charged, so the goal's reward is no longer a
+            value to carry back over the passage); needs ``progress_potential``.
         eval_freq: evaluate every this many env steps (total) [steps]; 0: no evaluation.
         eval_episodes: fixed validation episodes per evaluation, the first of
             :func:`iceship_env.seeds.validation_seeds` of the preset (the same every time).
@@ -153,6 +156,7 @@ class TrainConfig:
     frame_stack: int = 1
     time_limit_terminal: bool = False
     progress_potential: bool = False
+    goal_potential: bool = False
     eval_freq: int = 2000
     eval_episodes: int = 5
     checkpoint_freq: int = 5000
@@ -210,6 +214,7 @@ class TrainConfig:
             "frame_stack": int(self.frame_stack),
             "time_limit_terminal": bool(self.time_limit_terminal) and training,
             "progress_potential": bool(self.progress_potential) and training,
+            "goal_potential": bool(self.goal_potential) and training,
         }
 
 
