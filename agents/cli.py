@@ -379,8 +379,7 @@ def cmd_train(args: argparse.Namespace) -> int:
             "--residual, --frame-stack, --presets, --time-limit-terminal, "
             "--progress-potential and --goal-potential need --backend sb3"
         )
-    if args.goal_potential and not args.progress_potential:
-        raise ValueError("--goal-potential does nothing without --progress-potential")
+    refuse_idle_flags(args, {"goal_potential": "--progress-potential"}, needs="progress_potential")
     if args.progress_potential and args.env != "PackIceNavigation-v0":
         raise ValueError(f"--progress-potential applies to PackIceNavigation-v0, not {args.env}")
     out = writable_dir(args.out)
