@@ -10,17 +10,13 @@ import iceship_env  # noqa: F401
 
 pytest.importorskip("stable_baselines3")
 
+from policy_checks import assert_shipped  # noqa: E402
+
 from agents.evaluate import PRETRAINED_DIR, SB3Agent, make_agent, run_episode  # noqa: E402
 
 
 def test_shipped_files_and_size():
-    for f in ("model.zip", "vecnormalize.json", "config.json", "README.md"):
-        assert (PRETRAINED_DIR / f).is_file(), f
-    total = sum((PRETRAINED_DIR / f).stat().st_size for f in ("model.zip", "vecnormalize.json"))
-    assert total < 5 * 2**20  # a few MB at most
-    cfg = json.loads((PRETRAINED_DIR / "config.json").read_text())
-    assert cfg["algo"] in ("sac", "ppo", "td3")
-    assert not any(str(v).startswith("/") for v in cfg.values() if isinstance(v, str))
+    assert assert_shipped(PRETRAINED_DIR)["env_id"] == "PackIceShip-v0"
 
 
 def test_pretrained_runs_one_short_episode(tmp_path, monkeypatch):

@@ -12,6 +12,8 @@ from agents.tasks import NAVIGATION_ENV
 
 pytest.importorskip("stable_baselines3")
 
+from policy_checks import assert_shipped  # noqa: E402
+
 from agents.evaluate import PRETRAINED_DIR, SB3Agent, make_agent, pretrained_model  # noqa: E402
 
 SHIPPED = PRETRAINED_DIR / NAVIGATION_ENV
@@ -22,14 +24,9 @@ def _config() -> dict:
 
 
 def test_shipped_files_size_and_config():
-    for f in ("model.zip", "vecnormalize.json", "config.json", "README.md"):
-        assert (SHIPPED / f).is_file(), f
-    total = sum((SHIPPED / f).stat().st_size for f in ("model.zip", "vecnormalize.json"))
-    assert total < 5 * 2**20  # a few MB at most
-    cfg = _config()
-    assert cfg["env_id"] == NAVIGATION_ENV and cfg["algo"] in ("sac", "ppo", "td3")
+    cfg = assert_shipped(SHIPPED)
+    assert cfg["env_id"] == NAVIGATION_ENV
     assert cfg["residual"] == "straight-speed" and cfg["residual_hold"] > 1
-    assert not any(str(v).startswith("/") for v in cfg.values() if isinstance(v, str))
     # selected by its validation, never by the benchmark's seeds
     val = cfg["model_validation"]
     assert len(val["returns"]) == len(cfg["validation_seeds"])
